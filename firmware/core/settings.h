@@ -1,0 +1,53 @@
+/*
+ * Run-time settings: one struct, SI units, defaults generated from params/exo_digit.toml.
+ * The console ($$, $name=value) and the EEPROM copy (serial-link issue) work on this struct
+ * through a table of names, units, ranges and help texts; nothing else writes it.
+ *
+ * Compiled safety ceilings (SETTINGS_*_CEILING) bound the ranges: no setting can raise them.
+ */
+#ifndef EXO_SETTINGS_H
+#define EXO_SETTINGS_H
+
+#include <stdint.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define SETTINGS_P_MAX_CEILING_PA 150000.0f /* hard ceiling on any chamber pressure */
+
+typedef enum { LAW_PAPER = 0, LAW_EXACT = 1 } control_law_t;
+
+typedef struct {
+  /* loop */
+  uint16_t loop_rate_hz;      /* control tick, Hz */
+  uint16_t overrun_limit;     /* consecutive overruns before FAULT */
+  uint16_t telemetry_div;     /* one telemetry frame every N ticks; 0 = off */
+  uint32_t baud;              /* serial link, baud */
+  uint32_t i2c_hz;            /* 100000 or 400000 */
+  /* valves */
+  uint16_t pwm_freq_hz;       /* valve PWM frequency, Hz (10..100) */
+  float valve_deadband;       /* |demand| below this -> both valves of a chamber closed, 0..1 */
+  float valve_duty_min;       /* smallest non-zero duty, 0..1 */
+  float valve_duty_max;       /* largest duty, 0..1 */
+  /* pressure loop */
+  float p_max_pa;             /* chamber pressure limit (<= SETTINGS_P_MAX_CEILING_PA), Pa */
+  float pressure_gain_per_pa; /* valve demand per Pa of pressure error, 1/Pa */
+  /* control law */
+  uint8_t law;                /* control_law_t */
+  uint8_t feedforward;        /* 0 off, 1 add the streamed tau_ff */
+  float kv[3];                /* IOFL error gains (x, y, theta), see docs/control.md */
+  /* fusion */
+  float fusion_tau_s;         /* complementary filter time constant, s */
+  /* supervisor */
+  float joint_margin_rad;     /* tolerance beyond the anatomical range before FAULT, rad */
+} settings_t;
+
+/* Fills s with the documented defaults. */
+void settings_defaults(settings_t *s);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* EXO_SETTINGS_H */

@@ -1,0 +1,107 @@
+/*
+ * The hardware abstraction contract. The portable core (core/, control/, link/) and the
+ * drivers (drivers/) see the hardware only through these functions. One implementation per
+ * target, chosen at link time:
+ *   hal/avr  the ATmega2560 (registers, interrupts)
+ *   hal/sim  the native build (served by host_sim, or by an in-process bench in tests)
+ *
+ * Rules every implementation keeps:
+ *   - no call blocks longer than its documented bound (I2C: the timeout below);
+ *   - hal_init() leaves every valve channel at 0 % duty, so the valve driver can then put the
+ *     exhaust valves open (the safe state) before anything else runs;
+ *   - SI units at the interface (Hz, µs); duty in units of 0.01 % (0..10000).
+ */
+#ifndef EXO_HAL_H
+#define EXO_HAL_H
+
+#include <stdbool.h>
+#include <stdint.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* ---- board ------------------------------------------------------------------------------ */
+
+typedef enum {
+  HAL_RESET_POWER_ON = 0,
+  HAL_RESET_EXTERNAL,
+  HAL_RESET_BROWN_OUT,
+  HAL_RESET_WATCHDOG,
+} hal_reset_cause_t;
+
+/* Initialises clocks, pins (valves off), LED; enables the watchdog. Call first. */
+void hal_init(void);
+/* Why the MCU last reset, as seen at hal_init(). */
+hal_reset_cause_t hal_reset_cause(void);
+void hal_watchdog_kick(void);
+void hal_led_set(bool on);
+
+/* Critical sections: nestable, ISR-safe. */
+typedef uint8_t hal_irq_state_t;
+hal_irq_state_t hal_critical_enter(void);
+void hal_critical_exit(hal_irq_state_t saved);
+
+/* ---- time --------------------------------------------------------------------------------- */
+
+/* Monotonic microseconds since hal_init(); wraps after 2^32 µs (71 min): compare by
+ * subtraction. */
+uint32_t hal_micros(void);
+/* Starts the fixed-rate control tick (rate_hz 50..500). */
+void hal_tick_start(uint16_t rate_hz);
+/* Waits (sleeping, on the AVR) for the next control tick. Returns the number of ticks that
+ * elapsed since the previous call: 1 when the loop kept up, > 1 after an overrun. On the sim
+ * this is the lock-step point where the host advances virtual time. */
+uint16_t hal_tick_wait(void);
+
+/* ---- I2C master (TWI) --------------------------------------------------------------------- */
+
+typedef enum {
+  HAL_I2C_OK = 0,
+  HAL_I2C_ADDR_NACK,   /* no device acknowledged the address */
+  HAL_I2C_DATA_NACK,   /* the device refused a data byte */
+  HAL_I2C_BUS_ERROR,   /* bus error or arbitration lost */
+  HAL_I2C_TIMEOUT,     /* the transaction did not finish in HAL_I2C_TIMEOUT_US */
+} hal_i2c_status_t;
+
+/* Upper bound on one transaction; also the bound on every I2C call. */
+#define HAL_I2C_TIMEOUT_US 2000u
+
+void hal_i2c_init(uint32_t bus_hz); /* 100000 or 400000 */
+/* Write wlen bytes then (repeated START) read rlen bytes; either length may be 0 (not both).
+ * addr is the 7-bit address. */
+hal_i2c_status_t hal_i2c_transfer(uint8_t addr, const uint8_t *wbuf, uint8_t wlen, uint8_t *rbuf,
+                                  uint8_t rlen);
+/* Frees a bus held low (nine SCL pulses, STOP) and re-initialises the peripheral. */
+void hal_i2c_recover(void);
+
+/* ---- UART (the serial console / link) ----------------------------------------------------- */
+
+void hal_uart_init(uint32_t baud);
+/* Non-blocking: 1 and the byte when one is waiting, else 0. */
+uint8_t hal_uart_getc(uint8_t *byte);
+/* Non-blocking: queues up to len bytes, returns how many were queued. */
+uint16_t hal_uart_write(const uint8_t *data, uint16_t len);
+uint16_t hal_uart_tx_free(void);
+
+/* ---- valve PWM ---------------------------------------------------------------------------- */
+
+#define HAL_PWM_CHANNELS 6 /* 0..2 inflate (3-way) MCP, PIP, DIP; 3..5 exhaust (2-way) */
+#define HAL_PWM_DUTY_FULL 10000u /* duty unit: 0.01 % */
+
+void hal_pwm_init(uint16_t freq_hz); /* 10..100 Hz */
+/* duty 0..HAL_PWM_DUTY_FULL; 0 and FULL are exact (pin held low / high). */
+void hal_pwm_set(uint8_t channel, uint16_t duty);
+
+/* ---- EEPROM ------------------------------------------------------------------------------- */
+
+#define HAL_EEPROM_SIZE 4096u
+void hal_eeprom_read(uint16_t addr, void *dst, uint16_t len);
+/* Blocking until written (about 3.4 ms per byte on the AVR): use outside the control loop. */
+void hal_eeprom_write(uint16_t addr, const void *src, uint16_t len);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* EXO_HAL_H */
