@@ -1,0 +1,61 @@
+/*
+ * The controller as the main loop sees it: measured joint angles and chamber pressures in,
+ * pressure commands and signed valve demands out, once per control tick.
+ *
+ * Implemented in firmware/control/ (the IOFL law of the exo-digit paper, Eq. 12-21, plus the
+ * inner pressure loop of its Section 4). Portable C, float32, no AVR header.
+ */
+#ifndef EXO_CONTROLLER_H
+#define EXO_CONTROLLER_H
+
+#include <stdint.h>
+
+#include "core/settings.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* One knot of the reference stream (serial-link frames, host RNEA). */
+typedef struct {
+  float t_s;       /* time of the knot, s */
+  float q_d[3];    /* desired joint angles MCP, PIP, DIP, rad */
+  float qd_d[3];   /* rad/s */
+  float qdd_d[3];  /* rad/s^2 */
+  float tau_ff[3]; /* dynamics feed-forward on the three soft segments, N·m */
+} reference_knot_t;
+
+typedef struct {
+  float q[3];    /* fused joint angles, rad */
+  float qd[3];   /* joint rates, rad/s */
+  float p_pa[3]; /* chamber gauge pressures, Pa */
+} ctrl_measurement_t;
+
+#define CTRL_FLAG_SINGULAR 0x01u  /* det L_G h (or the model Jacobian) too small: held */
+#define CTRL_FLAG_CLAMPED 0x02u   /* a pressure command hit 0 or p_max */
+#define CTRL_FLAG_NONFINITE 0x04u /* a non-finite intermediate was caught: vented */
+
+typedef struct {
+  float p_cmd_pa[3];     /* pressure the law asks for, within [0, p_max], Pa */
+  float valve_demand[3]; /* -1 (exhaust fully open) .. +1 (inflate fully open) */
+  uint8_t flags;         /* CTRL_FLAG_* */
+} ctrl_output_t;
+
+/* Per-run state of the law (previous output error, ...). */
+typedef struct {
+  float y_d_prev[3];
+  uint8_t have_prev;
+} controller_t;
+
+void controller_init(controller_t *c);
+/* One step. `now` is the knot for this tick, `next` the knot for the next tick (y_d_{k+1}).
+ * Never writes a non-finite value to `out`. */
+void controller_step(controller_t *c, const settings_t *s, const ctrl_measurement_t *m,
+                     const reference_knot_t *now, const reference_knot_t *next,
+                     ctrl_output_t *out);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* EXO_CONTROLLER_H */
