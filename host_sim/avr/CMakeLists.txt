@@ -1,0 +1,19 @@
+# The simavr harness: the real ATmega2560 firmware ELF, cycle by cycle, on the bench models.
+# Built only where libsimavr (Debian's 1.6, `pkg-config simavr`) and libelf are found.
+find_package(PkgConfig)
+if(PKG_CONFIG_FOUND)
+  pkg_check_modules(SIMAVR IMPORTED_TARGET simavr)
+  pkg_check_modules(LIBELF IMPORTED_TARGET libelf)
+endif()
+if(NOT SIMAVR_FOUND OR NOT LIBELF_FOUND)
+  message(STATUS "host_sim/avr: libsimavr or libelf not found, AVR harness not built")
+  return()
+endif()
+
+add_library(avrh STATIC avrh_elf.c avrh_profile.c avrh_twi.c avrh_uart.c avrh_pwm.c
+                        avrh_machine.c)
+target_include_directories(avrh PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
+target_link_libraries(avrh PUBLIC PkgConfig::SIMAVR PkgConfig::LIBELF)
+target_compile_options(avrh PRIVATE -Wall -Wextra -Werror)
+set_target_properties(avrh PROPERTIES C_STANDARD 11 POSITION_INDEPENDENT_CODE ON)
+set(EXO_AVR_PHASE_MAP "${CMAKE_CURRENT_SOURCE_DIR}/phases.map" CACHE INTERNAL "")

@@ -1,0 +1,199 @@
+/* PC-range cycle attribution with a shadow call stack (see avrh_profile.h). */
+#include "avrh_profile.h"
+
+#include <ctype.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define AVRH_INHERIT 0x0Fu /* word of an unmapped function: counts for the caller's phase */
+#define AVRH_ENTRY 0x80u   /* first word of a mapped function: opens a frame */
+#define AVRH_PHASE_MASK 0x0Fu
+#define MAP_LINE_MAX 512
+#define MAP_RULES_MAX 64
+
+static const char *const phase_names[AVRH_PHASE_COUNT] = {
+    "sensor_io", "fusion", "control", "valves", "serial", "other"};
+
+const char *avrh_phase_name(avrh_phase_t phase) {
+  return phase < AVRH_PHASE_COUNT ? phase_names[phase] : "?";
+}
+
+static bool fail(char *err, unsigned errlen, const char *fmt, ...) {
+  va_list ap;
+  va_start(ap, fmt);
+  vsnprintf(err, errlen, fmt, ap);
+  va_end(ap);
+  return false;
+}
+
+static int phase_by_name(const char *name) {
+  for (int i = 0; i < AVRH_PHASE_COUNT; i++)
+    if (strcmp(name, phase_names[i]) == 0)
+      return i;
+  return -1;
+}
+
+typedef struct {
+  char prefix[AVRH_NAME_MAX];
+  uint8_t phase;
+} map_rule_t;
+
+static bool load_rules(const char *path, map_rule_t *rules, unsigned *count, char *err,
+                       unsigned errlen) {
+  FILE *f = fopen(path, "r");
+  if (!f)
+    return fail(err, errlen, "cannot open phase map %s", path);
+  char line[MAP_LINE_MAX];
+  unsigned lineno = 0;
+  *count = 0;
+  while (fgets(line, sizeof line, f)) {
+    lineno++;
+    char *hash = strchr(line, '#');
+    if (hash)
+      *hash = '\0';
+    char *tok = strtok(line, " \t\r\n");
+    if (!tok)
+      continue;
+    int phase = phase_by_name(tok);
+    if (phase < 0) {
+      fclose(f);
+      return fail(err, errlen, "%s:%u: unknown phase '%s'", path, lineno, tok);
+    }
+    while ((tok = strtok(NULL, " \t\r\n")) != NULL) {
+      if (*count == MAP_RULES_MAX || strlen(tok) >= AVRH_NAME_MAX) {
+        fclose(f);
+        return fail(err, errlen, "%s:%u: too many or too long prefixes", path, lineno);
+      }
+      snprintf(rules[*count].prefix, AVRH_NAME_MAX, "%s", tok);
+      rules[(*count)++].phase = (uint8_t)phase;
+    }
+  }
+  fclose(f);
+  return true;
+}
+
+static uint8_t phase_of(const char *name, const map_rule_t *rules, unsigned count) {
+  for (unsigned i = 0; i < count; i++)
+    if (strncmp(name, rules[i].prefix, strlen(rules[i].prefix)) == 0)
+      return rules[i].phase;
+  return AVRH_INHERIT;
+}
+
+/* A function's extent: its size, or up to the next symbol when the size is missing. */
+static uint32_t func_end(const avrh_elf_t *elf, uint32_t i, uint32_t flash_bytes) {
+  const avrh_func_t *f = &elf->funcs[i];
+  if (f->size)
+    return f->addr + f->size;
+  return i + 1 < elf->func_count ? elf->funcs[i + 1].addr : flash_bytes;
+}
+
+bool avrh_profile_init(avrh_profile_t *p, const avrh_elf_t *elf, uint32_t flash_bytes,
+                       const char *map_path, const char *step_symbol, uint16_t ramend,
+                       char *err, unsigned errlen) {
+  memset(p, 0, sizeof *p);
+  map_rule_t rules[MAP_RULES_MAX];
+  unsigned nrules = 0;
+  if (!load_rules(map_path, rules, &nrules, err, errlen))
+    return false;
+  const avrh_func_t *step = avrh_elf_find(elf, step_symbol);
+  if (!step)
+    return fail(err, errlen, "step function '%s' not in the ELF", step_symbol);
+  p->words = flash_bytes / 2 + 1;
+  p->word_info = malloc(p->words);
+  if (!p->word_info)
+    return fail(err, errlen, "out of memory");
+  memset(p->word_info, AVRH_INHERIT, p->words);
+  for (uint32_t i = 0; i < elf->func_count; i++) {
+    uint8_t phase = phase_of(elf->funcs[i].name, rules, nrules);
+    if (phase == AVRH_INHERIT)
+      continue;
+    uint32_t first = elf->funcs[i].addr / 2, end = func_end(elf, i, flash_bytes) / 2;
+    for (uint32_t w = first; w < end && w < p->words; w++)
+      p->word_info[w] = phase;
+    if (first < p->words)
+      p->word_info[first] = phase | AVRH_ENTRY;
+    p->mapped_funcs++;
+  }
+  p->step_word = step->addr / 2;
+  p->frames[0].sp = 0xFFFF; /* the bottom frame (reset, main) never closes */
+  p->frames[0].phase = AVRH_PHASE_OTHER;
+  p->depth = 1;
+  p->min_sp = ramend;
+  return true;
+}
+
+void avrh_profile_free(avrh_profile_t *p) {
+  free(p->word_info);
+  p->word_info = NULL;
+}
+
+uint64_t avrh_phase_busy(const avrh_phase_cycles_t *c) {
+  uint64_t sum = 0;
+  for (int i = 0; i < AVRH_PHASE_COUNT; i++)
+    sum += c->cycles[i];
+  return sum;
+}
+
+static void close_step(avrh_profile_t *p) {
+  avrh_profile_totals_t *t = &p->totals;
+  uint64_t busy = avrh_phase_busy(&p->current);
+  for (int i = 0; i < AVRH_PHASE_COUNT; i++)
+    t->sum.cycles[i] += p->current.cycles[i];
+  t->sum.idle += p->current.idle;
+  if (busy > t->worst_busy) {
+    t->worst_busy = busy;
+    t->worst_step = p->step_index;
+    t->worst = p->current;
+  }
+  t->steps++;
+  memset(&p->current, 0, sizeof p->current);
+}
+
+static void track_frames(avrh_profile_t *p, uint32_t pc, uint16_t sp) {
+  while (p->depth > 1 && sp > p->frames[p->depth - 1].sp)
+    p->depth--;
+  uint32_t w = pc / 2;
+  uint8_t info = w < p->words ? p->word_info[w] : AVRH_INHERIT;
+  if (!(info & AVRH_ENTRY))
+    return;
+  uint8_t phase = info & AVRH_PHASE_MASK;
+  if (p->frames[p->depth - 1].sp == sp) { /* tail call: same frame, new owner */
+    p->frames[p->depth - 1].phase = phase;
+  } else if (p->depth < AVRH_FRAMES_MAX) {
+    p->frames[p->depth].sp = sp;
+    p->frames[p->depth].phase = phase;
+    p->depth++;
+  } else {
+    p->frame_overflows++;
+  }
+}
+
+void avrh_profile_account(avrh_profile_t *p, uint32_t pc_before, bool asleep, uint64_t cycles,
+                          uint32_t pc_after, uint16_t sp_after) {
+  if (asleep) {
+    p->current.idle += cycles;
+  } else {
+    uint32_t w = pc_before / 2;
+    uint8_t info = w < p->words ? p->word_info[w] : AVRH_INHERIT;
+    uint8_t phase = info & AVRH_PHASE_MASK;
+    if (phase == AVRH_INHERIT)
+      phase = p->frames[p->depth - 1].phase;
+    p->current.cycles[phase] += cycles;
+  }
+  if (sp_after < p->min_sp)
+    p->min_sp = sp_after;
+  if (pc_after / 2 == p->step_word && pc_after != pc_before) {
+    if (p->step_index > 0)
+      close_step(p);
+    else
+      memset(&p->current, 0, sizeof p->current); /* boot is not a step */
+    p->step_index++;
+  }
+  track_frames(p, pc_after, sp_after);
+}
+
+void avrh_profile_clear_totals(avrh_profile_t *p) {
+  memset(&p->totals, 0, sizeof p->totals);
+}

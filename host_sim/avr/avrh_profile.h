@@ -1,0 +1,86 @@
+/*
+ * Cycle attribution by program counter. Every function of the firmware ELF is given a phase
+ * (sensor I/O, fusion, control law, valves, serial, other) from a prefix map (phases.map);
+ * functions the map does not name (libgcc soft float, libm, memcpy...) count for the phase of
+ * the mapped function that called them. The caller is known from a shadow stack of frames:
+ * a frame opens when the PC reaches the first instruction of a mapped function (its SP
+ * recorded) and closes when SP rises above that value (the function returned), so interrupt
+ * handlers nest correctly. Cycles spent asleep are idle.
+ *
+ * A control step runs from one entry of the step function (app_step, called once per tick by
+ * main on both targets) to the next, so each step holds one app_step plus the sleep before
+ * the next tick.
+ */
+#ifndef AVRH_PROFILE_H
+#define AVRH_PROFILE_H
+
+#include <stdbool.h>
+#include <stdint.h>
+
+#include "avrh_elf.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef enum {
+  AVRH_PHASE_SENSOR = 0,
+  AVRH_PHASE_FUSION,
+  AVRH_PHASE_CONTROL,
+  AVRH_PHASE_VALVES,
+  AVRH_PHASE_SERIAL,
+  AVRH_PHASE_OTHER,
+  AVRH_PHASE_COUNT
+} avrh_phase_t;
+
+#define AVRH_FRAMES_MAX 64
+
+typedef struct {
+  uint64_t cycles[AVRH_PHASE_COUNT];
+  uint64_t idle;
+} avrh_phase_cycles_t;
+
+typedef struct {
+  uint64_t steps;               /* completed steps counted in the totals */
+  avrh_phase_cycles_t sum;      /* over those steps */
+  uint64_t worst_busy;          /* most non-idle cycles in one step */
+  uint64_t worst_step;          /* its index since the profile started */
+  avrh_phase_cycles_t worst;    /* that step, by phase */
+} avrh_profile_totals_t;
+
+typedef struct {
+  uint8_t *word_info;           /* per flash word: phase | AVRH_ENTRY, or AVRH_INHERIT */
+  uint32_t words;
+  uint32_t step_word;           /* first word of the step function */
+  struct { uint16_t sp; uint8_t phase; } frames[AVRH_FRAMES_MAX];
+  uint8_t depth;
+  uint32_t frame_overflows;
+  uint64_t step_index;          /* steps started so far */
+  avrh_phase_cycles_t current;  /* the step in progress */
+  avrh_profile_totals_t totals;
+  uint16_t min_sp;              /* lowest SP seen (cross-check of the painted stack) */
+  uint32_t mapped_funcs;
+} avrh_profile_t;
+
+const char *avrh_phase_name(avrh_phase_t phase);
+
+/* Builds the PC map from the ELF functions and the phase map file (lines: `phase prefix...`,
+ * first matching line wins, `#` comments). step_symbol names the per-tick function. */
+bool avrh_profile_init(avrh_profile_t *p, const avrh_elf_t *elf, uint32_t flash_bytes,
+                       const char *map_path, const char *step_symbol, uint16_t ramend,
+                       char *err, unsigned errlen);
+void avrh_profile_free(avrh_profile_t *p);
+
+/* One simulator step: `cycles` elapsed with the PC at pc_before (byte address), asleep or
+ * not; then the core is at pc_after with stack pointer sp_after. */
+void avrh_profile_account(avrh_profile_t *p, uint32_t pc_before, bool asleep, uint64_t cycles,
+                          uint32_t pc_after, uint16_t sp_after);
+/* Drops the totals so far (boot and warm-up), keeps the step in progress. */
+void avrh_profile_clear_totals(avrh_profile_t *p);
+uint64_t avrh_phase_busy(const avrh_phase_cycles_t *c);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* AVRH_PROFILE_H */

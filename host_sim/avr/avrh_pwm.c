@@ -1,0 +1,59 @@
+/* Pin-edge duty capture (see avrh_pwm.h). */
+#include "avrh_pwm.h"
+
+#include <avr_ioport.h>
+#include <sim_io.h>
+
+static const struct {
+  char port;
+  uint8_t bit;
+} valve_pins[AVRH_PWM_CHANNELS] = {{'E', 3}, {'E', 4}, {'E', 5}, {'H', 3}, {'H', 4}, {'H', 5}};
+
+static void on_pin(avr_irq_t *irq, uint32_t value, void *param) {
+  (void)irq;
+  avrh_pwm_pin_t *pin = param;
+  uint8_t level = value ? 1 : 0;
+  if (level == pin->level)
+    return;
+  uint64_t now = pin->avr->cycle;
+  if (level) {
+    if (pin->last_rise && pin->last_fall > pin->last_rise) {
+      pin->period = now - pin->last_rise;
+      pin->high = pin->last_fall - pin->last_rise;
+    }
+    pin->last_rise = now;
+  } else {
+    pin->last_fall = now;
+  }
+  pin->level = level;
+  pin->last_edge = now;
+  pin->edges++;
+}
+
+void avrh_pwm_attach(avrh_pwm_t *p, avr_t *avr, uint64_t hold_cycles) {
+  p->hold_cycles = hold_cycles;
+  for (unsigned ch = 0; ch < AVRH_PWM_CHANNELS; ch++) {
+    avrh_pwm_pin_t *pin = &p->pins[ch];
+    *pin = (avrh_pwm_pin_t){.owner = p, .avr = avr};
+    avr_irq_t *irq = avr_io_getirq(avr, AVR_IOCTL_IOPORT_GETIRQ(valve_pins[ch].port),
+                                   valve_pins[ch].bit);
+    avr_irq_register_notify(irq, on_pin, pin);
+  }
+}
+
+static int held(const avrh_pwm_t *p, const avrh_pwm_pin_t *pin, uint64_t now) {
+  uint64_t quiet = pin->period > p->hold_cycles ? 2 * pin->period : p->hold_cycles;
+  return pin->period == 0 || now - pin->last_edge > quiet;
+}
+
+uint16_t avrh_pwm_duty(const avrh_pwm_t *p, unsigned ch, uint64_t now) {
+  const avrh_pwm_pin_t *pin = &p->pins[ch % AVRH_PWM_CHANNELS];
+  if (held(p, pin, now))
+    return pin->level ? AVRH_PWM_FULL : 0;
+  return (uint16_t)((pin->high * AVRH_PWM_FULL + pin->period / 2) / pin->period);
+}
+
+double avrh_pwm_freq_hz(const avrh_pwm_t *p, unsigned ch, uint64_t now, uint32_t f_cpu) {
+  const avrh_pwm_pin_t *pin = &p->pins[ch % AVRH_PWM_CHANNELS];
+  return held(p, pin, now) ? 0.0 : (double)f_cpu / (double)pin->period;
+}

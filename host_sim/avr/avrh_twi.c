@@ -1,0 +1,97 @@
+/* The harness side of the TWI: simavr IRQ messages <-> avrh_i2c_bus_t (see avrh_twi.h). */
+#include "avrh_twi.h"
+
+#include <avr_twi.h>
+#include <sim_io.h>
+
+/* ATmega2560 data-space addresses and bits of the TWI registers (datasheet 24.9). */
+#define TWSR_ADDR 0xB9
+#define TWCR_ADDR 0xBC
+#define TWINT_BIT 0x80
+#define TWS_MASK 0xF8
+#define TW_MT_SLA_ACK 0x18
+#define TW_MT_SLA_NACK 0x20
+#define TW_MT_DATA_ACK 0x28
+#define TW_MT_DATA_NACK 0x30
+
+static void reply(avrh_twi_t *t, uint8_t msg, uint8_t addr, uint8_t data) {
+  avr_raise_irq(t->irq_in, avr_twi_irq_msg(msg, addr, data));
+}
+
+static void on_address(avrh_twi_t *t, uint8_t addr) {
+  bool read = addr & 1;
+  bool ack = t->bus.start(t->bus.ctx, addr >> 1, read);
+  t->stats.starts++;
+  if (!ack)
+    t->stats.addr_nacks++;
+  t->started = true;
+  t->in_transfer = ack;
+  t->addr_write_phase = !read;
+  reply(t, TWI_COND_ACK, addr, ack);
+}
+
+static void on_twi_output(avr_irq_t *irq, uint32_t value, void *param) {
+  (void)irq;
+  avrh_twi_t *t = param;
+  avr_twi_msg_irq_t m = {.u.v = value};
+  uint8_t msg = m.u.twi.msg, addr = m.u.twi.addr;
+  if (msg & TWI_COND_STOP) {
+    if (t->started) {
+      t->bus.stop(t->bus.ctx);
+      t->stats.stops++;
+    }
+    t->started = t->in_transfer = t->addr_write_phase = false;
+    return;
+  }
+  if (msg & TWI_COND_START) {
+    on_address(t, addr);
+    return;
+  }
+  if (msg & TWI_COND_WRITE) {
+    t->addr_write_phase = false;
+    bool ack = t->in_transfer && t->bus.write(t->bus.ctx, m.u.twi.data);
+    t->stats.bytes_written++;
+    reply(t, TWI_COND_ACK, addr, ack);
+  } else if (msg & TWI_COND_READ) {
+    uint8_t byte = t->in_transfer ? t->bus.read(t->bus.ctx, (msg & TWI_COND_ACK) != 0) : 0xFF;
+    t->stats.bytes_read++;
+    reply(t, TWI_COND_READ, addr, byte);
+  }
+}
+
+/* Workaround 1: the address-phase status codes. */
+static uint8_t on_twsr_read(avr_t *avr, avr_io_addr_t addr, void *param) {
+  avrh_twi_t *t = param;
+  uint8_t v = avr->data[addr];
+  if (t->addr_write_phase) {
+    uint8_t status = v & TWS_MASK;
+    uint8_t fixed = status == TW_MT_DATA_ACK ? TW_MT_SLA_ACK
+                    : status == TW_MT_DATA_NACK ? TW_MT_SLA_NACK : status;
+    if (fixed != status) {
+      t->stats.twsr_fixups++;
+      v = (uint8_t)((v & ~TWS_MASK) | fixed);
+    }
+  }
+  return v;
+}
+
+/* Workaround 2: writing 1 to TWINT clears it (runs after simavr's own TWCR handler). */
+static void on_twcr_write(avr_t *avr, avr_io_addr_t addr, uint8_t v, void *param) {
+  avrh_twi_t *t = param;
+  if ((v & TWINT_BIT) && (avr->data[addr] & TWINT_BIT)) {
+    avr->data[addr] &= (uint8_t)~TWINT_BIT;
+    t->stats.twint_clears++;
+  }
+}
+
+void avrh_twi_attach(avrh_twi_t *t, avr_t *avr, const avrh_i2c_bus_t *bus, bool workarounds) {
+  t->avr = avr;
+  t->bus = *bus;
+  t->irq_in = avr_io_getirq(avr, AVR_IOCTL_TWI_GETIRQ(0), TWI_IRQ_INPUT);
+  t->irq_out = avr_io_getirq(avr, AVR_IOCTL_TWI_GETIRQ(0), TWI_IRQ_OUTPUT);
+  avr_irq_register_notify(t->irq_out, on_twi_output, t);
+  if (!workarounds)
+    return;
+  avr_register_io_read(avr, TWSR_ADDR, on_twsr_read, t);
+  avr_register_io_write(avr, TWCR_ADDR, on_twcr_write, t);
+}

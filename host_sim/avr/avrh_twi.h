@@ -1,0 +1,64 @@
+/*
+ * The ATmega2560 TWI as a bus master talking to host-side I2C targets. The harness is the
+ * I2C slave on simavr's TWI IRQs: it answers each address and data byte the firmware's master
+ * sends by calling an avrh_i2c_bus_t (the bench models, or a test fake).
+ *
+ * simavr 1.6 workarounds, inside the harness only (the firmware stays stock):
+ *  1. SLA+W ACK reads as 0x28 (data ACK) instead of 0x18, and SLA+W NACK as 0x30 instead of
+ *     0x20: a read handler on TWSR reports the address-phase codes while the last thing sent
+ *     was an SLA+W and no data byte has followed.
+ *  2. Writing 1 to TWINT does not clear it (TWINT is declared 'sticky' on the ATmega2560), so a
+ *     polled master would read stale status: a second write handler on TWCR, run after
+ *     simavr's own, clears TWINT whenever the firmware writes it as 1; simavr sets it again
+ *     when the next bus state is reached.
+ */
+#ifndef AVRH_TWI_H
+#define AVRH_TWI_H
+
+#include <stdbool.h>
+#include <stdint.h>
+
+#include <sim_avr.h>
+#include <sim_irq.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* A byte-level I2C bus of targets. Each call happens at the current simulated time. */
+typedef struct {
+  void *ctx;
+  /* Address phase (START or repeated START + address): true = a target ACKed. */
+  bool (*start)(void *ctx, uint8_t addr7, bool read);
+  /* Master writes a byte: true = ACK. */
+  bool (*write)(void *ctx, uint8_t byte);
+  /* Master reads a byte; ack = the master will ACK it (more bytes follow). */
+  uint8_t (*read)(void *ctx, bool ack);
+  void (*stop)(void *ctx);
+} avrh_i2c_bus_t;
+
+typedef struct {
+  uint64_t starts, addr_nacks, bytes_written, bytes_read, stops;
+  uint64_t twsr_fixups, twint_clears;
+} avrh_twi_stats_t;
+
+typedef struct {
+  avr_t *avr;
+  avrh_i2c_bus_t bus;
+  avr_irq_t *irq_in;   /* harness -> TWI module */
+  avr_irq_t *irq_out;  /* TWI module -> harness */
+  bool addr_write_phase; /* SLA+W sent, no data byte yet: the workaround-1 window */
+  bool started;     /* an address went out since the last STOP */
+  bool in_transfer; /* ... and a target ACKed it */
+  avrh_twi_stats_t stats;
+} avrh_twi_t;
+
+/* Call after avr_init() (and after simavr's TWI module registered its handlers). Without
+ * the workarounds the TWI behaves as stock simavr 1.6 (for tests that show the bugs). */
+void avrh_twi_attach(avrh_twi_t *t, avr_t *avr, const avrh_i2c_bus_t *bus, bool workarounds);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* AVRH_TWI_H */
