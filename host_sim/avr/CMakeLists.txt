@@ -11,9 +11,15 @@ if(NOT SIMAVR_FOUND OR NOT LIBELF_FOUND)
 endif()
 
 add_library(avrh STATIC avrh_elf.c avrh_profile.c avrh_twi.c avrh_uart.c avrh_pwm.c
-                        avrh_machine.c)
+                        avrh_machine.c
+                        avrh_report.c)
 target_include_directories(avrh PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
 target_link_libraries(avrh PUBLIC PkgConfig::SIMAVR PkgConfig::LIBELF)
 target_compile_options(avrh PRIVATE -Wall -Wextra -Werror)
 set_target_properties(avrh PROPERTIES C_STANDARD 11 POSITION_INDEPENDENT_CODE ON)
 set(EXO_AVR_PHASE_MAP "${CMAKE_CURRENT_SOURCE_DIR}/phases.map" CACHE INTERNAL "")
+
+add_executable(avr_run avr_run_main.c)
+target_link_libraries(avr_run PRIVATE avrh)
+target_compile_options(avr_run PRIVATE -Wall -Wextra -Werror)
+target_compile_definitions(avr_run PRIVATE EXO_AVR_PHASE_MAP="${EXO_AVR_PHASE_MAP}")
