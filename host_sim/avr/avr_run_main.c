@@ -11,11 +11,11 @@
 
 #include "avrh_report.h"
 
-static bool nobody(void *ctx, uint8_t addr7, bool read) {
+static avrh_i2c_answer_t nobody(void *ctx, uint8_t addr7, bool read) {
   (void)ctx;
   (void)addr7;
   (void)read;
-  return false;
+  return AVRH_I2C_NACK;
 }
 static bool nack(void *ctx, uint8_t byte) {
   (void)ctx;

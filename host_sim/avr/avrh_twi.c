@@ -8,6 +8,7 @@
 #define TWSR_ADDR 0xB9
 #define TWCR_ADDR 0xBC
 #define TWINT_BIT 0x80
+#define TWEN_BIT 0x04
 #define TWS_MASK 0xF8
 #define TW_MT_SLA_ACK 0x18
 #define TW_MT_SLA_NACK 0x20
@@ -20,7 +21,9 @@ static void reply(avrh_twi_t *t, uint8_t msg, uint8_t addr, uint8_t data) {
 
 static void on_address(avrh_twi_t *t, uint8_t addr) {
   bool read = addr & 1;
-  bool ack = t->bus.start(t->bus.ctx, addr >> 1, read);
+  avrh_i2c_answer_t answer = t->bus.start(t->bus.ctx, addr >> 1, read);
+  bool ack = answer == AVRH_I2C_ACK;
+  t->stuck = answer == AVRH_I2C_STUCK;
   t->stats.starts++;
   if (!ack)
     t->stats.addr_nacks++;
@@ -40,7 +43,7 @@ static void on_twi_output(avr_irq_t *irq, uint32_t value, void *param) {
       t->bus.stop(t->bus.ctx);
       t->stats.stops++;
     }
-    t->started = t->in_transfer = t->addr_write_phase = false;
+    t->started = t->in_transfer = t->addr_write_phase = t->stuck = false;
     return;
   }
   if (msg & TWI_COND_START) {
@@ -82,6 +85,19 @@ static void on_twcr_write(avr_t *avr, avr_io_addr_t addr, uint8_t v, void *param
     avr->data[addr] &= (uint8_t)~TWINT_BIT;
     t->stats.twint_clears++;
   }
+  if (!(v & TWEN_BIT))
+    t->stuck = false; /* the firmware released the bus pins to recover it */
+}
+
+/* A stuck bus never reaches the next state: TWINT reads 0. */
+static uint8_t on_twcr_read(avr_t *avr, avr_io_addr_t addr, void *param) {
+  avrh_twi_t *t = param;
+  uint8_t v = avr->data[addr];
+  if (t->stuck) {
+    t->stats.stuck_reads++;
+    v &= (uint8_t)~TWINT_BIT;
+  }
+  return v;
 }
 
 void avrh_twi_attach(avrh_twi_t *t, avr_t *avr, const avrh_i2c_bus_t *bus, bool workarounds) {
@@ -94,4 +110,5 @@ void avrh_twi_attach(avrh_twi_t *t, avr_t *avr, const avrh_i2c_bus_t *bus, bool 
     return;
   avr_register_io_read(avr, TWSR_ADDR, on_twsr_read, t);
   avr_register_io_write(avr, TWCR_ADDR, on_twcr_write, t);
+  avr_register_io_read(avr, TWCR_ADDR, on_twcr_read, t);
 }

@@ -11,6 +11,9 @@
  *     polled master would read stale status: a second write handler on TWCR, run after
  *     simavr's own, clears TWINT whenever the firmware writes it as 1; simavr sets it again
  *     when the next bus state is reached.
+ * A stuck bus (a target holding SDA low) is shown by a read handler on TWCR that hides
+ * TWINT until the firmware gives up (STOP, or TWEN cleared for a bus recovery), so the
+ * firmware's own timeout is what ends the transfer, as on the board.
  */
 #ifndef AVRH_TWI_H
 #define AVRH_TWI_H
@@ -25,11 +28,17 @@
 extern "C" {
 #endif
 
+typedef enum {
+  AVRH_I2C_NACK = 0,
+  AVRH_I2C_ACK = 1,
+  AVRH_I2C_STUCK = 2, /* SDA held low: the transfer never completes, TWINT stays 0 */
+} avrh_i2c_answer_t;
+
 /* A byte-level I2C bus of targets. Each call happens at the current simulated time. */
 typedef struct {
   void *ctx;
-  /* Address phase (START or repeated START + address): true = a target ACKed. */
-  bool (*start)(void *ctx, uint8_t addr7, bool read);
+  /* Address phase (START or repeated START + address). */
+  avrh_i2c_answer_t (*start)(void *ctx, uint8_t addr7, bool read);
   /* Master writes a byte: true = ACK. */
   bool (*write)(void *ctx, uint8_t byte);
   /* Master reads a byte; ack = the master will ACK it (more bytes follow). */
@@ -39,7 +48,7 @@ typedef struct {
 
 typedef struct {
   uint64_t starts, addr_nacks, bytes_written, bytes_read, stops;
-  uint64_t twsr_fixups, twint_clears;
+  uint64_t twsr_fixups, twint_clears, stuck_reads;
 } avrh_twi_stats_t;
 
 typedef struct {
@@ -50,6 +59,7 @@ typedef struct {
   bool addr_write_phase; /* SLA+W sent, no data byte yet: the workaround-1 window */
   bool started;     /* an address went out since the last STOP */
   bool in_transfer; /* ... and a target ACKed it */
+  bool stuck;       /* a target holds SDA low: TWINT hidden */
   avrh_twi_stats_t stats;
 } avrh_twi_t;
 

@@ -15,16 +15,19 @@ constexpr uint8_t kSensorAddr = 0x68;
 struct FakeBus {
   uint8_t reg_ptr = 0;
   bool selected = false, expect_ptr = false;
+  bool others_hold_sda = false;  // any other address: SDA held low
   std::string log;
   int transactions = 0;
 
-  static bool start(void *ctx, uint8_t addr7, bool read) {
+  static avrh_i2c_answer_t start(void *ctx, uint8_t addr7, bool read) {
     auto *b = static_cast<FakeBus *>(ctx);
     b->selected = addr7 == kSensorAddr;
     b->expect_ptr = !read;
     if (b->log.size() < 200)
       b->log += std::string(read ? "R" : "W") + (b->selected ? "+" : "-");
-    return b->selected;
+    if (!b->selected && b->others_hold_sda)
+      return AVRH_I2C_STUCK;
+    return b->selected ? AVRH_I2C_ACK : AVRH_I2C_NACK;
   }
   static bool write(void *ctx, uint8_t byte) {
     auto *b = static_cast<FakeBus *>(ctx);
@@ -53,11 +56,12 @@ class Harness : public ::testing::Test {
   bool opened = false;
 
   void SetUp() override { open(false); }
-  void open(bool stock_twi) {
+  void open(bool stock_twi, bool others_hold_sda = false) {
     if (opened)
       avrh_machine_close(&m);
     opened = false;
     fake = FakeBus{};
+    fake.others_hold_sda = others_hold_sda;
     avrh_config_t cfg{};
     cfg.stock_twi = stock_twi;
     cfg.elf_path = HARNESS_FW_ELF;
@@ -105,6 +109,15 @@ TEST_F(Harness, StockSimavrTwiBreaksAPolledMaster) {
   ASSERT_NE(out.find('T'), std::string::npos) << out;
   EXPECT_NE(out.substr(out.find('T'), 3), "T00") << out;
   EXPECT_EQ(m.twi.stats.twsr_fixups, 0u);
+}
+
+TEST_F(Harness, StuckBusEndsInTheFirmwareTimeout) {
+  open(false, true);  // the probe of 0x50 meets SDA held low
+  run_s(0.3);
+  std::string out = take_uart();
+  // twi_wait() gave up (0xff) on the probe; the later reads of 0x68 still work.
+  EXPECT_NE(out.find("T00ffb2b5b8bbbec1\n"), std::string::npos) << out;
+  EXPECT_GT(m.twi.stats.stuck_reads, 1000u);
 }
 
 TEST_F(Harness, PwmPinsGiveValveDuties) {
