@@ -25,3 +25,15 @@ target_compile_definitions(avr_harness_tests PRIVATE
   HARNESS_FW_MAP="${CMAKE_CURRENT_SOURCE_DIR}/fw/harness_fw.map")
 set_target_properties(avr_harness_tests PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${EXO_BUILD_ROOT}/tests")
 gtest_discover_tests(avr_harness_tests)
+
+if(TARGET avrh_bench)
+  add_executable(avr_bench_bridge_tests bench_bridge_test.cpp)
+  add_dependencies(avr_bench_bridge_tests avr_harness_fw)
+  target_link_libraries(avr_bench_bridge_tests PRIVATE avrh_bench GTest::gtest_main)
+  target_compile_definitions(avr_bench_bridge_tests PRIVATE
+    HARNESS_FW_ELF="${HARNESS_FW_ELF}"
+    HARNESS_FW_MAP="${CMAKE_CURRENT_SOURCE_DIR}/fw/harness_fw.map")
+  set_target_properties(avr_bench_bridge_tests PROPERTIES
+    RUNTIME_OUTPUT_DIRECTORY "${EXO_BUILD_ROOT}/tests")
+  gtest_discover_tests(avr_bench_bridge_tests)
+endif()
