@@ -27,6 +27,7 @@ typedef struct {
   /* firmware -> world */
   uint16_t pwm_duty[HAL_PWM_CHANNELS]; /* 0.01 % units, as last set */
   uint16_t pwm_freq_hz;
+  uint16_t tick_rate_hz;               /* as given to hal_tick_start() */
   const uint8_t *uart_tx;              /* bytes the firmware queued since the last tick */
   uint16_t uart_tx_len;
   /* world -> firmware */
@@ -54,6 +55,17 @@ void hal_sim_attach(const sim_backend_t *backend);
 /* Test hooks: the reset cause the next hal_init() reports, and the EEPROM image. */
 void hal_sim_set_reset_cause(hal_reset_cause_t cause);
 uint8_t *hal_sim_eeprom_image(void);
+/* Test hooks: what the MCU side holds now. */
+uint16_t hal_sim_pwm_duty(uint8_t channel);
+uint16_t hal_sim_pwm_freq_hz(void);
+bool hal_sim_led(void);
+uint32_t hal_sim_watchdog_kicks(void);
+int hal_sim_critical_depth(void);
+
+/* The socket backend (backend_socket.c, host-in-the-loop issue) provides this; hal/sim refers
+ * to it weakly, so a build without it still links (and hal_init() reports the missing
+ * backend). Returns NULL when the socket cannot be opened. */
+const sim_backend_t *hal_sim_socket_backend(const char *path);
 
 #ifdef __cplusplus
 }

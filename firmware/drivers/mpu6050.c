@@ -1,0 +1,99 @@
+#include "drivers/mpu6050.h"
+
+#include <string.h>
+
+enum {
+  REG_SMPLRT_DIV = 0x19,
+  REG_CONFIG = 0x1A,
+  REG_GYRO_CONFIG = 0x1B,
+  REG_ACCEL_CONFIG = 0x1C,
+  REG_ACCEL_XOUT_H = 0x3B,
+  REG_PWR_MGMT_1 = 0x6B,
+  REG_WHO_AM_I = 0x75,
+};
+
+#define PWR_RESET 0x80u
+#define PWR_CLOCK_PLL_GYRO_X 0x01u
+#define G0_M_S2 9.80665f
+#define DEG_TO_RAD 0.017453293f
+
+/* Datasheet sensitivities, LSB per deg/s, of the four gyro ranges. */
+static const float gyro_lsb_per_dps[4] = {131.0f, 65.5f, 32.8f, 16.4f};
+
+static sensor_status_t write_reg(const mpu6050_t *dev, uint8_t reg, uint8_t value) {
+  uint8_t frame[2] = {reg, value};
+  return (sensor_status_t)hal_i2c_transfer(dev->addr, frame, 2, 0, 0);
+}
+
+static sensor_status_t read_regs(const mpu6050_t *dev, uint8_t reg, uint8_t *out, uint8_t n) {
+  return (sensor_status_t)hal_i2c_transfer(dev->addr, &reg, 1, out, n);
+}
+
+/* Writes a register and reads it back: a device that ignores writes is not configured. */
+static sensor_status_t write_verified(const mpu6050_t *dev, uint8_t reg, uint8_t value) {
+  uint8_t back = 0;
+  sensor_status_t st = write_reg(dev, reg, value);
+  if (st == SENSOR_OK) st = read_regs(dev, reg, &back, 1);
+  if (st == SENSOR_OK && back != value) st = SENSOR_ID_MISMATCH;
+  return st;
+}
+
+sensor_status_t mpu6050_probe(mpu6050_t *dev, uint8_t addr) {
+  memset(dev, 0, sizeof *dev);
+  dev->addr = addr;
+  uint8_t who = 0;
+  sensor_status_t st = read_regs(dev, REG_WHO_AM_I, &who, 1);
+  if (st != SENSOR_OK) return st;
+  return who == MPU6050_WHO_AM_I_VALUE ? SENSOR_OK : SENSOR_ID_MISMATCH;
+}
+
+sensor_status_t mpu6050_reset(mpu6050_t *dev) { return write_reg(dev, REG_PWR_MGMT_1, PWR_RESET); }
+
+/* Full-scale selector (bits 4:3) for a range; the smallest range that holds `wanted`. */
+static uint8_t range_code(uint16_t wanted, uint16_t smallest) {
+  uint8_t code = 0;
+  while (code < 3 && (uint16_t)(smallest << code) < wanted) code++;
+  return code;
+}
+
+sensor_status_t mpu6050_configure(mpu6050_t *dev, const mpu6050_config_t *cfg) {
+  uint8_t dlpf = cfg->dlpf_cfg > 6 ? 6 : cfg->dlpf_cfg;
+  uint16_t base_hz = dlpf == 0 ? 8000u : 1000u;
+  uint16_t rate = cfg->sample_rate_hz ? cfg->sample_rate_hz : 1u;
+  uint16_t div = rate >= base_hz ? 0u : (uint16_t)(base_hz / rate - 1u);
+  if (div > 255u) div = 255u;
+  uint8_t gcode = range_code(cfg->gyro_range_dps, 250);
+  uint8_t acode = range_code(cfg->accel_range_g, 2);
+  sensor_status_t st = write_verified(dev, REG_PWR_MGMT_1, PWR_CLOCK_PLL_GYRO_X);
+  if (st == SENSOR_OK) st = write_verified(dev, REG_SMPLRT_DIV, (uint8_t)div);
+  if (st == SENSOR_OK) st = write_verified(dev, REG_CONFIG, dlpf);
+  if (st == SENSOR_OK) st = write_verified(dev, REG_GYRO_CONFIG, (uint8_t)(gcode << 3));
+  if (st == SENSOR_OK) st = write_verified(dev, REG_ACCEL_CONFIG, (uint8_t)(acode << 3));
+  if (st != SENSOR_OK) return st;
+  dev->accel_scale = (float)(2u << acode) * G0_M_S2 / 32768.0f;
+  dev->gyro_scale = DEG_TO_RAD / gyro_lsb_per_dps[gcode];
+  dev->frozen_reads = cfg->frozen_reads;
+  dev->same_count = 0;
+  return SENSOR_OK;
+}
+
+static int16_t be16(const uint8_t *p) { return (int16_t)(((uint16_t)p[0] << 8) | p[1]); }
+
+sensor_status_t mpu6050_read(mpu6050_t *dev, mpu6050_sample_t *out) {
+  uint8_t raw[14];
+  sensor_status_t st = read_regs(dev, REG_ACCEL_XOUT_H, raw, sizeof raw);
+  if (st != SENSOR_OK) return st;
+  if (memcmp(raw, dev->last, sizeof raw) == 0) {
+    if (dev->same_count < 0xFFFFu) dev->same_count++;
+  } else {
+    dev->same_count = 0;
+    memcpy(dev->last, raw, sizeof raw);
+  }
+  for (uint8_t i = 0; i < 3; ++i) {
+    out->accel_m_s2[i] = (float)be16(raw + 2 * i) * dev->accel_scale;
+    out->gyro_rad_s[i] = (float)be16(raw + 8 + 2 * i) * dev->gyro_scale;
+  }
+  out->temp_c = (float)be16(raw + 6) / 340.0f + 36.53f;
+  if (dev->frozen_reads && dev->same_count >= dev->frozen_reads) return SENSOR_FROZEN;
+  return SENSOR_OK;
+}

@@ -1,0 +1,45 @@
+/*
+ * MPU6050 driver on the HAL: probe (WHO_AM_I = 0x68), reset, configure (PLL clock, sample-rate
+ * divider, DLPF, full-scale ranges, verified by read-back), and one 14-byte burst from
+ * ACCEL_XOUT_H scaled to SI. A burst identical to the previous one `frozen_reads` times in a
+ * row is frozen data (a live sensor's noise changes the low bits every sample).
+ */
+#ifndef EXO_MPU6050_H
+#define EXO_MPU6050_H
+
+#include <stdint.h>
+
+#include "drivers/sensor_status.h"
+
+#define MPU6050_WHO_AM_I_VALUE 0x68u
+
+typedef struct {
+  uint8_t dlpf_cfg;        /* 0..6 */
+  uint16_t sample_rate_hz; /* output data rate; 1 kHz / (1 + SMPLRT_DIV) with the DLPF on */
+  uint16_t gyro_range_dps; /* 250, 500, 1000, 2000 */
+  uint8_t accel_range_g;   /* 2, 4, 8, 16 */
+  uint16_t frozen_reads;
+} mpu6050_config_t;
+
+typedef struct {
+  float accel_m_s2[3]; /* specific force, sensor frame */
+  float gyro_rad_s[3];
+  float temp_c;
+} mpu6050_sample_t;
+
+typedef struct {
+  uint8_t addr;
+  float accel_scale; /* m/s^2 per LSB */
+  float gyro_scale;  /* rad/s per LSB */
+  uint16_t frozen_reads;
+  uint16_t same_count;
+  uint8_t last[14];
+} mpu6050_t;
+
+sensor_status_t mpu6050_probe(mpu6050_t *dev, uint8_t addr);
+/* Device reset; wait 100 ms (in ticks: never block the loop) before configure. */
+sensor_status_t mpu6050_reset(mpu6050_t *dev);
+sensor_status_t mpu6050_configure(mpu6050_t *dev, const mpu6050_config_t *cfg);
+sensor_status_t mpu6050_read(mpu6050_t *dev, mpu6050_sample_t *out);
+
+#endif /* EXO_MPU6050_H */

@@ -1,0 +1,21 @@
+/* TCA9548A I2C multiplexer: one control byte, bit n routes channel n; effective after STOP. */
+#ifndef EXO_TCA9548A_H
+#define EXO_TCA9548A_H
+
+#include <stdbool.h>
+#include <stdint.h>
+
+#include "drivers/sensor_status.h"
+
+typedef struct {
+  uint8_t addr;
+  uint8_t control; /* last control byte written and verified */
+  bool known;      /* false after an error: the next select writes again */
+} tca9548a_t;
+
+void tca9548a_init(tca9548a_t *mux, uint8_t addr);
+/* Routes exactly one channel (0..7); writes only when it changes; verifies by reading back. */
+sensor_status_t tca9548a_select(tca9548a_t *mux, uint8_t channel);
+sensor_status_t tca9548a_deselect(tca9548a_t *mux);
+
+#endif /* EXO_TCA9548A_H */

@@ -1,0 +1,31 @@
+#include "bench_rig.h"
+
+#include "exo_params.h"
+
+static const uint8_t imu_channel[BENCH_IMUS] = {
+    (uint8_t)EXO_SENSORS_IMU_MUX_CHANNEL_0, (uint8_t)EXO_SENSORS_IMU_MUX_CHANNEL_1,
+    (uint8_t)EXO_SENSORS_IMU_MUX_CHANNEL_2, (uint8_t)EXO_SENSORS_IMU_MUX_CHANNEL_3};
+static const uint8_t prs_channel[BENCH_PRS] = {(uint8_t)EXO_SENSORS_PRS_MUX_CHANNEL_0,
+                                               (uint8_t)EXO_SENSORS_PRS_MUX_CHANNEL_1,
+                                               (uint8_t)EXO_SENSORS_PRS_MUX_CHANNEL_2};
+
+void bench_rig_init(bench_rig_t *rig) {
+  bench_bus_init(&rig->bus, EXO_SENSORS_MUX_ADDR);
+  rig->bus.bus_hz = EXO_SENSORS_I2C_HZ;
+  for (int i = 0; i < BENCH_IMUS; ++i) {
+    mpu6050_model_init(&rig->imu[i]);
+    bench_device_t d = mpu6050_model_device(&rig->imu[i], EXO_SENSORS_MPU_ADDR, (int8_t)imu_channel[i]);
+    bench_bus_add(&rig->bus, &d);
+  }
+  for (int i = 0; i < BENCH_PRS; ++i) {
+    mprls_model_init(&rig->prs[i], EXO_SENSORS_MPRLS_P_MIN_PA, EXO_SENSORS_MPRLS_P_MAX_PA,
+                     EXO_SENSORS_MPRLS_P_REF_PA, EXO_SENSORS_MPRLS_CONVERSION_US);
+    bench_device_t d = mprls_model_device(&rig->prs[i], EXO_SENSORS_MPRLS_ADDR, (int8_t)prs_channel[i]);
+    bench_bus_add(&rig->bus, &d);
+  }
+}
+
+void bench_rig_advance(bench_rig_t *rig, uint64_t now_us) {
+  for (int i = 0; i < BENCH_IMUS; ++i) mpu6050_model_advance(&rig->imu[i], now_us);
+  for (int i = 0; i < BENCH_PRS; ++i) mprls_model_advance(&rig->prs[i], now_us);
+}

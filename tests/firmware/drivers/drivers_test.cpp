@@ -1,0 +1,271 @@
+// The sensor and valve drivers against the bench device models, fault by fault.
+#include <cmath>
+
+#include "bench_fixture.hpp"
+
+extern "C" {
+#include "drivers/mprls.h"
+#include "drivers/mpu6050.h"
+#include "drivers/tca9548a.h"
+#include "drivers/valves.h"
+#include "exo_params.h"
+}
+
+namespace {
+
+const mpu6050_config_t kImuConfig = {3, 500, 500, 2, 5};
+
+class Drivers : public BenchTest {
+ protected:
+  void SetUp() override {
+    BenchTest::SetUp();
+    tca9548a_init(&mux, 0x70);
+  }
+  sensor_status_t bring_up_imu(uint8_t ch, mpu6050_t* dev) {
+    sensor_status_t st = tca9548a_select(&mux, ch);
+    if (st == SENSOR_OK) st = mpu6050_probe(dev, 0x68);
+    if (st == SENSOR_OK) st = mpu6050_reset(dev);
+    if (st == SENSOR_OK) {
+      wait_us(100000);
+      st = mpu6050_configure(dev, &kImuConfig);
+    }
+    return st;
+  }
+  tca9548a_t mux;
+};
+
+}  // namespace
+
+TEST_F(Drivers, MuxSelectWritesOnceAndVerifies) {
+  ASSERT_EQ(tca9548a_select(&mux, 3), SENSOR_OK);
+  EXPECT_EQ(rig().bus.mux_control, 0x08);
+  uint32_t n = rig().bus.transactions;
+  ASSERT_EQ(tca9548a_select(&mux, 3), SENSOR_OK);
+  EXPECT_EQ(rig().bus.transactions, n);  // unchanged: no bus traffic
+  ASSERT_EQ(tca9548a_deselect(&mux), SENSOR_OK);
+  EXPECT_EQ(rig().bus.mux_control, 0x00);
+  EXPECT_EQ(tca9548a_select(&mux, 8), SENSOR_BUS_ERROR);
+}
+
+TEST_F(Drivers, MuxFaultsAreReported) {
+  rig().bus.mux_faults.absent = true;
+  EXPECT_EQ(tca9548a_select(&mux, 1), SENSOR_ADDR_NACK);
+  rig().bus.mux_faults = {};
+  rig().bus.mux_faults.data_nack = true;
+  EXPECT_EQ(tca9548a_select(&mux, 1), SENSOR_DATA_NACK);
+}
+
+TEST_F(Drivers, Mpu6050ConfiguresTheModel) {
+  mpu6050_t dev;
+  ASSERT_EQ(bring_up_imu(2, &dev), SENSOR_OK);
+  const mpu6050_model_t& m = rig().imu[2];
+  EXPECT_EQ(m.resets, 1u);
+  EXPECT_EQ(m.regs[0x6B], 0x01);  // awake, PLL on gyro X
+  EXPECT_EQ(m.regs[0x1A], 3);
+  EXPECT_EQ(m.regs[0x19], 1);     // 1 kHz / 2 = 500 Hz
+  EXPECT_EQ(m.regs[0x1B], 1 << 3);  // +-500 deg/s
+  EXPECT_EQ(m.regs[0x1C], 0);       // +-2 g
+  EXPECT_DOUBLE_EQ(mpu6050_model_rate_hz(&m), 500.0);
+}
+
+TEST_F(Drivers, Mpu6050BurstScalesToSi) {
+  mpu6050_t dev;
+  ASSERT_EQ(bring_up_imu(1, &dev), SENSOR_OK);
+  mpu6050_model_t& m = rig().imu[1];
+  m.accel_m_s2[0] = 3.0;
+  m.accel_m_s2[1] = -9.0;
+  m.accel_m_s2[2] = 1.5;
+  m.gyro_rad_s[0] = 0.5;
+  m.gyro_rad_s[1] = -1.0;
+  m.gyro_rad_s[2] = 2.0;
+  m.temp_c = 30.0;
+  wait_us(200000);  // the 44 Hz DLPF settles
+  mpu6050_sample_t s;
+  ASSERT_EQ(mpu6050_read(&dev, &s), SENSOR_OK);
+  EXPECT_NEAR(s.accel_m_s2[0], 3.0, 0.002);
+  EXPECT_NEAR(s.accel_m_s2[1], -9.0, 0.002);
+  EXPECT_NEAR(s.accel_m_s2[2], 1.5, 0.002);
+  EXPECT_NEAR(s.gyro_rad_s[0], 0.5, 0.0005);
+  EXPECT_NEAR(s.gyro_rad_s[1], -1.0, 0.0005);
+  EXPECT_NEAR(s.gyro_rad_s[2], 2.0, 0.0005);
+  EXPECT_NEAR(s.temp_c, 30.0, 0.01);
+}
+
+TEST_F(Drivers, Mpu6050AbsentIsAnAddressNack) {
+  rig().imu[0].faults.absent = true;
+  mpu6050_t dev;
+  EXPECT_EQ(bring_up_imu(0, &dev), SENSOR_ADDR_NACK);
+}
+
+TEST_F(Drivers, Mpu6050WhoAmIMismatch) {
+  rig().imu[3].who_am_i = 0x72;
+  mpu6050_t dev;
+  EXPECT_EQ(bring_up_imu(3, &dev), SENSOR_ID_MISMATCH);
+}
+
+TEST_F(Drivers, Mpu6050DataNackDuringConfiguration) {
+  rig().imu[0].faults.data_nack = true;
+  mpu6050_t dev;
+  EXPECT_EQ(bring_up_imu(0, &dev), SENSOR_DATA_NACK);
+}
+
+TEST_F(Drivers, Mpu6050HeldBusTimesOutWithinTheBound) {
+  mpu6050_t dev;
+  ASSERT_EQ(bring_up_imu(0, &dev), SENSOR_OK);
+  rig().imu[0].faults.held_low = true;
+  mpu6050_sample_t s;
+  uint32_t t0 = hal_micros();
+  EXPECT_EQ(mpu6050_read(&dev, &s), SENSOR_TIMEOUT);
+  EXPECT_LE(hal_micros() - t0, HAL_I2C_TIMEOUT_US);
+}
+
+TEST_F(Drivers, Mpu6050FrozenDataIsDetected) {
+  mpu6050_t dev;
+  ASSERT_EQ(bring_up_imu(0, &dev), SENSOR_OK);
+  mpu6050_model_t& m = rig().imu[0];
+  mpu6050_sample_t s;
+  for (int i = 0; i < 20; ++i) {  // live data: the world's noise changes the low bits
+    m.gyro_rad_s[2] = 0.001 * (i % 7);
+    m.accel_m_s2[0] = 0.01 * (i % 5);
+    wait_us(5000);
+    ASSERT_EQ(mpu6050_read(&dev, &s), SENSOR_OK) << i;
+  }
+  m.faults.frozen = true;
+  sensor_status_t st = SENSOR_OK;
+  int reads = 0;
+  for (; reads < 20 && st == SENSOR_OK; ++reads) {
+    m.gyro_rad_s[2] = 0.001 * (reads % 7);
+    wait_us(5000);
+    st = mpu6050_read(&dev, &s);
+  }
+  EXPECT_EQ(st, SENSOR_FROZEN);
+  EXPECT_LE(reads, kImuConfig.frozen_reads + 2);
+}
+
+namespace {
+class Mprls : public Drivers {
+ protected:
+  void SetUp() override {
+    Drivers::SetUp();
+    ASSERT_EQ(tca9548a_select(&mux, 5), SENSOR_OK);
+    mprls_init(&dev, 0x18, 0.0f, 172368.93f, 0.0f, 10);
+  }
+  // One conversion, read at least the conversion time later, as the main loop schedules it.
+  sensor_status_t convert(float* p) {
+    sensor_status_t st = mprls_trigger(&dev);
+    if (st != SENSOR_OK) return st;
+    wait_us(EXO_SENSORS_MPRLS_CONVERSION_US);
+    return mprls_read(&dev, p);
+  }
+  mprls_t dev;
+};
+}  // namespace
+
+TEST_F(Mprls, TransferFunctionGivesGaugePascal) {
+  for (double p_in : {0.0, 12345.0, 80000.0, 150000.0}) {
+    rig().prs[1].pressure_pa = p_in;
+    float p = -1.0f;
+    ASSERT_EQ(convert(&p), SENSOR_OK);
+    EXPECT_NEAR(p, p_in, 0.02) << p_in;  // 24 bits over 172 kPa: 0.013 Pa per count
+  }
+}
+
+TEST_F(Mprls, ReadingBeforeTheConversionEndsIsBusy) {
+  float p;
+  ASSERT_EQ(mprls_trigger(&dev), SENSOR_OK);
+  wait_us(1000);
+  EXPECT_EQ(mprls_read(&dev, &p), SENSOR_BUSY);
+}
+
+TEST_F(Mprls, StatusFlagsAreFaults) {
+  float p;
+  rig().prs[1].integrity_fail = true;
+  EXPECT_EQ(convert(&p), SENSOR_INTEGRITY);
+  rig().prs[1].integrity_fail = false;
+  rig().prs[1].saturation = true;
+  EXPECT_EQ(convert(&p), SENSOR_SATURATION);
+}
+
+TEST_F(Mprls, BusFaults) {
+  float p;
+  rig().prs[1].faults.absent = true;
+  EXPECT_EQ(convert(&p), SENSOR_ADDR_NACK);
+  rig().prs[1].faults = {};
+  rig().prs[1].faults.data_nack = true;
+  EXPECT_EQ(convert(&p), SENSOR_DATA_NACK);
+  rig().prs[1].faults = {};
+  rig().prs[1].faults.held_low = true;
+  uint32_t t0 = hal_micros();
+  EXPECT_EQ(convert(&p), SENSOR_TIMEOUT);
+  EXPECT_LE(hal_micros() - t0, HAL_I2C_TIMEOUT_US + EXO_SENSORS_MPRLS_CONVERSION_US);
+}
+
+TEST_F(Mprls, FrozenOutputIsDetected) {
+  float p;
+  sensor_status_t st = SENSOR_OK;
+  for (int i = 0; i < 5; ++i) {
+    rig().prs[1].pressure_pa = 1000.0 + i;
+    ASSERT_EQ(convert(&p), SENSOR_OK);
+  }
+  rig().prs[1].faults.frozen = true;
+  int n = 0;
+  for (; n < 30 && st == SENSOR_OK; ++n) {
+    rig().prs[1].pressure_pa = 2000.0 + n;
+    st = convert(&p);
+  }
+  EXPECT_EQ(st, SENSOR_FROZEN);
+  EXPECT_LE(n, 12);
+}
+
+namespace {
+const valves_shape_t kShape = {0.02f, 0.05f, 1.0f};
+}
+
+TEST_F(Drivers, ValvesStartInTheSafeState) {
+  valves_init(25);
+  EXPECT_EQ(hal_sim_pwm_freq_hz(), 25u);
+  for (uint8_t c = 0; c < 3; ++c) {
+    EXPECT_EQ(hal_sim_pwm_duty(c), 0u);
+    EXPECT_EQ(hal_sim_pwm_duty(3 + c), HAL_PWM_DUTY_FULL);
+  }
+}
+
+TEST_F(Drivers, ValveDemandOpensOnlyOneValveOfAChamber) {
+  valves_init(25);
+  const float demand[3] = {0.5f, -1.0f, 0.01f};
+  valves_apply(demand, &kShape);
+  EXPECT_GT(hal_sim_pwm_duty(0), 0u);
+  EXPECT_EQ(hal_sim_pwm_duty(3), 0u);
+  EXPECT_EQ(hal_sim_pwm_duty(1), 0u);
+  EXPECT_EQ(hal_sim_pwm_duty(4), HAL_PWM_DUTY_FULL);  // exact 100 %
+  EXPECT_EQ(hal_sim_pwm_duty(2), 0u);                  // inside the deadband: both closed
+  EXPECT_EQ(hal_sim_pwm_duty(5), 0u);
+  uint16_t duty[6];
+  valves_get(duty);
+  for (uint8_t c = 0; c < 3; ++c) EXPECT_TRUE(duty[c] == 0 || duty[3 + c] == 0);
+}
+
+TEST_F(Drivers, ValveDutyShape) {
+  EXPECT_EQ(valves_duty(0.0f, &kShape), 0u);
+  EXPECT_EQ(valves_duty(0.0199f, &kShape), 0u);
+  EXPECT_EQ(valves_duty(0.02f, &kShape), 500u);  // duty_min
+  EXPECT_EQ(valves_duty(1.0f, &kShape), HAL_PWM_DUTY_FULL);
+  EXPECT_EQ(valves_duty(7.0f, &kShape), HAL_PWM_DUTY_FULL);
+  EXPECT_EQ(valves_duty(NAN, &kShape), 0u);
+  uint16_t prev = 0;
+  for (float m = 0.02f; m <= 1.0f; m += 0.01f) {  // monotonic
+    uint16_t d = valves_duty(m, &kShape);
+    EXPECT_GE(d, prev);
+    prev = d;
+  }
+}
+
+TEST_F(Drivers, NonFiniteDemandVentsThatChamber) {
+  valves_init(25);
+  const float demand[3] = {NAN, INFINITY, -INFINITY};
+  valves_apply(demand, &kShape);
+  for (uint8_t c = 0; c < 3; ++c) {
+    EXPECT_EQ(hal_sim_pwm_duty(c), 0u);
+    EXPECT_EQ(hal_sim_pwm_duty(3 + c), HAL_PWM_DUTY_FULL);
+  }
+}
