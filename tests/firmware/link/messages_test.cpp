@@ -1,0 +1,84 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+
+#include "link/messages.h"
+#include "vectors.hpp"
+
+using link_vectors::tohex;
+using link_vectors::unhex;
+
+static std::vector<std::string> find(const char *kind) {
+  for (const auto &row : link_vectors::read("messages.txt"))
+    if (row[0] == kind) return row;
+  ADD_FAILURE() << "no " << kind << " vector";
+  return {};
+}
+
+TEST(Messages, RefMatchesTheSharedVector) {
+  const auto row = find("ref");
+  ASSERT_EQ(row.size(), 15u);
+  float f[13];
+  for (int i = 0; i < 13; ++i) f[i] = std::stof(row[1 + i]);
+  reference_knot_t k = {f[0], {f[1], f[2], f[3]}, {f[4], f[5], f[6]}, {f[7], f[8], f[9]}, {f[10], f[11], f[12]}};
+  uint8_t out[MSG_REF_SIZE];
+  msg_ref_pack(&k, out);
+  EXPECT_EQ(tohex(out, sizeof out), row[14]);
+  reference_knot_t back = {};
+  ASSERT_TRUE(msg_ref_unpack(unhex(row[14]).data(), &back));
+  EXPECT_EQ(memcmp(&back, &k, sizeof k), 0);
+}
+
+TEST(Messages, RefWithANonFiniteFieldIsRejectedAndLeavesTheKnot) {
+  reference_knot_t k = {1.0f, {0, 0, 0}, {0, 0, 0}, {0, 0, 0}, {0, 0, 0}};
+  uint8_t buf[MSG_REF_SIZE];
+  for (int field = 0; field < 13; ++field) {
+    msg_ref_pack(&k, buf);
+    const float bad = field % 2 ? NAN : INFINITY;
+    memcpy(buf + 4 * field, &bad, 4);
+    reference_knot_t out = {7.0f, {7, 7, 7}, {7, 7, 7}, {7, 7, 7}, {7, 7, 7}};
+    EXPECT_FALSE(msg_ref_unpack(buf, &out)) << field;
+    EXPECT_EQ(out.t_s, 7.0f);
+  }
+}
+
+TEST(Messages, TelemetryMatchesTheSharedVector) {
+  const auto row = find("telemetry");
+  ASSERT_EQ(row.size(), 23u);
+  msg_telemetry_t t = {};
+  t.t_us = uint32_t(std::stoul(row[1]));
+  t.state = uint8_t(std::stoul(row[2]));
+  t.fault = uint8_t(std::stoul(row[3]));
+  for (int i = 0; i < 3; ++i) {
+    t.q[i] = std::stof(row[4 + i]);
+    t.q_d[i] = std::stof(row[7 + i]);
+    t.p_pa[i] = std::stof(row[10 + i]);
+  }
+  for (int i = 0; i < 6; ++i) t.duty[i] = uint16_t(std::stoul(row[13 + i]));
+  t.loop_us = uint16_t(std::stoul(row[19]));
+  t.ref_free = uint16_t(std::stoul(row[20]));
+  t.ref_gaps = uint16_t(std::stoul(row[21]));
+  uint8_t out[MSG_TELEMETRY_SIZE];
+  msg_telemetry_pack(&t, out);
+  EXPECT_EQ(tohex(out, sizeof out), row[22]);
+  msg_telemetry_t back = {};
+  msg_telemetry_unpack(out, &back);
+  EXPECT_EQ(back.t_us, t.t_us);
+  EXPECT_EQ(back.p_pa[2], t.p_pa[2]);
+  EXPECT_EQ(back.duty[5], t.duty[5]);
+  EXPECT_EQ(back.ref_gaps, t.ref_gaps);
+}
+
+TEST(Messages, FlowMatchesTheSharedVector) {
+  const auto row = find("flow");
+  ASSERT_EQ(row.size(), 8u);
+  msg_flow_t f = {uint16_t(std::stoul(row[1])), uint16_t(std::stoul(row[2])), uint16_t(std::stoul(row[3])),
+                  uint16_t(std::stoul(row[4])), uint16_t(std::stoul(row[5])), uint16_t(std::stoul(row[6]))};
+  uint8_t out[MSG_FLOW_SIZE];
+  msg_flow_pack(&f, out);
+  EXPECT_EQ(tohex(out, sizeof out), row[7]);
+  msg_flow_t back = {};
+  msg_flow_unpack(out, &back);
+  EXPECT_EQ(memcmp(&back, &f, sizeof f), 0);
+}
