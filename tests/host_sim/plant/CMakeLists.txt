@@ -1,0 +1,5 @@
+file(GLOB tests CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp")
+add_executable(plant_tests ${tests})
+target_link_libraries(plant_tests PRIVATE exo_plant GTest::gtest_main)
+set_target_properties(plant_tests PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${EXO_BUILD_ROOT}/tests")
+gtest_discover_tests(plant_tests)
