@@ -12,7 +12,7 @@ endif()
 
 add_library(avrh STATIC avrh_elf.c avrh_profile.c avrh_twi.c avrh_uart.c avrh_pwm.c
                         avrh_machine.c
-                        avrh_report.c)
+                        avrh_report.c avrh_pty.c)
 target_include_directories(avrh PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
 target_link_libraries(avrh PUBLIC PkgConfig::SIMAVR PkgConfig::LIBELF)
 target_compile_options(avrh PRIVATE -Wall -Wextra -Werror)

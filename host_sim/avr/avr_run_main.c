@@ -3,12 +3,15 @@
  * NACKed), USART0 output to stdout, the cycle budget to stderr (and JSON with --json).
  * A smoke run of an image and of its fault path; the closed loop is avr_hil.
  *
- *   avr_run ELF [--seconds S] [--warmup S] [--map phases.map] [--json out.json]
+ *   avr_run ELF [--seconds S] [--warmup S] [--map phases.map] [--json out.json] [--pty-link]
+ *
+ * --pty-link puts USART0 on a pseudo-terminal (its path on stderr) paced to the wall clock.
  */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include "avrh_pty.h"
 #include "avrh_report.h"
 
 static avrh_i2c_answer_t nobody(void *ctx, uint8_t addr7, bool read) {
@@ -30,7 +33,8 @@ static uint8_t idle_bus(void *ctx, bool ack) {
 static void no_stop(void *ctx) { (void)ctx; }
 
 static int usage(void) {
-  fprintf(stderr, "usage: avr_run ELF [--seconds S] [--warmup S] [--map FILE] [--json FILE]\n");
+  fprintf(stderr, "usage: avr_run ELF [--seconds S] [--warmup S] [--map FILE] [--json FILE]"
+                  " [--pty-link]\n");
   return 2;
 }
 
@@ -55,6 +59,7 @@ int main(int argc, char **argv) {
                        .bus = {NULL, nobody, nack, idle_bus, no_stop}};
   double seconds = 1.0, warmup = 0.0;
   const char *json = NULL;
+  bool use_pty = false;
   for (int i = 1; i < argc; i++) {
     bool more = i + 1 < argc;
     if (strcmp(argv[i], "--seconds") == 0 && more) {
@@ -65,6 +70,8 @@ int main(int argc, char **argv) {
         return usage();
     } else if (strcmp(argv[i], "--map") == 0 && more) {
       cfg.phase_map_path = argv[++i];
+    } else if (strcmp(argv[i], "--pty-link") == 0) {
+      use_pty = true;
     } else if (strcmp(argv[i], "--json") == 0 && more) {
       json = argv[++i];
     } else if (argv[i][0] != '-' && !cfg.elf_path) {
@@ -81,13 +88,26 @@ int main(int argc, char **argv) {
     fprintf(stderr, "avr_run: %s\n", err);
     return 1;
   }
+  avrh_pty_t pty = {.fd = -1};
+  if (use_pty) {
+    if (!avrh_pty_open(&pty, err, sizeof err)) {
+      fprintf(stderr, "avr_run: %s\n", err);
+      avrh_machine_close(&m);
+      return 1;
+    }
+    fprintf(stderr, "avr_run: USART0 on %s\n", pty.path);
+  }
   bool alive = avrh_machine_run_until(&m, (uint64_t)(warmup * AVRH_F_CPU));
   avrh_profile_clear_totals(&m.prof);
   uint64_t end = (uint64_t)((warmup + seconds) * AVRH_F_CPU);
   while (alive && avrh_machine_cycle(&m) < end) {
     alive = avrh_machine_run_until(&m, avrh_machine_cycle(&m) + AVRH_F_CPU / 100);
-    drain_uart(&m);
+    if (use_pty)
+      avrh_pty_pump(&pty, &m.uart, avrh_machine_time_s(&m));
+    else
+      drain_uart(&m);
   }
+  avrh_pty_close(&pty);
   fflush(stdout);
   avrh_report_t r;
   avrh_report_make(&m, &r);
