@@ -100,6 +100,12 @@ TEST_F(Harness, TwiTransactionsSeeCorrectStatusAndData) {
   EXPECT_GT(m.twi.stats.twint_clears, 300u);
 }
 
+TEST_F(Harness, InterruptDrivenMasterWorksToo) {
+  run_s(1.2);  // the program switches to its TWI_vect state machine at tick 200
+  std::string out = take_uart();
+  EXPECT_NE(out.find("I00b2b5b8bbbec1\n"), std::string::npos) << out;
+}
+
 TEST_F(Harness, StockSimavrTwiBreaksAPolledMaster) {
   open(true);  // the two simavr 1.6 bugs, unpatched
   run_s(0.3);

@@ -1,7 +1,7 @@
 /*
  * A small ATmega2560 program that exercises every part of the simavr harness the way the
  * real firmware will: a 200 Hz tick with sleep, a polled TWI master that checks every status
- * code, Timer3/Timer4 fast PWM on the valve pins, USART0 with an RX interrupt, soft-float work
+ * code (then, from tick 200, the same read interrupt-driven), Timer3/Timer4 fast PWM on the valve pins, USART0 with an RX interrupt, soft-float work
  * and a deep stack frame. Its function names follow the firmware's module prefixes so the
  * phase map can attribute them.
  */
@@ -27,6 +27,43 @@ volatile float control_out;
 uint16_t step_count;
 
 ISR(TIMER1_COMPA_vect) { tick_flag = 1; }
+
+/* Interrupt-driven register read (from tick IRQ_FROM_STEP on): the same transaction as
+ * sensor_read, one TWI state per interrupt, as an ISR-based HAL would do it. */
+#define IRQ_FROM_STEP 200
+#define TWCR_IRQ (_BV(TWINT) | _BV(TWEN) | _BV(TWIE))
+static volatile uint8_t irq_bytes[6], irq_index, irq_error, irq_busy;
+ISR(TWI_vect) {
+  uint8_t st = TWSR & 0xF8;
+  switch (st) {
+    case 0x08: TWDR = SENSOR_ADDR << 1; TWCR = TWCR_IRQ; break;
+    case 0x18: TWDR = 0x3B; TWCR = TWCR_IRQ; break;
+    case 0x28: TWCR = TWCR_IRQ | _BV(TWSTA); break;
+    case 0x10: TWDR = (SENSOR_ADDR << 1) | 1; TWCR = TWCR_IRQ; break;
+    case 0x40: TWCR = TWCR_IRQ | _BV(TWEA); break;
+    case 0x50:
+      irq_bytes[irq_index++] = TWDR;
+      TWCR = irq_index < sizeof irq_bytes - 1 ? TWCR_IRQ | _BV(TWEA) : TWCR_IRQ;
+      break;
+    case 0x58:
+      irq_bytes[irq_index++] = TWDR;
+      TWCR = _BV(TWINT) | _BV(TWEN) | _BV(TWSTO);
+      irq_busy = 0;
+      break;
+    default:
+      irq_error = st;
+      TWCR = _BV(TWINT) | _BV(TWEN) | _BV(TWSTO);
+      irq_busy = 0;
+  }
+}
+
+__attribute__((noinline)) void sensor_read_irq_start(void) {
+  if (irq_busy)
+    return;
+  irq_index = 0;
+  irq_busy = 1;
+  TWCR = TWCR_IRQ | _BV(TWSTA);
+}
 ISR(USART0_RX_vect) {
   rx_byte = UDR0;
   rx_have = 1;
@@ -139,10 +176,20 @@ __attribute__((noinline)) void link_poll(void) {
       uart_hex(sensor_bytes[i]);
     uart_putc('\n');
   }
+  if (step_count > IRQ_FROM_STEP && step_count % 50 == 25) {
+    uart_putc('I');
+    uart_hex(irq_error);
+    for (uint8_t i = 0; i < 6; i++)
+      uart_hex(irq_bytes[i]);
+    uart_putc('\n');
+  }
 }
 
 __attribute__((noinline)) void app_step(void) {
-  sensor_read(SENSOR_ADDR, 0x3B, sensor_bytes, sizeof sensor_bytes);
+  if (step_count < IRQ_FROM_STEP)
+    sensor_read(SENSOR_ADDR, 0x3B, sensor_bytes, sizeof sensor_bytes);
+  else
+    sensor_read_irq_start();
   control_compute();
   if (step_count == 10)
     control_deep_frame();
