@@ -19,15 +19,15 @@ target_compile_options(avrh PRIVATE -Wall -Wextra -Werror)
 set_target_properties(avrh PROPERTIES C_STANDARD 11 POSITION_INDEPENDENT_CODE ON)
 set(EXO_AVR_PHASE_MAP "${CMAKE_CURRENT_SOURCE_DIR}/phases.map" CACHE INTERNAL "")
 
-add_executable(avr_run avr_run_main.c)
-target_link_libraries(avr_run PRIVATE avrh)
-target_compile_options(avr_run PRIVATE -Wall -Wextra -Werror)
-target_compile_definitions(avr_run PRIVATE EXO_AVR_PHASE_MAP="${EXO_AVR_PHASE_MAP}")
-
 # The bridge to the bench's device models (host_sim/bench, exo_bench), once that part exists.
 if(EXISTS "${PROJECT_SOURCE_DIR}/host_sim/bench/bench_bus.h")
   add_library(avrh_bench STATIC avrh_bench.c)
   target_link_libraries(avrh_bench PUBLIC avrh exo_bench)
   target_compile_options(avrh_bench PRIVATE -Wall -Wextra -Werror)
   set_target_properties(avrh_bench PROPERTIES C_STANDARD 11)
+
+  add_executable(avr_run avr_run_main.c)
+  target_link_libraries(avr_run PRIVATE avrh_bench)
+  target_compile_options(avr_run PRIVATE -Wall -Wextra -Werror)
+  target_compile_definitions(avr_run PRIVATE EXO_AVR_PHASE_MAP="${EXO_AVR_PHASE_MAP}")
 endif()
