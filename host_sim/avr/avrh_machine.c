@@ -1,6 +1,7 @@
 /* The simulated MCU and the harness around it (see avrh_machine.h). */
 #include "avrh_machine.h"
 
+#include <stdarg.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -11,6 +12,13 @@
 static void sleep_not(avr_t *avr, avr_cycle_count_t how_long) {
   (void)avr;
   (void)how_long;
+}
+
+/* simavr's messages go to stderr (errors and warnings only): stdout may carry the UART. */
+static void log_to_stderr(avr_t *avr, const int level, const char *format, va_list ap) {
+  (void)avr;
+  if (level <= LOG_WARNING)
+    vfprintf(stderr, format, ap);
 }
 
 static uint16_t stack_pointer(const avr_t *avr) {
@@ -25,6 +33,7 @@ static void paint_stack(avrh_machine_t *m) {
 
 bool avrh_machine_open(avrh_machine_t *m, const avrh_config_t *cfg, char *err, unsigned errlen) {
   memset(m, 0, sizeof *m);
+  avr_global_logger_set(log_to_stderr);
   if (!avrh_elf_load(cfg->elf_path, &m->elf, err, errlen))
     return false;
   if (elf_read_firmware(cfg->elf_path, &m->fw) != 0) {
