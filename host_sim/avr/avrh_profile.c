@@ -139,8 +139,11 @@ uint64_t avrh_phase_busy(const avrh_phase_cycles_t *c) {
 static void close_step(avrh_profile_t *p) {
   avrh_profile_totals_t *t = &p->totals;
   uint64_t busy = avrh_phase_busy(&p->current);
-  for (int i = 0; i < AVRH_PHASE_COUNT; i++)
+  for (int i = 0; i < AVRH_PHASE_COUNT; i++) {
     t->sum.cycles[i] += p->current.cycles[i];
+    if (p->current.cycles[i] > t->max.cycles[i])
+      t->max.cycles[i] = p->current.cycles[i];
+  }
   t->sum.idle += p->current.idle;
   if (busy > t->worst_busy) {
     t->worst_busy = busy;

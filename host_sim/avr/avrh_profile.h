@@ -46,6 +46,7 @@ typedef struct {
   uint64_t worst_busy;          /* most non-idle cycles in one step */
   uint64_t worst_step;          /* its index since the profile started */
   avrh_phase_cycles_t worst;    /* that step, by phase */
+  avrh_phase_cycles_t max;      /* each phase's own largest step */
 } avrh_profile_totals_t;
 
 typedef struct {

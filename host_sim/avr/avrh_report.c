@@ -11,6 +11,8 @@ void avrh_report_make(const avrh_machine_t *m, avrh_report_t *r) {
   for (int i = 0; i < AVRH_PHASE_COUNT; i++) {
     r->cycles_per_step[i] = (double)t->sum.cycles[i] / n;
     r->busy_per_step += r->cycles_per_step[i];
+    r->worst_by_phase[i] = t->worst.cycles[i];
+    r->max_by_phase[i] = t->max.cycles[i];
   }
   r->idle_per_step = (double)t->sum.idle / n;
   double all = r->busy_per_step + r->idle_per_step;
@@ -27,15 +29,19 @@ void avrh_report_print(const avrh_report_t *r, FILE *out) {
   double period = r->busy_per_step + r->idle_per_step;
   fprintf(out, "AVR cycle budget (ATmega2560 @ 16 MHz, %llu steps at %.1f Hz)\n",
           (unsigned long long)r->steps, r->rate_hz);
-  fprintf(out, "| phase | cycles/step | us/step | share of period |\n|---|---|---|---|\n");
+  fprintf(out, "| phase | mean cycles/step | us/step | share of period | max in a step |"
+               " in the worst step |\n|---|---|---|---|---|---|\n");
   for (int i = 0; i < AVRH_PHASE_COUNT; i++)
-    fprintf(out, "| %s | %.0f | %.1f | %.1f %% |\n", avrh_phase_name((avrh_phase_t)i),
-            r->cycles_per_step[i], r->cycles_per_step[i] * 1e6 / AVRH_F_CPU,
-            period > 0 ? 100.0 * r->cycles_per_step[i] / period : 0.0);
-  fprintf(out, "| busy | %.0f | %.1f | %.1f %% |\n", r->busy_per_step,
+    fprintf(out, "| %s | %.0f | %.1f | %.1f %% | %llu | %llu |\n",
+            avrh_phase_name((avrh_phase_t)i), r->cycles_per_step[i],
+            r->cycles_per_step[i] * 1e6 / AVRH_F_CPU,
+            period > 0 ? 100.0 * r->cycles_per_step[i] / period : 0.0,
+            (unsigned long long)r->max_by_phase[i], (unsigned long long)r->worst_by_phase[i]);
+  fprintf(out, "| busy | %.0f | %.1f | %.1f %% | %llu | %llu |\n", r->busy_per_step,
           r->busy_per_step * 1e6 / AVRH_F_CPU,
-          period > 0 ? 100.0 * r->busy_per_step / period : 0.0);
-  fprintf(out, "| idle (sleep) | %.0f | %.1f | %.1f %% |\n", r->idle_per_step,
+          period > 0 ? 100.0 * r->busy_per_step / period : 0.0,
+          (unsigned long long)r->worst_cycles, (unsigned long long)r->worst_cycles);
+  fprintf(out, "| idle (sleep) | %.0f | %.1f | %.1f %% | | |\n", r->idle_per_step,
           r->idle_per_step * 1e6 / AVRH_F_CPU, 100.0 * r->idle_fraction);
   fprintf(out, "worst step: %llu cycles (%.1f us); CPU load %.1f %%\n",
           (unsigned long long)r->worst_cycles, (double)r->worst_cycles * 1e6 / AVRH_F_CPU,
@@ -55,8 +61,17 @@ bool avrh_report_write_json(const avrh_report_t *r, const char *path) {
     fprintf(f, "%s\"%s\": %.1f", i ? ", " : "", avrh_phase_name((avrh_phase_t)i),
             r->cycles_per_step[i]);
   fprintf(f, ", \"busy\": %.1f, \"idle\": %.1f},\n", r->busy_per_step, r->idle_per_step);
-  fprintf(f, "  \"worst_cycles\": %llu,\n  \"idle_fraction\": %.4f,\n",
-          (unsigned long long)r->worst_cycles, r->idle_fraction);
+  fprintf(f, "  \"worst_cycles\": %llu,\n  \"worst_step_cycles\": {",
+          (unsigned long long)r->worst_cycles);
+  for (int i = 0; i < AVRH_PHASE_COUNT; i++)
+    fprintf(f, "%s\"%s\": %llu", i ? ", " : "", avrh_phase_name((avrh_phase_t)i),
+            (unsigned long long)r->worst_by_phase[i]);
+  fprintf(f, "},\n  \"max_cycles_per_phase\": {");
+  for (int i = 0; i < AVRH_PHASE_COUNT; i++)
+    fprintf(f, "%s\"%s\": %llu", i ? ", " : "", avrh_phase_name((avrh_phase_t)i),
+            (unsigned long long)r->max_by_phase[i]);
+  fprintf(f, "},\n  \"idle_fraction\": %.4f,\n  \"cpu_load\": %.4f,\n", r->idle_fraction,
+          1.0 - r->idle_fraction);
   fprintf(f, "  \"peak_stack_bytes\": %u,\n  \"static_ram_bytes\": %u,\n  \"flash_bytes\": %u,\n",
           r->peak_stack_bytes, r->static_ram_bytes, r->flash_bytes);
   fprintf(f, "  \"f_cpu_hz\": %u\n}\n", AVRH_F_CPU);

@@ -21,6 +21,8 @@ typedef struct {
   double busy_per_step;                          /* sum of the above */
   double idle_per_step;
   uint64_t worst_cycles;                         /* busiest step, all phases */
+  uint64_t worst_by_phase[AVRH_PHASE_COUNT];     /* that step, by phase */
+  uint64_t max_by_phase[AVRH_PHASE_COUNT];       /* each phase's own largest step */
   double idle_fraction;                          /* idle / all cycles of the counted steps */
   uint32_t peak_stack_bytes;
   uint32_t static_ram_bytes;
