@@ -180,9 +180,19 @@ int main(int argc, char **argv) {
   }
   avrh_pty_close(&pty);
   fflush(stdout);
+  uint64_t now = avrh_machine_cycle(&m);
+  fprintf(stderr, "valve pins (inflate MCP PIP DIP, exhaust MCP PIP DIP):");
+  for (unsigned ch = 0; ch < AVRH_PWM_CHANNELS; ch++)
+    fprintf(stderr, " %.2f%%@%.1fHz", avrh_pwm_duty(&m.pwm, ch, now) / 100.0,
+            avrh_pwm_freq_hz(&m.pwm, ch, now, AVRH_F_CPU));
+  fprintf(stderr, "\nTWI: %llu addresses (%llu NACKed), %llu bytes written, %llu read\n",
+          (unsigned long long)m.twi.stats.starts, (unsigned long long)m.twi.stats.addr_nacks,
+          (unsigned long long)m.twi.stats.bytes_written,
+          (unsigned long long)m.twi.stats.bytes_read);
   avrh_report_t r;
   avrh_report_make(&m, &r);
   avrh_report_print(&r, stderr);
+  avrh_report_print_hot(&m, 12, stderr);
   if (!alive)
     fprintf(stderr, "avr_run: the core stopped at %.6f s (state %d)\n", avrh_machine_time_s(&m),
             avrh_machine_state(&m));

@@ -102,8 +102,12 @@ bool avrh_profile_init(avrh_profile_t *p, const avrh_elf_t *elf, uint32_t flash_
     return fail(err, errlen, "step function '%s' not in the ELF", step_symbol);
   p->words = flash_bytes / 2 + 1;
   p->word_info = malloc(p->words);
-  if (!p->word_info)
+  p->word_cycles = calloc(p->words, sizeof *p->word_cycles);
+  p->owner_cycles = calloc(p->words, sizeof *p->owner_cycles);
+  if (!p->word_info || !p->word_cycles || !p->owner_cycles) {
+    avrh_profile_free(p);
     return fail(err, errlen, "out of memory");
+  }
   memset(p->word_info, AVRH_INHERIT, p->words);
   for (uint32_t i = 0; i < elf->func_count; i++) {
     uint8_t phase = phase_of(elf->funcs[i].name, rules, nrules);
@@ -126,7 +130,10 @@ bool avrh_profile_init(avrh_profile_t *p, const avrh_elf_t *elf, uint32_t flash_
 
 void avrh_profile_free(avrh_profile_t *p) {
   free(p->word_info);
+  free(p->word_cycles);
+  free(p->owner_cycles);
   p->word_info = NULL;
+  p->word_cycles = p->owner_cycles = NULL;
 }
 
 uint64_t avrh_phase_busy(const avrh_phase_cycles_t *c) {
@@ -164,9 +171,11 @@ static void track_frames(avrh_profile_t *p, uint32_t pc, uint16_t sp) {
   uint8_t phase = info & AVRH_PHASE_MASK;
   if (p->frames[p->depth - 1].sp == sp) { /* tail call: same frame, new owner */
     p->frames[p->depth - 1].phase = phase;
+    p->frames[p->depth - 1].entry_word = w;
   } else if (p->depth < AVRH_FRAMES_MAX) {
     p->frames[p->depth].sp = sp;
     p->frames[p->depth].phase = phase;
+    p->frames[p->depth].entry_word = w;
     p->depth++;
   } else {
     p->frame_overflows++;
@@ -184,6 +193,9 @@ void avrh_profile_account(avrh_profile_t *p, uint32_t pc_before, bool asleep, ui
     if (phase == AVRH_INHERIT)
       phase = p->frames[p->depth - 1].phase;
     p->current.cycles[phase] += cycles;
+    if (w < p->words)
+      p->word_cycles[w] += cycles;
+    p->owner_cycles[p->frames[p->depth - 1].entry_word] += cycles;
   }
   if (sp_after < p->min_sp)
     p->min_sp = sp_after;
@@ -199,4 +211,19 @@ void avrh_profile_account(avrh_profile_t *p, uint32_t pc_before, bool asleep, ui
 
 void avrh_profile_clear_totals(avrh_profile_t *p) {
   memset(&p->totals, 0, sizeof p->totals);
+  memset(p->word_cycles, 0, p->words * sizeof *p->word_cycles);
+  memset(p->owner_cycles, 0, p->words * sizeof *p->owner_cycles);
+}
+
+uint64_t avrh_profile_owner_cycles(const avrh_profile_t *p, const avrh_func_t *f) {
+  uint32_t w = f->addr / 2;
+  return w < p->words ? p->owner_cycles[w] : 0;
+}
+
+uint64_t avrh_profile_self_cycles(const avrh_profile_t *p, const avrh_func_t *f) {
+  uint64_t sum = 0;
+  uint32_t end = (f->addr + (f->size ? f->size : 2)) / 2;
+  for (uint32_t w = f->addr / 2; w < end && w < p->words; w++)
+    sum += p->word_cycles[w];
+  return sum;
 }

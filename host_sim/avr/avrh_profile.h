@@ -51,9 +51,12 @@ typedef struct {
 
 typedef struct {
   uint8_t *word_info;           /* per flash word: phase | AVRH_ENTRY, or AVRH_INHERIT */
+  uint64_t *word_cycles;        /* per flash word: awake cycles with the PC there (self) */
+  uint64_t *owner_cycles;       /* per entry word of a mapped function: awake cycles while it
+                                   is the innermost mapped frame (itself + unmapped callees) */
   uint32_t words;
   uint32_t step_word;           /* first word of the step function */
-  struct { uint16_t sp; uint8_t phase; } frames[AVRH_FRAMES_MAX];
+  struct { uint16_t sp; uint8_t phase; uint32_t entry_word; } frames[AVRH_FRAMES_MAX];
   uint8_t depth;
   uint32_t frame_overflows;
   uint64_t step_index;          /* steps started so far */
@@ -78,6 +81,10 @@ void avrh_profile_account(avrh_profile_t *p, uint32_t pc_before, bool asleep, ui
                           uint32_t pc_after, uint16_t sp_after);
 /* Drops the totals so far (boot and warm-up), keeps the step in progress. */
 void avrh_profile_clear_totals(avrh_profile_t *p);
+/* Self cycles (PC inside the function) of a function since the last clear. */
+uint64_t avrh_profile_self_cycles(const avrh_profile_t *p, const avrh_func_t *f);
+/* Cycles of a mapped function with the unmapped code it called (0 for unmapped ones). */
+uint64_t avrh_profile_owner_cycles(const avrh_profile_t *p, const avrh_func_t *f);
 uint64_t avrh_phase_busy(const avrh_phase_cycles_t *c);
 
 #ifdef __cplusplus

@@ -1,6 +1,8 @@
 /* Cycle budget table and JSON (see avrh_report.h). */
 #include "avrh_report.h"
 
+#include <stdlib.h>
+
 #define AVR_SRAM_START 0x200 /* ATmega2560: SRAM after the 512 bytes of registers and I/O */
 
 void avrh_report_make(const avrh_machine_t *m, avrh_report_t *r) {
@@ -76,4 +78,39 @@ bool avrh_report_write_json(const avrh_report_t *r, const char *path) {
           r->peak_stack_bytes, r->static_ram_bytes, r->flash_bytes);
   fprintf(f, "  \"f_cpu_hz\": %u\n}\n", AVRH_F_CPU);
   return fclose(f) == 0;
+}
+
+typedef struct {
+  const avrh_func_t *f;
+  uint64_t cycles;
+} hot_t;
+
+static int by_cycles_desc(const void *a, const void *b) {
+  const hot_t *ha = a, *hb = b;
+  return (ha->cycles < hb->cycles) - (ha->cycles > hb->cycles);
+}
+
+static void print_hot(const avrh_machine_t *m, unsigned n, bool owner, FILE *out) {
+  uint32_t count = m->elf.func_count;
+  hot_t *hot = calloc(count ? count : 1, sizeof *hot);
+  if (!hot)
+    return;
+  for (uint32_t i = 0; i < count; i++) {
+    const avrh_func_t *f = &m->elf.funcs[i];
+    hot[i] = (hot_t){f, owner ? avrh_profile_owner_cycles(&m->prof, f)
+                              : avrh_profile_self_cycles(&m->prof, f)};
+  }
+  qsort(hot, count, sizeof *hot, by_cycles_desc);
+  double steps = m->prof.totals.steps ? (double)m->prof.totals.steps : 1.0;
+  fprintf(out, owner ? "mapped functions with their unmapped callees, cycles per step:"
+                     : "hottest functions, self cycles per step:");
+  for (uint32_t i = 0; i < count && i < n && hot[i].cycles; i++)
+    fprintf(out, "%s %s %.0f", i ? "," : "", hot[i].f->name, (double)hot[i].cycles / steps);
+  fprintf(out, "\n");
+  free(hot);
+}
+
+void avrh_report_print_hot(const avrh_machine_t *m, unsigned n, FILE *out) {
+  print_hot(m, n, false, out);
+  print_hot(m, n, true, out);
 }

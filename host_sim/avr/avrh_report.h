@@ -32,6 +32,8 @@ typedef struct {
 
 void avrh_report_make(const avrh_machine_t *m, avrh_report_t *r);
 void avrh_report_print(const avrh_report_t *r, FILE *out);
+/* The n functions with the most self cycles, per step, for finding where a phase goes. */
+void avrh_report_print_hot(const avrh_machine_t *m, unsigned n, FILE *out);
 /* false (and errno set) when the file cannot be written. */
 bool avrh_report_write_json(const avrh_report_t *r, const char *path);
 

@@ -5,10 +5,16 @@
 #include <sim_io.h>
 
 /* ATmega2560 data-space addresses and bits of the TWI registers (datasheet 24.9). */
+#define TWBR_ADDR 0xB8
 #define TWSR_ADDR 0xB9
 #define TWCR_ADDR 0xBC
 #define TWINT_BIT 0x80
 #define TWEN_BIT 0x04
+#define TWSTA_BIT 0x20
+#define TWSTO_BIT 0x10
+#define TWPS_MASK 0x03
+#define START_BITS 1 /* a START (or repeated START) condition: about one SCL period */
+#define BYTE_BITS 9  /* eight data bits and the acknowledge */
 #define TWS_MASK 0xF8
 #define TW_MT_SLA_ACK 0x18
 #define TW_MT_SLA_NACK 0x20
@@ -78,24 +84,47 @@ static uint8_t on_twsr_read(avr_t *avr, avr_io_addr_t addr, void *param) {
   return v;
 }
 
-/* Workaround 2: writing 1 to TWINT clears it (runs after simavr's own TWCR handler). */
+uint32_t avrh_twi_bit_cycles(const avr_t *avr) {
+  uint32_t prescale = 1u << (2u * (avr->data[TWSR_ADDR] & TWPS_MASK));
+  return 16u + 2u * avr->data[TWBR_ADDR] * prescale;
+}
+
+/* Workaround 2: writing 1 to TWINT clears it (runs after simavr's own TWCR handler). Also
+ * starts the bit-rate timing of the action the write begins. */
 static void on_twcr_write(avr_t *avr, avr_io_addr_t addr, uint8_t v, void *param) {
   avrh_twi_t *t = param;
   if ((v & TWINT_BIT) && (avr->data[addr] & TWINT_BIT)) {
     avr->data[addr] &= (uint8_t)~TWINT_BIT;
     t->stats.twint_clears++;
   }
+  if (v & TWINT_BIT)
+    t->twint_owed = false; /* the firmware moved on: simavr has the new action */
+  if (!(v & TWEN_BIT))
+    t->twint_owed = false;
+  if ((v & TWINT_BIT) && (v & TWEN_BIT) && !(v & TWSTO_BIT)) {
+    uint32_t bits = (v & TWSTA_BIT) ? START_BITS : BYTE_BITS;
+    t->busy_until = avr->cycle + (uint64_t)bits * avrh_twi_bit_cycles(avr);
+  }
   if (!(v & TWEN_BIT))
     t->stuck = false; /* the firmware released the bus pins to recover it */
 }
 
-/* A stuck bus never reaches the next state: TWINT reads 0. */
+/* TWINT reads 0 while the action is still on the wire at the TWBR bit rate, and for ever on
+ * a stuck bus. simavr stores what a read handler returns into the register, so a TWINT
+ * hidden from an early read is owed, and given back by the first read after the action's end.
+ */
 static uint8_t on_twcr_read(avr_t *avr, avr_io_addr_t addr, void *param) {
   avrh_twi_t *t = param;
   uint8_t v = avr->data[addr];
   if (t->stuck) {
     t->stats.stuck_reads++;
     v &= (uint8_t)~TWINT_BIT;
+  } else if (avr->cycle < t->busy_until) {
+    t->twint_owed |= (v & TWINT_BIT) != 0;
+    v &= (uint8_t)~TWINT_BIT;
+  } else if (t->twint_owed) {
+    t->twint_owed = false;
+    v |= TWINT_BIT;
   }
   return v;
 }

@@ -14,6 +14,12 @@
  * A stuck bus (a target holding SDA low) is shown by a read handler on TWCR that hides
  * TWINT until the firmware gives up (STOP, or TWEN cleared for a bus recovery), so the
  * firmware's own timeout is what ends the transfer, as on the board.
+ *
+ * Bus timing: simavr 1.6 times every byte at 1 µs per bit (a 1 MHz bus) whatever TWBR says,
+ * and completes START and SLA+W at once. The same TWCR read handler hides TWINT until the
+ * action would have finished at the bit rate TWBR/TWPS select (SCL = F_CPU / (16 + 2 TWBR
+ * 4^TWPS)): one bit time for a START, nine for an address or data byte. A polled master then
+ * waits as long as on the board; an interrupt-driven one still gets simavr's earlier interrupt.
  */
 #ifndef AVRH_TWI_H
 #define AVRH_TWI_H
@@ -60,12 +66,16 @@ typedef struct {
   bool started;     /* an address went out since the last STOP */
   bool in_transfer; /* ... and a target ACKed it */
   bool stuck;       /* a target holds SDA low: TWINT hidden */
+  uint64_t busy_until; /* cycle at which the current bus action ends at the TWBR bit rate */
+  bool twint_owed;     /* simavr's TWINT was hidden from a read before busy_until */
   avrh_twi_stats_t stats;
 } avrh_twi_t;
 
 /* Call after avr_init() (and after simavr's TWI module registered its handlers). Without
  * the workarounds the TWI behaves as stock simavr 1.6 (for tests that show the bugs). */
 void avrh_twi_attach(avrh_twi_t *t, avr_t *avr, const avrh_i2c_bus_t *bus, bool workarounds);
+/* Core cycles per SCL period for the TWBR and prescaler the firmware set. */
+uint32_t avrh_twi_bit_cycles(const avr_t *avr);
 
 #ifdef __cplusplus
 }

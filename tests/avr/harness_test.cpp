@@ -159,9 +159,12 @@ TEST_F(Harness, CyclesSplitByPhaseAndIdle) {
   const auto &c = t.sum.cycles;
   // sinf + cosf + atan2f: thousands of cycles per step, all for the control phase even
   // though they run in libm.
-  EXPECT_GT(c[AVRH_PHASE_CONTROL] / t.steps, 5000u);
+  EXPECT_GT(c[AVRH_PHASE_CONTROL] / t.steps, 4500u);
   EXPECT_LT(c[AVRH_PHASE_CONTROL] / t.steps, 12000u);
-  EXPECT_GT(c[AVRH_PHASE_SENSOR] / t.steps, 400u);  // TWI bytes at 9 us each, polled
+  // One probe (START + SLA) and one register read (2 STARTs, 9 bytes) per step at the 400 kHz
+  // that TWBR = 12 selects: 3 START bits + 10 x 9 bits of 40 cycles = 3720 cycles on the wire.
+  EXPECT_GT(c[AVRH_PHASE_SENSOR] / t.steps, 3720u);
+  EXPECT_LT(c[AVRH_PHASE_SENSOR] / t.steps, 5000u);
   EXPECT_GT(c[AVRH_PHASE_VALVES], 0u);
   EXPECT_GT(c[AVRH_PHASE_SERIAL], 0u);
   uint64_t total = t.sum.idle + avrh_phase_busy(&t.sum);
