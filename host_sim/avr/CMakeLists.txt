@@ -21,7 +21,7 @@ set(EXO_AVR_PHASE_MAP "${CMAKE_CURRENT_SOURCE_DIR}/phases.map" CACHE INTERNAL ""
 
 # The bridge to the bench's device models (host_sim/bench, exo_bench), once that part exists.
 if(EXISTS "${PROJECT_SOURCE_DIR}/host_sim/bench/bench_bus.h")
-  add_library(avrh_bench STATIC avrh_bench.c)
+  add_library(avrh_bench STATIC avrh_txn.c avrh_bench.c)
   target_link_libraries(avrh_bench PUBLIC avrh exo_bench)
   target_compile_options(avrh_bench PRIVATE -Wall -Wextra -Werror)
   set_target_properties(avrh_bench PROPERTIES C_STANDARD 11)

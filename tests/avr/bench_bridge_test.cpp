@@ -61,7 +61,7 @@ TEST_F(BenchBridge, FirmwareReadsTheModelRegisters) {
   // no unexpected status; 0x50 is absent (SLA+W NACK 0x20); six bytes from ACCEL_XOUT_H
   EXPECT_NE(out.find("T0020b2b5b8bbbec1\n"), std::string::npos) << out;
   EXPECT_EQ(imu.pointer, kAccelXoutH + 6);  // the replayed reads left the pointer exact
-  EXPECT_GT(bench.transactions, 50u);
+  EXPECT_GT(bench.txn.transactions, 50u);
 }
 
 TEST_F(BenchBridge, DataNackFaultReachesTheFirmware) {
