@@ -31,3 +31,13 @@ if(EXISTS "${PROJECT_SOURCE_DIR}/host_sim/bench/bench_bus.h")
   target_compile_options(avr_run PRIVATE -Wall -Wextra -Werror)
   target_compile_definitions(avr_run PRIVATE EXO_AVR_PHASE_MAP="${EXO_AVR_PHASE_MAP}")
 endif()
+
+# avr_exo: the image as a drop-in for build/native/exo on the world's lock-step socket.
+if(TARGET exo_hal_sim AND EXISTS "${PROJECT_SOURCE_DIR}/firmware/hal/sim/backend_socket.c")
+  add_executable(avr_exo avr_exo_main.c avrh_txn.c
+                         "${PROJECT_SOURCE_DIR}/firmware/hal/sim/backend_socket.c")
+  target_include_directories(avr_exo PRIVATE "${PROJECT_SOURCE_DIR}/firmware")
+  target_link_libraries(avr_exo PRIVATE avrh exo_params)
+  target_compile_options(avr_exo PRIVATE -Wall -Wextra -Werror)
+  target_compile_definitions(avr_exo PRIVATE EXO_AVR_PHASE_MAP="${EXO_AVR_PHASE_MAP}")
+endif()

@@ -78,23 +78,34 @@ static bool running(const avr_t *avr) {
   return avr->state == cpu_Running || avr->state == cpu_Sleeping;
 }
 
-bool avrh_machine_run_until(avrh_machine_t *m, uint64_t cycle) {
+/* One simulator step with its cycles attributed. */
+static void step_once(avrh_machine_t *m) {
   avr_t *avr = m->avr;
-  while (avr->cycle < cycle && running(avr)) {
-    uint32_t pc = avr->pc;
-    bool asleep = avr->state == cpu_Sleeping;
-    uint64_t before = avr->cycle;
-    avr->run(avr);
-    uint64_t cycles = avr->cycle - before;
-    if (!asleep && avr->state == cpu_Sleeping && cycles > SLEEP_CYCLES) {
-      /* simavr adds the first stretch of sleep to the SLEEP instruction's own step */
-      avrh_profile_account(&m->prof, pc, false, SLEEP_CYCLES, pc, stack_pointer(avr));
-      cycles -= SLEEP_CYCLES;
-      asleep = true;
-    }
-    avrh_profile_account(&m->prof, pc, asleep, cycles, avr->pc, stack_pointer(avr));
+  uint32_t pc = avr->pc;
+  bool asleep = avr->state == cpu_Sleeping;
+  uint64_t before = avr->cycle;
+  avr->run(avr);
+  uint64_t cycles = avr->cycle - before;
+  if (!asleep && avr->state == cpu_Sleeping && cycles > SLEEP_CYCLES) {
+    /* simavr adds the first stretch of sleep to the SLEEP instruction's own step */
+    avrh_profile_account(&m->prof, pc, false, SLEEP_CYCLES, pc, stack_pointer(avr));
+    cycles -= SLEEP_CYCLES;
+    asleep = true;
   }
-  return running(avr);
+  avrh_profile_account(&m->prof, pc, asleep, cycles, avr->pc, stack_pointer(avr));
+}
+
+bool avrh_machine_run_until(avrh_machine_t *m, uint64_t cycle) {
+  while (m->avr->cycle < cycle && running(m->avr))
+    step_once(m);
+  return running(m->avr);
+}
+
+bool avrh_machine_run_to_step(avrh_machine_t *m, uint64_t max_cycle) {
+  uint64_t steps = m->prof.step_index;
+  while (m->avr->cycle < max_cycle && running(m->avr) && m->prof.step_index == steps)
+    step_once(m);
+  return m->prof.step_index != steps;
 }
 
 uint64_t avrh_machine_cycle(const avrh_machine_t *m) { return m->avr->cycle; }

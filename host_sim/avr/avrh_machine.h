@@ -50,6 +50,9 @@ void avrh_machine_close(avrh_machine_t *m);
 /* Runs until the cycle counter reaches `cycle` (or the core stops). false when the core has
  * stopped (sleep with interrupts off, crash). */
 bool avrh_machine_run_until(avrh_machine_t *m, uint64_t cycle);
+/* Runs until the core enters the step function again (the start of a control step, before
+ * its first instruction) or the cycle counter reaches max_cycle. true when a step began. */
+bool avrh_machine_run_to_step(avrh_machine_t *m, uint64_t max_cycle);
 uint64_t avrh_machine_cycle(const avrh_machine_t *m);
 double avrh_machine_time_s(const avrh_machine_t *m);
 /* Deepest stack seen, bytes, from the paint (RAMEND down to the lowest overwritten byte). */
