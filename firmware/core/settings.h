@@ -46,6 +46,33 @@ typedef struct {
 /* Fills s with the documented defaults. */
 void settings_defaults(settings_t *s);
 
+/* Which field a validation refused (SETTINGS_FIELD_NONE: all in range). */
+typedef enum {
+  SETTINGS_FIELD_NONE = 0,
+  SETTINGS_FIELD_LOOP_RATE_HZ,
+  SETTINGS_FIELD_OVERRUN_LIMIT,
+  SETTINGS_FIELD_TELEMETRY_DIV,
+  SETTINGS_FIELD_BAUD,
+  SETTINGS_FIELD_I2C_HZ,
+  SETTINGS_FIELD_PWM_FREQ_HZ,
+  SETTINGS_FIELD_VALVE_DEADBAND,
+  SETTINGS_FIELD_VALVE_DUTY_MIN,
+  SETTINGS_FIELD_VALVE_DUTY_MAX,
+  SETTINGS_FIELD_P_MAX_PA,
+  SETTINGS_FIELD_PRESSURE_GAIN,
+  SETTINGS_FIELD_LAW,
+  SETTINGS_FIELD_FEEDFORWARD,
+  SETTINGS_FIELD_KV,
+  SETTINGS_FIELD_FUSION_TAU_S,
+  SETTINGS_FIELD_JOINT_MARGIN_RAD,
+} settings_field_t;
+
+/* Checks every range (and that the I2C traffic of one tick fits the tick); returns the first
+ * field out of range. Leaves s untouched. */
+settings_field_t settings_validate(const settings_t *s);
+/* The field's name in the struct, for messages ("loop_rate_hz"). */
+const char *settings_field_name(settings_field_t field);
+
 #ifdef __cplusplus
 }
 #endif

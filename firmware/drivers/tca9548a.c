@@ -4,6 +4,7 @@ void tca9548a_init(tca9548a_t *mux, uint8_t addr) {
   mux->addr = addr;
   mux->control = 0;
   mux->known = false;
+  mux->written = 0;
 }
 
 static sensor_status_t write_control(tca9548a_t *mux, uint8_t control) {
@@ -11,7 +12,10 @@ static sensor_status_t write_control(tca9548a_t *mux, uint8_t control) {
   mux->known = false;
   uint8_t readback = 0;
   hal_i2c_status_t st = hal_i2c_transfer(mux->addr, &control, 1, 0, 0);
-  if (st == HAL_I2C_OK) st = hal_i2c_transfer(mux->addr, 0, 0, &readback, 1);
+  if (st == HAL_I2C_OK) {
+    mux->written = control;
+    st = hal_i2c_transfer(mux->addr, 0, 0, &readback, 1);
+  }
   if (st != HAL_I2C_OK) return (sensor_status_t)st;
   if (readback != control) return SENSOR_ID_MISMATCH;
   mux->control = control;

@@ -11,6 +11,8 @@ typedef struct {
   uint8_t addr;
   uint8_t control; /* last control byte written and verified */
   bool known;      /* false after an error: the next select writes again */
+  uint8_t written; /* last control byte the mux acknowledged (verified or not): the channels
+                      that may be connected when the bus stalls */
 } tca9548a_t;
 
 void tca9548a_init(tca9548a_t *mux, uint8_t addr);

@@ -1,0 +1,316 @@
+/*
+ * The application: supervisor state machine and the fixed-rate loop body.
+ *
+ *   BOOT   probe + reset the sensors, wait for the MPU6050 reset, configure, calibrate the gyro
+ *          biases while still; valves safe. A watchdog reset seen here is a fault.
+ *   IDLE   sensors read and fused every tick, pressure supervised; valves safe.
+ *   RUN    + joint ranges supervised, one reference knot a tick, controller -> valves.
+ *   FAULT  valves safe, sensors left alone; only APP_CMD_CLEAR leaves it, through BOOT again
+ *          (so a cause that is still there faults again with its own code).
+ */
+#include "core/app.h"
+
+#include <string.h>
+
+#include "core/app_boot.h"
+#include "core/fusion.h"
+#include "core/refbuf.h"
+#include "core/sensors.h"
+#include "core/supervisor.h"
+#include "drivers/valves.h"
+#include "exo_params.h"
+#include "hal/hal.h"
+#include "link/link.h"
+
+static struct {
+  settings_t settings;
+  app_state_t state;
+  uint8_t fault;
+  boot_t boot;
+  sensors_t sensors;
+  fusion_t fusion;
+  controller_t controller;
+  reference_knot_t knot; /* the knot of this tick (held when the buffer runs dry) */
+  bool have_knot;
+  bool stopped;          /* '!' seen: RUN refused until '~' */
+  bool resume_to_run;    /* the stop interrupted RUN */
+  uint8_t pending_fault; /* raised outside app_step (overruns) */
+  uint16_t overruns, overrun_streak;
+  uint32_t loop_us, loop_us_max;
+  float q[3], qd[3];
+  ctrl_output_t out;
+  uint16_t led_phase;
+} app;
+
+settings_t *app_settings(void) { return &app.settings; }
+
+static valves_shape_t valve_shape(void) {
+  valves_shape_t v = {app.settings.valve_deadband, app.settings.valve_duty_min,
+                      app.settings.valve_duty_max};
+  return v;
+}
+
+static void enter_fault(uint8_t code) {
+  valves_safe();
+  if (app.state != APP_FAULT) app.fault = code;
+  app.state = APP_FAULT;
+}
+
+static void enter_idle(void) {
+  valves_safe();
+  app.state = APP_IDLE;
+}
+
+static void fusion_from_samples(fusion_imu_t in[FUSION_LINKS]) {
+  for (uint8_t i = 0; i < FUSION_LINKS; ++i) {
+    const mpu6050_sample_t *m = &app.sensors.imu_sample[i];
+    in[i].gyro_z = m->gyro_rad_s[2];
+    in[i].accel_x = m->accel_m_s2[0];
+    in[i].accel_y = m->accel_m_s2[1];
+  }
+}
+
+static void restart_fusion(void) {
+  float offsets[FUSION_LINKS];
+  for (uint8_t i = 0; i < FUSION_LINKS; ++i) offsets[i] = app.fusion.offset[i];
+  fusion_init(&app.fusion, 1.0f / (float)app.settings.loop_rate_hz, app.settings.fusion_tau_s,
+              EXO_SENSORS_FUSION_BIAS_TAU_S, EXO_SENSORS_FUSION_ACCEL_EVERY);
+  for (uint8_t i = 0; i < FUSION_LINKS; ++i) app.fusion.offset[i] = offsets[i];
+}
+
+static void start_boot(bool check_reset_cause) {
+  valves_safe();
+  app.state = APP_BOOT;
+  app.fault = FAULT_NONE;
+  app.overrun_streak = 0;
+  boot_start(&app.boot, check_reset_cause);
+}
+
+void app_init(void) {
+  memset(&app, 0, sizeof app); /* a power-up, also when a test boots again */
+  hal_init();
+  settings_defaults(&app.settings);
+  valves_init(app.settings.pwm_freq_hz); /* safe state before anything else */
+  hal_uart_init(app.settings.baud);
+  hal_i2c_init(app.settings.i2c_hz);
+  refbuf_init();
+  restart_fusion();
+  link_init();
+  start_boot(true);
+  hal_tick_start(app.settings.loop_rate_hz);
+}
+
+void app_note_ticks(uint16_t elapsed) {
+  if (elapsed <= 1) {
+    app.overrun_streak = 0;
+    return;
+  }
+  if (app.overruns < 0xFFFFu) app.overruns++;
+  if (app.overrun_streak < 0xFFFFu) app.overrun_streak++;
+  /* Bring-up transactions may take long (a missing device costs a timeout): only a running
+   * loop is supervised. */
+  if (app.state != APP_BOOT && app.overrun_streak >= app.settings.overrun_limit) {
+    app.pending_fault = FAULT_LOOP_OVERRUN;
+  }
+}
+
+/* BOOT: one step of the bring-up sequence (core/app_boot.c). */
+static void step_boot(void) {
+  fusion_imu_t in[FUSION_LINKS];
+  boot_event_t ev = boot_step(&app.boot, &app.sensors, &app.settings);
+  if (ev.fault) {
+    enter_fault(ev.fault);
+    return;
+  }
+  if (ev.calibrate_begin) {
+    restart_fusion();
+    fusion_calibrate_begin(&app.fusion, ev.calibrate_begin, EXO_SENSORS_STILL_GYRO_RAD_S);
+  }
+  if (!ev.have_samples) return;
+  uint8_t f = supervisor_check_pressure(app.sensors.p_pa, app.settings.p_max_pa);
+  if (f) {
+    enter_fault(f);
+    return;
+  }
+  fusion_from_samples(in);
+  fusion_calib_t c = fusion_calibrate_add(&app.fusion, in);
+  if (c == FUSION_CALIB_DONE) {
+    enter_idle();
+  } else if (c == FUSION_CALIB_NOT_STILL) {
+    f = boot_not_still(&app.boot);
+    if (f) enter_fault(f);
+  }
+}
+
+/* The knots for this tick: pop one; an empty buffer holds the last one. */
+static void next_knots(reference_knot_t *next) {
+  reference_knot_t k;
+  if (refbuf_pop(&k)) {
+    app.knot = k;
+    app.have_knot = true;
+  } else {
+    refbuf_note_underrun();
+  }
+  if (!refbuf_peek(next)) *next = app.knot;
+}
+
+static void hold_current_pose(void) {
+  reference_knot_t *k = &app.knot;
+  for (uint8_t j = 0; j < 3; ++j) {
+    k->q_d[j] = app.q[j];
+    k->qd_d[j] = k->qdd_d[j] = k->tau_ff[j] = 0.0f;
+  }
+  k->t_s = 0.0f;
+  app.have_knot = true;
+}
+
+static void step_run(void) {
+  uint8_t f = supervisor_check_joints(app.q, app.settings.joint_margin_rad);
+  if (f) {
+    enter_fault(f);
+    return;
+  }
+  reference_knot_t next;
+  next_knots(&next);
+  ctrl_measurement_t m;
+  for (uint8_t j = 0; j < 3; ++j) {
+    m.q[j] = app.q[j];
+    m.qd[j] = app.qd[j];
+    m.p_pa[j] = app.sensors.p_pa[j];
+  }
+  controller_step(&app.controller, &app.settings, &m, &app.knot, &next, &app.out);
+  if (app.out.flags & CTRL_FLAG_NONFINITE) {
+    enter_fault(FAULT_CONTROLLER);
+    return;
+  }
+  valves_shape_t shape = valve_shape();
+  valves_apply(app.out.valve_demand, &shape);
+}
+
+/* IDLE and RUN: read, fuse, supervise. */
+static bool step_sensing(void) {
+  uint8_t f = sensors_poll(&app.sensors);
+  if (!f) f = supervisor_check_pressure(app.sensors.p_pa, app.settings.p_max_pa);
+  if (f) {
+    enter_fault(f);
+    return false;
+  }
+  fusion_imu_t in[FUSION_LINKS];
+  fusion_from_samples(in);
+  fusion_update(&app.fusion, in);
+  fusion_joint_angles(&app.fusion, app.q);
+  fusion_joint_rates(&app.fusion, app.qd);
+  return true;
+}
+
+static void update_led(void) {
+  uint16_t half = app.state == APP_FAULT ? app.settings.loop_rate_hz / 8u
+                                         : app.settings.loop_rate_hz / 2u;
+  if (++app.led_phase >= 2u * (half ? half : 1u)) app.led_phase = 0;
+  bool blink = app.led_phase < half;
+  hal_led_set(app.state == APP_RUN || ((app.state == APP_FAULT || app.state == APP_BOOT) && blink));
+}
+
+void app_step(void) {
+  uint32_t t0 = hal_micros();
+  hal_watchdog_kick();
+  if (app.pending_fault) {
+    enter_fault(app.pending_fault);
+    app.pending_fault = FAULT_NONE;
+  }
+  switch (app.state) {
+    case APP_BOOT: step_boot(); break;
+    case APP_IDLE:
+      if (step_sensing()) valves_safe();
+      break;
+    case APP_RUN:
+      if (step_sensing()) step_run();
+      break;
+    case APP_FAULT:
+    default: valves_safe(); break;
+  }
+  link_poll();
+  update_led();
+  app.loop_us = hal_micros() - t0;
+  if (app.loop_us > app.loop_us_max) app.loop_us_max = app.loop_us;
+}
+
+static bool command_run(void) {
+  if (app.state != APP_IDLE || app.stopped) return false;
+  if (supervisor_check_joints(app.q, app.settings.joint_margin_rad)) return false;
+  controller_init(&app.controller);
+  app.have_knot = false;
+  reference_knot_t k;
+  if (refbuf_pop(&k)) {
+    app.knot = k;
+    app.have_knot = true;
+  } else {
+    hold_current_pose();
+  }
+  app.state = APP_RUN;
+  return true;
+}
+
+static bool command_stop(void) {
+  valves_safe(); /* vent now, not at the next tick */
+  app.resume_to_run = app.state == APP_RUN || (app.stopped && app.resume_to_run);
+  if (app.state == APP_RUN) app.state = APP_IDLE;
+  app.stopped = true;
+  return true;
+}
+
+static bool command_resume(void) {
+  if (!app.stopped) return false;
+  app.stopped = false;
+  bool back = app.resume_to_run && app.state == APP_IDLE;
+  app.resume_to_run = false;
+  if (!back) return true;
+  app.state = APP_RUN;
+  controller_init(&app.controller);
+  hold_current_pose();
+  return true;
+}
+
+bool app_command(app_cmd_t cmd) {
+  switch (cmd) {
+    case APP_CMD_RUN: return command_run();
+    case APP_CMD_IDLE:
+      if (app.state != APP_RUN && app.state != APP_IDLE) return false;
+      enter_idle();
+      return true;
+    case APP_CMD_CLEAR:
+      if (app.state != APP_FAULT) return false;
+      start_boot(false);
+      return true;
+    case APP_CMD_STOP: return command_stop();
+    case APP_CMD_RESUME: return command_resume();
+    case APP_CMD_ZERO:
+      if (app.state != APP_IDLE) return false;
+      fusion_zero(&app.fusion);
+      fusion_joint_angles(&app.fusion, app.q);
+      return true;
+    case APP_CMD_CALIBRATE:
+      if (app.state != APP_IDLE) return false;
+      valves_safe();
+      app.state = APP_BOOT;
+      boot_calibrate_only(&app.boot);
+      return true;
+    default: return false;
+  }
+}
+
+void app_get_status(app_status_t *out) {
+  out->t_us = hal_micros();
+  out->state = (uint8_t)app.state;
+  out->fault = app.fault;
+  for (uint8_t j = 0; j < 3; ++j) {
+    out->q[j] = app.q[j];
+    out->q_d[j] = app.have_knot ? app.knot.q_d[j] : 0.0f;
+    out->p_pa[j] = app.sensors.p_pa[j];
+    out->p_cmd_pa[j] = app.state == APP_RUN ? app.out.p_cmd_pa[j] : 0.0f;
+  }
+  valves_get(out->duty);
+  out->loop_us = app.loop_us;
+  out->loop_us_max = app.loop_us_max;
+  out->overruns = app.overruns;
+}

@@ -1,0 +1,91 @@
+#include "core/fusion.h"
+
+#include <math.h>
+
+#define PI_F 3.14159265f
+
+static float wrap_pi(float a) {
+  if (a > PI_F) a -= 2.0f * PI_F;
+  if (a < -PI_F) a += 2.0f * PI_F;
+  return a;
+}
+
+static float accel_angle(const fusion_imu_t *in) { return atan2f(-in->accel_x, -in->accel_y); }
+
+void fusion_init(fusion_t *f, float dt_s, float tau_s, float bias_tau_s, uint8_t accel_every) {
+  if (accel_every == 0) accel_every = 1;
+  float dt_corr = dt_s * (float)accel_every;
+  for (uint8_t i = 0; i < FUSION_LINKS; ++i) {
+    f->phi[i] = f->bias[i] = f->offset[i] = f->rate[i] = 0.0f;
+  }
+  f->dt_s = dt_s;
+  f->accel_every = accel_every;
+  f->k_phi = dt_corr / tau_s;
+  if (f->k_phi > 1.0f) f->k_phi = 1.0f;
+  /* Second-order loop: bias integrator at 1/bias_tau of the angle loop's bandwidth. */
+  f->k_bias = dt_corr / (tau_s * bias_tau_s);
+  f->phase = 0;
+  f->started = false;
+  f->calib_n = f->calib_target = 0;
+}
+
+void fusion_calibrate_begin(fusion_t *f, uint16_t samples, float still_rad_s) {
+  f->calib_target = samples ? samples : 1;
+  f->calib_n = 0;
+  f->still_rad_s = still_rad_s;
+  for (uint8_t i = 0; i < FUSION_LINKS; ++i) f->calib_sum[i] = 0.0f;
+}
+
+static void start_from_accel(fusion_t *f, const fusion_imu_t in[FUSION_LINKS]) {
+  for (uint8_t i = 0; i < FUSION_LINKS; ++i) f->phi[i] = accel_angle(&in[i]) - f->offset[i];
+  f->started = true;
+}
+
+fusion_calib_t fusion_calibrate_add(fusion_t *f, const fusion_imu_t in[FUSION_LINKS]) {
+  for (uint8_t i = 0; i < FUSION_LINKS; ++i) {
+    float w = in[i].gyro_z;
+    if (f->calib_n == 0 || w < f->calib_min[i]) f->calib_min[i] = w;
+    if (f->calib_n == 0 || w > f->calib_max[i]) f->calib_max[i] = w;
+    f->calib_sum[i] += w;
+  }
+  f->calib_n++;
+  for (uint8_t i = 0; i < FUSION_LINKS; ++i) {
+    if (f->calib_max[i] - f->calib_min[i] > 2.0f * f->still_rad_s) return FUSION_CALIB_NOT_STILL;
+  }
+  if (f->calib_n < f->calib_target) return FUSION_CALIB_BUSY;
+  for (uint8_t i = 0; i < FUSION_LINKS; ++i) f->bias[i] = f->calib_sum[i] / (float)f->calib_n;
+  start_from_accel(f, in);
+  return FUSION_CALIB_DONE;
+}
+
+void fusion_update(fusion_t *f, const fusion_imu_t in[FUSION_LINKS]) {
+  if (!f->started) start_from_accel(f, in);
+  for (uint8_t i = 0; i < FUSION_LINKS; ++i) {
+    f->rate[i] = in[i].gyro_z - f->bias[i];
+    f->phi[i] += f->rate[i] * f->dt_s;
+  }
+  /* Link i takes its accelerometer correction when phase == i (mod N): at most one atan2f a
+   * tick when N >= FUSION_LINKS, every link corrected once every N ticks. */
+  for (uint8_t i = f->phase; i < FUSION_LINKS; i = (uint8_t)(i + f->accel_every)) {
+    float e = wrap_pi(accel_angle(&in[i]) - f->offset[i] - f->phi[i]);
+    f->phi[i] += f->k_phi * e;
+    f->bias[i] -= f->k_bias * e;
+  }
+  f->phase = (uint8_t)(f->phase + 1u);
+  if (f->phase >= f->accel_every) f->phase = 0;
+}
+
+void fusion_zero(fusion_t *f) {
+  for (uint8_t i = 0; i < FUSION_LINKS; ++i) {
+    f->offset[i] += f->phi[i];
+    f->phi[i] = 0.0f;
+  }
+}
+
+void fusion_joint_angles(const fusion_t *f, float q[FUSION_JOINTS]) {
+  for (uint8_t j = 0; j < FUSION_JOINTS; ++j) q[j] = f->phi[j + 1] - f->phi[j];
+}
+
+void fusion_joint_rates(const fusion_t *f, float qd[FUSION_JOINTS]) {
+  for (uint8_t j = 0; j < FUSION_JOINTS; ++j) qd[j] = f->rate[j + 1] - f->rate[j];
+}

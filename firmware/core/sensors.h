@@ -1,0 +1,50 @@
+/*
+ * The sensor bank: the TCA9548A, four MPU6050 and three MPRLS on their mux channels, brought
+ * up over several ticks (never blocking the loop) and read once per tick. MPRLS conversions
+ * are pipelined: each sensor is triggered, read `prs_ticks` ticks later (at least the
+ * conversion time), and triggered again at once; the three are staggered across ticks.
+ * Every call returns a fault code (core/supervisor.h) or FAULT_NONE; a bus timeout also
+ * recovers the bus before returning.
+ */
+#ifndef EXO_SENSORS_H
+#define EXO_SENSORS_H
+
+#include <stdbool.h>
+#include <stdint.h>
+
+#include "drivers/mprls.h"
+#include "drivers/mpu6050.h"
+#include "drivers/tca9548a.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define SENSORS_IMUS 4
+#define SENSORS_PRS 3
+
+typedef struct {
+  tca9548a_t mux;
+  mpu6050_t imu[SENSORS_IMUS];
+  mprls_t prs[SENSORS_PRS];
+  mpu6050_sample_t imu_sample[SENSORS_IMUS];
+  float p_pa[SENSORS_PRS];
+  bool p_valid[SENSORS_PRS];
+  uint32_t prs_trigger_us[SENSORS_PRS];
+  uint8_t prs_wait[SENSORS_PRS]; /* ticks left before the read */
+  uint8_t prs_busy[SENSORS_PRS]; /* reads in a row that found the conversion unfinished */
+  uint8_t prs_ticks;
+} sensors_t;
+
+/* Probes every device and resets the IMUs; wait the settle time before sensors_configure. */
+uint8_t sensors_begin(sensors_t *s, uint16_t loop_rate_hz);
+/* Configures the IMUs and starts the first conversions. */
+uint8_t sensors_configure(sensors_t *s);
+/* One tick: the due MPRLS reads and triggers, then the four IMU bursts. */
+uint8_t sensors_poll(sensors_t *s);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* EXO_SENSORS_H */

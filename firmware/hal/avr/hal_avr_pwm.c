@@ -1,0 +1,76 @@
+/*
+ * hal/avr, valve PWM: Timer3 (OC3A/B/C = PE3/PE4/PE5 = D5/D2/D3, inflate MCP/PIP/DIP) and
+ * Timer4 (OC4A/B/C = PH3/PH4/PH5 = D6/D7/D8, exhaust MCP/PIP/DIP), fast PWM with TOP in ICRn.
+ * Prescaler 8 (0.5 µs) where the period fits 16 bits (>= 31 Hz), else 64 (4 µs): TOP is at
+ * least 8332 counts over 10..100 Hz, a resolution of 0.012 % or finer. 0 % and 100 % are exact:
+ * the pin leaves the timer and is driven low or high.
+ */
+#include <avr/interrupt.h>
+#include <avr/io.h>
+
+#include "hal/avr/hal_avr.h"
+#include "hal/hal.h"
+
+static uint16_t top;
+
+void hal_avr_pwm_pins_off(void) {
+  PORTE &= (uint8_t)~(_BV(PE3) | _BV(PE4) | _BV(PE5));
+  DDRE |= _BV(PE3) | _BV(PE4) | _BV(PE5);
+  PORTH &= (uint8_t)~(_BV(PH3) | _BV(PH4) | _BV(PH5));
+  DDRH |= _BV(PH3) | _BV(PH4) | _BV(PH5);
+}
+
+void hal_pwm_init(uint16_t freq_hz) {
+  if (freq_hz < 10) freq_hz = 10;
+  if (freq_hz > 100) freq_hz = 100;
+  uint32_t counts8 = (F_CPU / 8u) / freq_hz;
+  bool fast = counts8 <= 65536u;
+  uint32_t counts = fast ? counts8 : (F_CPU / 64u) / freq_hz;
+  uint8_t cs = fast ? _BV(CS31) : (uint8_t)(_BV(CS31) | _BV(CS30)); /* same bits for Timer4 */
+  uint8_t sreg = SREG;
+  cli();
+  hal_avr_pwm_pins_off();
+  top = (uint16_t)(counts - 1u);
+  TCCR3A = _BV(WGM31); /* mode 14: fast PWM, TOP = ICR3; outputs disconnected */
+  TCCR3B = _BV(WGM33) | _BV(WGM32) | cs;
+  ICR3 = top;
+  TCCR4A = _BV(WGM41);
+  TCCR4B = _BV(WGM43) | _BV(WGM42) | cs;
+  ICR4 = top;
+  OCR3A = OCR3B = OCR3C = 0;
+  OCR4A = OCR4B = OCR4C = 0;
+  SREG = sreg;
+}
+
+typedef struct {
+  volatile uint8_t *tccra;
+  volatile uint16_t *ocr;
+  volatile uint8_t *port;
+  uint8_t com_bit; /* COMnx1 */
+  uint8_t pin;
+} pwm_channel_t;
+
+static const pwm_channel_t channels[HAL_PWM_CHANNELS] = {
+    {&TCCR3A, &OCR3A, &PORTE, COM3A1, PE3}, {&TCCR3A, &OCR3B, &PORTE, COM3B1, PE4},
+    {&TCCR3A, &OCR3C, &PORTE, COM3C1, PE5}, {&TCCR4A, &OCR4A, &PORTH, COM4A1, PH3},
+    {&TCCR4A, &OCR4B, &PORTH, COM4B1, PH4}, {&TCCR4A, &OCR4C, &PORTH, COM4C1, PH5},
+};
+
+void hal_pwm_set(uint8_t channel, uint16_t duty) {
+  if (channel >= HAL_PWM_CHANNELS) return;
+  const pwm_channel_t *c = &channels[channel];
+  uint8_t sreg = SREG;
+  cli(); /* 16-bit OCR writes go through the shared TEMP register */
+  if (duty == 0 || duty >= HAL_PWM_DUTY_FULL) {
+    *c->tccra &= (uint8_t)~_BV(c->com_bit);
+    if (duty == 0) {
+      *c->port &= (uint8_t)~_BV(c->pin);
+    } else {
+      *c->port |= _BV(c->pin);
+    }
+  } else {
+    *c->ocr = (uint16_t)(((uint32_t)duty * ((uint32_t)top + 1u)) / HAL_PWM_DUTY_FULL);
+    *c->tccra |= _BV(c->com_bit); /* non-inverting: high from BOTTOM to the compare match */
+  }
+  SREG = sreg;
+}

@@ -1,0 +1,50 @@
+# The AVR image for the Arduino MEGA 2560: make firmware, make flash PORT=/dev/ttyACM0.
+# Same sources as the native build, hal/avr instead of hal/sim; the build fails when static RAM
+# (.data + .bss) exceeds AVR_RAM_LIMIT or flash (.text + .data) exceeds AVR_FLASH_LIMIT.
+.PHONY: firmware flash firmware-size
+
+AVR_DIR         := $(BUILD)/avr
+AVR_CC          := avr-gcc
+AVR_MCU         := atmega2560
+AVR_RAM_LIMIT   := 4096
+AVR_FLASH_LIMIT := 65536
+AVR_CFLAGS      := -mmcu=$(AVR_MCU) -DF_CPU=16000000UL -Os -std=gnu11 -Wall -Wextra -Werror \
+                   -ffunction-sections -fdata-sections -Ifirmware -I$(AVR_DIR)/gen
+AVR_LDFLAGS     := -mmcu=$(AVR_MCU) -Wl,--gc-sections
+AVR_SOURCES     := firmware/main.c $(sort $(wildcard firmware/core/*.c firmware/drivers/*.c \
+                   firmware/control/*.c firmware/link/*.c firmware/hal/avr/*.c))
+AVR_OBJECTS     := $(patsubst firmware/%.c,$(AVR_DIR)/obj/%.o,$(AVR_SOURCES))
+AVR_PARAMS_H    := $(AVR_DIR)/gen/exo_params.h
+
+$(AVR_PARAMS_H): params/exo_digit.toml tools/gen_params.py
+	python3 tools/gen_params.py $< $@
+
+$(AVR_DIR)/obj/%.o: firmware/%.c $(AVR_PARAMS_H) | deps-apt
+	@mkdir -p $(dir $@)
+	$(AVR_CC) $(AVR_CFLAGS) -MMD -MP -c $< -o $@
+
+-include $(AVR_OBJECTS:.o=.d)
+
+$(AVR_DIR)/exo.elf: $(AVR_OBJECTS)
+	$(AVR_CC) $(AVR_LDFLAGS) $^ -o $@ -lm
+
+$(AVR_DIR)/exo.hex: $(AVR_DIR)/exo.elf
+	avr-objcopy -O ihex -R .eeprom $< $@
+
+firmware: $(AVR_DIR)/exo.hex firmware-size
+
+firmware-size: $(AVR_DIR)/exo.elf
+	@avr-size -C --mcu=$(AVR_MCU) $<
+	@set -- $$(avr-size -B $< | awk 'NR==2 {print $$1, $$2, $$3}'); \
+	 flash=$$(($$1 + $$2)); ram=$$(($$2 + $$3)); \
+	 echo "firmware: flash $$flash / $(AVR_FLASH_LIMIT) B, static RAM $$ram / $(AVR_RAM_LIMIT) B"; \
+	 if [ $$ram -gt $(AVR_RAM_LIMIT) ]; then echo "error: static RAM $$ram B exceeds $(AVR_RAM_LIMIT) B" >&2; exit 1; fi; \
+	 if [ $$flash -gt $(AVR_FLASH_LIMIT) ]; then echo "error: flash $$flash B exceeds $(AVR_FLASH_LIMIT) B" >&2; exit 1; fi
+
+PORT ?= /dev/ttyACM0
+flash: $(AVR_DIR)/exo.hex
+	@if [ ! -e "$(PORT)" ]; then \
+	  echo "error: serial port $(PORT) not found: plug the MEGA 2560 in or pass PORT=/dev/ttyACMx" >&2; exit 1; fi
+	avrdude -c wiring -p m2560 -P $(PORT) -b 115200 -D -U flash:w:$<:i
+
+TEST_TARGETS += firmware

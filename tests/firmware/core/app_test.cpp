@@ -1,0 +1,115 @@
+// The supervisor and the loop, end to end on the bench: boot, states, commands, safe state.
+#include <string>
+
+#include "app_fixture.hpp"
+
+TEST_F(AppTest, BootsToIdleWithTheValvesSafeThroughout) {
+  EXPECT_EQ(status().state, APP_BOOT);
+  check_valves();
+  boot_to_idle();
+  EXPECT_EQ(status().fault, FAULT_NONE);
+  EXPECT_GT(hal_sim_watchdog_kicks(), 100u);
+  EXPECT_EQ(hal_sim_pwm_freq_hz(), 25u);
+}
+
+TEST_F(AppTest, CalibrationRemovesTheGyroOffsetsAndFusesThePose) {
+  boot_to_idle();
+  world.move({0.05, 0.35, 0.85, 1.05}, 1.0);  // MCP 0.3, PIP 0.5, DIP 0.2 rad
+  run(400);
+  app_status_t s = status();
+  EXPECT_NEAR(s.q[0], 0.3, 0.005);
+  EXPECT_NEAR(s.q[1], 0.5, 0.005);
+  EXPECT_NEAR(s.q[2], 0.2, 0.005);
+}
+
+TEST_F(AppTest, MotionDuringCalibrationDelaysIdle) {
+  world.gyro_wobble = 0.5;
+  run(400);
+  EXPECT_EQ(status().state, APP_BOOT);
+  world.gyro_wobble = 0.0;
+  boot_to_idle();
+}
+
+TEST_F(AppTest, RunDrivesTheValvesAndIdleVents) {
+  boot_to_idle();
+  world.move({0.05, 0.35, 0.35, 0.35}, 0.5);  // MCP 0.3 rad, PIP and DIP extended
+  run(200);
+  reference_knot_t k = {};
+  k.q_d[0] = 0.6;  // ask for more MCP flexion: inflate MCP
+  k.q_d[1] = 0.0;
+  k.q_d[2] = 0.0;
+  ASSERT_TRUE(refbuf_push(&k));
+  ASSERT_TRUE(app_command(APP_CMD_RUN));
+  run(2);
+  EXPECT_EQ(status().state, APP_RUN);
+  EXPECT_GT(hal_sim_pwm_duty(0), 0u);
+  EXPECT_EQ(hal_sim_pwm_duty(3), 0u);
+  ASSERT_TRUE(app_command(APP_CMD_IDLE));
+  EXPECT_EQ(status().state, APP_IDLE);
+  check_valves();  // vented at once, not one tick later
+  EXPECT_FALSE(app_command(APP_CMD_CLEAR));  // nothing to clear
+}
+
+TEST_F(AppTest, RunConsumesOneKnotATickAndHoldsTheLastOne) {
+  boot_to_idle();
+  refbuf_stats_t st0;
+  refbuf_stats(&st0);
+  for (int i = 0; i < 5; ++i) {
+    reference_knot_t k = {};
+    k.t_s = 0.005f * (float)i;
+    k.q_d[0] = 0.01f * (float)i;
+    ASSERT_TRUE(refbuf_push(&k));
+  }
+  ASSERT_TRUE(app_command(APP_CMD_RUN));  // takes the first knot
+  run(4);
+  EXPECT_EQ(refbuf_count(), 0u);
+  refbuf_stats_t st;
+  refbuf_stats(&st);
+  EXPECT_EQ(st.underruns, st0.underruns);
+  run(3);
+  refbuf_stats(&st);
+  EXPECT_EQ(st.underruns - st0.underruns, 3u);
+  EXPECT_NEAR(status().q_d[0], 0.04, 1e-6);  // the last knot, held
+}
+
+TEST_F(AppTest, StopVentsAtOnceAndResumeReturnsToRun) {
+  boot_to_idle();
+  ASSERT_TRUE(app_command(APP_CMD_RUN));
+  run(2);
+  send("!");
+  run(1);
+  EXPECT_EQ(status().state, APP_IDLE);
+  EXPECT_FALSE(app_command(APP_CMD_RUN));  // held until '~'
+  send("~");
+  run(1);
+  EXPECT_EQ(status().state, APP_RUN);
+}
+
+TEST_F(AppTest, StatusLineOverTheLink) {
+  boot_to_idle();
+  bb.uart_from_fw_len = 0;
+  send("?");
+  run(2);
+  std::string out(reinterpret_cast<char*>(bb.uart_from_fw), bb.uart_from_fw_len);
+  EXPECT_EQ(out.rfind("IDLE fault=0x00 q_mdeg=", 0), 0u) << out;
+  EXPECT_NE(out.find("loop_us="), std::string::npos);
+}
+
+TEST_F(AppTest, LoopTimeIsMeasuredAndFitsTheTick) {
+  boot_to_idle();
+  run(100);
+  app_status_t s = status();
+  EXPECT_GT(s.loop_us, 500u);   // four IMU bursts at 400 kHz take about 2 ms of bus time
+  EXPECT_LT(s.loop_us_max, 5000u);
+  EXPECT_EQ(s.overruns, 0u);
+}
+
+TEST_F(AppTest, ZeroTakesTheCurrentPoseAsExtended) {
+  boot_to_idle();
+  world.move({0.05, 0.05, 0.15, 0.15}, 0.5);  // PIP bent by 0.1 rad: call it extended
+  run(300);
+  EXPECT_NEAR(status().q[1], 0.1, 0.01);
+  ASSERT_TRUE(app_command(APP_CMD_ZERO));
+  run(100);
+  EXPECT_NEAR(status().q[1], 0.0, 0.005);
+}
