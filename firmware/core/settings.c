@@ -26,9 +26,9 @@ void settings_defaults(settings_t *s) {
 /* lo <= x <= hi, and false for NaN. */
 static int in_range(float x, float lo, float hi) { return x >= lo && x <= hi; }
 
-/* Worst-case wire bits of one tick: 4 IMU bursts and 3 MPRLS read + trigger, with mux
- * selects, 9 bits a byte (docs/firmware.md, "I2C budget"). */
-#define TICK_I2C_BITS 1700u
+/* Worst-case wire bits of one tick: 4 IMU bursts and 3 MPRLS read + trigger, each with its
+ * mux select and read-back, 9 bits a byte (docs/firmware.md, "I2C budget"). */
+#define TICK_I2C_BITS 1200u
 
 static settings_field_t check_loop(const settings_t *s) {
   if (s->loop_rate_hz < 50 || s->loop_rate_hz > 500) return SETTINGS_FIELD_LOOP_RATE_HZ;
@@ -36,8 +36,8 @@ static settings_field_t check_loop(const settings_t *s) {
   if (s->telemetry_div > 1000) return SETTINGS_FIELD_TELEMETRY_DIV;
   if (s->baud < 9600u || s->baud > 1000000u) return SETTINGS_FIELD_BAUD;
   if (s->i2c_hz != 100000u && s->i2c_hz != 400000u) return SETTINGS_FIELD_I2C_HZ;
-  /* The bus must leave at least half of the tick to the rest of the loop. */
-  if ((uint32_t)TICK_I2C_BITS * s->loop_rate_hz * 2u > s->i2c_hz) return SETTINGS_FIELD_I2C_HZ;
+  /* The bus may take at most 70 % of the tick. */
+  if ((uint32_t)TICK_I2C_BITS * s->loop_rate_hz * 10u > s->i2c_hz * 7u) return SETTINGS_FIELD_I2C_HZ;
   return SETTINGS_FIELD_NONE;
 }
 

@@ -1,4 +1,5 @@
 // The supervisor and the loop, end to end on the bench: boot, states, commands, safe state.
+#include <cstdio>
 #include <string>
 
 #include "app_fixture.hpp"
@@ -99,6 +100,8 @@ TEST_F(AppTest, LoopTimeIsMeasuredAndFitsTheTick) {
   boot_to_idle();
   run(100);
   app_status_t s = status();
+  std::printf("loop on the bench (virtual I2C wire time at 400 kHz): last %u us, worst %u us\n",
+              (unsigned)s.loop_us, (unsigned)s.loop_us_max);
   EXPECT_GT(s.loop_us, 500u);   // four IMU bursts at 400 kHz take about 2 ms of bus time
   EXPECT_LT(s.loop_us_max, 5000u);
   EXPECT_EQ(s.overruns, 0u);

@@ -1,0 +1,209 @@
+// Fusion accuracy on synthetic data: the exo-digit paper's Section 5.3 fingertip trajectory
+// (REFERENCE.md), inverse kinematics of the planar finger of Eq. 1-2 (link lengths 2l1 = 56,
+// 2l2 = 38 mm, tip at l3 = 16 mm), IMUs at mid-link seeing gravity plus the link accelerations,
+// datasheet noise (gyro 0.005 deg/s/sqrt(Hz), accelerometer 400 ug/sqrt(Hz), 100 Hz bandwidth),
+// gyro offsets up to +-20 deg/s, mounting misalignment; calibration while still, zeroing in the
+// extended pose, then 20 s of motion. Target: <= 0.3 deg RMS per joint.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <random>
+
+extern "C" {
+#include "core/fusion.h"
+#include "exo_params.h"
+}
+
+namespace {
+
+constexpr double kPi = M_PI;
+constexpr double kDeg = kPi / 180.0;
+constexpr double kG = 9.80665;
+constexpr double kRateHz = 200.0;
+constexpr double kDt = 1.0 / kRateHz;
+const double kLinkM[3] = {0.056, 0.038, 0.032};  // link lengths 2l_i
+const double kTipM = 0.016;                      // Eq. 1-2: the tip is l3 from the DIP joint
+
+using Vec3 = std::array<double, 3>;
+
+// The fingertip pose of Section 5.3 (mm, deg, s), mirrored to flexion-positive angles.
+void tip_pose(double t, double* x_m, double* y_m, double* theta) {
+  double x = 0.002002 * t * t * t - 0.1278 * t * t - 1.848 * t + 99.72;
+  double y = 0.0002511 * x * x * x - 0.0407 * x * x + 2.728 * x - 150.5;
+  *x_m = x * 1e-3;
+  *y_m = -y * 1e-3;
+  *theta = (4.0 * t + 36.0) * kDeg;
+}
+
+Vec3 inverse_kinematics(double x, double y, double theta) {
+  double px = x - kTipM * std::cos(theta), py = y - kTipM * std::sin(theta);
+  double a1 = kLinkM[0], a2 = kLinkM[1];
+  double c2 = (px * px + py * py - a1 * a1 - a2 * a2) / (2.0 * a1 * a2);
+  double q2 = std::acos(std::max(-1.0, std::min(1.0, c2)));
+  double q1 = std::atan2(py, px) - std::atan2(a2 * std::sin(q2), a1 + a2 * std::cos(q2));
+  return {q1, q2, theta - q1 - q2};
+}
+
+// Joint angles along the whole synthetic run: still (extended) for t < 2 s, a smooth move to
+// the trajectory's start over 2 s, then the 20 s trajectory.
+constexpr double kStill = 2.0, kMove = 2.0, kTraj = 20.0;
+Vec3 joints_at(double t) {
+  double x, y, th;
+  if (t < kStill) return {0, 0, 0};
+  if (t < kStill + kMove) {
+    tip_pose(0.0, &x, &y, &th);
+    Vec3 q0 = inverse_kinematics(x, y, th);
+    double s = (t - kStill) / kMove;
+    s = s * s * (3.0 - 2.0 * s);
+    return {q0[0] * s, q0[1] * s, q0[2] * s};
+  }
+  tip_pose(t - kStill - kMove, &x, &y, &th);
+  return inverse_kinematics(x, y, th);
+}
+
+constexpr double kBaseTilt = 8.0 * kDeg;  // the hand is not level
+struct LinkState {
+  double phi[4];     // absolute link angles
+  double px[4], py[4];  // IMU positions (world: x distal, y dorsal; flexion turns towards -y)
+};
+LinkState links_at(double t) {
+  Vec3 q = joints_at(t);
+  LinkState s;
+  s.phi[0] = kBaseTilt;
+  s.px[0] = -0.02;
+  s.py[0] = 0.0;
+  double jx = 0.0, jy = 0.0;  // MCP joint at the origin
+  for (int i = 0; i < 3; ++i) {
+    s.phi[i + 1] = s.phi[i] + q[i];
+    double ux = std::cos(s.phi[i + 1]), uy = -std::sin(s.phi[i + 1]);
+    s.px[i + 1] = jx + 0.5 * kLinkM[i] * ux;
+    s.py[i + 1] = jy + 0.5 * kLinkM[i] * uy;
+    jx += kLinkM[i] * ux;
+    jy += kLinkM[i] * uy;
+  }
+  return s;
+}
+
+struct Sensors {
+  std::mt19937 rng{2024};
+  std::normal_distribution<double> n{0.0, 1.0};
+  const double gyro_sigma = 0.005 * kDeg * std::sqrt(100.0);
+  const double accel_sigma = 400e-6 * kG * std::sqrt(100.0);
+  const double bias[4] = {20.0 * kDeg, -20.0 * kDeg, 13.0 * kDeg, -17.0 * kDeg};
+  const double mount[4] = {3.0 * kDeg, -2.0 * kDeg, 4.0 * kDeg, -1.5 * kDeg};
+
+  void sample(double t, fusion_imu_t out[4]) {
+    const double h = 1e-3;
+    LinkState a = links_at(t - h), b = links_at(t), c = links_at(t + h);
+    for (int i = 0; i < 4; ++i) {
+      double rate = (c.phi[i] - a.phi[i]) / (2.0 * h);
+      double ax = (c.px[i] - 2.0 * b.px[i] + a.px[i]) / (h * h);
+      double ay = (c.py[i] - 2.0 * b.py[i] + a.py[i]) / (h * h);
+      double fx = ax, fy = ay + kG;  // specific force a - g, g = (0, -g0)
+      double ang = b.phi[i] + mount[i];
+      double sx = std::cos(ang), sy = -std::sin(ang);   // sensor x
+      double tx = -std::sin(ang), ty = -std::cos(ang);  // sensor y = z x x
+      out[i].gyro_z = (float)(rate + bias[i] + gyro_sigma * n(rng));
+      out[i].accel_x = (float)(fx * sx + fy * sy + accel_sigma * n(rng));
+      out[i].accel_y = (float)(fx * tx + fy * ty + accel_sigma * n(rng));
+    }
+  }
+};
+
+}  // namespace
+
+TEST(FusionSynthetic, TrajectoryStartsWhereTheReferenceSays) {
+  double x, y, th;
+  tip_pose(0.0, &x, &y, &th);
+  Vec3 q = inverse_kinematics(x, y, th);
+  EXPECT_NEAR(q[0] / kDeg, 2.6, 0.3);
+  EXPECT_NEAR(q[1] / kDeg, 33.2, 0.3);
+  EXPECT_NEAR(q[2] / kDeg, 0.2, 0.3);
+  for (double t = 0; t <= kTraj; t += 0.5) {  // inside the anatomical ranges throughout
+    tip_pose(t, &x, &y, &th);
+    Vec3 qt = inverse_kinematics(x, y, th);
+    for (int j = 0; j < 3; ++j) EXPECT_GE(qt[j], -0.01) << t;
+  }
+}
+
+TEST(FusionSynthetic, Section53MotionWithin0p3DegRmsPerJoint) {
+  fusion_t f;
+  fusion_init(&f, (float)kDt, EXO_SENSORS_FUSION_TAU_S, EXO_SENSORS_FUSION_BIAS_TAU_S,
+              EXO_SENSORS_FUSION_ACCEL_EVERY);
+  Sensors sensors;
+  fusion_imu_t in[4];
+  int k = 0;
+  auto t_of = [&](int i) { return (double)i * kDt; };
+  fusion_calibrate_begin(&f, (uint16_t)(EXO_SENSORS_CALIB_TIME_S * kRateHz),
+                         EXO_SENSORS_STILL_GYRO_RAD_S);
+  fusion_calib_t c = FUSION_CALIB_BUSY;
+  for (; c == FUSION_CALIB_BUSY; ++k) {
+    sensors.sample(t_of(k), in);
+    c = fusion_calibrate_add(&f, in);
+  }
+  ASSERT_EQ(c, FUSION_CALIB_DONE);
+  for (int i = 0; i < 4; ++i) EXPECT_NEAR(f.bias[i], sensors.bias[i], 0.002) << i;
+  for (; t_of(k) < kStill; ++k) {
+    sensors.sample(t_of(k), in);
+    fusion_update(&f, in);
+  }
+  fusion_zero(&f);  // extended pose
+
+  double sq[3] = {0, 0, 0}, worst[3] = {0, 0, 0};
+  int n = 0;
+  for (; t_of(k) < kStill + kMove + kTraj; ++k) {
+    double t = t_of(k);
+    sensors.sample(t, in);
+    fusion_update(&f, in);
+    if (t < kStill + kMove) continue;
+    float q[3];
+    fusion_joint_angles(&f, q);
+    Vec3 truth = joints_at(t);
+    for (int j = 0; j < 3; ++j) {
+      double e = (double)q[j] - truth[j];
+      sq[j] += e * e;
+      worst[j] = std::max(worst[j], std::fabs(e));
+    }
+    ++n;
+  }
+  const char* names[3] = {"MCP", "PIP", "DIP"};
+  std::printf("fusion, Section 5.3 motion, %d ticks at %.0f Hz, accel every %d ticks:\n", n,
+              kRateHz, EXO_SENSORS_FUSION_ACCEL_EVERY);
+  for (int j = 0; j < 3; ++j) {
+    double rms = std::sqrt(sq[j] / n) / kDeg;
+    std::printf("  %s RMS %.3f deg, max %.3f deg\n", names[j], rms, worst[j] / kDeg);
+    EXPECT_LE(rms, 0.3) << names[j];
+  }
+}
+
+TEST(Fusion, CalibrationRefusesMotion) {
+  fusion_t f;
+  fusion_init(&f, (float)kDt, 0.5f, 20.0f, 4);
+  fusion_calibrate_begin(&f, 100, 0.01f);
+  fusion_imu_t in[4] = {};
+  for (auto& s : in) s.accel_y = -9.8f;
+  EXPECT_EQ(fusion_calibrate_add(&f, in), FUSION_CALIB_BUSY);
+  in[2].gyro_z = 0.05f;
+  EXPECT_EQ(fusion_calibrate_add(&f, in), FUSION_CALIB_NOT_STILL);
+}
+
+TEST(Fusion, OneAccelerometerCorrectionATickAtMost) {
+  // With N = 4 each tick corrects exactly one link: a wrong accelerometer on one link moves
+  // that link's angle on one tick in four only (bias tracking off, so the gyro path is still).
+  fusion_t f;
+  fusion_init(&f, (float)kDt, 0.5f, 1e12f, 4);
+  fusion_imu_t in[4] = {};
+  for (auto& s : in) s.accel_y = -9.80665f;
+  fusion_update(&f, in);  // starts from the accelerometer: all zero
+  in[1].accel_x = -1.0f;   // link 1 now reads about 5.8 deg
+  int moved = 0;
+  for (int tick = 0; tick < 8; ++tick) {
+    float before = f.phi[1];
+    fusion_update(&f, in);
+    if (f.phi[1] != before) ++moved;
+    EXPECT_EQ(f.phi[0], 0.0f);
+  }
+  EXPECT_EQ(moved, 2);
+}
