@@ -48,3 +48,26 @@ flash: $(AVR_DIR)/exo.hex
 	avrdude -c wiring -p m2560 -P $(PORT) -b 115200 -D -U flash:w:$<:i
 
 TEST_TARGETS += firmware
+
+# ---- make bench: cycle counts of the loop arithmetic on the AVR, in simavr ------------------
+.PHONY: bench-fw
+AVR_CYCLES_SRC := firmware/bench/cycles.c firmware/core/fusion.c firmware/core/settings.c \
+                  firmware/control/controller.c firmware/drivers/valves.c firmware/hal/avr/hal_avr_pwm.c
+$(AVR_DIR)/cycles.elf: $(AVR_CYCLES_SRC) $(AVR_PARAMS_H) | deps-apt
+	$(AVR_CC) $(AVR_CFLAGS) $(AVR_LDFLAGS) $(AVR_CYCLES_SRC) -o $@ -lm
+
+bench-fw: $(AVR_DIR)/cycles.elf
+	@mkdir -p $(BUILD)/bench
+	timeout 60 simavr -m $(AVR_MCU) -f 16000000 $< 2>&1 | tr -d '\r' | sed -n 's/^.*\(cycles at\|fusion\|one IMU\|controller\|valves\)/\1/p' | sed 's/\.$$//' \
+	  | tee $(BUILD)/bench/fw_cycles.txt
+
+BENCH_TARGETS += bench-fw
+
+# platformio.ini must at least parse (PlatformIO builds need its registry, unreachable here).
+.PHONY: pio-check
+pio-check:
+	@if command -v pio >/dev/null 2>&1; then pio project config >/dev/null && echo "platformio.ini: parses"; \
+	 elif [ -x $(VENV)/bin/pio ]; then $(VENV)/bin/pio project config >/dev/null && echo "platformio.ini: parses"; \
+	 else echo "platformio.ini: pio not installed, parse check skipped"; fi
+
+TEST_TARGETS += pio-check

@@ -1,8 +1,13 @@
 #include "drivers/valves.h"
 
-static uint16_t current[HAL_PWM_CHANNELS];
+#include <stdbool.h>
 
+static uint16_t current[HAL_PWM_CHANNELS];
+static bool known; /* current[] matches the hardware (false until the first safe state) */
+
+/* Writes only changes: a PWM update costs a 32-bit division on the AVR. */
 static void set(uint8_t channel, uint16_t duty) {
+  if (known && current[channel] == duty) return;
   current[channel] = duty;
   hal_pwm_set(channel, duty);
 }
@@ -24,7 +29,9 @@ void valves_safe(void) {
 
 void valves_init(uint16_t pwm_freq_hz) {
   hal_pwm_init(pwm_freq_hz);
+  known = false; /* every channel is written once */
   valves_safe();
+  known = true;
 }
 
 uint16_t valves_duty(float magnitude, const valves_shape_t *shape) {
