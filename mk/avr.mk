@@ -71,3 +71,14 @@ pio-check:
 	 else echo "platformio.ini: pio not installed, parse check skipped"; fi
 
 TEST_TARGETS += pio-check
+
+# The size gate itself must bite: the same check with a limit below the image has to fail.
+.PHONY: firmware-limits-check
+firmware-limits-check: $(AVR_DIR)/exo.elf
+	@if $(MAKE) --no-print-directory -s firmware-size AVR_RAM_LIMIT=64 >/dev/null 2>&1; then \
+	  echo "error: the static RAM limit check did not fail at 64 B" >&2; exit 1; fi
+	@if $(MAKE) --no-print-directory -s firmware-size AVR_FLASH_LIMIT=1024 >/dev/null 2>&1; then \
+	  echo "error: the flash limit check did not fail at 1 KiB" >&2; exit 1; fi
+	@echo "firmware: size limits enforced (checked with limits below the image)"
+
+TEST_TARGETS += firmware-limits-check
