@@ -142,15 +142,18 @@ static void step_boot(void) {
   }
 }
 
+/* The oldest queued knot becomes this tick's knot; false when the buffer is empty. */
+static bool take_knot(void) {
+  reference_knot_t k;
+  if (!refbuf_pop(&k)) return false;
+  app.knot = k;
+  app.have_knot = true;
+  return true;
+}
+
 /* The knots for this tick: pop one; an empty buffer holds the last one. */
 static void next_knots(reference_knot_t *next) {
-  reference_knot_t k;
-  if (refbuf_pop(&k)) {
-    app.knot = k;
-    app.have_knot = true;
-  } else {
-    refbuf_note_underrun();
-  }
+  if (!take_knot()) refbuf_note_underrun();
   if (!refbuf_peek(next)) *next = app.knot;
 }
 
@@ -240,13 +243,7 @@ static bool command_run(void) {
   if (supervisor_check_joints(app.q, app.settings.joint_margin_rad)) return false;
   controller_init(&app.controller);
   app.have_knot = false;
-  reference_knot_t k;
-  if (refbuf_pop(&k)) {
-    app.knot = k;
-    app.have_knot = true;
-  } else {
-    hold_current_pose();
-  }
+  if (!take_knot()) hold_current_pose();
   app.state = APP_RUN;
   return true;
 }

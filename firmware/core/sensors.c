@@ -3,12 +3,8 @@
 #include "core/supervisor.h"
 #include "exo_params.h"
 
-static const uint8_t imu_channel[SENSORS_IMUS] = {
-    (uint8_t)EXO_SENSORS_IMU_MUX_CHANNEL_0, (uint8_t)EXO_SENSORS_IMU_MUX_CHANNEL_1,
-    (uint8_t)EXO_SENSORS_IMU_MUX_CHANNEL_2, (uint8_t)EXO_SENSORS_IMU_MUX_CHANNEL_3};
-static const uint8_t prs_channel[SENSORS_PRS] = {(uint8_t)EXO_SENSORS_PRS_MUX_CHANNEL_0,
-                                                 (uint8_t)EXO_SENSORS_PRS_MUX_CHANNEL_1,
-                                                 (uint8_t)EXO_SENSORS_PRS_MUX_CHANNEL_2};
+static const uint8_t imu_channel[SENSORS_IMUS] = SENSORS_IMU_CHANNELS_INIT;
+static const uint8_t prs_channel[SENSORS_PRS] = SENSORS_PRS_CHANNELS_INIT;
 
 static const mpu6050_config_t imu_config = {
     EXO_SENSORS_MPU_DLPF_CFG, EXO_SENSORS_MPU_SAMPLE_RATE_HZ, EXO_SENSORS_MPU_GYRO_RANGE_DPS,

@@ -15,6 +15,7 @@
 #include "drivers/mprls.h"
 #include "drivers/mpu6050.h"
 #include "drivers/tca9548a.h"
+#include "exo_params.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -22,6 +23,14 @@ extern "C" {
 
 #define SENSORS_IMUS 4
 #define SENSORS_PRS 3
+/* Mux channels of the IMUs (base, proximal, middle, distal) and the MPRLS (MCP, PIP, DIP), from
+ * params [sensors]; the bench rig wires its models the same way. */
+#define SENSORS_IMU_CHANNELS_INIT                                                         \
+  {(uint8_t)EXO_SENSORS_IMU_MUX_CHANNEL_0, (uint8_t)EXO_SENSORS_IMU_MUX_CHANNEL_1,        \
+   (uint8_t)EXO_SENSORS_IMU_MUX_CHANNEL_2, (uint8_t)EXO_SENSORS_IMU_MUX_CHANNEL_3}
+#define SENSORS_PRS_CHANNELS_INIT                                                         \
+  {(uint8_t)EXO_SENSORS_PRS_MUX_CHANNEL_0, (uint8_t)EXO_SENSORS_PRS_MUX_CHANNEL_1,        \
+   (uint8_t)EXO_SENSORS_PRS_MUX_CHANNEL_2}
 
 typedef struct {
   tca9548a_t mux;

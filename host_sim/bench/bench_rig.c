@@ -1,13 +1,10 @@
 #include "bench_rig.h"
 
+#include "core/sensors.h" /* the wiring */
 #include "exo_params.h"
 
-static const uint8_t imu_channel[BENCH_IMUS] = {
-    (uint8_t)EXO_SENSORS_IMU_MUX_CHANNEL_0, (uint8_t)EXO_SENSORS_IMU_MUX_CHANNEL_1,
-    (uint8_t)EXO_SENSORS_IMU_MUX_CHANNEL_2, (uint8_t)EXO_SENSORS_IMU_MUX_CHANNEL_3};
-static const uint8_t prs_channel[BENCH_PRS] = {(uint8_t)EXO_SENSORS_PRS_MUX_CHANNEL_0,
-                                               (uint8_t)EXO_SENSORS_PRS_MUX_CHANNEL_1,
-                                               (uint8_t)EXO_SENSORS_PRS_MUX_CHANNEL_2};
+static const uint8_t imu_channel[BENCH_IMUS] = SENSORS_IMU_CHANNELS_INIT;
+static const uint8_t prs_channel[BENCH_PRS] = SENSORS_PRS_CHANNELS_INIT;
 
 void bench_rig_init(bench_rig_t *rig) {
   bench_bus_init(&rig->bus, EXO_SENSORS_MUX_ADDR);

@@ -117,6 +117,8 @@ TEST_F(AppTest, HeldBusIsRecoveredBeforeFaulting) {
   ASSERT_TRUE(run_until(APP_FAULT, 10));
   EXPECT_EQ(status().fault, 0x42);
   EXPECT_GT(bb.rig.bus.recoveries, before);
+  EXPECT_LT(status().loop_us, 5000u);  // the stalled step still fits its tick
+  EXPECT_EQ(status().overruns, 0u);
 }
 
 TEST_F(AppTest, WatchdogResetAtBootIsAFault) {
