@@ -82,3 +82,14 @@ firmware-limits-check: $(AVR_DIR)/exo.elf
 	@echo "firmware: size limits enforced (checked with limits below the image)"
 
 TEST_TARGETS += firmware-limits-check
+
+# The image on simavr: boots, answers '?' on USART0, a dead I2C bus ends in FAULT, valves safe.
+.PHONY: firmware-smoke
+$(AVR_DIR)/avr_smoke: tests/firmware/simavr/avr_smoke.c | deps-apt
+	@mkdir -p $(dir $@)
+	gcc -O1 -Wall -Wextra -Werror $$(pkg-config --cflags simavr) $< $$(pkg-config --libs simavr) -lelf -o $@
+
+firmware-smoke: $(AVR_DIR)/exo.elf $(AVR_DIR)/avr_smoke
+	@$(AVR_DIR)/avr_smoke $(AVR_DIR)/exo.elf 2>&1 | grep -v '^Loaded'; exit $${PIPESTATUS[0]}
+
+TEST_TARGETS += firmware-smoke
