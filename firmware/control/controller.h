@@ -41,15 +41,17 @@ typedef struct {
   uint8_t flags;         /* CTRL_FLAG_* */
 } ctrl_output_t;
 
-/* Per-run state of the law (previous output error, ...). */
+/* Per-run state of the law: the desired pose of the last `next` knot, reused as `now`. */
 typedef struct {
-  float y_d_prev[3];
+  float y_d_prev[3]; /* h(q_d) of the previous tick's next knot */
+  float q_d_prev[3]; /* that knot's q_d, to recognise it */
   uint8_t have_prev;
 } controller_t;
 
 void controller_init(controller_t *c);
-/* One step. `now` is the knot for this tick, `next` the knot for the next tick (y_d_{k+1}).
- * Never writes a non-finite value to `out`. */
+/* One step. `now` is the knot for this tick, `next` the knot for the next tick (y_d_{k+1});
+ * the feed-forward used is next->tau_ff (the torque for the configuration being reached).
+ * Never writes a non-finite value to `out`: a non-finite input or intermediate vents. */
 void controller_step(controller_t *c, const settings_t *s, const ctrl_measurement_t *m,
                      const reference_knot_t *now, const reference_knot_t *next,
                      ctrl_output_t *out);

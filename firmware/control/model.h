@@ -1,0 +1,47 @@
+/*
+ * The coupled exo-digit / finger model in float32 (Alam et al. 2023, Eq. 1-18): forward
+ * kinematics, (J_H*)^T and (J_R*)^T, K_H, B_R, tau_s (Eq. 11, fitted form) and the coupling
+ * matrix M(q) = (J_R*)^T (J_H*)^-T K_H of Eq. 10. The constants are the generated
+ * exo_params.h (params/exo_digit.toml); the per-call data is ctl_kin_t. The double twin is
+ * host_sim/model/exo_model.hpp; docs/control.md derives the formulas.
+ */
+#ifndef EXO_CTL_MODEL_H
+#define EXO_CTL_MODEL_H
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* Sines and cosines of one configuration, computed once and shared by every term. */
+typedef struct {
+  float q[3];
+  float s[3], c[3];       /* sin q_i, cos q_i */
+  float s12, c12;         /* q1 + q2 */
+  float s23, c23;         /* q2 + q3 */
+  float s123, c123;       /* q1 + q2 + q3 */
+} ctl_kin_t;
+
+/* (J*)^T is upper triangular: e[0..5] = e11, e12, e13, e22, e23, e33. */
+typedef float ctl_upper_t[6];
+
+void ctl_kin_from_q(const float q[3], ctl_kin_t *k);
+/* Completes k from q and the sines/cosines of q1, q2 and of theta = q1 + q2 + q3. */
+void ctl_kin_from_parts(ctl_kin_t *k);
+/* Eq. 1-3: (x, y, theta), m, rad. */
+void ctl_fk(const ctl_kin_t *k, float y[3]);
+/* tau_s(q) of Eq. 10-11, N·m; q clamped into the fit interval. */
+void ctl_soft_torque(const float q[3], float tau[3]);
+void ctl_jh_star_t(const ctl_kin_t *k, ctl_upper_t e);
+void ctl_jr_star_t(const ctl_kin_t *k, ctl_upper_t e);
+/* out = M(q) x = (J_R*)^T (J_H*)^-T K_H x, N·m. */
+void ctl_coupling_apply(const ctl_kin_t *k, const float x[3], float out[3]);
+/* det L_G h (closed form, docs/control.md); 0 at q2 = 0. */
+float ctl_det_lgh(const ctl_kin_t *k);
+/* B_R^-1 (the reciprocal r_p A_p of each segment), 1/m^3. */
+float ctl_rp_ap_inv(int i);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* EXO_CTL_MODEL_H */

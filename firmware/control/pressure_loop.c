@@ -1,0 +1,28 @@
+/* The inner pressure loop; see pressure_loop.h. */
+#include "control/pressure_loop.h"
+
+#include "control/ctl_math.h"
+
+float ctl_p_max(const settings_t *s) {
+  const float p = s->p_max_pa;
+  return (p > 0.0f && p <= SETTINGS_P_MAX_CEILING_PA) ? p : (p > 0.0f ? SETTINGS_P_MAX_CEILING_PA : 0.0f);
+}
+
+void ctl_pressure_loop(const settings_t *s, const float p_law[3], const float p_meas[3],
+                       ctrl_output_t *out) {
+  const float p_max = ctl_p_max(s);
+  const float gain = s->pressure_gain_per_pa > 0.0f ? s->pressure_gain_per_pa : 0.0f;
+  for (int i = 0; i < 3; ++i) {
+    const float p = ctl_clampf(p_law[i], 0.0f, p_max);
+    if (p != p_law[i]) out->flags |= CTRL_FLAG_CLAMPED;
+    out->p_cmd_pa[i] = p;
+    out->valve_demand[i] = ctl_clampf(gain * (p - p_meas[i]), -1.0f, 1.0f);
+  }
+}
+
+void ctl_vent(ctrl_output_t *out) {
+  for (int i = 0; i < 3; ++i) {
+    out->p_cmd_pa[i] = 0.0f;
+    out->valve_demand[i] = -1.0f;
+  }
+}

@@ -1,0 +1,29 @@
+/*
+ * The inner pressure loop of the paper's Section 4: p = p_c + dp, dp = p_cmd - p_measured,
+ * turned into a signed valve demand (+ inflate, - exhaust) with gain pressure_gain_per_pa,
+ * limited to [-1, 1]. The valve driver applies deadband, duty limits and mutual exclusion.
+ */
+#ifndef EXO_CTL_PRESSURE_LOOP_H
+#define EXO_CTL_PRESSURE_LOOP_H
+
+#include "control/controller.h"
+#include "core/settings.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* p_law: the law's pressures (any float); p_meas: measured gauge pressures. Sets p_cmd_pa
+ * (clamped into [0, p_max]), valve_demand and CTRL_FLAG_CLAMPED in out->flags. */
+void ctl_pressure_loop(const settings_t *s, const float p_law[3], const float p_meas[3],
+                       ctrl_output_t *out);
+/* Safe state: no pressure asked for, exhaust fully open. */
+void ctl_vent(ctrl_output_t *out);
+/* The p_max in force: the setting, within (0, SETTINGS_P_MAX_CEILING_PA]. */
+float ctl_p_max(const settings_t *s);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* EXO_CTL_PRESSURE_LOOP_H */

@@ -1,0 +1,261 @@
+// The float32 firmware model and laws (firmware/control) against the double twin, and the
+// controller's robustness: no non-finite output whatever comes in.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "exo_model.hpp"
+
+extern "C" {
+#include "control/controller.h"
+#include "control/ctl_math.h"
+#include "control/law.h"
+#include "control/model.h"
+#include "control/pressure_loop.h"
+}
+
+using namespace exo::model;
+using Eigen::Vector3d;
+
+namespace {
+
+const ExoModel& twin() {
+  static const ExoModel m = ExoModel::from_params(exo::Params::load_default());
+  return m;
+}
+
+// Settings as the tests need them (the firmware's settings_defaults() lives in core/).
+settings_t test_settings(uint8_t law) {
+  settings_t s{};
+  s.law = law;
+  s.feedforward = 1;
+  s.kv[0] = s.kv[1] = s.kv[2] = 0.5f;
+  s.pressure_gain_per_pa = 5e-5f;
+  s.p_max_pa = 100000.0f;
+  return s;
+}
+
+void to_float(const Vector3d& v, float out[3]) {
+  for (int i = 0; i < 3; ++i) out[i] = static_cast<float>(v[i]);
+}
+
+Vector3d to_double(const float v[3]) { return Vector3d(v[0], v[1], v[2]); }
+
+// Pressure agreement required by the issue: 1e-3 relative or 0.05 kPa absolute.
+void expect_pressures_close(const Vector3d& fw, const Vector3d& ref, const std::string& what) {
+  for (int i = 0; i < 3; ++i)
+    EXPECT_LE(std::fabs(fw[i] - ref[i]), std::max(1e-3 * std::fabs(ref[i]), 50.0))
+        << what << " joint " << i << ": fw " << fw[i] << " twin " << ref[i];
+}
+
+std::vector<Vector3d> grid(int n, double lo_pad = 0.0) {
+  std::vector<Vector3d> out;
+  const ExoModel& m = twin();
+  for (int a = 0; a <= n; ++a)
+    for (int b = 0; b <= n; ++b)
+      for (int c = 0; c <= n; ++c) {
+        const Vector3d f = Vector3d(a, b, c) / n;
+        out.push_back(m.q_min - Vector3d::Constant(lo_pad) + (m.q_max - m.q_min).cwiseProduct(f));
+      }
+  return out;
+}
+
+ctl_kin_t kin(const Vector3d& q) {
+  float qf[3];
+  to_float(q, qf);
+  ctl_kin_t k;
+  ctl_kin_from_q(qf, &k);
+  return k;
+}
+
+}  // namespace
+
+TEST(FirmwareMath, SincosMatchesLibm) {
+  for (double x = -20.0; x <= 20.0; x += 0.00731) {
+    float s, c;
+    ctl_sincos(static_cast<float>(x), &s, &c);
+    const double xf = static_cast<float>(x);
+    EXPECT_NEAR(s, std::sin(xf), 5e-7) << x;
+    EXPECT_NEAR(c, std::cos(xf), 5e-7) << x;
+  }
+  float s, c;
+  ctl_sincos(std::numeric_limits<float>::quiet_NaN(), &s, &c);
+  EXPECT_TRUE(std::isfinite(s) && std::isfinite(c));
+}
+
+TEST(FirmwareModel, KinematicsJacobiansAndTorqueMatchTheTwin) {
+  for (const Vector3d& q : grid(6)) {
+    const ctl_kin_t k = kin(q);
+    float y[3], tau[3];
+    ctl_fk(&k, y);
+    EXPECT_LT((to_double(y) - fk(twin(), q)).cwiseAbs().maxCoeff(), 1e-6);
+    ctl_soft_torque(k.q, tau);
+    EXPECT_LT((to_double(tau) - soft_torque(twin(), q)).cwiseAbs().maxCoeff(), 1e-7);
+    ctl_upper_t e;
+    ctl_jr_star_t(&k, e);
+    const Eigen::Matrix3d r = jr_star_t(twin(), q);
+    const double ref[6] = {r(0, 0), r(0, 1), r(0, 2), r(1, 1), r(1, 2), r(2, 2)};
+    for (int i = 0; i < 6; ++i) EXPECT_NEAR(e[i], ref[i], 2e-7) << q.transpose() << " entry " << i;
+    const double det = det_lg_h(twin(), q);
+    EXPECT_NEAR(ctl_det_lgh(&k), det, 1e-5 * std::fabs(det) + 1e-30);
+  }
+}
+
+TEST(FirmwareModel, SeriesLimitsAtZeroAndAroundTheThreshold) {
+  for (double q : {0.0, 1e-7, 1e-4, 0.1, 0.2499, 0.2501, 0.4}) {
+    for (const Vector3d& qq : {Vector3d(Vector3d::Constant(q)), Vector3d(q, 0.8, q), Vector3d(0.5, q, 0.3)}) {
+      const ctl_kin_t k = kin(qq);
+      ctl_upper_t e;
+      ctl_jr_star_t(&k, e);
+      const Eigen::Matrix3d r = jr_star_t(twin(), Vector3d(k.q[0], k.q[1], k.q[2]));
+      const double ref[6] = {r(0, 0), r(0, 1), r(0, 2), r(1, 1), r(1, 2), r(2, 2)};
+      for (int i = 0; i < 6; ++i) EXPECT_NEAR(e[i], ref[i], 2e-7) << qq.transpose() << " entry " << i;
+    }
+  }
+}
+
+class LawAgreement : public ::testing::TestWithParam<int> {};
+
+TEST_P(LawAgreement, FloatLawMatchesTheDoubleTwinOverTheWorkspace) {
+  const Law which = GetParam() == 0 ? Law::Paper : Law::Exact;
+  int checked = 0;
+  for (const Vector3d& q : grid(7)) {
+    if (std::fabs(std::sin(q[1])) < 0.05) continue;  // damped region compared separately
+    LawInput in;
+    in.q = Vector3d(static_cast<float>(q[0]), static_cast<float>(q[1]), static_cast<float>(q[2]));
+    in.y_d_now = fk(twin(), q + Vector3d(0.01, -0.02, 0.015));
+    in.y_d_next = fk(twin(), q + Vector3d(0.015, -0.01, 0.02));
+    in.kv = Vector3d(0.4, 0.5, 0.6);
+    in.tau_ff = Vector3d(1e-3, -2e-3, 5e-4);
+    float qf[3], yn[3], yx[3], kv[3], ff[3];
+    to_float(in.q, qf);
+    to_float(in.y_d_now, yn);
+    to_float(in.y_d_next, yx);
+    to_float(in.kv, kv);
+    to_float(in.tau_ff, ff);
+    const ctl_law_in_t fin = {qf, yn, yx, kv, ff};
+    ctl_law_out_t out;
+    if (which == Law::Paper)
+      ctl_law_paper(&fin, &out);
+    else
+      ctl_law_exact(&fin, &out);
+    const LawOutput ref = law(twin(), which, in);
+    if (ref.singular) continue;
+    expect_pressures_close(to_double(out.p), ref.p, "q " + std::to_string(q[0]) + "," +
+                                                        std::to_string(q[1]) + "," + std::to_string(q[2]));
+    ++checked;
+  }
+  EXPECT_GT(checked, 300);
+}
+
+INSTANTIATE_TEST_SUITE_P(Laws, LawAgreement, ::testing::Values(0, 1));
+
+TEST(Controller, NeverEmitsNonFiniteValues) {
+  const float nan = std::numeric_limits<float>::quiet_NaN(), inf = std::numeric_limits<float>::infinity();
+  const float qs[][3] = {{0, 0, 0}, {0.5f, 0, 0.3f}, {-3, 4, -2}, {100, -100, 50}, {1.5f, 1.7f, 1.2f},
+                         {nan, 0, 0}, {0, inf, 0}, {1e30f, -1e30f, 0}};
+  for (uint8_t law : {uint8_t(LAW_PAPER), uint8_t(LAW_EXACT)})
+    for (const auto& q : qs)
+      for (const auto& qd : qs) {
+        settings_t s = test_settings(law);
+        controller_t c;
+        controller_init(&c);
+        ctrl_measurement_t m{};
+        reference_knot_t now{}, next{};
+        for (int i = 0; i < 3; ++i) {
+          m.q[i] = q[i];
+          m.p_pa[i] = 20000.0f;
+          now.q_d[i] = qd[i];
+          next.q_d[i] = qd[i] + 0.01f;
+        }
+        ctrl_output_t out;
+        controller_step(&c, &s, &m, &now, &next, &out);
+        for (int i = 0; i < 3; ++i) {
+          ASSERT_TRUE(std::isfinite(out.p_cmd_pa[i]) && std::isfinite(out.valve_demand[i]));
+          EXPECT_GE(out.p_cmd_pa[i], 0.0f);
+          EXPECT_LE(out.p_cmd_pa[i], s.p_max_pa);
+          EXPECT_GE(out.valve_demand[i], -1.0f);
+          EXPECT_LE(out.valve_demand[i], 1.0f);
+        }
+        const bool bad = !std::isfinite(q[0] + q[1] + q[2]) || !std::isfinite(qd[0] + qd[1] + qd[2]);
+        EXPECT_EQ(bad, (out.flags & CTRL_FLAG_NONFINITE) != 0);
+      }
+}
+
+TEST(Controller, NonFiniteInputVentsAndReportsIt) {
+  settings_t s = test_settings(LAW_EXACT);
+  controller_t c;
+  controller_init(&c);
+  ctrl_measurement_t m{};
+  reference_knot_t now{}, next{};
+  m.p_pa[1] = std::numeric_limits<float>::quiet_NaN();
+  ctrl_output_t out;
+  controller_step(&c, &s, &m, &now, &next, &out);
+  EXPECT_EQ(out.flags, CTRL_FLAG_NONFINITE);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(out.p_cmd_pa[i], 0.0f);
+    EXPECT_EQ(out.valve_demand[i], -1.0f);
+  }
+  s.kv[2] = std::numeric_limits<float>::infinity();
+  m.p_pa[1] = 0.0f;
+  controller_step(&c, &s, &m, &now, &next, &out);
+  EXPECT_EQ(out.flags, CTRL_FLAG_NONFINITE);
+}
+
+TEST(Controller, SingularityAtQ2ZeroIsFlaggedAndFinite) {
+  settings_t s = test_settings(LAW_PAPER);
+  controller_t c;
+  controller_init(&c);
+  ctrl_measurement_t m{};
+  reference_knot_t now{}, next{};
+  next.q_d[1] = 0.05f;
+  ctrl_output_t out;
+  controller_step(&c, &s, &m, &now, &next, &out);
+  EXPECT_TRUE(out.flags & CTRL_FLAG_SINGULAR);
+  EXPECT_FALSE(out.flags & CTRL_FLAG_NONFINITE);
+}
+
+TEST(PressureLoop, DemandFollowsTheErrorAndClampsAtPmax) {
+  settings_t s = test_settings(LAW_EXACT);
+  s.p_max_pa = 50000.0f;
+  const float p_law[3] = {30000.0f, 80000.0f, -5000.0f};
+  const float p_meas[3] = {20000.0f, 49000.0f, 10000.0f};
+  ctrl_output_t out{};
+  ctl_pressure_loop(&s, p_law, p_meas, &out);
+  EXPECT_FLOAT_EQ(out.p_cmd_pa[0], 30000.0f);
+  EXPECT_FLOAT_EQ(out.valve_demand[0], 0.5f);   // 10 kPa * 5e-5 /Pa
+  EXPECT_FLOAT_EQ(out.p_cmd_pa[1], 50000.0f);   // clamped to p_max
+  EXPECT_FLOAT_EQ(out.valve_demand[1], 0.05f);
+  EXPECT_FLOAT_EQ(out.p_cmd_pa[2], 0.0f);
+  EXPECT_FLOAT_EQ(out.valve_demand[2], -0.5f);  // exhaust
+  EXPECT_TRUE(out.flags & CTRL_FLAG_CLAMPED);
+  s.p_max_pa = 1e9f;  // above the compiled ceiling
+  EXPECT_FLOAT_EQ(ctl_p_max(&s), SETTINGS_P_MAX_CEILING_PA);
+}
+
+TEST(Controller, FloatExactLawClosesTheLoopOnTheQuasiStaticPlant) {
+  settings_t s = test_settings(LAW_EXACT);
+  s.kv[0] = s.kv[1] = s.kv[2] = 0.5f;
+  s.p_max_pa = 150000.0f;
+  controller_t c;
+  controller_init(&c);
+  const Vector3d q_goal(0.5, 0.9, 0.6);
+  Vector3d q(0.35, 0.7, 0.45);
+  reference_knot_t knot{};
+  to_float(q_goal, knot.q_d);
+  const double initial = (fk(twin(), q) - fk(twin(), q_goal)).norm();
+  double prev = initial;
+  for (int k = 0; k < 12; ++k) {
+    ctrl_measurement_t m{};
+    to_float(q, m.q);
+    ctrl_output_t out;
+    controller_step(&c, &s, &m, &knot, &knot, &out);
+    ASSERT_EQ(out.flags & ~CTRL_FLAG_CLAMPED, 0);
+    ASSERT_TRUE(equilibrium(twin(), to_double(out.p_cmd_pa), Vector3d::Zero(), q));
+    const double err = (fk(twin(), q) - fk(twin(), q_goal)).norm();
+    if (prev > 1e-5) EXPECT_NEAR(err / prev, 0.5, 0.02) << k;
+    prev = err;
+  }
+  EXPECT_LT(prev, 1e-3 * initial);  // 0.5^12 = 2.4e-4
+}
