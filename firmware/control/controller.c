@@ -25,9 +25,7 @@ static void desired_pose(controller_t *c, const float q_d[3], float y[3]) {
     for (int i = 0; i < 3; ++i) y[i] = c->y_d_prev[i];
     return;
   }
-  ctl_kin_t k;
-  ctl_kin_from_q(q_d, &k);
-  ctl_fk(&k, y);
+  ctl_fk_q(q_d, y);
 }
 
 static bool inputs_finite(const settings_t *s, const ctrl_measurement_t *m, const reference_knot_t *now,

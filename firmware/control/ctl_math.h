@@ -1,6 +1,6 @@
 /*
  * Float helpers for the control law, written for a soft-float MCU: one shared sin/cos
- * evaluation per angle, Horner polynomials, no libm call in the hot path but sqrtf/atan2f.
+ * table look-up per angle, a table atan2, Horner polynomials; libm only for sqrtf.
  */
 #ifndef EXO_CTL_MATH_H
 #define EXO_CTL_MATH_H
@@ -12,8 +12,11 @@
 extern "C" {
 #endif
 
-/* sin and cos of x together, |error| < 4e-7 for |x| < 1000 rad (0 and 1 beyond). */
+/* sin and cos of x together from one table look-up, |error| < 5e-6 for |x| < 1000 rad
+ * (0 and 1 beyond, and for NaN). */
 void ctl_sincos(float x, float *s, float *c);
+/* atan2(y, x) in (-pi, pi], |error| < 1.5e-6 rad; 0 for (0, 0) and NaN. */
+float ctl_atan2(float y, float x);
 
 /* True when every one of n floats is finite (bit test: no libm, no FPU flags). */
 bool ctl_all_finite(const float *v, uint8_t n);

@@ -88,18 +88,17 @@ static uint8_t ik(const float pose[3], ctl_kin_t *k) {
   k->c[1] = c2;
   k->s123 = st;
   k->c123 = ct;
-  k->q[0] = atan2f(k->s[0], k->c[0]);
-  k->q[1] = atan2f(s2, c2);
+  k->q[0] = ctl_atan2(k->s[0], k->c[0]);
+  k->q[1] = ctl_atan2(s2, c2);
   k->q[2] = pose[2] - k->q[0] - k->q[1];
   ctl_kin_from_parts(k);
   return projected;
 }
 
 void ctl_law_exact(const ctl_law_in_t *in, ctl_law_out_t *out) {
-  ctl_kin_t now, target;
+  ctl_kin_t target;
   float y[3], w[3];
-  ctl_kin_from_q(in->q, &now);
-  ctl_fk(&now, y);
+  ctl_fk_q(in->q, y);
   wanted_pose(in, y, w);
   out->singular = ik(w, &target);
   for (int i = 0; i < 3; ++i) out->q_target[i] = target.q[i];

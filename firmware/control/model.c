@@ -77,6 +77,17 @@ void ctl_fk(const ctl_kin_t *k, float y[3]) {
   y[2] = k->q[0] + k->q[1] + k->q[2];
 }
 
+void ctl_fk_q(const float q[3], float y[3]) {
+  float s1, c1, s12, c12, s123, c123;
+  const float p12 = q[0] + q[1], p123 = p12 + q[2];
+  ctl_sincos(q[0], &s1, &c1);
+  ctl_sincos(p12, &s12, &c12);
+  ctl_sincos(p123, &s123, &c123);
+  y[0] = 2.0f * L1 * c1 + 2.0f * L2 * c12 + L3 * c123;
+  y[1] = 2.0f * L1 * s1 + 2.0f * L2 * s12 + L3 * s123;
+  y[2] = p123;
+}
+
 static float rational(float q, const float *num, int nnum, const float *den, int nden, float lo, float hi) {
   q = ctl_clampf(q, lo, hi);
   float n = num[nnum - 1];

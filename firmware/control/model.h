@@ -29,6 +29,8 @@ void ctl_kin_from_q(const float q[3], ctl_kin_t *k);
 void ctl_kin_from_parts(ctl_kin_t *k);
 /* Eq. 1-3: (x, y, theta), m, rad. */
 void ctl_fk(const ctl_kin_t *k, float y[3]);
+/* The same from q alone, with the three absolute angles' sines only (cheaper than a kin). */
+void ctl_fk_q(const float q[3], float y[3]);
 /* tau_s(q) of Eq. 10-11, N·m; q clamped into the fit interval. */
 void ctl_soft_torque(const float q[3], float tau[3]);
 void ctl_jh_star_t(const ctl_kin_t *k, ctl_upper_t e);

@@ -76,12 +76,23 @@ TEST(FirmwareMath, SincosMatchesLibm) {
     float s, c;
     ctl_sincos(static_cast<float>(x), &s, &c);
     const double xf = static_cast<float>(x);
-    EXPECT_NEAR(s, std::sin(xf), 5e-7) << x;
-    EXPECT_NEAR(c, std::cos(xf), 5e-7) << x;
+    EXPECT_NEAR(s, std::sin(xf), 5e-6) << x;
+    EXPECT_NEAR(c, std::cos(xf), 5e-6) << x;
   }
   float s, c;
   ctl_sincos(std::numeric_limits<float>::quiet_NaN(), &s, &c);
   EXPECT_TRUE(std::isfinite(s) && std::isfinite(c));
+}
+
+TEST(FirmwareMath, Atan2MatchesLibmInEveryQuadrant) {
+  for (double a = -M_PI + 1e-4; a < M_PI; a += 0.00917)
+    for (double r : {1e-3, 1.0, 250.0}) {
+      const float y = static_cast<float>(r * std::sin(a)), x = static_cast<float>(r * std::cos(a));
+      EXPECT_NEAR(ctl_atan2(y, x), std::atan2(y, x), 1.5e-6) << a;
+    }
+  EXPECT_EQ(ctl_atan2(0.0f, 0.0f), 0.0f);
+  EXPECT_NEAR(ctl_atan2(0.0f, -1.0f), M_PI, 1e-6);
+  EXPECT_EQ(ctl_atan2(std::numeric_limits<float>::quiet_NaN(), 1.0f), 0.0f);
 }
 
 TEST(FirmwareModel, KinematicsJacobiansAndTorqueMatchTheTwin) {
@@ -96,9 +107,9 @@ TEST(FirmwareModel, KinematicsJacobiansAndTorqueMatchTheTwin) {
     ctl_jr_star_t(&k, e);
     const Eigen::Matrix3d r = jr_star_t(twin(), q);
     const double ref[6] = {r(0, 0), r(0, 1), r(0, 2), r(1, 1), r(1, 2), r(2, 2)};
-    for (int i = 0; i < 6; ++i) EXPECT_NEAR(e[i], ref[i], 2e-7) << q.transpose() << " entry " << i;
+    for (int i = 0; i < 6; ++i) EXPECT_NEAR(e[i], ref[i], 3e-6) << q.transpose() << " entry " << i;  // m
     const double det = det_lg_h(twin(), q);
-    EXPECT_NEAR(ctl_det_lgh(&k), det, 1e-5 * std::fabs(det) + 1e-30);
+    EXPECT_NEAR(ctl_det_lgh(&k), det, 2e-4 * std::fabs(det) + 1e-30);  // table sin: 5e-6
   }
 }
 
@@ -110,7 +121,7 @@ TEST(FirmwareModel, SeriesLimitsAtZeroAndAroundTheThreshold) {
       ctl_jr_star_t(&k, e);
       const Eigen::Matrix3d r = jr_star_t(twin(), Vector3d(k.q[0], k.q[1], k.q[2]));
       const double ref[6] = {r(0, 0), r(0, 1), r(0, 2), r(1, 1), r(1, 2), r(2, 2)};
-      for (int i = 0; i < 6; ++i) EXPECT_NEAR(e[i], ref[i], 2e-7) << qq.transpose() << " entry " << i;
+      for (int i = 0; i < 6; ++i) EXPECT_NEAR(e[i], ref[i], 3e-6) << qq.transpose() << " entry " << i;
     }
   }
 }

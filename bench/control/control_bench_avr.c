@@ -1,0 +1,99 @@
+/*
+ * AVR cycle benchmark of one control step (law + pressure loop), run in simavr:
+ *   simavr -m atmega2560 -f 16000000 control_bench.elf   (USART0 on stderr)
+ * Timer1 runs at clk/1; its overflows are counted in an ISR, so a step of any length is
+ * timed exactly (the empty-call overhead is measured and subtracted). One line per
+ * configuration:  "cyc <law> <index> <cycles>", then "done"; cli + sleep ends the run.
+ * Inputs: build/bench/control_bench_inputs.h (configurations along the paper trajectory,
+ * written by host/control_maps --bench-header).
+ */
+#include <avr/interrupt.h>
+#include <avr/io.h>
+#include <avr/sleep.h>
+#include <stdint.h>
+#include <stdio.h>
+
+#include "control/controller.h"
+#include "control_bench_inputs.h"
+
+static volatile uint16_t overflows;
+ISR(TIMER1_OVF_vect) { ++overflows; }
+
+static uint32_t cycles_now(void) {
+  uint8_t sreg = SREG;
+  cli();
+  uint16_t t = TCNT1;
+  uint16_t o = overflows;
+  if ((TIFR1 & _BV(TOV1)) && t < 0x8000u) ++o; /* overflow pending, not yet counted */
+  SREG = sreg;
+  return ((uint32_t)o << 16) | t;
+}
+
+static void uart_init(void) {
+  UCSR0A = _BV(U2X0);
+  UBRR0 = 1; /* 1 Mbaud at 16 MHz with U2X */
+  UCSR0B = _BV(TXEN0);
+}
+
+static int uart_putc(char ch, FILE *f) {
+  (void)f;
+  while (!(UCSR0A & _BV(UDRE0))) {
+  }
+  UDR0 = (uint8_t)ch;
+  return 0;
+}
+static FILE uart_out = FDEV_SETUP_STREAM(uart_putc, NULL, _FDEV_SETUP_WRITE);
+
+static settings_t bench_settings(uint8_t law) {
+  settings_t s = {0};
+  s.law = law;
+  s.feedforward = 1;
+  s.kv[0] = s.kv[1] = s.kv[2] = 0.5f;
+  s.pressure_gain_per_pa = 5e-5f;
+  s.p_max_pa = 100000.0f;
+  return s;
+}
+
+static volatile float sink; /* keeps the results alive */
+
+int main(void) {
+  uart_init();
+  stdout = &uart_out;
+  TCCR1A = 0;
+  TCCR1B = _BV(CS10); /* clk/1 */
+  TIMSK1 = _BV(TOIE1);
+  sei();
+
+  const uint32_t t0 = cycles_now();
+  const uint32_t overhead = cycles_now() - t0;
+  for (uint8_t law = 0; law < 2; ++law) {
+    settings_t s = bench_settings(law);
+    controller_t c;
+    controller_init(&c);
+    for (uint8_t i = 0; i + 1 < BENCH_N; ++i) {
+      ctrl_measurement_t m;
+      reference_knot_t now = {0}, next = {0};
+      for (uint8_t j = 0; j < 3; ++j) {
+        m.q[j] = bench_q[i][j];
+        m.qd[j] = 0.0f;
+        m.p_pa[j] = 20000.0f;
+        now.q_d[j] = bench_qd[i][j];
+        next.q_d[j] = bench_qd[i + 1][j];
+        next.tau_ff[j] = 1e-4f;
+      }
+      ctrl_output_t out;
+      const uint32_t start = cycles_now();
+      controller_step(&c, &s, &m, &now, &next, &out);
+      const uint32_t cycles = cycles_now() - start - overhead;
+      sink = out.p_cmd_pa[0] + out.valve_demand[2];
+      printf("cyc %u %u %lu %u\n", law, i, (unsigned long)cycles, out.flags);
+    }
+  }
+  printf("done\n");
+  while (!(UCSR0A & _BV(TXC0)) && !(UCSR0A & _BV(UDRE0))) {
+  }
+  cli();
+  sleep_enable();
+  sleep_cpu();
+  return 0;
+}
