@@ -55,9 +55,10 @@ void ctl_sincos(float x, float *s, float *c) {
 
 float ctl_atan2(float y, float x) {
   const float ay = y < 0.0f ? -y : y, ax = x < 0.0f ? -x : x;
-  if (!(ax > 0.0f || ay > 0.0f)) return 0.0f; /* (0, 0) and NaN */
+  if (!(ax + ay > 0.0f)) return 0.0f; /* (0, 0) and NaN */
   const bool steep = ay > ax;
-  const float ratio = steep ? ax / ay : ay / ax; /* in [0, 1] */
+  float ratio = steep ? ax / ay : ay / ax; /* in [0, 1] */
+  if (!(ratio >= 0.0f && ratio <= 1.0f)) ratio = 1.0f; /* both infinite */
   const float u = ratio * (float)CTL_TAB_N;
   uint16_t k = (uint16_t)u;
   if (k >= CTL_TAB_N) k = CTL_TAB_N - 1;
