@@ -56,7 +56,7 @@ def fit_rational(q: np.ndarray, tau: np.ndarray, num: int, den: int) -> tuple[np
 
 def evaluate(a: np.ndarray, b: np.ndarray, q: np.ndarray) -> np.ndarray:
     numer = np.polyval(a[::-1], q) * q
-    denom = 1.0 + q * np.polyval(np.r_[b[::-1], 0.0][:-1], q) if len(b) else np.ones_like(q)
+    denom = 1.0 + q * np.polyval(b[::-1], q) if len(b) else np.ones_like(q)
     return numer / denom
 
 
@@ -69,7 +69,7 @@ def fit_all(p: dict, num: int, den: int):
         a, b = fit_rational(q, tau, num, den)
         err = evaluate(a, b, q) - tau
         wide = np.linspace(lo, hi, 4001)  # the firmware clamps q to the fit interval
-        den_min = (1.0 + wide * np.polyval(np.r_[b[::-1], 0.0][:-1], wide)).min() if len(b) else 1.0
+        den_min = (1.0 + wide * np.polyval(b[::-1], wide)).min() if len(b) else 1.0
         rows.append(dict(joint=JOINTS[i], a=a, b=b, rp_ap=ch.rp_ap_m3(), lo=lo, hi=hi,
                          max_abs=np.abs(err).max(), tau_span=np.abs(tau).max(),
                          den_min=den_min))
