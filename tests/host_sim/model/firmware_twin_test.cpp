@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <iostream>
 #include <limits>
 
 #include "exo_model.hpp"
@@ -131,6 +132,7 @@ class LawAgreement : public ::testing::TestWithParam<int> {};
 TEST_P(LawAgreement, FloatLawMatchesTheDoubleTwinOverTheWorkspace) {
   const Law which = GetParam() == 0 ? Law::Paper : Law::Exact;
   int checked = 0;
+  double worst_pa = 0.0;
   for (const Vector3d& q : grid(7)) {
     if (std::fabs(std::sin(q[1])) < 0.05) continue;  // damped region compared separately
     LawInput in;
@@ -155,9 +157,12 @@ TEST_P(LawAgreement, FloatLawMatchesTheDoubleTwinOverTheWorkspace) {
     if (ref.singular) continue;
     expect_pressures_close(to_double(out.p), ref.p, "q " + std::to_string(q[0]) + "," +
                                                         std::to_string(q[1]) + "," + std::to_string(q[2]));
+    worst_pa = std::max(worst_pa, (to_double(out.p) - ref.p).cwiseAbs().maxCoeff());
     ++checked;
   }
   EXPECT_GT(checked, 300);
+  std::cout << (which == Law::Paper ? "paper" : "exact") << " law: " << checked
+            << " configurations, largest |p_float - p_double| = " << worst_pa << " Pa\n";
 }
 
 INSTANTIATE_TEST_SUITE_P(Laws, LawAgreement, ::testing::Values(0, 1));
