@@ -1,0 +1,90 @@
+// Algorithm 1 of Colorado et al. (seeds/000), in Featherstone's body-frame form, on a scalar
+// S: double for one knot, Lanes<W> for W knots in lock-step (batch.cpp).
+//
+// The paper's listing multiplies V_{i-1} by R^T P and forgets the velocity-product term of the
+// joint motion; here the forward pass is
+//   v_i = X_i v_{i-1} + S_i qd_i,   a_i = X_i a_{i-1} + S_i qdd_i + v_i x (S_i qd_i),
+// with a_0 = -g (gravity as a base acceleration), and the backward pass
+//   f_i = I_i a_i + v_i x* (I_i v_i) + X_{i+1}^* f_{i+1},   tau_i = S_i^T f_i.
+#pragma once
+
+#include <vector>
+
+#include "lanes.hpp"
+#include "model.hpp"
+#include "spatial.hpp"
+
+namespace exo::rnea {
+
+template <class S>
+struct SerialScratch {
+  std::vector<Pose<S>> pose;    // pose of joint i's frame in its parent's, at q
+  std::vector<Force<S>> force;  // body force, then the total force carried by joint i
+  void resize(int n) {
+    pose.resize(n);
+    force.resize(n);
+  }
+};
+
+template <class S>
+inline Pose<S> joint_pose(const KernelJoint& k, const S& q) {
+  Pose<S> x;
+  if (k.type == JointType::Revolute) {
+    S s, c;
+    sincos(q, s, c);
+    for (int e = 0; e < 9; ++e) x.R.m[e] = c * k.A.m[e] + k.B.m[e] + s * k.C.m[e];
+    x.p = lift<S>(k.p);
+  } else {
+    for (int e = 0; e < 9; ++e) x.R.m[e] = S(k.A.m[e]);
+    x.p = lift<S>(k.p) + q * lift<S>(k.axis_p);
+  }
+  return x;
+}
+
+// The body's own force f = I a + v x* (I v), with I given about the frame origin.
+template <class S>
+inline Force<S> body_force(const KernelJoint& k, const Motion<S>& v, const Motion<S>& a) {
+  const V3<S> h = lift<S>(k.h);
+  const V3<S> L = mul(k.Ibar, v.w) + cross(h, v.v);
+  const V3<S> P = k.mass * v.v - cross(h, v.w);
+  const V3<S> La = mul(k.Ibar, a.w) + cross(h, a.v);
+  const V3<S> Pa = k.mass * a.v - cross(h, a.w);
+  return {La + cross(v.w, L) + cross(v.v, P), Pa + cross(v.w, P)};
+}
+
+// q, qd, qdd, tau: element i at [i * stride] (stride 1 for one knot).
+template <class S>
+void rnea_serial_kernel(const Model& model, SerialScratch<S>& ws, const S* q, const S* qd,
+                        const S* qdd, S* tau) {
+  const std::vector<KernelJoint>& joints = model.kernel();
+  const int n = model.nv();
+  const V3<double> g{model.gravity.x(), model.gravity.y(), model.gravity.z()};
+  Motion<S> v{lift<S>({0, 0, 0}), lift<S>({0, 0, 0})};
+  Motion<S> a{lift<S>({0, 0, 0}), lift<S>({-g.x, -g.y, -g.z})};
+  for (int i = 0; i < n; ++i) {
+    const KernelJoint& k = joints[i];
+    const Pose<S> x = joint_pose(k, q[i]);
+    v = motion_to_child(x, v);
+    a = motion_to_child(x, a);
+    const V3<S> axis = lift<S>(k.axis);
+    const V3<S> s_qd = qd[i] * axis;
+    if (k.type == JointType::Revolute) {
+      v.w = v.w + s_qd;
+      a.w = a.w + qdd[i] * axis + cross(v.w, s_qd);
+      a.v = a.v + cross(v.v, s_qd);
+    } else {
+      v.v = v.v + s_qd;
+      a.v = a.v + qdd[i] * axis + cross(v.w, s_qd);
+    }
+    ws.pose[i] = x;
+    ws.force[i] = body_force(k, v, a);
+  }
+  for (int i = n - 1; i >= 0; --i) {
+    const Force<S>& f = ws.force[i];
+    const V3<S> axis = lift<S>(joints[i].axis);
+    tau[i] = joints[i].type == JointType::Revolute ? dot(axis, f.n) : dot(axis, f.f);
+    if (i > 0) ws.force[i - 1] = ws.force[i - 1] + force_to_parent(ws.pose[i], f);
+  }
+}
+
+}  // namespace exo::rnea
