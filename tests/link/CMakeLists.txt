@@ -15,3 +15,23 @@ if(NOT EXISTS "${PROJECT_SOURCE_DIR}/tests/firmware/CMakeLists.txt")
   set_target_properties(link_codec_tests PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${EXO_BUILD_ROOT}/tests")
   gtest_discover_tests(link_codec_tests)
 endif()
+
+# The link's own sources (not exo_fw: that holds the real app and hal) over the fakes.
+file(GLOB link_sources CONFIGURE_DEPENDS "${LINK_SRC_DIR}/*.c")
+list(FILTER link_sources EXCLUDE REGEX "ref_sink\\.c$")  # the fakes stand in for the buffer
+set(link_fake_sources "${CMAKE_CURRENT_SOURCE_DIR}/fakes/fake.c")
+if(EXISTS "${PROJECT_SOURCE_DIR}/firmware/core/settings.c")
+  list(APPEND link_fake_sources "${PROJECT_SOURCE_DIR}/firmware/core/settings.c")
+else()
+  list(APPEND link_fake_sources "${CMAKE_CURRENT_SOURCE_DIR}/fakes/fake_settings.c")
+endif()
+add_library(exo_link_faked STATIC ${link_sources} ${link_fake_sources})
+target_include_directories(exo_link_faked PUBLIC "${PROJECT_SOURCE_DIR}/firmware" "${CMAKE_CURRENT_SOURCE_DIR}")
+target_link_libraries(exo_link_faked PUBLIC exo_params m)
+target_compile_options(exo_link_faked PRIVATE ${EXO_FW_WARNINGS})
+
+file(GLOB link_unit_tests CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp")
+add_executable(link_unit_tests ${link_unit_tests})
+target_link_libraries(link_unit_tests PRIVATE exo_link_faked GTest::gtest_main)
+set_target_properties(link_unit_tests PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${EXO_BUILD_ROOT}/tests")
+gtest_discover_tests(link_unit_tests)
