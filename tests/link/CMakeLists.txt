@@ -35,3 +35,8 @@ add_executable(link_unit_tests ${link_unit_tests})
 target_link_libraries(link_unit_tests PRIVATE exo_link_faked GTest::gtest_main)
 set_target_properties(link_unit_tests PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${EXO_BUILD_ROOT}/tests")
 gtest_discover_tests(link_unit_tests)
+
+# The link on a pseudo-terminal over the fakes, for pc_bridge's tests (tests/pc_bridge/).
+add_executable(link_pty_device pty_device.c)
+target_link_libraries(link_pty_device PRIVATE exo_link_faked)
+set_target_properties(link_pty_device PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${EXO_BUILD_ROOT}/tests")
