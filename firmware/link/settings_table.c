@@ -10,7 +10,8 @@
 #define OFF(field) ((uint8_t)offsetof(settings_t, field))
 #define OFF_KV(i) ((uint8_t)(offsetof(settings_t, kv) + (i) * sizeof(float)))
 
-/* Ranges: what the hardware and the control law can take (settings.h), not tuning advice. */
+/* Ranges: what the hardware and the control law can take, never wider than settings_validate()
+ * (core/settings.c) accepts; not tuning advice. */
 static const setting_entry_t table[] = {
     {"loop_rate_hz", "Hz", "control tick rate", OFF(loop_rate_hz), SETTING_U16,
      SETTING_IDLE_ONLY | SETTING_AT_BOOT, 1.0f, 50.0f, 500.0f},
@@ -29,7 +30,7 @@ static const setting_entry_t table[] = {
     {"valve_duty_min", "", "smallest non-zero valve duty", OFF(valve_duty_min), SETTING_F32, 0, 1.0f,
      0.0f, 1.0f},
     {"valve_duty_max", "", "largest valve duty", OFF(valve_duty_max), SETTING_F32, 0, 1.0f, 0.0f, 1.0f},
-    {"p_max_kpa", "kPa", "chamber pressure limit", OFF(p_max_pa), SETTING_F32, 0, 1.0e-3f, 0.0f,
+    {"p_max_kpa", "kPa", "chamber pressure limit", OFF(p_max_pa), SETTING_F32, 0, 1.0e-3f, 1000.0f,
      SETTINGS_P_MAX_CEILING_PA},
     {"pressure_gain_per_kpa", "1/kPa", "valve demand per kPa of pressure error",
      OFF(pressure_gain_per_pa), SETTING_F32, 0, 1.0e3f, 0.0f, 1.0e-2f},
@@ -40,9 +41,9 @@ static const setting_entry_t table[] = {
     {"kv_y", "", "IOFL output error gain, y", OFF_KV(1), SETTING_F32, 0, 1.0f, 0.0f, 1.0f},
     {"kv_theta", "", "IOFL output error gain, theta", OFF_KV(2), SETTING_F32, 0, 1.0f, 0.0f, 1.0f},
     {"fusion_tau_s", "s", "complementary filter time constant", OFF(fusion_tau_s), SETTING_F32, 0, 1.0f,
-     0.01f, 10.0f},
+     0.02f, 20.0f},
     {"joint_margin_deg", "deg", "tolerance beyond the joint range before fault", OFF(joint_margin_rad),
-     SETTING_F32, 0, RAD_TO_DEG, 0.0f, 30.0f / RAD_TO_DEG},
+     SETTING_F32, 0, RAD_TO_DEG, 0.0f, 0.5f},
 };
 
 #define TABLE_COUNT ((uint8_t)(sizeof table / sizeof table[0]))

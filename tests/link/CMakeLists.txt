@@ -40,3 +40,10 @@ gtest_discover_tests(link_unit_tests)
 add_executable(link_pty_device pty_device.c)
 target_link_libraries(link_pty_device PRIVATE exo_link_faked)
 set_target_properties(link_pty_device PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${EXO_BUILD_ROOT}/tests")
+
+# The paper trajectory as a reference file, for the end-to-end stream test.
+if(TARGET exo_traj)
+  add_executable(link_paper_ref paper_ref.cpp)
+  target_link_libraries(link_paper_ref PRIVATE exo_traj)
+  set_target_properties(link_paper_ref PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${EXO_BUILD_ROOT}/tests")
+endif()

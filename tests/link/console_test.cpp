@@ -34,7 +34,7 @@ TEST(Console, ListsEverySettingWithUnitRangeDefaultAndHelp) {
     EXPECT_NE(t.find(std::string("$") + e->name + "="), std::string::npos) << e->name;
     EXPECT_NE(t.find(e->help), std::string::npos) << e->name;
   }
-  EXPECT_NE(t.find("$p_max_kpa=100 kPa [0..150] (default 100) chamber pressure limit"), std::string::npos) << t;
+  EXPECT_NE(t.find("$p_max_kpa=100 kPa [1..150] (default 100) chamber pressure limit"), std::string::npos) << t;
   EXPECT_EQ(t.substr(t.size() - 4), "ok\r\n");
 }
 
