@@ -47,3 +47,11 @@ if(TARGET exo_traj)
   target_link_libraries(link_paper_ref PRIVATE exo_traj)
   set_target_properties(link_paper_ref PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${EXO_BUILD_ROOT}/tests")
 endif()
+
+# The native firmware on the bench rig behind a pty, for the end-to-end tests (tests/link/).
+if(EXISTS "${PROJECT_SOURCE_DIR}/firmware/core/app.c" AND TARGET exo_bench AND TARGET exo_hal_sim)
+  add_executable(link_bench_pty bench_pty.c)
+  target_link_libraries(link_bench_pty PRIVATE exo_fw exo_hal_sim exo_bench exo_fw m)
+  target_compile_options(link_bench_pty PRIVATE -Wall -Wextra)
+  set_target_properties(link_bench_pty PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${EXO_BUILD_ROOT}/tests")
+endif()
