@@ -38,6 +38,10 @@ static void put_str(reply_t *r, const char *s) {
   while (*s != '\0' && r->n < CONSOLE_REPLY_MAX) r->s[r->n++] = *s++;
 }
 
+static void put_rom_str(reply_t *r, const ROM char *s) {
+  while (*s != '\0' && r->n < CONSOLE_REPLY_MAX) r->s[r->n++] = *s++;
+}
+
 static void put_float(reply_t *r, float v, uint8_t decimals) {
   char num[TEXT_NUM_MAX];
   text_float(num, v, decimals);
@@ -64,15 +68,18 @@ static void send_text(const char *s) {
 
 static void reply_ok(void) { send_text("ok"); }
 
+static const ROM char *const ROM error_text[] = {
+    ROM_STR(""),           ROM_STR("unknown command"), ROM_STR("bad number"),
+    ROM_STR("unknown setting"), ROM_STR("out of range"), ROM_STR("line too long"),
+    ROM_STR("refused"),    ROM_STR("busy"),            ROM_STR("eeprom"),
+    ROM_STR("invalid")};
+
 static void reply_error(console_error_t code) {
-  static const char *const text[] = {"",          "unknown command", "bad number", "unknown setting",
-                                     "out of range", "line too long", "refused",    "busy",
-                                     "eeprom",       "invalid"};
   reply_t r = {{0}, 0};
   put_str(&r, "error:");
   put_uint(&r, (uint32_t)code);
   put_str(&r, " ");
-  put_str(&r, text[code]);
+  put_rom_str(&r, error_text[code]);
   send(&r);
 }
 
@@ -86,17 +93,17 @@ void console_message(const char *text) {
 
 /* ---- settings ----------------------------------------------------------------------------- */
 
-static void send_setting(const setting_entry_t *e) {
+static void send_setting(const ROM setting_entry_t *e) {
   settings_t defaults;
   settings_defaults(&defaults);
   reply_t r = {{0}, 0};
   put_str(&r, "$");
-  put_str(&r, e->name);
+  put_rom_str(&r, e->name);
   put_str(&r, "=");
   put_float(&r, settings_table_get_si(e, app_settings()) * e->scale, 6);
   if (e->unit[0] != '\0') {
     put_str(&r, " ");
-    put_str(&r, e->unit);
+    put_rom_str(&r, e->unit);
   }
   put_str(&r, " [");
   put_float(&r, e->min_si * e->scale, 6);
@@ -105,7 +112,7 @@ static void send_setting(const setting_entry_t *e) {
   put_str(&r, "] (default ");
   put_float(&r, settings_table_get_si(e, &defaults) * e->scale, 6);
   put_str(&r, ") ");
-  put_str(&r, e->help);
+  put_rom_str(&r, e->help);
   if (e->flags & SETTING_IDLE_ONLY) put_str(&r, "; idle only");
   if (e->flags & SETTING_AT_BOOT) put_str(&r, "; at boot");
   send(&r);
@@ -117,7 +124,7 @@ static bool running(void) {
   return st.state == APP_RUN;
 }
 
-static void set_setting(const setting_entry_t *e, const char *value, uint8_t len) {
+static void set_setting(const ROM setting_entry_t *e, const char *value, uint8_t len) {
   float v;
   if (!text_parse_float(value, len, &v)) {
     reply_error(ERR_BAD_NUMBER);
@@ -198,7 +205,7 @@ static void run_dollar(const char *w, uint8_t len) {
   } else {
     uint8_t eq = 0;
     while (eq < len && w[eq] != '=') ++eq;
-    const setting_entry_t *e = settings_table_find(w, eq);
+    const ROM setting_entry_t *e = settings_table_find(w, eq);
     if (e == NULL)
       reply_error(eq < len ? ERR_UNKNOWN_SETTING : ERR_UNKNOWN_COMMAND);
     else if (eq == len) {

@@ -16,8 +16,11 @@
 static uint16_t table_signature(void) {
   uint16_t crc = CRC16_INIT;
   for (uint8_t i = 0; i < settings_table_count(); ++i) {
-    const setting_entry_t *e = settings_table_entry(i);
-    crc = crc16_update(crc, (const uint8_t *)e->name, (uint16_t)strlen(e->name));
+    const ROM setting_entry_t *e = settings_table_entry(i);
+    for (const ROM char *c = e->name; *c != '\0'; ++c) {
+      const uint8_t byte = (uint8_t)*c;
+      crc = crc16_update(crc, &byte, 1);
+    }
     const uint8_t size = settings_table_size(e);
     crc = crc16_update(crc, &size, 1);
   }
@@ -46,7 +49,7 @@ uint16_t settings_store_image(const settings_t *s, uint8_t *out) {
   put_u16(out + 6, payload_length());
   uint16_t n = STORE_HEADER;
   for (uint8_t i = 0; i < settings_table_count(); ++i) {
-    const setting_entry_t *e = settings_table_entry(i);
+    const ROM setting_entry_t *e = settings_table_entry(i);
     const uint8_t size = settings_table_size(e);
     /* little-endian on the AVR and on x86: the bytes of the field as they are */
     memcpy(out + n, (const uint8_t *)s + e->offset, size);
@@ -67,7 +70,7 @@ static store_load_t parse(const uint8_t *img, settings_t *s) {
   settings_defaults(&trial); /* fields the table does not hold (none today) keep defaults */
   uint16_t at = STORE_HEADER;
   for (uint8_t i = 0; i < settings_table_count(); ++i) {
-    const setting_entry_t *e = settings_table_entry(i);
+    const ROM setting_entry_t *e = settings_table_entry(i);
     const uint8_t size = settings_table_size(e);
     memcpy((uint8_t *)&trial + e->offset, img + at, size);
     at = (uint16_t)(at + size);

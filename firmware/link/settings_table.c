@@ -12,37 +12,37 @@
 
 /* Ranges: what the hardware and the control law can take, never wider than settings_validate()
  * (core/settings.c) accepts; not tuning advice. */
-static const setting_entry_t table[] = {
-    {"loop_rate_hz", "Hz", "control tick rate", OFF(loop_rate_hz), SETTING_U16,
+static const ROM setting_entry_t table[] = {
+    {ROM_STR("loop_rate_hz"), ROM_STR("Hz"), ROM_STR("control tick rate"), OFF(loop_rate_hz), SETTING_U16,
      SETTING_IDLE_ONLY | SETTING_AT_BOOT, 1.0f, 50.0f, 500.0f},
-    {"overrun_limit", "", "consecutive overruns before fault", OFF(overrun_limit), SETTING_U16, 0, 1.0f,
+    {ROM_STR("overrun_limit"), ROM_STR(""), ROM_STR("consecutive overruns before fault"), OFF(overrun_limit), SETTING_U16, 0, 1.0f,
      1.0f, 1000.0f},
-    {"telemetry_div", "", "telemetry frame every N ticks, 0 off", OFF(telemetry_div), SETTING_U16, 0,
+    {ROM_STR("telemetry_div"), ROM_STR(""), ROM_STR("telemetry frame every N ticks, 0 off"), OFF(telemetry_div), SETTING_U16, 0,
      1.0f, 0.0f, 1000.0f},
-    {"baud", "baud", "serial link baud rate", OFF(baud), SETTING_U32, SETTING_IDLE_ONLY | SETTING_AT_BOOT,
+    {ROM_STR("baud"), ROM_STR("baud"), ROM_STR("serial link baud rate"), OFF(baud), SETTING_U32, SETTING_IDLE_ONLY | SETTING_AT_BOOT,
      1.0f, 9600.0f, 1000000.0f},
-    {"i2c_hz", "Hz", "I2C bus clock, 100000 or 400000", OFF(i2c_hz), SETTING_U32,
+    {ROM_STR("i2c_hz"), ROM_STR("Hz"), ROM_STR("I2C bus clock, 100000 or 400000"), OFF(i2c_hz), SETTING_U32,
      SETTING_IDLE_ONLY | SETTING_AT_BOOT, 1.0f, 100000.0f, 400000.0f},
-    {"pwm_freq_hz", "Hz", "valve PWM frequency", OFF(pwm_freq_hz), SETTING_U16,
+    {ROM_STR("pwm_freq_hz"), ROM_STR("Hz"), ROM_STR("valve PWM frequency"), OFF(pwm_freq_hz), SETTING_U16,
      SETTING_IDLE_ONLY | SETTING_AT_BOOT, 1.0f, 10.0f, 100.0f},
-    {"valve_deadband", "", "demand below this closes both valves", OFF(valve_deadband), SETTING_F32, 0,
+    {ROM_STR("valve_deadband"), ROM_STR(""), ROM_STR("demand below this closes both valves"), OFF(valve_deadband), SETTING_F32, 0,
      1.0f, 0.0f, 0.5f},
-    {"valve_duty_min", "", "smallest non-zero valve duty", OFF(valve_duty_min), SETTING_F32, 0, 1.0f,
+    {ROM_STR("valve_duty_min"), ROM_STR(""), ROM_STR("smallest non-zero valve duty"), OFF(valve_duty_min), SETTING_F32, 0, 1.0f,
      0.0f, 1.0f},
-    {"valve_duty_max", "", "largest valve duty", OFF(valve_duty_max), SETTING_F32, 0, 1.0f, 0.0f, 1.0f},
-    {"p_max_kpa", "kPa", "chamber pressure limit", OFF(p_max_pa), SETTING_F32, 0, 1.0e-3f, 1000.0f,
+    {ROM_STR("valve_duty_max"), ROM_STR(""), ROM_STR("largest valve duty"), OFF(valve_duty_max), SETTING_F32, 0, 1.0f, 0.0f, 1.0f},
+    {ROM_STR("p_max_kpa"), ROM_STR("kPa"), ROM_STR("chamber pressure limit"), OFF(p_max_pa), SETTING_F32, 0, 1.0e-3f, 1000.0f,
      SETTINGS_P_MAX_CEILING_PA},
-    {"pressure_gain_per_kpa", "1/kPa", "valve demand per kPa of pressure error",
+    {ROM_STR("pressure_gain_per_kpa"), ROM_STR("1/kPa"), ROM_STR("valve demand per kPa of pressure error"),
      OFF(pressure_gain_per_pa), SETTING_F32, 0, 1.0e3f, 0.0f, 1.0e-2f},
-    {"law", "", "control law: 0 paper, 1 exact inversion", OFF(law), SETTING_U8, SETTING_IDLE_ONLY, 1.0f,
+    {ROM_STR("law"), ROM_STR(""), ROM_STR("control law: 0 paper, 1 exact inversion"), OFF(law), SETTING_U8, SETTING_IDLE_ONLY, 1.0f,
      0.0f, 1.0f},
-    {"feedforward", "", "1 adds the streamed tau_ff", OFF(feedforward), SETTING_U8, 0, 1.0f, 0.0f, 1.0f},
-    {"kv_x", "", "IOFL output error gain, x", OFF_KV(0), SETTING_F32, 0, 1.0f, 0.0f, 1.0f},
-    {"kv_y", "", "IOFL output error gain, y", OFF_KV(1), SETTING_F32, 0, 1.0f, 0.0f, 1.0f},
-    {"kv_theta", "", "IOFL output error gain, theta", OFF_KV(2), SETTING_F32, 0, 1.0f, 0.0f, 1.0f},
-    {"fusion_tau_s", "s", "complementary filter time constant", OFF(fusion_tau_s), SETTING_F32, 0, 1.0f,
+    {ROM_STR("feedforward"), ROM_STR(""), ROM_STR("1 adds the streamed tau_ff"), OFF(feedforward), SETTING_U8, 0, 1.0f, 0.0f, 1.0f},
+    {ROM_STR("kv_x"), ROM_STR(""), ROM_STR("IOFL output error gain, x"), OFF_KV(0), SETTING_F32, 0, 1.0f, 0.0f, 1.0f},
+    {ROM_STR("kv_y"), ROM_STR(""), ROM_STR("IOFL output error gain, y"), OFF_KV(1), SETTING_F32, 0, 1.0f, 0.0f, 1.0f},
+    {ROM_STR("kv_theta"), ROM_STR(""), ROM_STR("IOFL output error gain, theta"), OFF_KV(2), SETTING_F32, 0, 1.0f, 0.0f, 1.0f},
+    {ROM_STR("fusion_tau_s"), ROM_STR("s"), ROM_STR("complementary filter time constant"), OFF(fusion_tau_s), SETTING_F32, 0, 1.0f,
      0.02f, 20.0f},
-    {"joint_margin_deg", "deg", "tolerance beyond the joint range before fault", OFF(joint_margin_rad),
+    {ROM_STR("joint_margin_deg"), ROM_STR("deg"), ROM_STR("tolerance beyond the joint range before fault"), OFF(joint_margin_rad),
      SETTING_F32, 0, RAD_TO_DEG, 0.0f, 0.5f},
 };
 
@@ -50,13 +50,13 @@ static const setting_entry_t table[] = {
 
 uint8_t settings_table_count(void) { return TABLE_COUNT; }
 
-const setting_entry_t *settings_table_entry(uint8_t index) {
+const ROM setting_entry_t *settings_table_entry(uint8_t index) {
   return index < TABLE_COUNT ? &table[index] : NULL;
 }
 
-const setting_entry_t *settings_table_find(const char *name, uint8_t len) {
+const ROM setting_entry_t *settings_table_find(const char *name, uint8_t len) {
   for (uint8_t i = 0; i < TABLE_COUNT; ++i) {
-    const char *n = table[i].name;
+    const ROM char *n = table[i].name;
     uint8_t k = 0;
     while (k < len && n[k] != '\0' && text_lower(name[k]) == n[k]) ++k;
     if (k == len && n[k] == '\0') return &table[i];
@@ -64,12 +64,12 @@ const setting_entry_t *settings_table_find(const char *name, uint8_t len) {
   return NULL;
 }
 
-uint8_t settings_table_size(const setting_entry_t *e) {
+uint8_t settings_table_size(const ROM setting_entry_t *e) {
   static const uint8_t sizes[] = {1, 2, 4, 4};
   return sizes[e->type & 3u];
 }
 
-float settings_table_get_si(const setting_entry_t *e, const settings_t *s) {
+float settings_table_get_si(const ROM setting_entry_t *e, const settings_t *s) {
   const uint8_t *p = (const uint8_t *)s + e->offset;
   switch (e->type) {
     case SETTING_U8: return (float)*p;
@@ -91,7 +91,7 @@ float settings_table_get_si(const setting_entry_t *e, const settings_t *s) {
   }
 }
 
-static void store(const setting_entry_t *e, settings_t *s, float si) {
+static void store(const ROM setting_entry_t *e, settings_t *s, float si) {
   uint8_t *p = (uint8_t *)s + e->offset;
   switch (e->type) {
     case SETTING_U8: *p = (uint8_t)si; break;
@@ -109,7 +109,7 @@ static void store(const setting_entry_t *e, settings_t *s, float si) {
   }
 }
 
-static bool in_range(const setting_entry_t *e, float si) {
+static bool in_range(const ROM setting_entry_t *e, float si) {
   return isfinite(si) && si >= e->min_si && si <= e->max_si;
 }
 
@@ -119,7 +119,7 @@ static bool consistent(const settings_t *s) {
          s->p_max_pa <= SETTINGS_P_MAX_CEILING_PA;
 }
 
-setting_result_t settings_table_set_si(const setting_entry_t *e, settings_t *s, float si) {
+setting_result_t settings_table_set_si(const ROM setting_entry_t *e, settings_t *s, float si) {
   if (!in_range(e, si)) return SETTING_OUT_OF_RANGE;
   if (e->type != SETTING_F32 && si != floorf(si)) return SETTING_NOT_WHOLE;
   settings_t trial = *s;
@@ -129,7 +129,7 @@ setting_result_t settings_table_set_si(const setting_entry_t *e, settings_t *s, 
   return SETTING_OK;
 }
 
-setting_result_t settings_table_set_console(const setting_entry_t *e, settings_t *s, float value) {
+setting_result_t settings_table_set_console(const ROM setting_entry_t *e, settings_t *s, float value) {
   float si = value / e->scale;
   /* an integer typed in console units must land exactly on the integer */
   if (e->type != SETTING_F32) si = value;

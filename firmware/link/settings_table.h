@@ -10,6 +10,7 @@
 #include <stdbool.h>
 #include <stdint.h>
 
+#include "core/rom.h"
 #include "core/settings.h"
 
 #ifdef __cplusplus
@@ -22,9 +23,9 @@ typedef enum { SETTING_U8 = 0, SETTING_U16, SETTING_U32, SETTING_F32 } setting_t
 #define SETTING_AT_BOOT 0x02u   /* takes effect at the next reset (after $save) */
 
 typedef struct {
-  const char *name; /* console name, lower case, with the console unit when it has one */
-  const char *unit; /* console unit, "" when dimensionless */
-  const char *help;
+  const ROM char *name; /* console name, lower case, with the console unit when it has one */
+  const ROM char *unit; /* console unit, "" when dimensionless */
+  const ROM char *help;
   uint8_t offset;   /* of the value inside settings_t */
   uint8_t type;     /* setting_type_t */
   uint8_t flags;
@@ -40,17 +41,17 @@ typedef enum {
 } setting_result_t;
 
 uint8_t settings_table_count(void);
-const setting_entry_t *settings_table_entry(uint8_t index);
+const ROM setting_entry_t *settings_table_entry(uint8_t index);
 /* Case-insensitive lookup of name[0..len); NULL when unknown. */
-const setting_entry_t *settings_table_find(const char *name, uint8_t len);
+const ROM setting_entry_t *settings_table_find(const char *name, uint8_t len);
 /* Stored size of one entry in bytes (EEPROM image). */
-uint8_t settings_table_size(const setting_entry_t *e);
+uint8_t settings_table_size(const ROM setting_entry_t *e);
 
-float settings_table_get_si(const setting_entry_t *e, const settings_t *s);
+float settings_table_get_si(const ROM setting_entry_t *e, const settings_t *s);
 /* Sets from an SI value when in range and consistent; otherwise *s is left as it was. */
-setting_result_t settings_table_set_si(const setting_entry_t *e, settings_t *s, float si);
+setting_result_t settings_table_set_si(const ROM setting_entry_t *e, settings_t *s, float si);
 /* Sets from a console-unit value (converted with e->scale, then as settings_table_set_si). */
-setting_result_t settings_table_set_console(const setting_entry_t *e, settings_t *s, float value);
+setting_result_t settings_table_set_console(const ROM setting_entry_t *e, settings_t *s, float value);
 /* True when every entry is in range and the cross-checks hold: a settings_t that can run. */
 bool settings_table_valid(const settings_t *s);
 

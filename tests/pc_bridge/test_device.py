@@ -103,6 +103,8 @@ def test_stream_delivers_every_knot_in_order(pty_device, tmp_path, capsys):
 
 
 def test_log_then_plot(pty_device, tmp_path):
+    with Device(pty_device.port) as d:  # telemetry off, so that `log` has to turn it on
+        d.set("telemetry_div", 0)
     csv = tmp_path / "log.csv"
     assert main(["log", "--port", pty_device.port, "--out", str(csv), "--duration", "0.6", "--div", "4"]) == 0
     comments, cols = telemetry_csv.read(csv)
@@ -113,7 +115,7 @@ def test_log_then_plot(pty_device, tmp_path):
     png = tmp_path / "log.png"
     assert main(["plot", str(csv), "--out", str(png)]) == 0
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-    with Device(pty_device.port) as d:  # telemetry is as it was
+    with Device(pty_device.port) as d:  # `log` put telemetry back as it was
         assert d.get("telemetry_div").value == 0
 
 

@@ -92,8 +92,9 @@ TEST_F(AppTest, StatusLineOverTheLink) {
   send("?");
   run(2);
   std::string out(reinterpret_cast<char*>(bb.uart_from_fw), bb.uart_from_fw_len);
-  EXPECT_EQ(out.rfind("IDLE fault=0x00 q_mdeg=", 0), 0u) << out;
-  EXPECT_NE(out.find("loop_us="), std::string::npos);
+  EXPECT_EQ(out.rfind("<Idle|", 0), 0u) << out;  // grbl-style report, docs/protocol.md
+  EXPECT_NE(out.find("|fault:0|"), std::string::npos) << out;
+  EXPECT_NE(out.find("|loop_us:"), std::string::npos) << out;
 }
 
 TEST_F(AppTest, LoopTimeIsMeasuredAndFitsTheTick) {

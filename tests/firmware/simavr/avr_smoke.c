@@ -29,7 +29,8 @@ static size_t out_len;
 static void on_uart_byte(struct avr_irq_t *irq, uint32_t value, void *param) {
   (void)irq;
   (void)param;
-  if (out_len < sizeof out - 1) out[out_len++] = (char)value;
+  /* console text only: every byte of a binary frame has bit 7 set (docs/protocol.md) */
+  if (value < 0x80u && out_len < sizeof out - 1) out[out_len++] = (char)value;
 }
 
 static int fail(const char *why) {
@@ -72,9 +73,13 @@ int main(int argc, char **argv) {
   }
   out[out_len] = 0;
   if (state == cpu_Crashed) return fail("the CPU crashed");
-  if (!strstr(out, "FAULT fault=0x")) return fail("no FAULT status line");
-  const char *code = strstr(out, "fault=0x") + 8;
-  if (code[1] != '7') return fail("the fault does not name the TCA9548A (device 7)");
+  /* the '?' report of docs/protocol.md: <Fault|...|fault:CODE|...>, CODE in decimal */
+  const char *report = strstr(out, "<Fault|");
+  if (!report) return fail("no Fault status report");
+  const char *field = strstr(report, "|fault:");
+  if (!field) return fail("the status report has no fault field");
+  const unsigned long code = strtoul(field + 7, NULL, 10);
+  if ((code & 0x0Fu) != 7u) return fail("the fault does not name the TCA9548A (device 7)");
   uint8_t porte = avr->data[REG_PORTE], ddre = avr->data[REG_DDRE];
   uint8_t porth = avr->data[REG_PORTH], ddrh = avr->data[REG_DDRH];
   if ((ddre & INFLATE_E_PINS) != INFLATE_E_PINS || (porte & INFLATE_E_PINS) != 0) {
@@ -83,6 +88,6 @@ int main(int argc, char **argv) {
   if ((ddrh & EXHAUST_H_PINS) != EXHAUST_H_PINS || (porth & EXHAUST_H_PINS) != EXHAUST_H_PINS) {
     return fail("an exhaust valve pin is not driven high");
   }
-  printf("firmware-smoke: simavr boots the image: %.*s", (int)strcspn(out, "\n") + 1, out);
+  printf("firmware-smoke: simavr boots the image: %.*s\n", (int)strcspn(report, "\r\n"), report);
   return 0;
 }
