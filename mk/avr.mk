@@ -19,7 +19,7 @@ AVR_PARAMS_H    := $(AVR_DIR)/gen/exo_params.h
 $(AVR_PARAMS_H): params/exo_digit.toml tools/gen_params.py
 	python3 tools/gen_params.py $< $@
 
-$(AVR_DIR)/obj/%.o: firmware/%.c $(AVR_PARAMS_H) | deps-apt
+$(AVR_DIR)/obj/%.o: firmware/%.c $(AVR_PARAMS_H) mk/avr.mk | deps-apt
 	@mkdir -p $(dir $@)
 	$(AVR_CC) $(AVR_CFLAGS) -MMD -MP -c $< -o $@
 
@@ -83,13 +83,18 @@ firmware-limits-check: $(AVR_DIR)/exo.elf
 
 TEST_TARGETS += firmware-limits-check
 
-# The image on simavr: boots, answers '?' on USART0, a dead I2C bus ends in FAULT, valves safe.
+# The image on simavr, its TWI wired to the bench models: boots, answers '?' on USART0, a dead
+# bus and a missing IMU end in FAULT with their codes, the full rig reaches IDLE; valves safe.
 .PHONY: firmware-smoke
-$(AVR_DIR)/avr_smoke: tests/firmware/simavr/avr_smoke.c | deps-apt
+AVR_HARNESS_SRC := tests/firmware/simavr/avr_harness.c $(sort $(wildcard host_sim/bench/*.c))
+$(AVR_DIR)/avr_harness: $(AVR_HARNESS_SRC) $(AVR_PARAMS_H) | deps-apt
 	@mkdir -p $(dir $@)
-	gcc -O1 -Wall -Wextra -Werror $$(pkg-config --cflags simavr) $< $$(pkg-config --libs simavr) -lelf -o $@
+	gcc -std=gnu11 -O1 -Wall -Wextra -Werror $$(pkg-config --cflags simavr) -Ihost_sim/bench -Ifirmware \
+	  -I$(AVR_DIR)/gen $(AVR_HARNESS_SRC) $$(pkg-config --libs simavr) -lelf -lm -o $@
 
-firmware-smoke: $(AVR_DIR)/exo.elf $(AVR_DIR)/avr_smoke
-	@$(AVR_DIR)/avr_smoke $(AVR_DIR)/exo.elf 2>&1 | grep -v '^Loaded'; exit $${PIPESTATUS[0]}
+firmware-smoke: $(AVR_DIR)/exo.elf $(AVR_DIR)/avr_harness
+	@for s in none imu2-absent rig; do \
+	  $(AVR_DIR)/avr_harness $(AVR_DIR)/exo.elf $$s 2>&1 | grep -v '^Loaded'; \
+	  [ $${PIPESTATUS[0]} -eq 0 ] || exit 1; done
 
 TEST_TARGETS += firmware-smoke

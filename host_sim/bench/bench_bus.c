@@ -28,12 +28,31 @@ static bool bus_stuck(const bench_bus_t *bus) {
   return false;
 }
 
-static bench_device_t *find_device(bench_bus_t *bus, uint8_t addr) {
+static const bench_device_t *find_routed(const bench_bus_t *bus, uint8_t addr) {
   for (uint8_t i = 0; i < bus->device_count; ++i) {
-    bench_device_t *d = &bus->devices[i];
+    const bench_device_t *d = &bus->devices[i];
     if (d->addr == addr && channel_routed(bus, d->channel)) return d;
   }
   return NULL;
+}
+
+static bench_device_t *find_device(bench_bus_t *bus, uint8_t addr) {
+  return (bench_device_t *)find_routed(bus, addr);
+}
+
+hal_i2c_status_t bench_bus_probe(const bench_bus_t *bus, uint8_t addr) {
+  if (bus_stuck(bus)) return HAL_I2C_TIMEOUT;
+  if (addr == bus->mux_addr) return bus->mux_faults.absent ? HAL_I2C_ADDR_NACK : HAL_I2C_OK;
+  const bench_device_t *d = find_routed(bus, addr);
+  if (!d || (d->faults && d->faults->absent)) return HAL_I2C_ADDR_NACK;
+  return HAL_I2C_OK;
+}
+
+bool bench_bus_data_ack(const bench_bus_t *bus, uint8_t addr) {
+  if (bench_bus_probe(bus, addr) != HAL_I2C_OK) return false;
+  if (addr == bus->mux_addr) return !bus->mux_faults.data_nack;
+  const bench_device_t *d = find_routed(bus, addr);
+  return !(d->faults && d->faults->data_nack);
 }
 
 static hal_i2c_status_t mux_transfer(bench_bus_t *bus, const uint8_t *wbuf, uint8_t wlen,

@@ -59,6 +59,11 @@ bool bench_bus_add(bench_bus_t *bus, const bench_device_t *device);
 /* One transaction: write wlen bytes, then (repeated START) read rlen bytes. */
 hal_i2c_status_t bench_bus_transfer(bench_bus_t *bus, uint8_t addr, const uint8_t *wbuf,
                                     uint8_t wlen, uint8_t *rbuf, uint8_t rlen, uint64_t now_us);
+/* The acknowledge of an address byte alone, without side effects on the device: OK (a device
+ * or the mux answers), ADDR_NACK, or TIMEOUT (bus held low). For byte-level masters (simavr). */
+hal_i2c_status_t bench_bus_probe(const bench_bus_t *bus, uint8_t addr);
+/* Whether a data byte written to addr now would be acknowledged. */
+bool bench_bus_data_ack(const bench_bus_t *bus, uint8_t addr);
 /* Nine SCL pulses and a STOP: counts the call; does not clear a held_low fault (the world
  * decides whether the device lets go). */
 void bench_bus_recover(bench_bus_t *bus);
