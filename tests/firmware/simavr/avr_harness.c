@@ -5,11 +5,12 @@
  * registers the native tests use.
  *
  *   avr_harness exo.elf none          nothing on the bus: FAULT 0x17 (mux address NACK)
- *   avr_harness exo.elf rig           the default wiring: IDLE, no fault
  *   avr_harness exo.elf imu2-absent   FAULT 0x12
+ *   avr_harness exo.elf rig           the default wiring: IDLE, no fault; 'r' -> RUN;
+ *                                     '!' -> IDLE with the valves vented
  *
- * Each run sends '?' on USART0 once the image has had time to boot and checks the status line
- * and the valve pins (safe: inflate D5/D2/D3 low, exhaust D6/D7/D8 high).
+ * Each run sends bytes on USART0 at set times, checks the last status line ('?') and, where
+ * the state must be safe, the valve pins (inflate D5/D2/D3 low, exhaust D6/D7/D8 high).
  *
  * Two simavr 1.6 TWI bugs are handled here, not in the firmware (REFERENCE.md): writing TWINT
  * does not clear it on the ATmega2560 (an extra TWCR write handler clears it), and after SLA+W
@@ -159,36 +160,65 @@ static int check_valves_safe(const char *scenario) {
   return 0;
 }
 
+/* A scenario: the bus, then bytes sent on USART0 at given times; each '?' answers one status
+ * line, and line i must start with expect[i]; the valve pins must be safe at the end. */
+typedef struct {
+  const char *name;
+  bool with_rig;
+  int absent_imu; /* -1: none */
+  struct {
+    double t_s;
+    char byte;
+  } send[6];
+  const char *expect[3];
+} scenario_t;
+
+static const scenario_t scenarios[] = {
+    {"none", false, -1, {{0.5, '?'}}, {"FAULT fault=0x17 "}},
+    {"imu2-absent", true, 2, {{0.5, '?'}}, {"FAULT fault=0x12 "}},
+    {"rig", true, -1,
+     {{1.5, '?'}, {1.55, 'r'}, {1.7, '?'}, {1.75, '!'}, {1.8, '?'}},
+     {"IDLE fault=0x00 ", "RUN fault=0x00 ", "IDLE fault=0x00 "}},
+};
+
+/* The n-th line of the UART output (0-based), or NULL. */
+static const char *nth_line(int n) {
+  const char *p = h.out;
+  for (int i = 0; i < n && p; ++i) {
+    p = strchr(p, '\n');
+    if (p) p++;
+  }
+  return p && *p ? p : NULL;
+}
+
+static int run(const char *elf, const scenario_t *sc);
+
 int main(int argc, char **argv) {
   if (argc != 3) {
-    fprintf(stderr, "usage: %s exo.elf none|rig|imu2-absent\n", argv[0]);
+    fprintf(stderr, "usage: %s exo.elf none|imu2-absent|rig\n", argv[0]);
     return 2;
   }
-  const char *scenario = argv[2];
-  const char *expect;
-  double ask_at_s;
-  bench_rig_init(&h.rig);
-  if (strcmp(scenario, "none") == 0) {
-    expect = "FAULT fault=0x17 ";
-    ask_at_s = 0.5;
-  } else if (strcmp(scenario, "rig") == 0) {
-    h.with_rig = true;
-    expect = "IDLE fault=0x00 ";
-    ask_at_s = 2.0;
-  } else if (strcmp(scenario, "imu2-absent") == 0) {
-    h.with_rig = true;
-    h.rig.imu[2].faults.absent = true;
-    expect = "FAULT fault=0x12 ";
-    ask_at_s = 0.5;
-  } else {
-    fprintf(stderr, "firmware-smoke: unknown scenario %s\n", scenario);
-    return 2;
+  int ran = 0;
+  for (size_t i = 0; i < sizeof scenarios / sizeof scenarios[0]; ++i) {
+    if (strcmp(scenarios[i].name, argv[2]) != 0) continue;
+    if (run(argv[1], &scenarios[i])) return 1;
+    ran++;
   }
+  if (!ran) fprintf(stderr, "firmware-smoke: unknown scenario %s\n", argv[2]);
+  return ran ? 0 : 2;
+}
 
+static int run(const char *elf, const scenario_t *sc) {
+  const char *scenario = sc->name;
+  if (h.avr) avr_terminate(h.avr);
+  memset(&h, 0, sizeof h);
+  bench_rig_init(&h.rig);
+  h.with_rig = sc->with_rig;
+  if (sc->absent_imu >= 0) h.rig.imu[sc->absent_imu].faults.absent = true;
   elf_firmware_t fw;
   memset(&fw, 0, sizeof fw);
-  if (elf_read_firmware(argv[1], &fw) != 0) {
-    fprintf(stderr, "firmware-smoke: cannot read %s\n", argv[1]);
+  if (elf_read_firmware(elf, &fw) != 0) {
+    fprintf(stderr, "firmware-smoke: cannot read %s\n", elf);
     return 2;
   }
   h.avr = avr_make_mcu_by_name("atmega2560");
@@ -210,9 +240,11 @@ int main(int argc, char **argv) {
   avr_register_io_write(h.avr, REG_TWCR, twcr_clear_twint, NULL);
   avr_register_io_read(h.avr, REG_TWSR, twsr_fixed, NULL);
 
-  uint64_t ask_at = (uint64_t)(ask_at_s * (double)F_CPU_HZ);
-  uint64_t end = ask_at + F_CPU_HZ / 5u, next_world = 0;
-  bool asked = false;
+  int n_send = 0;
+  while (n_send < 6 && sc->send[n_send].byte) n_send++;
+  uint64_t end = (uint64_t)(sc->send[n_send - 1].t_s * (double)F_CPU_HZ) + F_CPU_HZ / 10u;
+  uint64_t next_world = 0;
+  int sent = 0;
   int state = cpu_Running;
   while (h.avr->cycle < end) {
     state = avr_run(h.avr);
@@ -221,15 +253,20 @@ int main(int argc, char **argv) {
       world_step();
       next_world = h.avr->cycle + F_CPU_HZ / 200u;
     }
-    if (!asked && h.avr->cycle >= ask_at) {
-      avr_raise_irq(uart_in, '?');
-      asked = true;
+    if (sent < n_send && h.avr->cycle >= (uint64_t)(sc->send[sent].t_s * (double)F_CPU_HZ)) {
+      avr_raise_irq(uart_in, (uint8_t)sc->send[sent].byte);
+      sent++;
     }
   }
   h.out[h.out_len] = 0;
   if (state == cpu_Crashed) return fail(scenario, "the CPU crashed");
-  if (!strstr(h.out, expect)) return fail(scenario, expect);
+  for (int i = 0; i < 3 && sc->expect[i]; ++i) {
+    const char *line = nth_line(i);
+    if (!line || strncmp(line, sc->expect[i], strlen(sc->expect[i])) != 0) {
+      return fail(scenario, sc->expect[i]);
+    }
+    printf("firmware-smoke %s: %.*s\n", scenario, (int)strcspn(line, "\r\n"), line);
+  }
   if (check_valves_safe(scenario)) return 1;
-  printf("firmware-smoke %s: %.*s", scenario, (int)strcspn(h.out, "\n") + 1, h.out);
   return 0;
 }
