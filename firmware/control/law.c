@@ -23,11 +23,12 @@ static void wanted_pose(const ctl_law_in_t *in, const float y[3], float w[3]) {
 
 /* p = B_R^-1 (M(q_model) x* - tau_s(q_model) + tau_ff). */
 static void pressures(const ctl_kin_t *k, const float x[3], const float *tau_ff, float p[3]) {
-  float mx[3], tau[3];
-  ctl_coupling_apply(k, x, mx);
-  ctl_soft_torque(k->q, tau);
+  ctl_model_terms_t m;
+  float mx[3];
+  ctl_model_terms(k, &m);
+  ctl_coupling_apply(k, m.jr, x, mx);
   for (int i = 0; i < 3; ++i) {
-    float t = mx[i] - tau[i];
+    float t = mx[i] - m.tau[i];
     if (tau_ff) t += tau_ff[i];
     p[i] = t * ctl_rp_ap_inv(i);
   }

@@ -31,12 +31,18 @@ void ctl_kin_from_parts(ctl_kin_t *k);
 void ctl_fk(const ctl_kin_t *k, float y[3]);
 /* The same from q alone, with the three absolute angles' sines only (cheaper than a kin). */
 void ctl_fk_q(const float q[3], float y[3]);
-/* tau_s(q) of Eq. 10-11, N·m; q clamped into the fit interval. */
+/* tau_s(q) of Eq. 10-11, N·m; q clamped into the fit interval (and the table's). */
 void ctl_soft_torque(const float q[3], float tau[3]);
 void ctl_jh_star_t(const ctl_kin_t *k, ctl_upper_t e);
 void ctl_jr_star_t(const ctl_kin_t *k, ctl_upper_t e);
-/* out = M(q) x = (J_R*)^T (J_H*)^-T K_H x, N·m. */
-void ctl_coupling_apply(const ctl_kin_t *k, const float x[3], float out[3]);
+/* (J_R*)^T and tau_s of one configuration, from one table look-up per joint. */
+typedef struct {
+  ctl_upper_t jr;
+  float tau[3];
+} ctl_model_terms_t;
+void ctl_model_terms(const ctl_kin_t *k, ctl_model_terms_t *m);
+/* out = M(q) x = (J_R*)^T (J_H*)^-T K_H x, N·m; jr = (J_R*)^T at k. */
+void ctl_coupling_apply(const ctl_kin_t *k, const ctl_upper_t jr, const float x[3], float out[3]);
 /* det L_G h (closed form, docs/control.md); 0 at q2 = 0. */
 float ctl_det_lgh(const ctl_kin_t *k);
 /* B_R^-1 (the reciprocal r_p A_p of each segment), 1/m^3. */

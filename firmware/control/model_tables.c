@@ -1,0 +1,124 @@
+/* The per-joint model tables; see model_tables.h. Every entry is a double-precision constant
+ * expression folded by the compiler (__builtin_sin/cos), so the table always matches
+ * params/exo_digit.toml and nothing is copied by hand. */
+#include "control/model_tables.h"
+
+#include <stdint.h>
+
+#include "exo_params.h"
+
+#if defined(__AVR__) && defined(__FLASH) && !defined(__STRICT_ANSI__)
+#define CTL_ROM __flash
+#else
+#define CTL_ROM
+#endif
+
+#if EXO_ACTUATOR_TAU_NUM_MCP_LEN != 3 || EXO_ACTUATOR_TAU_DEN_MCP_LEN != 1 ||               \
+    EXO_ACTUATOR_TAU_NUM_PIP_LEN != 3 || EXO_ACTUATOR_TAU_DEN_PIP_LEN != 1 ||               \
+    EXO_ACTUATOR_TAU_NUM_DIP_LEN != 3 || EXO_ACTUATOR_TAU_DEN_DIP_LEN != 1
+#error "tau_s fit orders changed in params/exo_digit.toml: update TAU() in model_tables.c"
+#endif
+
+/* grid point k, rad (double) */
+#define QK(k) ((double)CTL_TABLE_Q0_RAD + (double)(k) / CTL_TABLE_STEPS_PER_RAD)
+
+/* the 0/0 forms with their limits at q = 0 (double precision: no cancellation at |q| >= 1/32) */
+#define SIN(q) __builtin_sin(q)
+#define COS(q) __builtin_cos(q)
+#define C1M(q) ((q) == 0.0 ? 0.5 : (1.0 - COS(q)) / ((q) * (q)))
+#define SINC(q) ((q) == 0.0 ? 1.0 : SIN(q) / (q))
+#define FA(q) ((q) == 0.0 ? 0.0 : (SIN(q) - (q) * COS(q)) / ((q) * (q)))
+#define FB(q) ((q) == 0.0 ? 0.5 : (COS(q) + (q) * SIN(q) - 1.0) / ((q) * (q)))
+
+#define E_(q, ls, d) ((ls) * C1M(q) + (d))
+#define ALPHA_(q, ls, d) ((ls) * (FA(q) * SIN(q) + FB(q) * COS(q)) + 2.0 * (d))
+#define BETA_(q, ls) ((ls) * (FA(q) * COS(q) - FB(q) * SIN(q)))
+#define GAMMA_(q, ls, d) ((ls) * SINC(q) + (d))
+#define NU_(q, ls) (-(ls) * (q) * C1M(q))
+
+/* tau_s = q (a0 + a1 q + a2 q^2) / (1 + b1 q), q clamped into the fit interval */
+#define CLAMP(q, lo, hi) ((q) < (lo) ? (lo) : ((q) > (hi) ? (hi) : (q)))
+#define TAU_AT(q, N, D) ((q) * (N##_0 + (q) * (N##_1 + (q) * N##_2)) / (1.0 + (q) * D##_0))
+#define TAU(q, N, D, i)                                                                      \
+  TAU_AT(CLAMP(q, (double)EXO_FINGER_JOINT_MIN_RAD_##i - EXO_ACTUATOR_TAU_FIT_MARGIN_RAD,   \
+               (double)EXO_FINGER_JOINT_MAX_RAD_##i + EXO_ACTUATOR_TAU_FIT_MARGIN_RAD),     \
+         N, D)
+
+/* value at the grid point and its step to the next: v(q) = v_k + frac * dv_k */
+#define PAIR(F, k) (float)(F(QK(k))), (float)(F(QK((k) + 1)) - F(QK(k)))
+
+typedef struct {
+  float e, de, alpha, dalpha, beta, dbeta, tau, dtau;
+} row1_t;
+typedef struct {
+  float e, de, alpha, dalpha, beta, dbeta, gamma, dgamma, nu, dnu, tau, dtau;
+} row2_t;
+typedef struct {
+  float e, de, gamma, dgamma, tau, dtau;
+} row3_t;
+
+#define LS1 EXO_EXO_SOFT_LENGTH_M_0
+#define LS2 EXO_EXO_SOFT_LENGTH_M_1
+#define LS3 EXO_EXO_SOFT_LENGTH_M_2
+#define D1 EXO_EXO_CONTACT_OFFSET_M_0
+#define D2 EXO_EXO_CONTACT_OFFSET_M_1
+#define D3 EXO_EXO_CONTACT_OFFSET_M_2
+
+#define E1(q) E_(q, LS1, D1)
+#define AL1(q) ALPHA_(q, LS1, D1)
+#define BE1(q) BETA_(q, LS1)
+#define TAU1(q) TAU(q, EXO_ACTUATOR_TAU_NUM_MCP, EXO_ACTUATOR_TAU_DEN_MCP, 0)
+#define E2(q) E_(q, LS2, D2)
+#define AL2(q) ALPHA_(q, LS2, D2)
+#define BE2(q) BETA_(q, LS2)
+#define GA2(q) GAMMA_(q, LS2, D2)
+#define NU2(q) NU_(q, LS2)
+#define TAU2(q) TAU(q, EXO_ACTUATOR_TAU_NUM_PIP, EXO_ACTUATOR_TAU_DEN_PIP, 1)
+#define E3(q) E_(q, LS3, D3)
+#define GA3(q) GAMMA_(q, LS3, D3)
+#define TAU3(q) TAU(q, EXO_ACTUATOR_TAU_NUM_DIP, EXO_ACTUATOR_TAU_DEN_DIP, 2)
+
+#define ROW1(k) {PAIR(E1, k), PAIR(AL1, k), PAIR(BE1, k), PAIR(TAU1, k)},
+#define ROW2(k) {PAIR(E2, k), PAIR(AL2, k), PAIR(BE2, k), PAIR(GA2, k), PAIR(NU2, k), PAIR(TAU2, k)},
+#define ROW3(k) {PAIR(E3, k), PAIR(GA3, k), PAIR(TAU3, k)},
+
+#define R5(M, b) M(b) M((b) + 1) M((b) + 2) M((b) + 3) M((b) + 4)
+#define R25(M, b) R5(M, b) R5(M, (b) + 5) R5(M, (b) + 10) R5(M, (b) + 15) R5(M, (b) + 20)
+#define R190(M)                                                                  \
+  R25(M, 0) R25(M, 25) R25(M, 50) R25(M, 75) R25(M, 100) R25(M, 125) R25(M, 150) R5(M, 175) \
+      R5(M, 180) R5(M, 185)
+
+static const CTL_ROM row1_t table1[CTL_TABLE_ROWS] = {R190(ROW1)};
+static const CTL_ROM row2_t table2[CTL_TABLE_ROWS] = {R190(ROW2)};
+static const CTL_ROM row3_t table3[CTL_TABLE_ROWS] = {R190(ROW3)};
+
+void ctl_joint_terms(int i, float q, ctl_joint_terms_t *t) {
+  float u = (q - CTL_TABLE_Q0_RAD) * (float)CTL_TABLE_STEPS_PER_RAD;
+  if (!(u > 0.0f)) u = 0.0f; /* also NaN */
+  if (u > (float)CTL_TABLE_ROWS) u = (float)CTL_TABLE_ROWS;
+  uint8_t k = (uint8_t)u;
+  if (k >= CTL_TABLE_ROWS) k = CTL_TABLE_ROWS - 1;
+  const float f = u - (float)k;
+  if (i == 0) {
+    const CTL_ROM row1_t *r = &table1[k];
+    t->e = r->e + f * r->de;
+    t->alpha = r->alpha + f * r->dalpha;
+    t->beta = r->beta + f * r->dbeta;
+    t->tau = r->tau + f * r->dtau;
+    t->gamma = t->nu = 0.0f;
+  } else if (i == 1) {
+    const CTL_ROM row2_t *r = &table2[k];
+    t->e = r->e + f * r->de;
+    t->alpha = r->alpha + f * r->dalpha;
+    t->beta = r->beta + f * r->dbeta;
+    t->gamma = r->gamma + f * r->dgamma;
+    t->nu = r->nu + f * r->dnu;
+    t->tau = r->tau + f * r->dtau;
+  } else {
+    const CTL_ROM row3_t *r = &table3[k];
+    t->e = r->e + f * r->de;
+    t->gamma = r->gamma + f * r->dgamma;
+    t->tau = r->tau + f * r->dtau;
+    t->alpha = t->beta = t->nu = 0.0f;
+  }
+}
