@@ -3,12 +3,7 @@
 
 #include <string.h>
 
-/* Tables in flash on the AVR (gnu11 named address space, no AVR header), in .rodata elsewhere. */
-#if defined(__AVR__) && defined(__FLASH) && !defined(__STRICT_ANSI__)
-#define CTL_ROM __flash
-#else
-#define CTL_ROM
-#endif
+#include "control/ctl_rom.h"
 
 /* 257 samples of sin over [0, pi/2] and of atan over [0, 1], folded by the compiler: linear
  * interpolation between them is within h^2/8 |f''| = 4.7e-6 (sin) and 1.2e-6 rad (atan). */
@@ -20,8 +15,22 @@
 #define TAB64(F, k) TAB16(F, k), TAB16(F, k + 16), TAB16(F, k + 32), TAB16(F, k + 48)
 #define TAB257(F) TAB64(F, 0), TAB64(F, 64), TAB64(F, 128), TAB64(F, 192), F(256)
 
+#if CTL_TABLES_FOLDED
 static const CTL_ROM float sin_tab[CTL_TAB_N + 1] = {TAB257(SIN_AT)};
 static const CTL_ROM float atan_tab[CTL_TAB_N + 1] = {TAB257(ATAN_AT)};
+#define ENSURE_TABLES() ((void)0)
+#else
+static float sin_tab[CTL_TAB_N + 1], atan_tab[CTL_TAB_N + 1];
+static uint8_t tables_ready;
+static void fill_tables(void) {
+  for (int k = 0; k <= CTL_TAB_N; ++k) {
+    sin_tab[k] = SIN_AT(k);
+    atan_tab[k] = ATAN_AT(k);
+  }
+  tables_ready = 1;
+}
+#define ENSURE_TABLES() (tables_ready ? (void)0 : fill_tables())
+#endif
 
 #define CTL_TAB_PER_RAD ((float)(CTL_TAB_N / 1.5707963267948966)) /* samples per radian */
 #define CTL_PI_2 1.5707963f
@@ -33,6 +42,7 @@ static float lerp_tab(const CTL_ROM float *tab, uint16_t k, float frac) {
 }
 
 void ctl_sincos(float x, float *s, float *c) {
+  ENSURE_TABLES();
   if (!(x > -1000.0f && x < 1000.0f)) { /* also NaN: callers validate, this keeps it finite */
     *s = 0.0f;
     *c = 1.0f;
@@ -54,6 +64,7 @@ void ctl_sincos(float x, float *s, float *c) {
 }
 
 float ctl_atan2(float y, float x) {
+  ENSURE_TABLES();
   const float ay = y < 0.0f ? -y : y, ax = x < 0.0f ? -x : x;
   if (!(ax + ay > 0.0f)) return 0.0f; /* (0, 0) and NaN */
   const bool steep = ay > ax;

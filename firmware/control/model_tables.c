@@ -7,11 +7,7 @@
 
 #include "exo_params.h"
 
-#if defined(__AVR__) && defined(__FLASH) && !defined(__STRICT_ANSI__)
-#define CTL_ROM __flash
-#else
-#define CTL_ROM
-#endif
+#include "control/ctl_rom.h"
 
 #if EXO_ACTUATOR_TAU_NUM_MCP_LEN != 3 || EXO_ACTUATOR_TAU_DEN_MCP_LEN != 1 ||               \
     EXO_ACTUATOR_TAU_NUM_PIP_LEN != 3 || EXO_ACTUATOR_TAU_DEN_PIP_LEN != 1 ||               \
@@ -78,11 +74,13 @@ typedef struct {
 #define GA3(q) GAMMA_(q, LS3, D3)
 #define TAU3(q) TAU(q, EXO_ACTUATOR_TAU_NUM_DIP, EXO_ACTUATOR_TAU_DEN_DIP, 2)
 
-#define ROW1(k) {PAIR(E1, k), PAIR(AL1, k), PAIR(BE1, k), PAIR(TAU1, k)},
-#define ROW2(k) {PAIR(E2, k), PAIR(AL2, k), PAIR(BE2, k), PAIR(GA2, k), PAIR(NU2, k), PAIR(TAU2, k)},
-#define ROW3(k) {PAIR(E3, k), PAIR(GA3, k), PAIR(TAU3, k)},
+#define ROW1(k) {PAIR(E1, k), PAIR(AL1, k), PAIR(BE1, k), PAIR(TAU1, k)}
+#define ROW2(k) {PAIR(E2, k), PAIR(AL2, k), PAIR(BE2, k), PAIR(GA2, k), PAIR(NU2, k), PAIR(TAU2, k)}
+#define ROW3(k) {PAIR(E3, k), PAIR(GA3, k), PAIR(TAU3, k)}
 
-#define R5(M, b) M(b) M((b) + 1) M((b) + 2) M((b) + 3) M((b) + 4)
+#if CTL_TABLES_FOLDED
+#define R1(M, k) M(k),
+#define R5(M, b) R1(M, b) R1(M, (b) + 1) R1(M, (b) + 2) R1(M, (b) + 3) R1(M, (b) + 4)
 #define R25(M, b) R5(M, b) R5(M, (b) + 5) R5(M, (b) + 10) R5(M, (b) + 15) R5(M, (b) + 20)
 #define R190(M)                                                                  \
   R25(M, 0) R25(M, 25) R25(M, 50) R25(M, 75) R25(M, 100) R25(M, 125) R25(M, 150) R5(M, 175) \
@@ -91,8 +89,27 @@ typedef struct {
 static const CTL_ROM row1_t table1[CTL_TABLE_ROWS] = {R190(ROW1)};
 static const CTL_ROM row2_t table2[CTL_TABLE_ROWS] = {R190(ROW2)};
 static const CTL_ROM row3_t table3[CTL_TABLE_ROWS] = {R190(ROW3)};
+#define ENSURE_TABLES() ((void)0)
+#else
+/* A compiler that cannot fold __builtin_sin in an initialiser (clang, host builds only):
+ * the same expressions, evaluated once at run time. */
+static row1_t table1[CTL_TABLE_ROWS];
+static row2_t table2[CTL_TABLE_ROWS];
+static row3_t table3[CTL_TABLE_ROWS];
+static uint8_t tables_ready;
+static void fill_tables(void) {
+  for (int k = 0; k < CTL_TABLE_ROWS; ++k) {
+    table1[k] = (row1_t)ROW1(k);
+    table2[k] = (row2_t)ROW2(k);
+    table3[k] = (row3_t)ROW3(k);
+  }
+  tables_ready = 1;
+}
+#define ENSURE_TABLES() (tables_ready ? (void)0 : fill_tables())
+#endif
 
 void ctl_joint_terms(int i, float q, ctl_joint_terms_t *t) {
+  ENSURE_TABLES();
   float u = (q - CTL_TABLE_Q0_RAD) * (float)CTL_TABLE_STEPS_PER_RAD;
   if (!(u > 0.0f)) u = 0.0f; /* also NaN */
   if (u > (float)CTL_TABLE_ROWS) u = (float)CTL_TABLE_ROWS;

@@ -279,3 +279,17 @@ TEST(Trajectory, PaperTrajectoryStaysInRangeAndPressuresWithin0To100kPa) {
   }
   EXPECT_GT(p_max.minCoeff(), 5e3);  // the actuators do work along the path
 }
+
+TEST(Trajectory, DefaultGeometryKeepsThePaperTrajectoryReachableFor20s) {
+  const ExoModel& m = model();
+  for (double t = 0.0; t <= 20.0; t += 0.01) {
+    Vector3d q;
+    ASSERT_TRUE(ik(m, paper_trajectory_pose(t), q)) << t;
+    EXPECT_TRUE((q.array() >= m.q_min.array()).all() && (q.array() <= m.q_max.array()).all()) << t;
+  }
+  Vector3d q0;
+  ASSERT_TRUE(ik(m, paper_trajectory_pose(0.0), q0));  // REFERENCE.md: (2.6, 33.2, 0.2) deg
+  EXPECT_NEAR(q0[0] * 180 / M_PI, 2.6, 0.1);
+  EXPECT_NEAR(q0[1] * 180 / M_PI, 33.1, 0.15);
+  EXPECT_NEAR(q0[2] * 180 / M_PI, 0.24, 0.1);
+}
