@@ -8,7 +8,7 @@
 /* 257 samples of sin over [0, pi/2] and of atan over [0, 1], folded by the compiler: linear
  * interpolation between them is within h^2/8 |f''| = 4.7e-6 (sin) and 1.2e-6 rad (atan). */
 #define CTL_TAB_N 256
-#define SIN_AT(k) (float)__builtin_sin((k) * (1.5707963267948966 / CTL_TAB_N))
+#define SIN_AT(k) (int32_t)(__builtin_sin((k) * (1.5707963267948966 / CTL_TAB_N)) * 1073741824.0 + 0.5)
 #define ATAN_AT(k) (float)__builtin_atan((k) * (1.0 / CTL_TAB_N))
 #define TAB4(F, k) F(k), F(k + 1), F(k + 2), F(k + 3)
 #define TAB16(F, k) TAB4(F, k), TAB4(F, k + 4), TAB4(F, k + 8), TAB4(F, k + 12)
@@ -16,11 +16,12 @@
 #define TAB257(F) TAB64(F, 0), TAB64(F, 64), TAB64(F, 128), TAB64(F, 192), F(256)
 
 #if CTL_TABLES_FOLDED
-static const CTL_ROM float sin_tab[CTL_TAB_N + 1] = {TAB257(SIN_AT)};
+static const CTL_ROM int32_t sin_tab[CTL_TAB_N + 1] = {TAB257(SIN_AT)}; /* Q30 */
 static const CTL_ROM float atan_tab[CTL_TAB_N + 1] = {TAB257(ATAN_AT)};
 #define ENSURE_TABLES() ((void)0)
 #else
-static float sin_tab[CTL_TAB_N + 1], atan_tab[CTL_TAB_N + 1];
+static int32_t sin_tab[CTL_TAB_N + 1]; /* Q30 */
+static float atan_tab[CTL_TAB_N + 1];
 static uint8_t tables_ready;
 static void fill_tables(void) {
   for (int k = 0; k <= CTL_TAB_N; ++k) {
@@ -32,34 +33,43 @@ static void fill_tables(void) {
 #define ENSURE_TABLES() (tables_ready ? (void)0 : fill_tables())
 #endif
 
-#define CTL_TAB_PER_RAD ((float)(CTL_TAB_N / 1.5707963267948966)) /* samples per radian */
 #define CTL_PI_2 1.5707963f
 
-/* value at u samples (0 <= u <= N), k = floor(u) */
+/* value between samples k and k + 1 of a float table */
 static float lerp_tab(const CTL_ROM float *tab, uint16_t k, float frac) {
   const float a = tab[k];
   return a + frac * (tab[k + 1] - a);
 }
 
+/* sin_tab[k] + (sin_tab[k+1] - sin_tab[k]) * frac / 2^16 in Q30, integer only: the step (at
+ * most 2^30 * pi/512) shifted to 15 bits times the 16-bit fraction fits an int32. */
+static int32_t lerp_q30(uint16_t k, uint16_t frac) {
+  const int32_t a = sin_tab[k];
+  const int16_t step = (int16_t)((sin_tab[k + 1] - a) >> 8);
+  return a + (((int32_t)step * frac) >> 8);
+}
+
 void ctl_sincos(float x, float *s, float *c) {
   ENSURE_TABLES();
-  if (!(x > -1000.0f && x < 1000.0f)) { /* also NaN: callers validate, this keeps it finite */
+  if (!(x > -100.0f && x < 100.0f)) { /* also NaN: callers validate, this keeps it finite */
     *s = 0.0f;
     *c = 1.0f;
     return;
   }
-  const float u = x * CTL_TAB_PER_RAD;
-  int32_t n = (int32_t)u;
-  if ((float)n > u) --n; /* floor */
-  const float frac = u - (float)n;
-  const uint16_t k = (uint16_t)(n & (CTL_TAB_N - 1));
-  const float base = lerp_tab(sin_tab, k, frac);                   /* sin of the angle in its quadrant */
-  const float comp = lerp_tab(sin_tab, (uint16_t)(CTL_TAB_N - 1 - k), 1.0f - frac); /* its cosine */
+  /* x in 1/2^16 table steps; |x| < 100 rad keeps it inside an int32 */
+  const int32_t u = (int32_t)(x * (float)(CTL_TAB_N / 1.5707963267948966 * 65536.0));
+  const int16_t n = (int16_t)(u >> 16); /* floor: arithmetic shift */
+  const uint16_t frac = (uint16_t)(u & 0xffff);
+  const uint16_t k = (uint16_t)n & (CTL_TAB_N - 1);
+  const int32_t base = lerp_q30(k, frac); /* sin of the angle within its quadrant */
+  const int32_t top = sin_tab[CTL_TAB_N - k];
+  const int32_t comp = top - ((((int32_t)(int16_t)((top - sin_tab[CTL_TAB_N - 1 - k]) >> 8)) * frac) >> 8);
+  const float sb = (float)base * (1.0f / 1073741824.0f), cb = (float)comp * (1.0f / 1073741824.0f);
   switch ((n >> 8) & 3) {
-    case 0: *s = base; *c = comp; break;
-    case 1: *s = comp; *c = -base; break;
-    case 2: *s = -base; *c = -comp; break;
-    default: *s = -comp; *c = base; break;
+    case 0: *s = sb; *c = cb; break;
+    case 1: *s = cb; *c = -sb; break;
+    case 2: *s = -sb; *c = -cb; break;
+    default: *s = -cb; *c = sb; break;
   }
 }
 

@@ -12,8 +12,8 @@
 extern "C" {
 #endif
 
-/* sin and cos of x together from one table look-up, |error| < 5e-6 for |x| < 1000 rad
- * (0 and 1 beyond, and for NaN). */
+/* sin and cos of x together from one table look-up (integer interpolation),
+ * |error| < 5e-6 for |x| < 100 rad (0 and 1 beyond, and for NaN). */
 void ctl_sincos(float x, float *s, float *c);
 /* atan2(y, x) in (-pi, pi], |error| < 1.5e-6 rad; 0 for (0, 0) and NaN. */
 float ctl_atan2(float y, float x);
