@@ -74,8 +74,7 @@ static uint8_t ik(const float pose[3], ctl_kin_t *k) {
   const float k1 = A1 + A2 * c2, k2 = A2 * s2;
   /* q1 = atan2(yw, xw) - atan2(k2, k1): its cosine and sine by the vector algebra of that
    * difference, normalised by |w||k| (= r2 when the pose is in reach). */
-  const float kk = k1 * k1 + k2 * k2;
-  const float norm = projected ? sqrtf(r2 * kk) : r2;
+  const float norm = projected ? sqrtf(r2 * (k1 * k1 + k2 * k2)) : r2;
   if (!(norm > 1e-12f)) {
     k->c[0] = 1.0f;
     k->s[0] = 0.0f;

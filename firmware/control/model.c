@@ -76,19 +76,18 @@ void ctl_jh_star_t(const ctl_kin_t *k, ctl_upper_t e) {
 /* Entry (i, j) is the virtual work of the normal force on block j per unit q_i
  * (docs/control.md); the one-joint factors come from the tables of model_tables.h. */
 void ctl_model_terms(const ctl_kin_t *k, ctl_model_terms_t *m) {
-  ctl_joint_terms_t j1, j2, j3;
-  ctl_joint_terms(0, k->q[0], &j1);
-  ctl_joint_terms(1, k->q[1], &j2);
-  ctl_joint_terms(2, k->q[2], &j3);
-  m->jr[0] = j1.e;
-  m->jr[1] = k->c[1] * j1.alpha + k->s[1] * j1.beta + j2.gamma;
-  m->jr[2] = k->c23 * j1.alpha + k->s23 * j1.beta + k->c[2] * (j2.gamma + D2) + k->s[2] * j2.nu + j3.gamma;
-  m->jr[3] = j2.e;
-  m->jr[4] = k->c[2] * j2.alpha + k->s[2] * j2.beta + j3.gamma;
-  m->jr[5] = j3.e;
-  m->tau[0] = j1.tau;
-  m->tau[1] = j2.tau;
-  m->tau[2] = j3.tau;
+  ctl_joint_terms_t j[3];
+  ctl_all_joint_terms(k->q, j);
+  const ctl_joint_terms_t *j1 = &j[0], *j2 = &j[1], *j3 = &j[2];
+  m->jr[0] = j1->e;
+  m->jr[1] = k->c[1] * j1->alpha + k->s[1] * j1->beta + j2->gamma;
+  m->jr[2] = k->c23 * j1->alpha + k->s23 * j1->beta + k->c[2] * (j2->gamma + D2) + k->s[2] * j2->nu + j3->gamma;
+  m->jr[3] = j2->e;
+  m->jr[4] = k->c[2] * j2->alpha + k->s[2] * j2->beta + j3->gamma;
+  m->jr[5] = j3->e;
+  m->tau[0] = j1->tau;
+  m->tau[1] = j2->tau;
+  m->tau[2] = j3->tau;
 }
 
 void ctl_jr_star_t(const ctl_kin_t *k, ctl_upper_t e) {
@@ -110,13 +109,11 @@ void ctl_coupling_apply(const ctl_kin_t *k, const ctl_upper_t r, const float x[3
 }
 
 float ctl_det_lgh(const ctl_kin_t *k) {
-  ctl_joint_terms_t j1, j2, j3;
-  ctl_joint_terms(0, k->q[0], &j1);
-  ctl_joint_terms(1, k->q[1], &j2);
-  ctl_joint_terms(2, k->q[2], &j3);
+  ctl_joint_terms_t j[3];
+  ctl_all_joint_terms(k->q, j);
   const float num = 4.0f * L1 * L2 * (EXO_ACTUATOR_RP_AP_M3_0 * EXO_ACTUATOR_RP_AP_M3_1) *
                     EXO_ACTUATOR_RP_AP_M3_2 * (L1 * L2 * L3);
-  return num * k->s[1] / ((j1.e * j2.e * j3.e) * (K1 * K2 * K3));
+  return num * k->s[1] / ((j[0].e * j[1].e * j[2].e) * (K1 * K2 * K3));
 }
 
 float ctl_rp_ap_inv(int i) {

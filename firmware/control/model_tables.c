@@ -108,34 +108,59 @@ static void fill_tables(void) {
 #define ENSURE_TABLES() (tables_ready ? (void)0 : fill_tables())
 #endif
 
-void ctl_joint_terms(int i, float q, ctl_joint_terms_t *t) {
-  ENSURE_TABLES();
+/* Row and fraction of q in the table (clamped into it). */
+static uint8_t table_row(float q, float *frac) {
   float u = (q - CTL_TABLE_Q0_RAD) * (float)CTL_TABLE_STEPS_PER_RAD;
   if (!(u > 0.0f)) u = 0.0f; /* also NaN */
   if (u > (float)CTL_TABLE_ROWS) u = (float)CTL_TABLE_ROWS;
   uint8_t k = (uint8_t)u;
   if (k >= CTL_TABLE_ROWS) k = CTL_TABLE_ROWS - 1;
-  const float f = u - (float)k;
-  if (i == 0) {
-    const CTL_ROM row1_t *r = &table1[k];
-    t->e = r->e + f * r->de;
-    t->alpha = r->alpha + f * r->dalpha;
-    t->beta = r->beta + f * r->dbeta;
-    t->tau = r->tau + f * r->dtau;
-    t->gamma = t->nu = 0.0f;
-  } else if (i == 1) {
-    const CTL_ROM row2_t *r = &table2[k];
-    t->e = r->e + f * r->de;
-    t->alpha = r->alpha + f * r->dalpha;
-    t->beta = r->beta + f * r->dbeta;
-    t->gamma = r->gamma + f * r->dgamma;
-    t->nu = r->nu + f * r->dnu;
-    t->tau = r->tau + f * r->dtau;
-  } else {
-    const CTL_ROM row3_t *r = &table3[k];
-    t->e = r->e + f * r->de;
-    t->gamma = r->gamma + f * r->dgamma;
-    t->tau = r->tau + f * r->dtau;
-    t->alpha = t->beta = t->nu = 0.0f;
-  }
+  *frac = u - (float)k;
+  return k;
+}
+
+static void joint1(float q, ctl_joint_terms_t *t) {
+  float f;
+  const CTL_ROM row1_t *r = &table1[table_row(q, &f)];
+  t->e = r->e + f * r->de;
+  t->alpha = r->alpha + f * r->dalpha;
+  t->beta = r->beta + f * r->dbeta;
+  t->tau = r->tau + f * r->dtau;
+}
+
+static void joint2(float q, ctl_joint_terms_t *t) {
+  float f;
+  const CTL_ROM row2_t *r = &table2[table_row(q, &f)];
+  t->e = r->e + f * r->de;
+  t->alpha = r->alpha + f * r->dalpha;
+  t->beta = r->beta + f * r->dbeta;
+  t->gamma = r->gamma + f * r->dgamma;
+  t->nu = r->nu + f * r->dnu;
+  t->tau = r->tau + f * r->dtau;
+}
+
+static void joint3(float q, ctl_joint_terms_t *t) {
+  float f;
+  const CTL_ROM row3_t *r = &table3[table_row(q, &f)];
+  t->e = r->e + f * r->de;
+  t->gamma = r->gamma + f * r->dgamma;
+  t->tau = r->tau + f * r->dtau;
+}
+
+void ctl_joint_terms(int i, float q, ctl_joint_terms_t *t) {
+  ENSURE_TABLES();
+  t->alpha = t->beta = t->gamma = t->nu = 0.0f; /* the terms a joint does not have */
+  if (i == 0)
+    joint1(q, t);
+  else if (i == 1)
+    joint2(q, t);
+  else
+    joint3(q, t);
+}
+
+void ctl_all_joint_terms(const float q[3], ctl_joint_terms_t t[3]) {
+  ENSURE_TABLES();
+  joint1(q[0], &t[0]);
+  joint2(q[1], &t[1]);
+  joint3(q[2], &t[2]);
 }

@@ -23,8 +23,10 @@ typedef struct {
   float tau;   /* tau_s(q), N·m */
 } ctl_joint_terms_t;
 
-/* The terms of joint i (0..2) at q (clamped into the table). */
+/* The terms of joint i (0..2) at q (clamped into the table); absent terms are 0. */
 void ctl_joint_terms(int i, float q, ctl_joint_terms_t *t);
+/* The terms of the three joints; only the fields a joint has are written. */
+void ctl_all_joint_terms(const float q[3], ctl_joint_terms_t t[3]);
 
 #define CTL_TABLE_Q0_RAD (-0.375f)
 #define CTL_TABLE_STEPS_PER_RAD 64
