@@ -119,32 +119,35 @@ static uint8_t table_row(float q, float *frac) {
   return k;
 }
 
+/* one interpolated field of row r */
+#define LERP(name) (t->name = r->name + f * r->d##name)
+
 static void joint1(float q, ctl_joint_terms_t *t) {
   float f;
   const CTL_ROM row1_t *r = &table1[table_row(q, &f)];
-  t->e = r->e + f * r->de;
-  t->alpha = r->alpha + f * r->dalpha;
-  t->beta = r->beta + f * r->dbeta;
-  t->tau = r->tau + f * r->dtau;
+  LERP(e);
+  LERP(alpha);
+  LERP(beta);
+  LERP(tau);
 }
 
 static void joint2(float q, ctl_joint_terms_t *t) {
   float f;
   const CTL_ROM row2_t *r = &table2[table_row(q, &f)];
-  t->e = r->e + f * r->de;
-  t->alpha = r->alpha + f * r->dalpha;
-  t->beta = r->beta + f * r->dbeta;
-  t->gamma = r->gamma + f * r->dgamma;
-  t->nu = r->nu + f * r->dnu;
-  t->tau = r->tau + f * r->dtau;
+  LERP(e);
+  LERP(alpha);
+  LERP(beta);
+  LERP(gamma);
+  LERP(nu);
+  LERP(tau);
 }
 
 static void joint3(float q, ctl_joint_terms_t *t) {
   float f;
   const CTL_ROM row3_t *r = &table3[table_row(q, &f)];
-  t->e = r->e + f * r->de;
-  t->gamma = r->gamma + f * r->dgamma;
-  t->tau = r->tau + f * r->dtau;
+  LERP(e);
+  LERP(gamma);
+  LERP(tau);
 }
 
 void ctl_joint_terms(int i, float q, ctl_joint_terms_t *t) {
