@@ -1,9 +1,11 @@
 /*
  * AVR cycle benchmark of one control step (law + pressure loop), run in simavr:
  *   simavr -m atmega2560 -f 16000000 control_bench.elf   (USART0 on stderr)
+ * It also checks its pressures against the double twin's (bench_p_expected_pa).
  * Timer1 runs at clk/1; its overflows are counted in an ISR, so a step of any length is
  * timed exactly (the empty-call overhead is measured and subtracted). One line per
- * configuration:  "cyc <law> <index> <cycles>", then "done"; cli + sleep ends the run.
+ * configuration:  "cyc <law> <index> <cycles> <flags> <|p - p_twin| in mPa>", then "done";
+ * cli + sleep ends the run.
  * Inputs: build/bench/control_bench_inputs.h (configurations along the paper trajectory,
  * written by host/control_maps --bench-header).
  */
@@ -11,6 +13,7 @@
 #include <avr/io.h>
 #include <avr/sleep.h>
 #include <stdint.h>
+#include <math.h>
 #include <stdio.h>
 
 #include "control/controller.h"
@@ -86,7 +89,13 @@ int main(void) {
       controller_step(&c, &s, &m, &now, &next, &out);
       const uint32_t cycles = cycles_now() - start - overhead;
       sink = out.p_cmd_pa[0] + out.valve_demand[2];
-      printf("cyc %u %u %lu %u\n", law, i, (unsigned long)cycles, out.flags);
+      float dev = 0.0f; /* against the double twin, Pa */
+      for (uint8_t j = 0; j < 3; ++j) {
+        const float d = fabsf(out.p_cmd_pa[j] - bench_p_expected_pa[law][i][j]);
+        if (!(d <= dev)) dev = d; /* NaN propagates as a huge deviation */
+      }
+      printf("cyc %u %u %lu %u %ld\n", law, i, (unsigned long)cycles, out.flags,
+             dev < 1e6f ? (long)(dev * 1000.0f) : 999999999L);
     }
   }
   printf("done\n");

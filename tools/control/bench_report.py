@@ -15,19 +15,22 @@ from pathlib import Path
 
 LAWS = {0: "paper", 1: "exact"}
 ROOT = Path(__file__).resolve().parents[2]
-LINE = re.compile(r"cyc (\d+) (\d+) (\d+) (\d+)")
+LINE = re.compile(r"cyc (\d+) (\d+) (\d+) (\d+) (\d+)")
+MAX_DEVIATION_PA = 50.0  # the float-vs-double bound (0.05 kPa)
 
 
-def parse(log_text: str) -> dict[str, list[int]]:
+def parse(log_text: str) -> tuple[dict[str, list[int]], dict[str, float]]:
     text = re.sub(r"\x1b\[[0-9;]*m", "", log_text)
     if "done" not in text:
         raise SystemExit("bench_report: the AVR run did not finish (no 'done' in the log)")
     runs: dict[str, list[int]] = {name: [] for name in LAWS.values()}
-    for law, _index, cycles, _flags in LINE.findall(text):
+    worst: dict[str, float] = {name: 0.0 for name in LAWS.values()}
+    for law, _index, cycles, _flags, dev_mpa in LINE.findall(text):
         runs[LAWS[int(law)]].append(int(cycles))
+        worst[LAWS[int(law)]] = max(worst[LAWS[int(law)]], int(dev_mpa) / 1000.0)
     if not all(runs.values()):
         raise SystemExit("bench_report: a law has no timed step in the log")
-    return runs
+    return runs, worst
 
 
 def summary(cycles: list[int]) -> dict:
@@ -37,10 +40,12 @@ def summary(cycles: list[int]) -> dict:
 
 
 def report(log: Path, out: Path, elf: str | None) -> None:
-    runs = parse(log.read_text(errors="replace"))
+    runs, worst = parse(log.read_text(errors="replace"))
     params = tomllib.loads((ROOT / "params" / "exo_digit.toml").read_text())
     default_law = LAWS[int(params["controller"]["law"])]
     laws = {name: summary(c) for name, c in runs.items()}
+    for name in laws:
+        laws[name]["max_abs_p_error_vs_twin_pa"] = worst[name]
     data = {
         "cycles_per_step": laws[default_law]["max"],
         "law": default_law,
@@ -66,7 +71,11 @@ def check(out: Path) -> None:
         law = data["laws"][name]
         if not (0 < law["min"] <= law["mean"] <= law["max"]):
             raise SystemExit(f"bench_report: inconsistent figures for {name}")
-    print(f"control bench: {n} cycles per step ({data['law']} law, max), report {out}")
+        if not law["max_abs_p_error_vs_twin_pa"] <= MAX_DEVIATION_PA:
+            raise SystemExit(f"bench_report: the AVR {name} law is {law['max_abs_p_error_vs_twin_pa']} Pa "
+                             f"off the double twin (limit {MAX_DEVIATION_PA} Pa)")
+    devs = ", ".join(f"{k} {v['max_abs_p_error_vs_twin_pa']:.2f} Pa" for k, v in data["laws"].items())
+    print(f"control bench: {n} cycles per step ({data['law']} law, max); AVR vs twin: {devs}; report {out}")
 
 
 def main(argv: list[str]) -> int:
