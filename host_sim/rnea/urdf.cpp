@@ -64,8 +64,8 @@ std::vector<double> numbers(const Source& src, const XMLElement* e, const char* 
     if (!*p) break;
     const double x = std::strtod(p, &end);
     if (end == p || !std::isfinite(x))
-      src.fail(e, std::string("attribute '") + attr + "' holds '" + text + "': not " +
-                      std::to_string(count) + " finite numbers", attr);
+      src.fail(e, std::string("attribute '") + attr + "' holds '" + text + "': expected " +
+                      std::to_string(count) + " finite number(s)", attr);
     out.push_back(x);
     p = end;
   }

@@ -1,0 +1,6 @@
+file(GLOB tests CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp")
+add_executable(rnea_tests ${tests})
+target_link_libraries(rnea_tests PRIVATE exo_rnea GTest::gtest_main)
+target_compile_definitions(rnea_tests PRIVATE EXO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+set_target_properties(rnea_tests PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${EXO_BUILD_ROOT}/tests")
+gtest_discover_tests(rnea_tests)
