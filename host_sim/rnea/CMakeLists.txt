@@ -36,3 +36,9 @@ endif()
 add_executable(rnea rnea_main.cpp cli_args.cpp)
 target_link_libraries(rnea PRIVATE ${EXO_RNEA_CLI_LIBS})
 target_compile_options(rnea PRIVATE -Wall -Wextra)
+
+# Timing driver of `make bench` (mk/rnea.mk, tools/rnea/bench.py).
+add_executable(rnea_bench bench_main.cpp)
+target_link_libraries(rnea_bench PRIVATE exo_rnea)
+target_compile_options(rnea_bench PRIVATE -Wall -Wextra)
+set_target_properties(rnea_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${EXO_BUILD_ROOT}/bench")

@@ -233,13 +233,13 @@ void write_urdf(const Model& model, std::ostream& out, const std::string& robot_
         << "      <inertia ixx=\"" << fmt1(I(0, 0)) << "\" ixy=\"" << fmt1(I(0, 1)) << "\" ixz=\""
         << fmt1(I(0, 2)) << "\" iyy=\"" << fmt1(I(1, 1)) << "\" iyz=\"" << fmt1(I(1, 2))
         << "\" izz=\"" << fmt1(I(2, 2)) << "\"/>\n    </inertial>\n  </link>\n";
-    const char* type = s.type == JointType::Revolute ? "continuous"
+    const char* type = s.type == JointType::Revolute ? "revolute"
                        : s.type == JointType::Prismatic ? "prismatic" : "fixed";
     out << "  <joint name=\"" << s.name << "\" type=\"" << type << "\">\n"
         << "    <parent link=\"" << parent << "\"/>\n    <child link=\"" << link << "\"/>\n"
         << "    <origin xyz=\"" << fmt3(s.p) << "\" rpy=\"" << fmt3(matrix_to_rpy(s.R)) << "\"/>\n";
     if (s.type != JointType::Fixed) out << "    <axis xyz=\"" << fmt3(s.axis) << "\"/>\n";
-    if (s.type == JointType::Prismatic)
+    if (s.type != JointType::Fixed)  // the model has no limits: write wide ones
       out << "    <limit lower=\"-1e9\" upper=\"1e9\" effort=\"1e9\" velocity=\"1e9\"/>\n";
     out << "  </joint>\n";
     parent = link;

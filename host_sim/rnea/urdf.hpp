@@ -17,8 +17,9 @@ class UrdfError : public std::runtime_error {
 
 Model load_urdf_file(const std::string& path);
 Model load_urdf_string(const std::string& xml, const std::string& origin = "<string>");
-// Writes the model's chain (fixed joints included) as URDF; revolute joints are written as
-// "continuous" (no limits in the model), prismatic ones with unbounded limits.
+// Writes the model's chain (fixed joints included) as URDF. The model has no joint limits:
+// revolute and prismatic joints get wide ones (+-1e9), so that other readers (Pinocchio)
+// keep one coordinate per revolute joint, which "continuous" would make two.
 void write_urdf(const Model& model, std::ostream& out, const std::string& robot_name = "chain");
 void write_urdf_file(const Model& model, const std::string& path, const std::string& robot_name = "chain");
 
