@@ -28,7 +28,7 @@ Vec3 Plant::spring_torque(const Vec3& q, const Vec3& p) const {
 Mat3 Plant::spring_stiffness(const Vec3& q, const Vec3& p) const {
   // K_eff = -d(spring_torque)/dq by central differences
   constexpr double h = 1e-6;
-  Mat3 k;
+  Mat3 k = Mat3::Zero();
   for (int j = 0; j < 3; ++j) {
     Vec3 dq = Vec3::Zero();
     dq[j] = h;
@@ -63,17 +63,39 @@ void Plant::dynamic_step(double h, const Vec3& p, const Mat3& k_eff) {
 }
 
 void Plant::static_step(double h) {
-  // The pressures depend on q through the chamber volumes: iterate q = equilibrium(p(q)) to
-  // the fixed point, so the state satisfies Eq. 10 for the pressures it reports.
+  // The pressures depend on q through the chamber volumes (a sealed chamber loses pressure as
+  // it bends), strongly enough that q = equilibrium(p(q)) need not contract: solve
+  // K_H q = actuation(q, p(q)) by damped Newton, from the twin's equilibrium at today's p.
+  auto residual = [&](const Vec3& q) -> Vec3 {
+    return statics_->actuation_joint_torque(q, pneu_.gauge_pa(q), Vec3::Zero()) -
+           statics_->finger_stiffness_torque(q);
+  };
   Vec3 q = s_.q;
-  for (int it = 0; it < 50; ++it) {
-    Vec3 next;
-    if (!statics_->equilibrium(pneu_.gauge_pa(q), Vec3::Zero(), q, &next))
-      throw PlantError("Eq. 10 has no equilibrium for the current pressures");
-    const double moved = (next - q).norm();
-    q = next;
-    if (moved < 1e-13) break;
+  Vec3 guess = q;
+  if (statics_->equilibrium(pneu_.gauge_pa(q), Vec3::Zero(), q, &guess) &&
+      residual(guess).norm() < residual(q).norm())
+    q = guess;
+  Vec3 r = residual(q);
+  for (int it = 0; it < 40 && r.norm() > 1e-15; ++it) {
+    Mat3 j = Mat3::Zero();
+    for (int c = 0; c < 3; ++c) {
+      Vec3 e = Vec3::Zero();
+      e[c] = 1e-7;
+      j.col(c) = (residual(q + e) - residual(q - e)) / 2e-7;
+    }
+    const Vec3 dq = j.partialPivLu().solve(-r);
+    double scale = 1.0;
+    Vec3 q_new = q + dq, r_new = residual(q_new);
+    for (int k = 0; k < 20 && !(r_new.norm() < r.norm()); ++k) {
+      scale *= 0.5;
+      q_new = q + scale * dq;
+      r_new = residual(q_new);
+    }
+    if (!(r_new.norm() < r.norm())) break;  // at the rounding floor
+    q = q_new;
+    r = r_new;
   }
+  if (!(r.norm() < 1e-9)) throw PlantError("Eq. 10 has no equilibrium for the current chamber contents");
   const Vec3 qd = (q - s_.q) / h;
   s_.qdd = (qd - s_.qd) / h;
   s_.qd = qd;

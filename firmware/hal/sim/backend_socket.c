@@ -9,7 +9,7 @@
  * Fixed buffers only; a vanished world ends the run (quit), it never hangs the firmware.
  */
 #define _POSIX_C_SOURCE 200809L
-#include "hal/sim/backend_socket.h"
+#include "hal/sim/sim_backend.h"
 
 #include <errno.h>
 #include <stdio.h>
@@ -36,13 +36,12 @@ typedef struct {
   int fd;
   uint64_t tick_start_us;
   uint32_t tick_elapsed_us; /* bus time spent inside the current tick */
-  uint8_t bus_flags;
   uint8_t mux_mask;
   uint8_t n_dev;
   sock_device_t dev[LOCKSTEP_MAX_DEVICES];
   uint16_t n_writes;
   uint16_t wlog_len;
-  uint8_t wlog[LOCKSTEP_MAX_WRITES * (2u + LOCKSTEP_MAX_WRITE_LEN)];
+  uint8_t wlog[LOCKSTEP_MAX_WRITES * (LOCKSTEP_WRITE_HEADER + LOCKSTEP_MAX_WRITE_LEN)];
   uint32_t n_transactions;
   uint8_t msg[MSG_CAP];
 } sock_state_t;
@@ -102,13 +101,12 @@ static long recv_msg(uint8_t want_type) {
 /* Parses a WORLD message; UART bytes go to rx (up to cap). false on a malformed message. */
 static bool parse_world(long len, sim_tick_io_t *io) {
   const uint8_t *p = g_sock.msg, *end = g_sock.msg + len;
-  if (len < 14) return false;
+  if (len < 13) return false;
   const uint64_t now = get_u64(p);
   const uint16_t elapsed = get_u16(p + 8);
   const bool quit = p[10] != 0;
-  g_sock.bus_flags = p[11];
-  const uint16_t n_rx = get_u16(p + 12);
-  p += 14;
+  const uint16_t n_rx = get_u16(p + 11);
+  p += 13;
   if (n_rx > end - p) return false;
   if (io != NULL) {
     const uint16_t take = n_rx < io->uart_rx_cap ? n_rx : io->uart_rx_cap;
@@ -143,12 +141,21 @@ static bool parse_world(long len, sim_tick_io_t *io) {
 
 /* ---- I2C served from the images ---------------------------------------------------------- */
 
+static bool routed(const sock_device_t *d) {
+  return d->channel == LOCKSTEP_CHANNEL_DIRECT ||
+         (d->channel < 8 && (g_sock.mux_mask & (1u << d->channel)));
+}
+
+static bool bus_held_low(void) {
+  for (uint8_t i = 0; i < g_sock.n_dev; ++i)
+    if ((g_sock.dev[i].flags & LOCKSTEP_DEV_HELD_LOW) && routed(&g_sock.dev[i])) return true;
+  return false;
+}
+
 static sock_device_t *find_device(uint8_t addr) {
   for (uint8_t i = 0; i < g_sock.n_dev; ++i) {
     sock_device_t *d = &g_sock.dev[i];
-    if (d->addr != addr) continue;
-    if (d->channel == LOCKSTEP_CHANNEL_DIRECT) return d;
-    if (d->channel < 8 && (g_sock.mux_mask & (1u << d->channel))) return d;
+    if (d->addr == addr && routed(d)) return d;
   }
   return NULL;
 }
@@ -156,7 +163,10 @@ static sock_device_t *find_device(uint8_t addr) {
 static void log_write(uint8_t index, const uint8_t *wbuf, uint8_t wlen) {
   const uint8_t len = wlen < LOCKSTEP_MAX_WRITE_LEN ? wlen : LOCKSTEP_MAX_WRITE_LEN;
   if (g_sock.n_writes >= LOCKSTEP_MAX_WRITES) return; /* the world sees the first ones only */
+  const uint32_t at = g_sock.tick_elapsed_us < 0xFFFFu ? g_sock.tick_elapsed_us : 0xFFFFu;
   g_sock.wlog[g_sock.wlog_len++] = index;
+  put_u16(&g_sock.wlog[g_sock.wlog_len], (uint16_t)at);
+  g_sock.wlog_len = (uint16_t)(g_sock.wlog_len + 2u);
   g_sock.wlog[g_sock.wlog_len++] = len;
   memcpy(&g_sock.wlog[g_sock.wlog_len], wbuf, len);
   g_sock.wlog_len = (uint16_t)(g_sock.wlog_len + len);
@@ -175,7 +185,7 @@ static hal_i2c_status_t sock_i2c_transfer(void *ctx, uint8_t addr, const uint8_t
                                           uint8_t wlen, uint8_t *rbuf, uint8_t rlen) {
   (void)ctx;
   g_sock.n_transactions++;
-  if (g_sock.bus_flags & LOCKSTEP_BUS_HELD_LOW) {
+  if (bus_held_low()) {
     g_sock.tick_elapsed_us += HAL_I2C_TIMEOUT_US;
     return HAL_I2C_TIMEOUT;
   }
@@ -221,9 +231,10 @@ static void sock_tick(void *ctx, sim_tick_io_t *io) {
   uint32_t n = 0;
   for (int ch = 0; ch < HAL_PWM_CHANNELS; ++ch, n += 2) put_u16(out + n, io->pwm_duty[ch]);
   put_u16(out + n, io->pwm_freq_hz);
-  put_u16(out + n + 2, io->uart_rx_cap);
-  put_u16(out + n + 4, n_tx);
-  n += 6;
+  put_u16(out + n + 2, io->tick_rate_hz);
+  put_u16(out + n + 4, io->uart_rx_cap);
+  put_u16(out + n + 6, n_tx);
+  n += 8;
   if (n_tx > 0) memcpy(out + n, io->uart_tx, n_tx);
   n += n_tx;
   put_u16(out + n, g_sock.n_writes);
@@ -254,7 +265,7 @@ static const sim_backend_t k_socket_backend = {
     .now_us = sock_now_us,
 };
 
-const sim_backend_t *sim_socket_backend(const char *path) {
+const sim_backend_t *hal_sim_socket_backend(const char *path) {
   struct sockaddr_un sa;
   if (path == NULL || strlen(path) >= sizeof sa.sun_path) {
     fprintf(stderr, "exo sim: socket path missing or too long\n");

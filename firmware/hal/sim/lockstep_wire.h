@@ -8,10 +8,10 @@
  *   world -> firmware  WORLD  (the reply to HELLO, then to every TICK)
  *   firmware -> world  TICK   once per control tick, at hal_tick_wait()
  *
- * TICK: u16 duty[6], u16 pwm_freq_hz, u16 uart_rx_cap, u16 n_tx, tx bytes,
- *       u16 n_writes, n_writes x (u8 device index, u8 len, len bytes),
+ * TICK: u16 duty[6], u16 pwm_freq_hz, u16 tick_rate_hz, u16 uart_rx_cap, u16 n_tx, tx bytes,
+ *       u16 n_writes, n_writes x (u8 device index, u16 us into the tick, u8 len, len bytes),
  *       u32 i2c_transactions (count since the previous TICK)
- * WORLD: u64 now_us, u16 ticks_elapsed, u8 quit, u8 bus_flags, u16 n_rx, rx bytes,
+ * WORLD: u64 now_us, u16 ticks_elapsed, u8 quit, u16 n_rx, rx bytes,
  *        u8 n_devices, n_devices x (u8 kind, u8 addr, u8 channel, u8 flags, u16 len, image)
  *
  * The world serves each device as a register image for the whole tick; the backend answers
@@ -34,6 +34,7 @@
 #define LOCKSTEP_MAX_UART 1024u   /* bytes of UART per direction per tick */
 #define LOCKSTEP_MAX_WRITES 64u   /* device writes per tick */
 #define LOCKSTEP_MAX_WRITE_LEN 32u
+#define LOCKSTEP_WRITE_HEADER 4u  /* device index, time offset (2), length */
 
 /* Device kinds: how the backend answers a transaction from the image. */
 #define LOCKSTEP_KIND_MUX 1u     /* TCA9548A: one control byte (channel mask), reads it back */
@@ -45,11 +46,11 @@
 /* Device flags (faults the world injects). */
 #define LOCKSTEP_DEV_ABSENT 0x01u    /* address NACK */
 #define LOCKSTEP_DEV_DATA_NACK 0x02u /* the device refuses data bytes */
+#define LOCKSTEP_DEV_HELD_LOW 0x04u  /* it holds SDA low: while it is routed (its mux channel on,
+                                      * or always for a device on the main bus) every
+                                      * transaction times out */
 /* STREAM devices: any write (a command, e.g. the MPRLS 0xAA 0x00 0x00 conversion start) sets
  * this bit in image byte 0 until the next WORLD: the conversion is in progress. */
 #define LOCKSTEP_STREAM_BUSY_BIT 0x20u
-
-/* Bus flags. */
-#define LOCKSTEP_BUS_HELD_LOW 0x01u /* SDA held low: every transaction times out */
 
 #endif /* EXO_LOCKSTEP_WIRE_H */

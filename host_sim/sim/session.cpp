@@ -1,0 +1,237 @@
+#include "session.hpp"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <memory>
+#include <thread>
+
+#include "exo_model.hpp"
+#include "pc_link.hpp"
+#include "pty_link.hpp"
+#include "twin_statics.hpp"
+#include "world.hpp"
+
+namespace exo::sim {
+namespace {
+
+constexpr int kStateIdle = 1, kStateRun = 2, kStateFault = 3;
+constexpr double kBootTimeoutS = 10.0;
+constexpr double kVentedPa = 5000.0;
+
+struct Knot {
+  reference_knot_t ref;
+  Eigen::Vector3d q, pose;
+  double traj_t;  // time on the trajectory, < 0 in the lead-in
+};
+
+// Rest -> start in 3/4 of the lead-in (min-jerk in joint space), then hold.
+std::vector<Knot> make_knots(const traj::Trajectory& tr, const Eigen::Vector3d& q_from, double lead_s,
+                             double duration_s, double dt) {
+  const int n = int(std::llround((lead_s + duration_s) / dt));
+  const traj::Knot start = tr.at(0.0);
+  const double t_move = 0.75 * lead_s;
+  std::vector<Knot> knots(n + 1);
+  for (int s = 0; s <= n; ++s) {
+    const double t = s * dt;
+    traj::Knot k;
+    if (t < lead_s) {
+      const double tau = t_move > 0.0 ? std::min(1.0, t / t_move) : 1.0;
+      const double b = tau * tau * tau * (10 - 15 * tau + 6 * tau * tau);
+      const double bd = t_move > 0.0 && tau < 1.0 ? 30 * tau * tau * (1 - tau) * (1 - tau) / t_move : 0.0;
+      const double bdd =
+          t_move > 0.0 && tau < 1.0 ? 60 * tau * (1 - tau) * (1 - 2 * tau) / (t_move * t_move) : 0.0;
+      const Eigen::Vector3d dq = start.q - q_from;
+      k.q = q_from + b * dq;
+      k.qd = bd * dq;
+      k.qdd = bdd * dq;
+      k.pose = traj::pose_of(tr.geometry(), k.q);
+    } else {
+      k = tr.at(t - lead_s);
+    }
+    Knot& out = knots[s];
+    out.q = k.q;
+    out.pose = k.pose;
+    out.traj_t = t - lead_s;
+    out.ref.t_s = float(t);
+    for (int i = 0; i < 3; ++i) {
+      out.ref.q_d[i] = float(k.q[i]);
+      out.ref.qd_d[i] = float(k.qd[i]);
+      out.ref.qdd_d[i] = float(k.qdd[i]);
+      out.ref.tau_ff[i] = 0.0f;  // RNEA feed-forward: host_sim/rnea has not landed yet
+    }
+  }
+  return knots;
+}
+
+Eigen::Vector3d vec(const float* f) { return Eigen::Vector3d(f[0], f[1], f[2]); }
+
+// The knot whose q_d the firmware reported, searched near the expected index.
+int match_knot(const std::vector<Knot>& knots, const Eigen::Vector3d& q_d, int expect) {
+  int best = -1;
+  double best_err = 1e9;
+  for (int s = std::max(0, expect - 8); s <= std::min<int>(knots.size() - 1, expect + 8); ++s) {
+    const double e = (knots[s].q - q_d).squaredNorm();
+    if (e < best_err) {
+      best_err = e;
+      best = s;
+    }
+  }
+  return best_err < 1e-8 ? best : -1;  // float rounding of q_d only
+}
+
+enum class Phase { Boot, Configure, ResetRefs, Start, Run };
+
+}  // namespace
+
+RunResult run_session(const RunOptions& opt, const Params& params_in) {
+  Params params = params_in;
+  for (const std::string& s : opt.sets) params.apply_override(s);
+  const traj::Trajectory tr = opt.trajectory == "paper" && opt.duration_s > 0.0
+                                  ? traj::Trajectory::paper(params, opt.duration_s)
+                                  : traj::Trajectory::load(opt.trajectory, params);
+  RunResult res;
+  res.trajectory_name = tr.name();
+  res.duration_s = opt.duration_s > 0.0 ? std::min(opt.duration_s, tr.duration()) : tr.duration();
+  res.lead_in_s = opt.lead_in_s;
+  res.law = opt.law >= 0 ? opt.law : int(params.scalar("controller.law"));
+  res.feedforward = opt.feedforward >= 0 ? opt.feedforward : int(params.scalar("controller.feedforward"));
+
+  World world(params, std::make_shared<plant::TwinStatics>(params), opt.seed);
+  for (const FaultSpec& f : opt.faults) {
+    world.schedule(f);
+    res.faults.push_back({f});
+  }
+  std::unique_ptr<PtyLink> pty;
+  if (!opt.pty_link.empty()) pty = std::make_unique<PtyLink>(opt.pty_link);
+
+  const std::string sock = opt.out_dir + "/lockstep.sock";
+  LockstepServer server(sock, opt.firmware, opt.out_dir + "/firmware.log");
+  server.send_world(world.message({}));
+
+  PcLink link;
+  Phase phase = Phase::Boot;
+  std::vector<std::string> config = {"$law=" + std::to_string(res.law),
+                                     "$feedforward=" + std::to_string(res.feedforward)};
+  size_t config_next = 0;
+  std::vector<Knot> knots;
+  int next_send = 0, run_ticks = 0;
+  double run_start_s = -1.0, end_s = 0.0;
+  bool fw_fault_seen = false;
+  const double default_tick = 1.0 / params.scalar_or("loop.rate_hz", 200.0);
+  const auto wall0 = std::chrono::steady_clock::now();
+
+  for (;;) {
+    const TickMsg tick = server.recv_tick();
+    ++res.ticks;
+    const double dt = tick.tick_rate_hz ? 1.0 / tick.tick_rate_hz : default_tick;
+    res.tick_s = dt;
+    link.receive(tick.uart_tx);
+    if (pty) {
+      pty->write(tick.uart_tx);
+      link.forward(pty->read());
+    }
+    const double now = world.now_s();
+    const plant::PlantState& st = world.plant().state();
+
+    for (const msg_telemetry_t& t : link.take_telemetry()) {
+      Row r;
+      r.t_s = now;
+      r.state = t.state;
+      r.fault = t.fault;
+      r.q = st.q;
+      r.q_fw = vec(t.q);
+      r.q_d = vec(t.q_d);
+      r.pose = traj::pose_of(tr.geometry(), st.q);
+      r.pose_d = traj::pose_of(tr.geometry(), r.q_d);
+      r.p_pa = world.plant().gauge_pa();
+      r.p_fw_pa = vec(t.p_pa);
+      std::copy(t.duty, t.duty + 6, r.duty.begin());
+      r.loop_us = t.loop_us;
+      r.ref_free = t.ref_free;
+      if (!knots.empty() && t.state == kStateRun) {
+        const int s = match_knot(knots, r.q_d, run_ticks);
+        if (s >= 0) {
+          r.knot_t_s = knots[s].traj_t;
+          r.q_d = knots[s].q;
+          r.pose_d = knots[s].pose;
+        }
+      }
+      res.final_state = t.state;
+      if (t.state == kStateRun) res.max_p_pa = res.max_p_pa.cwiseMax(r.p_pa);
+      if (t.state == kStateFault && !fw_fault_seen) {
+        for (FaultOutcome& f : res.faults)
+          if (f.firmware_fault_s < 0.0 && now >= f.spec.t_s) {
+            f.firmware_fault_s = now;
+            f.fault_code = t.fault;
+          }
+        fw_fault_seen = true;
+      }
+      if (phase == Phase::Boot && t.state == kStateIdle) {
+        knots = make_knots(tr, r.q_fw, opt.lead_in_s, res.duration_s, dt);
+        phase = Phase::Configure;
+      }
+      res.rows.push_back(r);
+    }
+
+    if (fw_fault_seen)
+      for (FaultOutcome& f : res.faults)
+        if (f.firmware_fault_s >= 0.0) {
+          for (int i = 0; i < 3; ++i) f.inflate_after_fault |= tick.duty[i] > 0;
+          if (f.vented_s < 0.0 && world.plant().gauge_pa().maxCoeff() < kVentedPa) f.vented_s = now;
+        }
+
+    switch (phase) {
+      case Phase::Boot:
+        if (now > kBootTimeoutS) throw SessionError("the firmware never reported IDLE in its telemetry");
+        break;
+      case Phase::Configure:
+        if (auto reply = link.take_reply(); reply && *reply != "ok")
+          throw SessionError("firmware refused '" + config[config_next - 1] + "': " + *reply);
+        if (link.awaiting_reply()) break;
+        if (config_next < config.size()) {
+          link.send_line(config[config_next++]);
+        } else {
+          link.send_ref_reset();
+          phase = Phase::ResetRefs;
+        }
+        break;
+      case Phase::ResetRefs:
+        if (link.have_flow() && link.flow().next_seq == 0) {
+          link.send_line("$run");
+          phase = Phase::Start;
+        }
+        break;
+      case Phase::Start:
+        if (auto reply = link.take_reply()) {
+          if (*reply != "ok") throw SessionError("firmware refused $run: " + *reply);
+          phase = Phase::Run;
+          run_start_s = now;
+          end_s = now + opt.lead_in_s + res.duration_s + opt.tail_s;
+        }
+        break;
+      case Phase::Run:
+        ++run_ticks;
+        break;
+    }
+    if (phase == Phase::Start || phase == Phase::Run)
+      while (next_send < int(knots.size()) && link.try_send_knot(uint16_t(next_send), knots[next_send].ref))
+        ++next_send;
+
+    world.apply(tick);
+    world.advance(dt);
+    if (phase == Phase::Run && world.now_s() >= end_s) break;
+    if (opt.realtime > 0.0)
+      std::this_thread::sleep_until(wall0 + std::chrono::duration<double>(world.now_s() / opt.realtime));
+    server.send_world(world.message(link.transmit(tick.uart_rx_cap)));
+  }
+  res.virtual_s = world.now_s();
+  res.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  res.firmware_exit = server.finish(world.message({}));
+  res.console = link.console_log();
+  (void)run_start_s;
+  return res;
+}
+
+}  // namespace exo::sim
