@@ -200,7 +200,10 @@ class Device:
         text = bytearray()
         while not self._stop.is_set():
             try:
-                data = self._ser.read(4096)
+                # at least one byte (or the timeout), then all that is waiting: no latency
+                data = self._ser.read(1)
+                if data and self._ser.in_waiting:
+                    data += self._ser.read(self._ser.in_waiting)
             except (serial.SerialException, OSError, TypeError, AttributeError):
                 self._port_lost.set()
                 return

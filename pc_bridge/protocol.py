@@ -144,7 +144,7 @@ class Decoder:
 
 _REF = struct.Struct("<13f")
 _TELEMETRY = struct.Struct("<IBB9f6HHHH")
-_FLOW = struct.Struct("<6H")
+_FLOW = struct.Struct("<7H")
 
 
 @dataclass
@@ -200,6 +200,7 @@ class Flow:
     duplicates: int
     overflows: int
     frame_errors: int
+    underruns: int = 0
 
     SIZE = _FLOW.size
 
@@ -209,7 +210,7 @@ class Flow:
 
     def pack(self) -> bytes:
         return _FLOW.pack(self.free_slots, self.next_seq, self.gaps, self.duplicates,
-                          self.overflows, self.frame_errors)
+                          self.overflows, self.frame_errors, self.underruns)
 
 
 def parse_payload(frame: Frame):

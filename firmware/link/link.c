@@ -20,7 +20,7 @@
 #include "link/text.h"
 
 #define LINK_RX_PER_POLL 256u   /* bytes read per tick at most: bounds the tick's work */
-#define LINK_FLOW_MIN_TICKS 4u  /* FLOW at most every 4 ticks, unless answering REF_RESET */
+#define LINK_FLOW_MIN_TICKS 2u  /* FLOW at most every 2 ticks, unless answering REF_RESET */
 #define STATUS_ROOM 176u
 
 static struct {
@@ -57,6 +57,7 @@ static void flow_now(msg_flow_t *f) {
   f->duplicates = lk.duplicates;
   f->overflows = lk.overflows;
   f->frame_errors = frame_errors();
+  f->underruns = link_ref_underruns();
 }
 
 /* Writes a frame only when the UART takes it whole: frames are never split. */
@@ -150,6 +151,8 @@ static void send_status(void) {
   put_u(buf, &n, link_ref_free());
   put(buf, &n, ",");
   put_u(buf, &n, lk.gaps);
+  put(buf, &n, ",");
+  put_u(buf, &n, link_ref_underruns());
   put(buf, &n, "|loop_us:");
   put_u(buf, &n, st.loop_us);
   put(buf, &n, ">\r\n");

@@ -109,16 +109,18 @@ void msg_flow_pack(const msg_flow_t *f, uint8_t out[MSG_FLOW_SIZE]) {
   p = put_u16(p, f->gaps);
   p = put_u16(p, f->duplicates);
   p = put_u16(p, f->overflows);
-  put_u16(p, f->frame_errors);
+  p = put_u16(p, f->frame_errors);
+  put_u16(p, f->underruns);
 }
 
 void msg_flow_unpack(const uint8_t in[MSG_FLOW_SIZE], msg_flow_t *f) {
-  uint16_t v[6];
-  get_u16s(in, v, 6);
+  uint16_t v[7];
+  get_u16s(in, v, 7);
   f->free_slots = v[0];
   f->next_seq = v[1];
   f->gaps = v[2];
   f->duplicates = v[3];
   f->overflows = v[4];
   f->frame_errors = v[5];
+  f->underruns = v[6];
 }

@@ -25,7 +25,7 @@ enum {
 
 #define MSG_REF_SIZE 52u
 #define MSG_TELEMETRY_SIZE 60u
-#define MSG_FLOW_SIZE 12u
+#define MSG_FLOW_SIZE 14u
 
 typedef struct {
   uint32_t t_us;
@@ -47,6 +47,7 @@ typedef struct {
   uint16_t duplicates;
   uint16_t overflows;
   uint16_t frame_errors;
+  uint16_t underruns;
 } msg_flow_t;
 
 void msg_ref_pack(const reference_knot_t *k, uint8_t out[MSG_REF_SIZE]);

@@ -18,6 +18,8 @@ bool link_ref_push(const reference_knot_t *k); /* false when full */
 uint16_t link_ref_free(void);
 uint16_t link_ref_capacity(void);
 void link_ref_clear(void);
+/* Control ticks that found the buffer empty while running (the application counts them). */
+uint16_t link_ref_underruns(void);
 
 #ifdef __cplusplus
 }

@@ -71,6 +71,8 @@ static void app_tick(FILE *knots_out, uint32_t tick_us) {
     memcpy(fake.status.q_d, k.q_d, sizeof k.q_d);
     memcpy(fake.status.q, k.q_d, sizeof k.q_d); /* a perfect plant */
     if (knots_out) fprintf(knots_out, "%.9g\n", (double)k.t_s);
+  } else {
+    fake.ref_underruns++;
   }
 }
 

@@ -62,8 +62,8 @@ def test_message_vectors():
     tel = p.Telemetry.unpack(bytes.fromhex(found["telemetry"][22]))
     assert tel.t_us == int(found["telemetry"][1]) and tel.duty[1] == 10000 and tel.ref_gaps == 3
     assert tel.pack().hex() == found["telemetry"][22]
-    flow = p.Flow.unpack(bytes.fromhex(found["flow"][7]))
-    assert [flow.free_slots, flow.next_seq, flow.frame_errors] == [64, 65535, 4]
+    flow = p.Flow.unpack(bytes.fromhex(found["flow"][8]))
+    assert [flow.free_slots, flow.next_seq, flow.frame_errors, flow.underruns] == [64, 65535, 4, 5]
 
 
 def test_a_knot_with_a_nan_is_refused_before_it_is_sent():

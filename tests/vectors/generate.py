@@ -27,7 +27,7 @@ FRAMES = [
     (0x01, 5, b"hello"),
     (0x02, 0, b""),
     (0x11, 65535, bytes(range(60))),
-    (0x12, 258, bytes([0xFF] * 12)),
+    (0x12, 258, bytes([0xFF] * 14)),
     (0x7F, 1, bytes(range(64))),
     (0x00, 0, b"\xc0\x80\xbf\xff"),
 ]
@@ -52,7 +52,7 @@ def events(stream: bytes) -> tuple[str, str]:
 
 def decode_vectors() -> list[str]:
     a = p.encode(0x01, 7, b"\x01\x02\x03")
-    b = p.encode(0x12, 9, bytes(12))
+    b = p.encode(0x12, 9, bytes(14))
     bad_crc = bytearray(a)
     bad_crc[-1] ^= 0x01
     # a header announcing 65 payload bytes (one more than allowed)
@@ -76,13 +76,13 @@ def message_vectors() -> list[str]:
     knot = p.Knot(1.5, (0.25, 0.5, -0.75), (1.0, -2.0, 4.0), (0.125, 8.0, -16.0), (0.001953125, -0.0625, 3.0))
     tel = p.Telemetry(123456789, 2, 7, (0.5, 1.0, 1.5), (0.25, 0.75, 1.25), (1000.0, 25000.5, 150000.0),
                       (0, 10000, 5000, 1, 2, 3), 850, 60, 3)
-    flow = p.Flow(64, 65535, 1, 2, 3, 4)
+    flow = p.Flow(64, 65535, 1, 2, 3, 4, 5)
     return [
         "ref " + " ".join(repr(v) for v in (knot.t_s, *knot.q_d, *knot.qd_d, *knot.qdd_d, *knot.tau_ff)) + " " + knot.pack().hex(),
         "telemetry " + " ".join(str(v) for v in (tel.t_us, tel.state, tel.fault, *tel.q, *tel.q_d, *tel.p_pa,
                                                *tel.duty, tel.loop_us, tel.ref_free, tel.ref_gaps)) + " " + tel.pack().hex(),
         "flow " + " ".join(str(v) for v in (flow.free_slots, flow.next_seq, flow.gaps, flow.duplicates,
-                                          flow.overflows, flow.frame_errors)) + " " + flow.pack().hex(),
+                                          flow.overflows, flow.frame_errors, flow.underruns)) + " " + flow.pack().hex(),
     ]
 
 
@@ -94,7 +94,7 @@ HEADERS = {
                   "# events: ok:<type>:<seq>:<payload>, crc, length, truncated, stray, bad_byte",
     "messages.txt": "# payloads: <kind> <fields...> <payload hex>  (ref: t q_d qd_d qdd_d tau_ff;"
                     " telemetry: t_us state fault q q_d p_pa duty[6] loop_us ref_free ref_gaps;"
-                    " flow: free next_seq gaps duplicates overflows frame_errors)",
+                    " flow: free next_seq gaps duplicates overflows frame_errors underruns)",
 }
 
 

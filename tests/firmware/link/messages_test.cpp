@@ -72,12 +72,13 @@ TEST(Messages, TelemetryMatchesTheSharedVector) {
 
 TEST(Messages, FlowMatchesTheSharedVector) {
   const auto row = find("flow");
-  ASSERT_EQ(row.size(), 8u);
+  ASSERT_EQ(row.size(), 9u);
   msg_flow_t f = {uint16_t(std::stoul(row[1])), uint16_t(std::stoul(row[2])), uint16_t(std::stoul(row[3])),
-                  uint16_t(std::stoul(row[4])), uint16_t(std::stoul(row[5])), uint16_t(std::stoul(row[6]))};
+                  uint16_t(std::stoul(row[4])), uint16_t(std::stoul(row[5])), uint16_t(std::stoul(row[6])),
+                  uint16_t(std::stoul(row[7]))};
   uint8_t out[MSG_FLOW_SIZE];
   msg_flow_pack(&f, out);
-  EXPECT_EQ(tohex(out, sizeof out), row[7]);
+  EXPECT_EQ(tohex(out, sizeof out), row[8]);
   msg_flow_t back = {};
   msg_flow_unpack(out, &back);
   EXPECT_EQ(memcmp(&back, &f, sizeof f), 0);

@@ -19,6 +19,7 @@ void fake_power_cycle(void) {
   memset(fake.commands, 0, sizeof fake.commands);
   fake.refuse = false;
   fake.ref_head = fake.ref_count = 0;
+  fake.ref_underruns = 0;
 }
 
 void fake_reset(void) {
@@ -107,3 +108,4 @@ bool fake_ref_pop(reference_knot_t *k) {
 uint16_t link_ref_free(void) { return (uint16_t)(FAKE_REF_CAPACITY - fake.ref_count); }
 uint16_t link_ref_capacity(void) { return FAKE_REF_CAPACITY; }
 void link_ref_clear(void) { fake.ref_head = fake.ref_count = 0; }
+uint16_t link_ref_underruns(void) { return fake.ref_underruns; }

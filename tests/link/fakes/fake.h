@@ -37,6 +37,7 @@ typedef struct {
   /* reference buffer */
   reference_knot_t refs[FAKE_REF_CAPACITY];
   uint16_t ref_head, ref_count;
+  uint16_t ref_underruns;
 } fake_t;
 
 extern fake_t fake;
