@@ -21,6 +21,8 @@ typedef struct {
   double busy_per_step;                          /* sum of the above */
   double idle_per_step;
   uint64_t worst_cycles;                         /* busiest step, all phases */
+  uint64_t worst_by_phase[AVRH_PHASE_COUNT];     /* that step, by phase */
+  uint64_t max_by_phase[AVRH_PHASE_COUNT];       /* each phase's own largest step */
   double idle_fraction;                          /* idle / all cycles of the counted steps */
   uint32_t peak_stack_bytes;
   uint32_t static_ram_bytes;
@@ -30,6 +32,8 @@ typedef struct {
 
 void avrh_report_make(const avrh_machine_t *m, avrh_report_t *r);
 void avrh_report_print(const avrh_report_t *r, FILE *out);
+/* The n functions with the most self cycles, per step, for finding where a phase goes. */
+void avrh_report_print_hot(const avrh_machine_t *m, unsigned n, FILE *out);
 /* false (and errno set) when the file cannot be written. */
 bool avrh_report_write_json(const avrh_report_t *r, const char *path);
 
