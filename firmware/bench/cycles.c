@@ -8,7 +8,6 @@
 #include <avr/sleep.h>
 #include <stdio.h>
 
-#include "control/controller.h"
 #include "core/fusion.h"
 #include "core/settings.h"
 #include "drivers/valves.h"
@@ -68,22 +67,15 @@ static void bench_fusion(uint8_t accel_every, const char *name) {
   report(name, sum, worst, n);
 }
 
-static void bench_controller(void) {
+static void bench_valves(void) {
   settings_t s;
   settings_defaults(&s);
-  controller_t c;
-  controller_init(&c);
-  ctrl_measurement_t m = {{0.1f, 0.2f, 0.3f}, {0, 0, 0}, {1000.0f, 2000.0f, 3000.0f}};
-  reference_knot_t k = {0.0f, {0.2f, 0.1f, 0.4f}, {0}, {0}, {0}};
-  ctrl_output_t o;
-  timer_start();
-  controller_step(&c, &s, &m, &k, &k, &o);
-  uint16_t t = (uint16_t)(timer_stop() - overhead);
-  report("controller_step (placeholder)", t, t, 1);
+  const float demand[3] = {0.4f, -0.7f, 0.0f};
   valves_shape_t shape = {s.valve_deadband, s.valve_duty_min, s.valve_duty_max};
+  valves_init(s.pwm_freq_hz);
   timer_start();
-  valves_apply(o.valve_demand, &shape);
-  t = (uint16_t)(timer_stop() - overhead);
+  valves_apply(demand, &shape);
+  uint16_t t = (uint16_t)(timer_stop() - overhead);
   report("valves_apply (3 chambers)", t, t, 1);
 }
 
@@ -109,7 +101,7 @@ int main(void) {
   bench_fusion(4, "fusion_update, accel every 4 ticks");
   bench_fusion(1, "fusion_update, accel every tick");
   bench_scaling();
-  bench_controller();
+  bench_valves();
   cli();
   sleep_cpu();
   return 0;

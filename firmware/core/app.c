@@ -192,7 +192,7 @@ static void step_run(void) {
 
 /* IDLE and RUN: read, fuse, supervise. */
 static bool step_sensing(void) {
-  uint8_t f = sensors_poll(&app.sensors);
+  uint8_t f = sensors_poll(&app.sensors, fusion_accel_due(&app.fusion));
   if (!f) f = supervisor_check_pressure(app.sensors.p_pa, app.settings.p_max_pa);
   if (f) {
     enter_fault(f);

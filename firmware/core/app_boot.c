@@ -47,7 +47,7 @@ boot_event_t boot_step(boot_t *b, sensors_t *s, const settings_t *set) {
       return ev;
     case BOOT_CALIBRATE:
     default:
-      ev.fault = sensors_poll(s);
+      ev.fault = sensors_poll(s, 0x0Fu); /* calibration ends with an accelerometer start */
       if (ev.fault) return ev;
       if (b->calib_ticks < 0xFFFFu) b->calib_ticks++;
       b->window = calibration_samples(set);

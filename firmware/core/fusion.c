@@ -75,6 +75,15 @@ void fusion_update(fusion_t *f, const fusion_imu_t in[FUSION_LINKS]) {
   if (f->phase >= f->accel_every) f->phase = 0;
 }
 
+uint8_t fusion_accel_due(const fusion_t *f) {
+  if (!f->started) return (uint8_t)((1u << FUSION_LINKS) - 1u);
+  uint8_t mask = 0;
+  for (uint8_t i = f->phase; i < FUSION_LINKS; i = (uint8_t)(i + f->accel_every)) {
+    mask |= (uint8_t)(1u << i);
+  }
+  return mask;
+}
+
 void fusion_zero(fusion_t *f) {
   for (uint8_t i = 0; i < FUSION_LINKS; ++i) {
     f->offset[i] += f->phi[i];

@@ -59,6 +59,9 @@ void fusion_calibrate_begin(fusion_t *f, uint16_t samples, float still_rad_s);
  * NOT_STILL means the window moved more than still_rad_s: begin again. */
 fusion_calib_t fusion_calibrate_add(fusion_t *f, const fusion_imu_t in[FUSION_LINKS]);
 void fusion_update(fusion_t *f, const fusion_imu_t in[FUSION_LINKS]);
+/* Links whose accelerometer the next fusion_update() reads (bit i: link i); the others need
+ * only gyro_z, so the sensor bank can skip their accelerometer bytes. */
+uint8_t fusion_accel_due(const fusion_t *f);
 /* Mounting offsets := the current angles (call in the extended pose). */
 void fusion_zero(fusion_t *f);
 void fusion_joint_angles(const fusion_t *f, float q[FUSION_JOINTS]);

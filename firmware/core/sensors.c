@@ -28,13 +28,17 @@ static uint8_t device_on_connected_channel(const sensors_t *s) {
   return FAULT_DEVICE_MUX;
 }
 
-/* Selects the channel. A mux error names the mux, except a stalled bus while a channel is
- * connected: a device behind it holds the bus (the mux itself cannot be reached then). */
-static uint8_t select(sensors_t *s, uint8_t channel) {
-  sensor_status_t st = tca9548a_select(&s->mux, channel);
+/* Selects the channel of a device (0..6). The mux read-back verifies every select during
+ * bring-up, and in the loop one device's select a tick, in turn (each every 7 ticks): a
+ * read-back costs as much bus time as a gyro read. A mux error names the mux, except a stalled
+ * bus while a channel is connected: a device behind it holds the bus (the mux itself cannot be
+ * reached then). */
+static uint8_t select(sensors_t *s, uint8_t channel, uint8_t device) {
+  bool verify = s->verify_all || device == s->verify_device;
+  sensor_status_t st = tca9548a_select(&s->mux, channel, verify);
   if (st == SENSOR_OK) return FAULT_NONE;
-  uint8_t device = st == SENSOR_TIMEOUT ? device_on_connected_channel(s) : FAULT_DEVICE_MUX;
-  return fail(s, st, device);
+  uint8_t blamed = st == SENSOR_TIMEOUT ? device_on_connected_channel(s) : FAULT_DEVICE_MUX;
+  return fail(s, st, blamed);
 }
 
 static uint8_t prs_trigger(sensors_t *s, uint8_t c) {
@@ -50,11 +54,13 @@ uint8_t sensors_begin(sensors_t *s, uint16_t loop_rate_hz) {
   uint32_t period_us = 1000000ul / (loop_rate_hz ? loop_rate_hz : 1u);
   /* Ticks from trigger to read: strictly more than the conversion time at the same offset. */
   s->prs_ticks = (uint8_t)(EXO_SENSORS_MPRLS_CONVERSION_US / period_us + 1u);
+  s->verify_all = true;
+  s->verify_device = 0;
   uint8_t connected = s->mux.written; /* survives a re-boot: the mux keeps its state */
   tca9548a_init(&s->mux, EXO_SENSORS_MUX_ADDR);
   s->mux.written = connected;
   for (uint8_t i = 0; i < SENSORS_IMUS; ++i) {
-    uint8_t f = select(s, imu_channel[i]);
+    uint8_t f = select(s, imu_channel[i], FAULT_DEVICE_IMU(i));
     if (f) return f;
     sensor_status_t st = mpu6050_probe(&s->imu[i], EXO_SENSORS_MPU_ADDR);
     if (st == SENSOR_OK) st = mpu6050_reset(&s->imu[i]);
@@ -72,18 +78,19 @@ uint8_t sensors_begin(sensors_t *s, uint16_t loop_rate_hz) {
 
 uint8_t sensors_configure(sensors_t *s) {
   for (uint8_t i = 0; i < SENSORS_IMUS; ++i) {
-    uint8_t f = select(s, imu_channel[i]);
+    uint8_t f = select(s, imu_channel[i], FAULT_DEVICE_IMU(i));
     if (f) return f;
     sensor_status_t st = mpu6050_configure(&s->imu[i], &imu_config);
     if (st != SENSOR_OK) return fail(s, st, FAULT_DEVICE_IMU(i));
   }
   for (uint8_t c = 0; c < SENSORS_PRS; ++c) {
-    uint8_t f = select(s, prs_channel[c]);
+    uint8_t f = select(s, prs_channel[c], FAULT_DEVICE_PRS(c));
     if (!f) f = prs_trigger(s, c);
     if (f) return f;
     /* Stagger: the three reads fall on different ticks when prs_ticks > 1. */
     s->prs_wait[c] = (uint8_t)(s->prs_ticks + c % s->prs_ticks);
   }
+  s->verify_all = false;
   return FAULT_NONE;
 }
 
@@ -95,7 +102,7 @@ static uint8_t poll_pressure(sensors_t *s, uint8_t c) {
   if ((uint32_t)(hal_micros() - s->prs_trigger_us[c]) < EXO_SENSORS_MPRLS_CONVERSION_US) {
     return FAULT_NONE; /* early by a few µs of jitter: next tick */
   }
-  uint8_t f = select(s, prs_channel[c]);
+  uint8_t f = select(s, prs_channel[c], FAULT_DEVICE_PRS(c));
   if (f) return f;
   float p;
   sensor_status_t st = mprls_read(&s->prs[c], &p);
@@ -109,15 +116,17 @@ static uint8_t poll_pressure(sensors_t *s, uint8_t c) {
   return prs_trigger(s, c);
 }
 
-uint8_t sensors_poll(sensors_t *s) {
+uint8_t sensors_poll(sensors_t *s, uint8_t accel_mask) {
+  if (++s->verify_device >= SENSORS_IMUS + SENSORS_PRS) s->verify_device = 0;
   for (uint8_t c = 0; c < SENSORS_PRS; ++c) {
     uint8_t f = poll_pressure(s, c);
     if (f) return f;
   }
   for (uint8_t i = 0; i < SENSORS_IMUS; ++i) {
-    uint8_t f = select(s, imu_channel[i]);
+    uint8_t f = select(s, imu_channel[i], FAULT_DEVICE_IMU(i));
     if (f) return f;
-    sensor_status_t st = mpu6050_read(&s->imu[i], &s->imu_sample[i]);
+    sensor_status_t st = (accel_mask & (1u << i)) ? mpu6050_read(&s->imu[i], &s->imu_sample[i])
+                                                  : mpu6050_read_gyro_z(&s->imu[i], &s->imu_sample[i]);
     if (st != SENSOR_OK) return fail(s, st, FAULT_DEVICE_IMU(i));
   }
   return FAULT_NONE;

@@ -43,14 +43,17 @@ typedef struct {
   uint8_t prs_wait[SENSORS_PRS]; /* ticks left before the read */
   uint8_t prs_busy[SENSORS_PRS]; /* reads in a row that found the conversion unfinished */
   uint8_t prs_ticks;
+  bool verify_all;       /* bring-up: every mux select read back */
+  uint8_t verify_device; /* in the loop: the device whose select is read back this tick */
 } sensors_t;
 
 /* Probes every device and resets the IMUs; wait the settle time before sensors_configure. */
 uint8_t sensors_begin(sensors_t *s, uint16_t loop_rate_hz);
 /* Configures the IMUs and starts the first conversions. */
 uint8_t sensors_configure(sensors_t *s);
-/* One tick: the due MPRLS reads and triggers, then the four IMU bursts. */
-uint8_t sensors_poll(sensors_t *s);
+/* One tick: the due MPRLS reads and triggers, then the IMUs: a full 14-byte burst for those in
+ * accel_mask (bit i: IMU i), GYRO_ZOUT alone for the others. */
+uint8_t sensors_poll(sensors_t *s, uint8_t accel_mask);
 
 #ifdef __cplusplus
 }

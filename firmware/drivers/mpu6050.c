@@ -8,6 +8,7 @@ enum {
   REG_GYRO_CONFIG = 0x1B,
   REG_ACCEL_CONFIG = 0x1C,
   REG_ACCEL_XOUT_H = 0x3B,
+  REG_GYRO_ZOUT_H = 0x47,
   REG_PWR_MGMT_1 = 0x6B,
   REG_WHO_AM_I = 0x75,
 };
@@ -79,21 +80,38 @@ sensor_status_t mpu6050_configure(mpu6050_t *dev, const mpu6050_config_t *cfg) {
 
 static int16_t be16(const uint8_t *p) { return (int16_t)(((uint16_t)p[0] << 8) | p[1]); }
 
+/* Compares the bytes read at offset `at` of the burst with those last seen. */
+static void note_output(mpu6050_t *dev, const uint8_t *raw, uint8_t at, uint8_t n) {
+  if (memcmp(raw, dev->last + at, n) == 0) {
+    if (dev->same_count < 0xFFFFu) dev->same_count++;
+  } else {
+    dev->same_count = 0;
+    memcpy(dev->last + at, raw, n);
+  }
+}
+
+static sensor_status_t frozen_check(const mpu6050_t *dev) {
+  return dev->frozen_reads && dev->same_count >= dev->frozen_reads ? SENSOR_FROZEN : SENSOR_OK;
+}
+
+sensor_status_t mpu6050_read_gyro_z(mpu6050_t *dev, mpu6050_sample_t *out) {
+  uint8_t raw[2];
+  sensor_status_t st = read_regs(dev, REG_GYRO_ZOUT_H, raw, sizeof raw);
+  if (st != SENSOR_OK) return st;
+  note_output(dev, raw, REG_GYRO_ZOUT_H - REG_ACCEL_XOUT_H, sizeof raw);
+  out->gyro_rad_s[2] = (float)be16(raw) * dev->gyro_scale;
+  return frozen_check(dev);
+}
+
 sensor_status_t mpu6050_read(mpu6050_t *dev, mpu6050_sample_t *out) {
   uint8_t raw[14];
   sensor_status_t st = read_regs(dev, REG_ACCEL_XOUT_H, raw, sizeof raw);
   if (st != SENSOR_OK) return st;
-  if (memcmp(raw, dev->last, sizeof raw) == 0) {
-    if (dev->same_count < 0xFFFFu) dev->same_count++;
-  } else {
-    dev->same_count = 0;
-    memcpy(dev->last, raw, sizeof raw);
-  }
+  note_output(dev, raw, 0, sizeof raw);
   for (uint8_t i = 0; i < 3; ++i) {
     out->accel_m_s2[i] = (float)be16(raw + 2 * i) * dev->accel_scale;
     out->gyro_rad_s[i] = (float)be16(raw + 8 + 2 * i) * dev->gyro_scale;
   }
   out->temp_c = (float)be16(raw + 6) / 340.0f + 36.53f;
-  if (dev->frozen_reads && dev->same_count >= dev->frozen_reads) return SENSOR_FROZEN;
-  return SENSOR_OK;
+  return frozen_check(dev);
 }

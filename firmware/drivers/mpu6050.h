@@ -41,5 +41,8 @@ sensor_status_t mpu6050_probe(mpu6050_t *dev, uint8_t addr);
 sensor_status_t mpu6050_reset(mpu6050_t *dev);
 sensor_status_t mpu6050_configure(mpu6050_t *dev, const mpu6050_config_t *cfg);
 sensor_status_t mpu6050_read(mpu6050_t *dev, mpu6050_sample_t *out);
+/* Only GYRO_ZOUT (2 bytes instead of 14) into out->gyro_rad_s[2], for the ticks that need no
+ * accelerometer; counts towards frozen data like a burst. */
+sensor_status_t mpu6050_read_gyro_z(mpu6050_t *dev, mpu6050_sample_t *out);
 
 #endif /* EXO_MPU6050_H */

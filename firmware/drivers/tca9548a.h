@@ -16,8 +16,9 @@ typedef struct {
 } tca9548a_t;
 
 void tca9548a_init(tca9548a_t *mux, uint8_t addr);
-/* Routes exactly one channel (0..7); writes only when it changes; verifies by reading back. */
-sensor_status_t tca9548a_select(tca9548a_t *mux, uint8_t channel);
+/* Routes exactly one channel (0..7); writes only when it changes; with `verify` (or after an
+ * error) reads the control byte back and compares. */
+sensor_status_t tca9548a_select(tca9548a_t *mux, uint8_t channel, bool verify);
 sensor_status_t tca9548a_deselect(tca9548a_t *mux);
 
 #endif /* EXO_TCA9548A_H */

@@ -2,6 +2,8 @@
  * hal/avr, TWI master (polled). Every wait on TWINT is bounded by HAL_I2C_TIMEOUT_US for the
  * whole transaction; each failure has its own code; a stuck bus is freed with nine SCL pulses
  * and a STOP bit-banged on PD0 (SCL) / PD1 (SDA), then the TWI is re-initialised.
+ * The wait spins on TWCR against a Timer5 deadline (a 16-bit compare, no call): the next
+ * action starts within a few cycles of TWINT, so the bus, not the CPU, sets the pace.
  */
 #include <avr/io.h>
 #include <util/delay.h>
@@ -20,25 +22,24 @@ void hal_i2c_init(uint32_t bus_hz) {
   TWCR = _BV(TWEN);
 }
 
-/* Waits for TWINT until the deadline; false on timeout. */
-static bool wait_twint(uint32_t start_us) {
-  while (!(TWCR & _BV(TWINT))) {
-    if ((uint32_t)(hal_micros() - start_us) >= HAL_I2C_TIMEOUT_US) return false;
-  }
-  return true;
+#define TIMEOUT_COUNTS ((uint16_t)(HAL_I2C_TIMEOUT_US * HAL_AVR_COUNTS_PER_US))
+
+static inline bool expired(uint16_t t0) {
+  return (uint16_t)(hal_avr_clock_counts() - t0) >= TIMEOUT_COUNTS;
 }
 
-static void send_stop(uint32_t start_us) {
+static void send_stop(uint16_t t0) {
   TWCR = _BV(TWINT) | _BV(TWEN) | _BV(TWSTO);
-  while (TWCR & _BV(TWSTO)) {
-    if ((uint32_t)(hal_micros() - start_us) >= HAL_I2C_TIMEOUT_US) break;
+  while ((TWCR & _BV(TWSTO)) && !expired(t0)) {
   }
 }
 
 /* Issues an action (TWCR bits) and returns the resulting status, or 0xFF on timeout. */
-static uint8_t step(uint8_t twcr, uint32_t start_us) {
+static inline __attribute__((always_inline)) uint8_t step(uint8_t twcr, uint16_t t0) {
   TWCR = (uint8_t)(twcr | _BV(TWINT) | _BV(TWEN));
-  if (!wait_twint(start_us)) return 0xFF;
+  while (!(TWCR & _BV(TWINT))) {
+    if (expired(t0)) return 0xFF;
+  }
   return TW_STATUS;
 }
 
@@ -52,7 +53,7 @@ static hal_i2c_status_t status_error(uint8_t tw) {
   }
 }
 
-static hal_i2c_status_t start(uint8_t sla, uint8_t expect, uint32_t t0) {
+static hal_i2c_status_t start(uint8_t sla, uint8_t expect, uint16_t t0) {
   uint8_t tw = step(_BV(TWSTA), t0);
   if (tw != TW_START && tw != TW_REP_START) return status_error(tw);
   TWDR = sla;
@@ -60,7 +61,7 @@ static hal_i2c_status_t start(uint8_t sla, uint8_t expect, uint32_t t0) {
   return tw == expect ? HAL_I2C_OK : status_error(tw);
 }
 
-static hal_i2c_status_t write_bytes(const uint8_t *buf, uint8_t len, uint32_t t0) {
+static hal_i2c_status_t write_bytes(const uint8_t *buf, uint8_t len, uint16_t t0) {
   for (uint8_t i = 0; i < len; ++i) {
     TWDR = buf[i];
     uint8_t tw = step(0, t0);
@@ -69,7 +70,7 @@ static hal_i2c_status_t write_bytes(const uint8_t *buf, uint8_t len, uint32_t t0
   return HAL_I2C_OK;
 }
 
-static hal_i2c_status_t read_bytes(uint8_t *buf, uint8_t len, uint32_t t0) {
+static hal_i2c_status_t read_bytes(uint8_t *buf, uint8_t len, uint16_t t0) {
   for (uint8_t i = 0; i < len; ++i) {
     bool last = (uint8_t)(i + 1u) == len;
     uint8_t tw = step(last ? 0 : _BV(TWEA), t0);
@@ -82,7 +83,7 @@ static hal_i2c_status_t read_bytes(uint8_t *buf, uint8_t len, uint32_t t0) {
 hal_i2c_status_t hal_i2c_transfer(uint8_t addr, const uint8_t *wbuf, uint8_t wlen, uint8_t *rbuf,
                                   uint8_t rlen) {
   if (addr > 0x7Fu || (wlen == 0 && rlen == 0)) return HAL_I2C_BUS_ERROR;
-  uint32_t t0 = hal_micros();
+  uint16_t t0 = hal_avr_clock_counts();
   hal_i2c_status_t st = HAL_I2C_OK;
   if (wlen > 0 || rlen == 0) {
     st = start((uint8_t)(addr << 1) | TW_WRITE, TW_MT_SLA_ACK, t0);

@@ -207,3 +207,19 @@ TEST(Fusion, OneAccelerometerCorrectionATickAtMost) {
   }
   EXPECT_EQ(moved, 2);
 }
+
+TEST(Fusion, AccelerometerDueRotatesOverTheLinks) {
+  fusion_t f;
+  fusion_init(&f, (float)kDt, 0.5f, 20.0f, 4);
+  EXPECT_EQ(fusion_accel_due(&f), 0x0F);  // not started: all four
+  fusion_imu_t in[4] = {};
+  for (auto& s : in) s.accel_y = -9.80665f;
+  fusion_update(&f, in);
+  for (int tick = 1; tick < 9; ++tick) {
+    EXPECT_EQ(fusion_accel_due(&f), 1 << (tick % 4)) << tick;
+    fusion_update(&f, in);
+  }
+  fusion_init(&f, (float)kDt, 0.5f, 20.0f, 2);
+  fusion_update(&f, in);
+  EXPECT_EQ(fusion_accel_due(&f), 0x0A);  // N = 2: links 1 and 3 on odd ticks
+}

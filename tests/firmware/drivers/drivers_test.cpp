@@ -22,7 +22,7 @@ class Drivers : public BenchTest {
     tca9548a_init(&mux, 0x70);
   }
   sensor_status_t bring_up_imu(uint8_t ch, mpu6050_t* dev) {
-    sensor_status_t st = tca9548a_select(&mux, ch);
+    sensor_status_t st = tca9548a_select(&mux, ch, true);
     if (st == SENSOR_OK) st = mpu6050_probe(dev, 0x68);
     if (st == SENSOR_OK) st = mpu6050_reset(dev);
     if (st == SENSOR_OK) {
@@ -37,22 +37,34 @@ class Drivers : public BenchTest {
 }  // namespace
 
 TEST_F(Drivers, MuxSelectWritesOnceAndVerifies) {
-  ASSERT_EQ(tca9548a_select(&mux, 3), SENSOR_OK);
+  ASSERT_EQ(tca9548a_select(&mux, 3, true), SENSOR_OK);
   EXPECT_EQ(rig().bus.mux_control, 0x08);
   uint32_t n = rig().bus.transactions;
-  ASSERT_EQ(tca9548a_select(&mux, 3), SENSOR_OK);
+  ASSERT_EQ(tca9548a_select(&mux, 3, true), SENSOR_OK);
   EXPECT_EQ(rig().bus.transactions, n);  // unchanged: no bus traffic
   ASSERT_EQ(tca9548a_deselect(&mux), SENSOR_OK);
   EXPECT_EQ(rig().bus.mux_control, 0x00);
-  EXPECT_EQ(tca9548a_select(&mux, 8), SENSOR_BUS_ERROR);
+  EXPECT_EQ(tca9548a_select(&mux, 8, true), SENSOR_BUS_ERROR);
+}
+
+TEST_F(Drivers, MuxSelectWithoutVerifyIsOneWrite) {
+  ASSERT_EQ(tca9548a_select(&mux, 0, true), SENSOR_OK);
+  uint32_t n = rig().bus.transactions;
+  ASSERT_EQ(tca9548a_select(&mux, 6, false), SENSOR_OK);
+  EXPECT_EQ(rig().bus.transactions, n + 1);
+  EXPECT_EQ(rig().bus.mux_control, 0x40);
+  tca9548a_init(&mux, 0x70);  // state unknown (as after an error): verified anyway
+  n = rig().bus.transactions;
+  ASSERT_EQ(tca9548a_select(&mux, 6, false), SENSOR_OK);
+  EXPECT_EQ(rig().bus.transactions, n + 2);
 }
 
 TEST_F(Drivers, MuxFaultsAreReported) {
   rig().bus.mux_faults.absent = true;
-  EXPECT_EQ(tca9548a_select(&mux, 1), SENSOR_ADDR_NACK);
+  EXPECT_EQ(tca9548a_select(&mux, 1, true), SENSOR_ADDR_NACK);
   rig().bus.mux_faults = {};
   rig().bus.mux_faults.data_nack = true;
-  EXPECT_EQ(tca9548a_select(&mux, 1), SENSOR_DATA_NACK);
+  EXPECT_EQ(tca9548a_select(&mux, 1, true), SENSOR_DATA_NACK);
 }
 
 TEST_F(Drivers, Mpu6050ConfiguresTheModel) {
@@ -89,6 +101,38 @@ TEST_F(Drivers, Mpu6050BurstScalesToSi) {
   EXPECT_NEAR(s.gyro_rad_s[1], -1.0, 0.0005);
   EXPECT_NEAR(s.gyro_rad_s[2], 2.0, 0.0005);
   EXPECT_NEAR(s.temp_c, 30.0, 0.01);
+}
+
+TEST_F(Drivers, Mpu6050GyroZAloneReadsTwoBytes) {
+  mpu6050_t dev;
+  ASSERT_EQ(bring_up_imu(3, &dev), SENSOR_OK);
+  rig().imu[3].gyro_rad_s[2] = -1.25;
+  wait_us(200000);
+  mpu6050_sample_t s = {};
+  uint32_t t0 = hal_micros();
+  ASSERT_EQ(mpu6050_read_gyro_z(&dev, &s), SENSOR_OK);
+  uint32_t gz_us = hal_micros() - t0;
+  EXPECT_NEAR(s.gyro_rad_s[2], -1.25, 0.0005);
+  EXPECT_EQ(s.accel_m_s2[0], 0.0f);  // untouched
+  t0 = hal_micros();
+  ASSERT_EQ(mpu6050_read(&dev, &s), SENSOR_OK);
+  EXPECT_LT(gz_us * 2, hal_micros() - t0);  // a fraction of the burst's bus time
+}
+
+TEST_F(Drivers, Mpu6050FrozenGyroZIsDetected) {
+  mpu6050_t dev;
+  ASSERT_EQ(bring_up_imu(0, &dev), SENSOR_OK);
+  rig().imu[0].faults.frozen = true;
+  mpu6050_sample_t s;
+  sensor_status_t st = SENSOR_OK;
+  int reads = 0;
+  for (; reads < 40 && st == SENSOR_OK; ++reads) {
+    rig().imu[0].gyro_rad_s[2] = 0.001 * (reads % 7);
+    wait_us(5000);
+    st = (reads % 4 == 0) ? mpu6050_read(&dev, &s) : mpu6050_read_gyro_z(&dev, &s);
+  }
+  EXPECT_EQ(st, SENSOR_FROZEN);
+  EXPECT_LE(reads, kImuConfig.frozen_reads + 2);
 }
 
 TEST_F(Drivers, Mpu6050AbsentIsAnAddressNack) {
@@ -147,7 +191,7 @@ class Mprls : public Drivers {
  protected:
   void SetUp() override {
     Drivers::SetUp();
-    ASSERT_EQ(tca9548a_select(&mux, 5), SENSOR_OK);
+    ASSERT_EQ(tca9548a_select(&mux, 5, true), SENSOR_OK);
     mprls_init(&dev, 0x18, 0.0f, 172368.93f, 0.0f, 10);
   }
   // One conversion, read at least the conversion time later, as the main loop schedules it.

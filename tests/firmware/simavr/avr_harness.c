@@ -6,11 +6,11 @@
  *
  *   avr_harness exo.elf none          nothing on the bus: FAULT 0x17 (mux address NACK)
  *   avr_harness exo.elf imu2-absent   FAULT 0x12
- *   avr_harness exo.elf rig           the default wiring: IDLE, no fault; 'r' -> RUN;
+ *   avr_harness exo.elf rig           the default wiring: IDLE, no fault; $run -> RUN;
  *                                     '!' -> IDLE with the valves vented
  *
- * Each run sends bytes on USART0 at set times, checks the last status line ('?') and, where
- * the state must be safe, the valve pins (inflate D5/D2/D3 low, exhaust D6/D7/D8 high).
+ * Each run sends console text on USART0 at set times, checks the '?' reports (docs/protocol.md)
+ * and, at the end, the valve pins (safe: inflate D5/D2/D3 low, exhaust D6/D7/D8 high).
  *
  * Two simavr 1.6 TWI bugs are handled here, not in the firmware (REFERENCE.md): writing TWINT
  * does not clear it on the ATmega2560 (an extra TWCR write handler clears it), and after SLA+W
@@ -124,7 +124,8 @@ static uint8_t twsr_fixed(avr_t *avr, avr_io_addr_t addr, void *param) {
 static void on_uart_byte(struct avr_irq_t *irq, uint32_t value, void *param) {
   (void)irq;
   (void)param;
-  if (h.out_len < sizeof h.out - 1) h.out[h.out_len++] = (char)value;
+  /* console text only: every byte of a binary frame has bit 7 set (docs/protocol.md) */
+  if (value < 0x80u && h.out_len < sizeof h.out - 1) h.out[h.out_len++] = (char)value;
 }
 
 /* The world: the finger held extended and level, datasheet-size noise (so data never freezes). */
@@ -168,27 +169,33 @@ typedef struct {
   int absent_imu; /* -1: none */
   struct {
     double t_s;
-    char byte;
+    const char *text;
   } send[6];
-  const char *expect[3];
+  /* '?' reports (docs/protocol.md) in order: the state's prefix and the fault field */
+  struct {
+    const char *state;
+    const char *fault;
+  } expect[3];
 } scenario_t;
 
 static const scenario_t scenarios[] = {
-    {"none", false, -1, {{0.5, '?'}}, {"FAULT fault=0x17 "}},
-    {"imu2-absent", true, 2, {{0.5, '?'}}, {"FAULT fault=0x12 "}},
+    {"none", false, -1, {{0.5, "?"}}, {{"<Fault|", "|fault:23|"}}},        /* 0x17 */
+    {"imu2-absent", true, 2, {{0.5, "?"}}, {{"<Fault|", "|fault:18|"}}},  /* 0x12 */
     {"rig", true, -1,
-     {{1.5, '?'}, {1.55, 'r'}, {1.7, '?'}, {1.75, '!'}, {1.8, '?'}},
-     {"IDLE fault=0x00 ", "RUN fault=0x00 ", "IDLE fault=0x00 "}},
+     {{1.5, "?"}, {1.55, "$run\n"}, {1.7, "?"}, {1.75, "!"}, {1.8, "?"}},
+     {{"<Idle|", "|fault:0|"}, {"<Run|", "|fault:0|"}, {"<Idle|", "|fault:0|"}}},
 };
 
-/* The n-th line of the UART output (0-based), or NULL. */
-static const char *nth_line(int n) {
+/* The n-th '?' report in the UART output (0-based), or NULL. */
+static const char *nth_report(int n) {
   const char *p = h.out;
-  for (int i = 0; i < n && p; ++i) {
-    p = strchr(p, '\n');
-    if (p) p++;
+  for (int i = 0; p; ++i) {
+    p = strchr(p, '<');
+    if (!p) return NULL;
+    if (i == n) return p;
+    p++;
   }
-  return p && *p ? p : NULL;
+  return NULL;
 }
 
 static int run(const char *elf, const scenario_t *sc);
@@ -241,7 +248,7 @@ static int run(const char *elf, const scenario_t *sc) {
   avr_register_io_read(h.avr, REG_TWSR, twsr_fixed, NULL);
 
   int n_send = 0;
-  while (n_send < 6 && sc->send[n_send].byte) n_send++;
+  while (n_send < 6 && sc->send[n_send].text) n_send++;
   uint64_t end = (uint64_t)(sc->send[n_send - 1].t_s * (double)F_CPU_HZ) + F_CPU_HZ / 10u;
   uint64_t next_world = 0;
   int sent = 0;
@@ -254,18 +261,21 @@ static int run(const char *elf, const scenario_t *sc) {
       next_world = h.avr->cycle + F_CPU_HZ / 200u;
     }
     if (sent < n_send && h.avr->cycle >= (uint64_t)(sc->send[sent].t_s * (double)F_CPU_HZ)) {
-      avr_raise_irq(uart_in, (uint8_t)sc->send[sent].byte);
+      for (const char *c = sc->send[sent].text; *c; ++c) avr_raise_irq(uart_in, (uint8_t)*c);
       sent++;
     }
   }
   h.out[h.out_len] = 0;
   if (state == cpu_Crashed) return fail(scenario, "the CPU crashed");
-  for (int i = 0; i < 3 && sc->expect[i]; ++i) {
-    const char *line = nth_line(i);
-    if (!line || strncmp(line, sc->expect[i], strlen(sc->expect[i])) != 0) {
-      return fail(scenario, sc->expect[i]);
+  for (int i = 0; i < 3 && sc->expect[i].state; ++i) {
+    const char *r = nth_report(i);
+    size_t len = r ? strcspn(r, ">") : 0;
+    const char *field = r ? strstr(r, sc->expect[i].fault) : NULL;
+    if (!r || strncmp(r, sc->expect[i].state, strlen(sc->expect[i].state)) != 0 || !field ||
+        (size_t)(field - r) > len) {
+      return fail(scenario, sc->expect[i].state);
     }
-    printf("firmware-smoke %s: %.*s\n", scenario, (int)strcspn(line, "\r\n"), line);
+    printf("firmware-smoke %s: %.*s\n", scenario, (int)len + 1, r);
   }
   if (check_valves_safe(scenario)) return 1;
   return 0;
