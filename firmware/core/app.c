@@ -38,6 +38,8 @@ static struct {
   uint16_t overruns, overrun_streak;
   uint32_t loop_us, loop_us_max;
   float q[3], qd[3];
+  uint32_t sample_us;    /* when the last fused samples were read */
+  bool have_sample_us;
   ctrl_output_t out;
   uint16_t led_phase;
 } app;
@@ -71,6 +73,7 @@ static void fusion_from_samples(fusion_imu_t in[FUSION_LINKS]) {
 }
 
 static void restart_fusion(void) {
+  app.have_sample_us = false;
   float offsets[FUSION_LINKS];
   for (uint8_t i = 0; i < FUSION_LINKS; ++i) offsets[i] = app.fusion.offset[i];
   fusion_init(&app.fusion, 1.0f / (float)app.settings.loop_rate_hz, app.settings.fusion_tau_s,
@@ -191,7 +194,17 @@ static void step_run(void) {
 }
 
 /* IDLE and RUN: read, fuse, supervise. */
+/* The gyro integration uses the time between samples, not the nominal tick: after an
+ * overrun the step that follows spans more than one period. */
+static void note_sample_time(void) {
+  uint32_t now = hal_micros();
+  if (app.have_sample_us) fusion_set_dt(&app.fusion, (float)(now - app.sample_us) * 1e-6f);
+  app.sample_us = now;
+  app.have_sample_us = true;
+}
+
 static bool step_sensing(void) {
+  note_sample_time();
   uint8_t f = sensors_poll(&app.sensors, fusion_accel_due(&app.fusion));
   if (!f) f = supervisor_check_pressure(app.sensors.p_pa, app.settings.p_max_pa);
   if (f) {

@@ -18,7 +18,7 @@ void fusion_init(fusion_t *f, float dt_s, float tau_s, float bias_tau_s, uint8_t
   for (uint8_t i = 0; i < FUSION_LINKS; ++i) {
     f->phi[i] = f->bias[i] = f->offset[i] = f->rate[i] = 0.0f;
   }
-  f->dt_s = dt_s;
+  f->dt_s = f->dt_nominal_s = dt_s;
   f->accel_every = accel_every;
   f->k_phi = dt_corr / tau_s;
   if (f->k_phi > 1.0f) f->k_phi = 1.0f;
@@ -73,6 +73,12 @@ void fusion_update(fusion_t *f, const fusion_imu_t in[FUSION_LINKS]) {
   }
   f->phase = (uint8_t)(f->phase + 1u);
   if (f->phase >= f->accel_every) f->phase = 0;
+}
+
+void fusion_set_dt(fusion_t *f, float dt_s) {
+  float lo = 0.25f * f->dt_nominal_s, hi = 4.0f * f->dt_nominal_s;
+  if (!(dt_s == dt_s)) dt_s = f->dt_nominal_s; /* NaN */
+  f->dt_s = dt_s < lo ? lo : (dt_s > hi ? hi : dt_s);
 }
 
 uint8_t fusion_accel_due(const fusion_t *f) {

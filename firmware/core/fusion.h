@@ -39,7 +39,8 @@ typedef struct {
   float bias[FUSION_LINKS];   /* gyro bias, rad/s */
   float offset[FUSION_LINKS]; /* mounting offsets, rad */
   float rate[FUSION_LINKS];   /* bias-corrected rate of the last update, rad/s */
-  float dt_s;
+  float dt_s;                 /* of the next update */
+  float dt_nominal_s;         /* the tick period */
   float k_phi, k_bias;        /* gains per correction */
   uint8_t accel_every;        /* N */
   uint8_t phase;              /* tick counter mod N */
@@ -59,6 +60,9 @@ void fusion_calibrate_begin(fusion_t *f, uint16_t samples, float still_rad_s);
  * NOT_STILL means the window moved more than still_rad_s: begin again. */
 fusion_calib_t fusion_calibrate_add(fusion_t *f, const fusion_imu_t in[FUSION_LINKS]);
 void fusion_update(fusion_t *f, const fusion_imu_t in[FUSION_LINKS]);
+/* The time since the previous update's samples, for the next update (the tick period unless
+ * the loop overran); clamped to 0.25..4 times the period given to fusion_init(). */
+void fusion_set_dt(fusion_t *f, float dt_s);
 /* Links whose accelerometer the next fusion_update() reads (bit i: link i); the others need
  * only gyro_z, so the sensor bank can skip their accelerometer bytes. */
 uint8_t fusion_accel_due(const fusion_t *f);

@@ -117,3 +117,17 @@ TEST_F(AppTest, ZeroTakesTheCurrentPoseAsExtended) {
   run(100);
   EXPECT_NEAR(status().q[1], 0.0, 0.005);
 }
+
+TEST_F(AppTest, FusionKeepsTimeThroughOverruns) {
+  boot_to_idle();
+  world.move({0.05, 0.55, 0.55, 0.55}, 1.0);  // MCP 0 -> 0.5 rad, PIP and DIP still
+  double worst = 0.0;
+  for (int i = 0; i < 150 && !HasFatalFailure(); ++i) {
+    if (i % 3 == 0) bb.extra_ticks = 1;  // every third step spans two periods
+    tick();
+    double truth = world.phi[1] - world.phi[0];
+    worst = std::max(worst, std::fabs((double)status().q[0] - truth));
+  }
+  EXPECT_LT(worst, 0.02);  // rad; integrating with the nominal 5 ms lags by about 0.1 rad
+  EXPECT_GT(status().overruns, 40u);
+}
