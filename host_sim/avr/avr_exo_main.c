@@ -20,7 +20,7 @@
 #include "avrh_report.h"
 #include "avrh_txn.h"
 #include "exo_params.h"
-#include "hal/sim/backend_socket.h"
+#include "hal/sim/sim_backend.h"
 #include "hal/sim/lockstep_wire.h"
 
 #define READ_AHEAD 32            /* bytes: more than any read of the firmware (14) */
@@ -103,7 +103,7 @@ int main(int argc, char **argv) {
     fprintf(stderr, "avr_exo: EXO_SIM_SOCKET does not name the world's socket\n");
     return 2;
   }
-  const sim_backend_t *world = sim_socket_backend(sock);
+  const sim_backend_t *world = hal_sim_socket_backend(sock);
   if (!world)
     return 1; /* the backend said why */
   static avrh_txn_t txn;

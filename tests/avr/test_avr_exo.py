@@ -44,14 +44,14 @@ def recv_msg(conn):
 def world_msg(now_us, quit_run):
     image = bytes((3 * r + 1) & 0xFF for r in range(128))
     dev = struct.pack("<BBBBH", KIND_REGFILE, 0x68, CHANNEL_DIRECT, 0, len(image)) + image
-    payload = struct.pack("<QHBBH", now_us, 1, 1 if quit_run else 0, 0, 0) + bytes([1]) + dev
+    payload = struct.pack("<QHBH", now_us, 1, 1 if quit_run else 0, 0) + bytes([1]) + dev
     return struct.pack("<IB", len(payload), MSG_WORLD) + payload
 
 
 def parse_tick(payload):
     duty = struct.unpack_from("<6H", payload, 0)
-    freq, _rx_cap, n_tx = struct.unpack_from("<3H", payload, 12)
-    return duty, freq, payload[18:18 + n_tx]
+    freq, _tick_rate, _rx_cap, n_tx = struct.unpack_from("<4H", payload, 12)
+    return duty, freq, payload[20:20 + n_tx]
 
 
 def serve(server, ticks_seen):

@@ -6,7 +6,7 @@
  *
  *   avr_harness exo.elf none          nothing on the bus: FAULT 0x17 (mux address NACK)
  *   avr_harness exo.elf imu2-absent   FAULT 0x12
- *   avr_harness exo.elf rig           the default wiring: IDLE, no fault; 'r' -> RUN;
+ *   avr_harness exo.elf rig           the default wiring: IDLE, no fault; $run -> RUN;
  *                                     '!' -> IDLE with the valves vented
  *
  * Each run sends bytes on USART0 at set times, checks the last status line ('?') and, where
@@ -17,6 +17,7 @@
  * the status reads 0x28/0x30 instead of 0x18/0x20 (a TWSR read handler corrects it).
  */
 #include <stdbool.h>
+#define _GNU_SOURCE /* memmem */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -124,7 +125,8 @@ static uint8_t twsr_fixed(avr_t *avr, avr_io_addr_t addr, void *param) {
 static void on_uart_byte(struct avr_irq_t *irq, uint32_t value, void *param) {
   (void)irq;
   (void)param;
-  if (h.out_len < sizeof h.out - 1) h.out[h.out_len++] = (char)value;
+  /* console text only: every byte of a binary frame has bit 7 set (docs/protocol.md) */
+  if (value < 0x80u && h.out_len < sizeof h.out - 1) h.out[h.out_len++] = (char)value;
 }
 
 /* The world: the finger held extended and level, datasheet-size noise (so data never freezes). */
@@ -160,35 +162,36 @@ static int check_valves_safe(const char *scenario) {
   return 0;
 }
 
-/* A scenario: the bus, then bytes sent on USART0 at given times; each '?' answers one status
- * line, and line i must start with expect[i]; the valve pins must be safe at the end. */
+/* A scenario: the bus, then console input sent on USART0 at given times; each '?' answers one
+ * status report (docs/protocol.md: <State|...|fault:CODE|...>), and report i must start with
+ * expect[i].state and carry expect[i].fault; the valve pins must be safe at the end. */
 typedef struct {
   const char *name;
   bool with_rig;
   int absent_imu; /* -1: none */
   struct {
     double t_s;
-    char byte;
+    const char *text;
   } send[6];
-  const char *expect[3];
+  struct {
+    const char *state;
+    const char *fault;
+  } expect[3];
 } scenario_t;
 
 static const scenario_t scenarios[] = {
-    {"none", false, -1, {{0.5, '?'}}, {"FAULT fault=0x17 "}},
-    {"imu2-absent", true, 2, {{0.5, '?'}}, {"FAULT fault=0x12 "}},
+    {"none", false, -1, {{0.5, "?"}}, {{"<Fault|", "|fault:23|"}}},        /* 0x17: the mux */
+    {"imu2-absent", true, 2, {{0.5, "?"}}, {{"<Fault|", "|fault:18|"}}},  /* 0x12: IMU 2 */
     {"rig", true, -1,
-     {{1.5, '?'}, {1.55, 'r'}, {1.7, '?'}, {1.75, '!'}, {1.8, '?'}},
-     {"IDLE fault=0x00 ", "RUN fault=0x00 ", "IDLE fault=0x00 "}},
+     {{1.5, "?"}, {1.55, "$run\n"}, {1.7, "?"}, {1.75, "!"}, {1.8, "?"}},
+     {{"<Idle|", "|fault:0|"}, {"<Run|", "|fault:0|"}, {"<Idle|", "|fault:0|"}}},
 };
 
-/* The n-th line of the UART output (0-based), or NULL. */
-static const char *nth_line(int n) {
-  const char *p = h.out;
-  for (int i = 0; i < n && p; ++i) {
-    p = strchr(p, '\n');
-    if (p) p++;
-  }
-  return p && *p ? p : NULL;
+/* The n-th status report (0-based) in the UART output, or NULL. */
+static const char *nth_report(int n) {
+  const char *p = strchr(h.out, '<');
+  for (int i = 0; i < n && p; ++i) p = strchr(p + 1, '<');
+  return p;
 }
 
 static int run(const char *elf, const scenario_t *sc);
@@ -241,7 +244,7 @@ static int run(const char *elf, const scenario_t *sc) {
   avr_register_io_read(h.avr, REG_TWSR, twsr_fixed, NULL);
 
   int n_send = 0;
-  while (n_send < 6 && sc->send[n_send].byte) n_send++;
+  while (n_send < 6 && sc->send[n_send].text) n_send++;
   uint64_t end = (uint64_t)(sc->send[n_send - 1].t_s * (double)F_CPU_HZ) + F_CPU_HZ / 10u;
   uint64_t next_world = 0;
   int sent = 0;
@@ -254,18 +257,20 @@ static int run(const char *elf, const scenario_t *sc) {
       next_world = h.avr->cycle + F_CPU_HZ / 200u;
     }
     if (sent < n_send && h.avr->cycle >= (uint64_t)(sc->send[sent].t_s * (double)F_CPU_HZ)) {
-      avr_raise_irq(uart_in, (uint8_t)sc->send[sent].byte);
+      for (const char *c = sc->send[sent].text; *c; ++c) avr_raise_irq(uart_in, (uint8_t)*c);
       sent++;
     }
   }
   h.out[h.out_len] = 0;
   if (state == cpu_Crashed) return fail(scenario, "the CPU crashed");
-  for (int i = 0; i < 3 && sc->expect[i]; ++i) {
-    const char *line = nth_line(i);
-    if (!line || strncmp(line, sc->expect[i], strlen(sc->expect[i])) != 0) {
-      return fail(scenario, sc->expect[i]);
+  for (int i = 0; i < 3 && sc->expect[i].state; ++i) {
+    const char *report = nth_report(i);
+    const size_t len = report ? strcspn(report, "\r\n") : 0;
+    if (!report || strncmp(report, sc->expect[i].state, strlen(sc->expect[i].state)) != 0 ||
+        !memmem(report, len, sc->expect[i].fault, strlen(sc->expect[i].fault))) {
+      return fail(scenario, sc->expect[i].state);
     }
-    printf("firmware-smoke %s: %.*s\n", scenario, (int)strcspn(line, "\r\n"), line);
+    printf("firmware-smoke %s: %.*s\n", scenario, (int)len, report);
   }
   if (check_valves_safe(scenario)) return 1;
   return 0;
