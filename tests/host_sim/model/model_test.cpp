@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <iostream>
 
 #include "exo_model.hpp"
 
@@ -236,6 +237,27 @@ TEST_P(ClosedLoop, PaperLawErrorDecaysAtTheRateKvSetsOnEq12) {
     if (prev > 1e-9) EXPECT_NEAR(err / prev, 1.0 - kv, 0.02 + 0.01 * (1 - kv)) << k;
     prev = err;
   }
+}
+
+TEST_P(ClosedLoop, PaperLawConvergesOnTheQuasiStaticPlant) {
+  // M and tau_s at x_k instead of x*: not the (1 - kv) rate, but the loop still converges.
+  const ExoModel& m = model();
+  const Vector3d goal = fk(m, Vector3d(0.5, 0.9, 0.6));
+  Vector3d q(0.4, 0.8, 0.5);
+  LawInput in;
+  in.kv = Vector3d::Constant(GetParam());
+  in.y_d_now = in.y_d_next = goal;
+  double prev = (fk(m, q) - goal).norm(), worst_ratio = 0.0;
+  for (int k = 0; k < 30; ++k) {
+    in.q = q;
+    ASSERT_TRUE(equilibrium(m, law_paper(m, in).p, Vector3d::Zero(), q)) << k;
+    const double err = (fk(m, q) - goal).norm();
+    worst_ratio = std::max(worst_ratio, err / prev);
+    prev = err;
+  }
+  EXPECT_LT(worst_ratio, 1.0);  // the error shrinks every tick
+  std::cout << "paper law on the quasi-static plant, kv " << GetParam() << ": error ratio per tick <= "
+            << worst_ratio << " (Eq. 12 rate " << 1 - GetParam() << ")\n";
 }
 
 INSTANTIATE_TEST_SUITE_P(Gains, ClosedLoop, ::testing::Values(0.25, 0.5, 0.8));
