@@ -1,11 +1,12 @@
 """tools/actuator: the bending model and the checked-in tau_s fit in params/exo_digit.toml."""
 import sys
 import tomllib
+from pathlib import Path
 
 import numpy as np
 import pytest
 
-from conftest import REPO
+REPO = Path(__file__).resolve().parents[2]
 
 sys.path.insert(0, str(REPO / "tools" / "actuator"))
 import fit_tau  # noqa: E402
