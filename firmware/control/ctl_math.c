@@ -49,22 +49,33 @@ static int32_t lerp_q30(uint16_t k, uint16_t frac) {
   return a + (((int32_t)step * frac) >> 8);
 }
 
-void ctl_sincos(float x, float *s, float *c) {
+ctl_angle_t ctl_angle(float x) {
+  /* |x| < 100 rad keeps x in table units inside an int32; beyond (and NaN) the angle is 0:
+   * callers validate their inputs, this only keeps the trigonometry finite */
+  if (!(x > -100.0f && x < 100.0f)) return 0;
+  return (ctl_angle_t)(x * CTL_ANGLE_PER_RAD);
+}
+
+/* A Q30 integer as a float without a multiply: (float)v has an exact power-of-two scale
+ * to remove, so the exponent field drops by 30 (v = 0 stays 0; |v| >= 1 cannot underflow). */
+static float q30_to_float(int32_t v) {
+  float f = (float)v;
+  uint32_t bits;
+  memcpy(&bits, &f, sizeof bits);
+  if (v != 0) bits -= (uint32_t)30 << 23;
+  memcpy(&f, &bits, sizeof f);
+  return f;
+}
+
+void ctl_sincos_angle(ctl_angle_t a, float *s, float *c) {
   ENSURE_TABLES();
-  if (!(x > -100.0f && x < 100.0f)) { /* also NaN: callers validate, this keeps it finite */
-    *s = 0.0f;
-    *c = 1.0f;
-    return;
-  }
-  /* x in 1/2^16 table steps; |x| < 100 rad keeps it inside an int32 */
-  const int32_t u = (int32_t)(x * (float)(CTL_TAB_N / 1.5707963267948966 * 65536.0));
-  const int16_t n = (int16_t)(u >> 16); /* floor: arithmetic shift */
-  const uint16_t frac = (uint16_t)(u & 0xffff);
+  const int16_t n = (int16_t)(a >> 16); /* table steps, floor: arithmetic shift */
+  const uint16_t frac = (uint16_t)(a & 0xffff);
   const uint16_t k = (uint16_t)n & (CTL_TAB_N - 1);
   const int32_t base = lerp_q30(k, frac); /* sin of the angle within its quadrant */
   const int32_t top = sin_tab[CTL_TAB_N - k];
   const int32_t comp = top - ((((int32_t)(int16_t)((top - sin_tab[CTL_TAB_N - 1 - k]) >> 8)) * frac) >> 8);
-  const float sb = (float)base * (1.0f / 1073741824.0f), cb = (float)comp * (1.0f / 1073741824.0f);
+  const float sb = q30_to_float(base), cb = q30_to_float(comp);
   switch ((n >> 8) & 3) {
     case 0: *s = sb; *c = cb; break;
     case 1: *s = cb; *c = -sb; break;
@@ -72,6 +83,8 @@ void ctl_sincos(float x, float *s, float *c) {
     default: *s = -cb; *c = sb; break;
   }
 }
+
+void ctl_sincos(float x, float *s, float *c) { ctl_sincos_angle(ctl_angle(x), s, c); }
 
 float ctl_atan2(float y, float x) {
   ENSURE_TABLES();

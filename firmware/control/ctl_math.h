@@ -12,6 +12,17 @@
 extern "C" {
 #endif
 
+/* An angle as the sine table sees it: rad in units of 2^-16 table steps (pi/512 rad), so
+ * sums of angles are integer additions, exact modulo 2 pi (64 turns wrap an int32: use
+ * ctl_angle_add). */
+typedef int32_t ctl_angle_t;
+#define CTL_ANGLE_PER_RAD ((float)(256.0 / 1.5707963267948966 * 65536.0))
+/* 0 for |x| >= 100 rad and NaN (sin 0, cos 1: finite). */
+ctl_angle_t ctl_angle(float x);
+static inline ctl_angle_t ctl_angle_add(ctl_angle_t a, ctl_angle_t b) {
+  return (ctl_angle_t)((uint32_t)a + (uint32_t)b); /* wraps by whole turns */
+}
+void ctl_sincos_angle(ctl_angle_t a, float *s, float *c);
 /* sin and cos of x together from one table look-up (integer interpolation),
  * |error| < 5e-6 for |x| < 100 rad (0 and 1 beyond, and for NaN). */
 void ctl_sincos(float x, float *s, float *c);

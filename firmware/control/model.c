@@ -13,20 +13,20 @@
 #define K2 EXO_FINGER_JOINT_STIFFNESS_NM_PER_RAD_1
 #define K3 EXO_FINGER_JOINT_STIFFNESS_NM_PER_RAD_2
 
+/* the table angles of q (one conversion each; every angle sum after that is an integer add) */
+static void kin_angles(ctl_kin_t *k) {
+  for (int i = 0; i < 3; ++i) k->a[i] = ctl_angle(k->q[i]);
+}
+
 void ctl_kin_from_q(const float q[3], ctl_kin_t *k) {
-  float s3, c3;
   for (int i = 0; i < 3; ++i) k->q[i] = q[i];
-  ctl_sincos(q[0], &k->s[0], &k->c[0]);
-  ctl_sincos(q[1], &k->s[1], &k->c[1]);
-  ctl_sincos(q[2], &s3, &c3);
-  k->s[2] = s3;
-  k->c[2] = c3;
-  k->s12 = k->s[0] * k->c[1] + k->c[0] * k->s[1];
-  k->c12 = k->c[0] * k->c[1] - k->s[0] * k->s[1];
-  k->s23 = k->s[1] * c3 + k->c[1] * s3;
-  k->c23 = k->c[1] * c3 - k->s[1] * s3;
-  k->s123 = k->s12 * c3 + k->c12 * s3;
-  k->c123 = k->c12 * c3 - k->s12 * s3;
+  kin_angles(k);
+  const ctl_angle_t a12 = ctl_angle_add(k->a[0], k->a[1]);
+  for (int i = 0; i < 3; ++i) ctl_sincos_angle(k->a[i], &k->s[i], &k->c[i]);
+  /* a table look-up per angle sum is cheaper than the sum formulas (4 float ops each) */
+  ctl_sincos_angle(a12, &k->s12, &k->c12);
+  ctl_sincos_angle(ctl_angle_add(k->a[1], k->a[2]), &k->s23, &k->c23);
+  ctl_sincos_angle(ctl_angle_add(a12, k->a[2]), &k->s123, &k->c123);
 }
 
 void ctl_kin_from_parts(ctl_kin_t *k) {
@@ -37,6 +37,7 @@ void ctl_kin_from_parts(ctl_kin_t *k) {
   k->c[2] = ct * k->c12 + st * k->s12;
   k->s23 = st * k->c[0] - ct * k->s[0]; /* q2 + q3 = theta - q1 */
   k->c23 = ct * k->c[0] + st * k->s[0];
+  kin_angles(k);
 }
 
 void ctl_fk(const ctl_kin_t *k, float y[3]) {
@@ -47,13 +48,13 @@ void ctl_fk(const ctl_kin_t *k, float y[3]) {
 
 void ctl_fk_q(const float q[3], float y[3]) {
   float s1, c1, s12, c12, s123, c123;
-  const float p12 = q[0] + q[1], p123 = p12 + q[2];
-  ctl_sincos(q[0], &s1, &c1);
-  ctl_sincos(p12, &s12, &c12);
-  ctl_sincos(p123, &s123, &c123);
+  const ctl_angle_t a1 = ctl_angle(q[0]), a12 = ctl_angle_add(a1, ctl_angle(q[1]));
+  ctl_sincos_angle(a1, &s1, &c1);
+  ctl_sincos_angle(a12, &s12, &c12);
+  ctl_sincos_angle(ctl_angle_add(a12, ctl_angle(q[2])), &s123, &c123);
   y[0] = 2.0f * L1 * c1 + 2.0f * L2 * c12 + L3 * c123;
   y[1] = 2.0f * L1 * s1 + 2.0f * L2 * s12 + L3 * s123;
-  y[2] = p123;
+  y[2] = q[0] + q[1] + q[2];
 }
 
 void ctl_soft_torque(const float q[3], float tau[3]) {
@@ -77,7 +78,7 @@ void ctl_jh_star_t(const ctl_kin_t *k, ctl_upper_t e) {
  * (docs/control.md); the one-joint factors come from the tables of model_tables.h. */
 void ctl_model_terms(const ctl_kin_t *k, ctl_model_terms_t *m) {
   ctl_joint_terms_t j[3];
-  ctl_all_joint_terms(k->q, j);
+  ctl_all_joint_terms(k->a, j);
   const ctl_joint_terms_t *j1 = &j[0], *j2 = &j[1], *j3 = &j[2];
   m->jr[0] = j1->e;
   m->jr[1] = k->c[1] * j1->alpha + k->s[1] * j1->beta + j2->gamma;
@@ -110,7 +111,7 @@ void ctl_coupling_apply(const ctl_kin_t *k, const ctl_upper_t r, const float x[3
 
 float ctl_det_lgh(const ctl_kin_t *k) {
   ctl_joint_terms_t j[3];
-  ctl_all_joint_terms(k->q, j);
+  ctl_all_joint_terms(k->a, j);
   const float num = 4.0f * L1 * L2 * (EXO_ACTUATOR_RP_AP_M3_0 * EXO_ACTUATOR_RP_AP_M3_1) *
                     EXO_ACTUATOR_RP_AP_M3_2 * (L1 * L2 * L3);
   return num * k->s[1] / ((j[0].e * j[1].e * j[2].e) * (K1 * K2 * K3));

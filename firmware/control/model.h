@@ -8,6 +8,8 @@
 #ifndef EXO_CTL_MODEL_H
 #define EXO_CTL_MODEL_H
 
+#include "control/ctl_math.h"
+
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -15,6 +17,7 @@ extern "C" {
 /* Sines and cosines of one configuration, computed once and shared by every term. */
 typedef struct {
   float q[3];
+  ctl_angle_t a[3];       /* q as the sine and model tables take it */
   float s[3], c[3];       /* sin q_i, cos q_i */
   float s12, c12;         /* q1 + q2 */
   float s23, c23;         /* q2 + q3 */

@@ -16,7 +16,7 @@
 #endif
 
 /* grid point k, rad (double) */
-#define QK(k) ((double)CTL_TABLE_Q0_RAD + (double)(k) / CTL_TABLE_STEPS_PER_RAD)
+#define QK(k) (((k) + CTL_TABLE_Q0_STEPS) * CTL_TABLE_STEP_RAD)
 
 /* the 0/0 forms with their limits at q = 0 (double precision: no cancellation at |q| >= 1/32) */
 #define SIN(q) __builtin_sin(q)
@@ -82,13 +82,16 @@ typedef struct {
 #define R1(M, k) M(k),
 #define R5(M, b) R1(M, b) R1(M, (b) + 1) R1(M, (b) + 2) R1(M, (b) + 3) R1(M, (b) + 4)
 #define R25(M, b) R5(M, b) R5(M, (b) + 5) R5(M, (b) + 10) R5(M, (b) + 15) R5(M, (b) + 20)
-#define R190(M)                                                                  \
-  R25(M, 0) R25(M, 25) R25(M, 50) R25(M, 75) R25(M, 100) R25(M, 125) R25(M, 150) R5(M, 175) \
-      R5(M, 180) R5(M, 185)
+#define R242(M)                                                                              \
+  R25(M, 0) R25(M, 25) R25(M, 50) R25(M, 75) R25(M, 100) R25(M, 125) R25(M, 150) R25(M, 175) \
+      R25(M, 200) R5(M, 225) R5(M, 230) R5(M, 235) R1(M, 240) R1(M, 241)
+#if CTL_TABLE_ROWS != 242
+#error "CTL_TABLE_ROWS changed: update R242"
+#endif
 
-static const CTL_ROM row1_t table1[CTL_TABLE_ROWS] = {R190(ROW1)};
-static const CTL_ROM row2_t table2[CTL_TABLE_ROWS] = {R190(ROW2)};
-static const CTL_ROM row3_t table3[CTL_TABLE_ROWS] = {R190(ROW3)};
+static const CTL_ROM row1_t table1[CTL_TABLE_ROWS] = {R242(ROW1)};
+static const CTL_ROM row2_t table2[CTL_TABLE_ROWS] = {R242(ROW2)};
+static const CTL_ROM row3_t table3[CTL_TABLE_ROWS] = {R242(ROW3)};
 #define ENSURE_TABLES() ((void)0)
 #else
 /* A compiler that cannot fold __builtin_sin in an initialiser (clang, host builds only):
@@ -108,21 +111,29 @@ static void fill_tables(void) {
 #define ENSURE_TABLES() (tables_ready ? (void)0 : fill_tables())
 #endif
 
-/* Row and fraction of q in the table (clamped into it). */
-static uint8_t table_row(float q, float *frac) {
-  float u = (q - CTL_TABLE_Q0_RAD) * (float)CTL_TABLE_STEPS_PER_RAD;
-  if (!(u > 0.0f)) u = 0.0f; /* also NaN */
-  if (u > (float)CTL_TABLE_ROWS) u = (float)CTL_TABLE_ROWS;
-  uint8_t k = (uint8_t)u;
-  if (k >= CTL_TABLE_ROWS) k = CTL_TABLE_ROWS - 1;
-  *frac = u - (float)k;
-  return k;
+/* 2^-17 as a float factor: the fraction of a row from its 17 low bits */
+#define ROW_FRAC_SCALE (1.0f / 131072.0f)
+
+/* Row and fraction of the angle a in the table (clamped into it): a shift and a mask. */
+static uint8_t table_row(ctl_angle_t a, float *frac) {
+  const int32_t u = a + ((int32_t)-CTL_TABLE_Q0_STEPS << CTL_TABLE_STEP_SHIFT); /* from row 0 */
+  if (u <= 0) {
+    *frac = 0.0f;
+    return 0;
+  }
+  const int32_t k = u >> CTL_TABLE_STEP_SHIFT;
+  if (k >= CTL_TABLE_ROWS) {
+    *frac = 1.0f;
+    return CTL_TABLE_ROWS - 1;
+  }
+  *frac = (float)(uint32_t)(u & ((1L << CTL_TABLE_STEP_SHIFT) - 1)) * ROW_FRAC_SCALE;
+  return (uint8_t)k;
 }
 
 /* one interpolated field of row r */
 #define LERP(name) (t->name = r->name + f * r->d##name)
 
-static void joint1(float q, ctl_joint_terms_t *t) {
+static void joint1(ctl_angle_t q, ctl_joint_terms_t *t) {
   float f;
   const CTL_ROM row1_t *r = &table1[table_row(q, &f)];
   LERP(e);
@@ -131,7 +142,7 @@ static void joint1(float q, ctl_joint_terms_t *t) {
   LERP(tau);
 }
 
-static void joint2(float q, ctl_joint_terms_t *t) {
+static void joint2(ctl_angle_t q, ctl_joint_terms_t *t) {
   float f;
   const CTL_ROM row2_t *r = &table2[table_row(q, &f)];
   LERP(e);
@@ -142,7 +153,7 @@ static void joint2(float q, ctl_joint_terms_t *t) {
   LERP(tau);
 }
 
-static void joint3(float q, ctl_joint_terms_t *t) {
+static void joint3(ctl_angle_t q, ctl_joint_terms_t *t) {
   float f;
   const CTL_ROM row3_t *r = &table3[table_row(q, &f)];
   LERP(e);
@@ -153,17 +164,18 @@ static void joint3(float q, ctl_joint_terms_t *t) {
 void ctl_joint_terms(int i, float q, ctl_joint_terms_t *t) {
   ENSURE_TABLES();
   t->alpha = t->beta = t->gamma = t->nu = 0.0f; /* the terms a joint does not have */
+  const ctl_angle_t a = ctl_angle(q);
   if (i == 0)
-    joint1(q, t);
+    joint1(a, t);
   else if (i == 1)
-    joint2(q, t);
+    joint2(a, t);
   else
-    joint3(q, t);
+    joint3(a, t);
 }
 
-void ctl_all_joint_terms(const float q[3], ctl_joint_terms_t t[3]) {
+void ctl_all_joint_terms(const ctl_angle_t a[3], ctl_joint_terms_t t[3]) {
   ENSURE_TABLES();
-  joint1(q[0], &t[0]);
-  joint2(q[1], &t[1]);
-  joint3(q[2], &t[2]);
+  joint1(a[0], &t[0]);
+  joint2(a[1], &t[1]);
+  joint3(a[2], &t[2]);
 }

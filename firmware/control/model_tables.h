@@ -5,10 +5,14 @@
  *   e12 = c2 alpha1 + s2 beta1 + gamma2
  *   e13 = c23 alpha1 + s23 beta1 + c3 (gamma2 + d2) + s3 nu2 + gamma3
  *   e23 = c3 alpha2 + s3 beta2 + gamma3
- * Linear interpolation on a 1/64 rad grid over [-0.375, 2.594] rad (q is clamped into it).
+ * Linear interpolation on a pi/256 rad grid over [-0.368, 2.602] rad (q is clamped into
+ * it). One grid step is 2^17 units of ctl_angle_t, so a row and its fraction are a shift and
+ * a mask of the angle the sine table already uses.
  */
 #ifndef EXO_CTL_MODEL_TABLES_H
 #define EXO_CTL_MODEL_TABLES_H
+
+#include "control/ctl_math.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -25,12 +29,14 @@ typedef struct {
 
 /* The terms of joint i (0..2) at q (clamped into the table); absent terms are 0. */
 void ctl_joint_terms(int i, float q, ctl_joint_terms_t *t);
-/* The terms of the three joints; only the fields a joint has are written. */
-void ctl_all_joint_terms(const float q[3], ctl_joint_terms_t t[3]);
+/* The terms of the three joints at the angles a (ctl_angle); only the fields a joint has
+ * are written. */
+void ctl_all_joint_terms(const ctl_angle_t a[3], ctl_joint_terms_t t[3]);
 
-#define CTL_TABLE_Q0_RAD (-0.375f)
-#define CTL_TABLE_STEPS_PER_RAD 64
-#define CTL_TABLE_ROWS 190 /* intervals: q up to Q0 + 190/64 = 2.594 rad */
+#define CTL_TABLE_STEP_SHIFT 17 /* one row = 2^17 angle units = pi/256 rad */
+#define CTL_TABLE_STEP_RAD (3.14159265358979323846 / 256.0)
+#define CTL_TABLE_Q0_STEPS (-30) /* the first row: -30 pi/256 = -0.368 rad */
+#define CTL_TABLE_ROWS 242       /* intervals: q up to (242 - 30) pi/256 = 2.602 rad */
 
 #ifdef __cplusplus
 }
