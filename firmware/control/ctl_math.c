@@ -86,27 +86,55 @@ void ctl_sincos_angle(ctl_angle_t a, float *s, float *c) {
 
 void ctl_sincos(float x, float *s, float *c) { ctl_sincos_angle(ctl_angle(x), s, c); }
 
+static uint32_t float_bits(float f) {
+  uint32_t b;
+  memcpy(&b, &f, sizeof b);
+  return b;
+}
+
+static float bits_float(uint32_t b) {
+  float f;
+  memcpy(&f, &b, sizeof f);
+  return f;
+}
+
+#define ABS_BITS 0x7fffffffUL
+#define INF_BITS 0x7f800000UL
+
 float ctl_atan2(float y, float x) {
   ENSURE_TABLES();
-  const float ay = y < 0.0f ? -y : y, ax = x < 0.0f ? -x : x;
-  if (!(ax + ay > 0.0f)) return 0.0f; /* (0, 0) and NaN */
+  /* octant logic on the bits: non-negative floats order like their bit patterns, and the
+   * sign is one bit (soft-float compares cost ~80 cycles each) */
+  const uint32_t by = float_bits(y), bx = float_bits(x);
+  const uint32_t ay = by & ABS_BITS, ax = bx & ABS_BITS;
+  if (ay > INF_BITS || ax > INF_BITS || (ay | ax) == 0) return 0.0f; /* NaN, (0, 0) */
   const bool steep = ay > ax;
-  float ratio = steep ? ax / ay : ay / ax; /* in [0, 1] */
-  if (!(ratio >= 0.0f && ratio <= 1.0f)) ratio = 1.0f; /* both infinite */
+  float ratio = steep ? bits_float(ax) / bits_float(ay) : bits_float(ay) / bits_float(ax);
+  if (float_bits(ratio) > float_bits(1.0f)) ratio = 1.0f; /* both infinite: NaN */
   const float u = ratio * (float)CTL_TAB_N;
   uint16_t k = (uint16_t)u;
   if (k >= CTL_TAB_N) k = CTL_TAB_N - 1;
   float a = lerp_tab(atan_tab, k, u - (float)k);
   if (steep) a = CTL_PI_2 - a;
-  if (x < 0.0f) a = 2.0f * CTL_PI_2 - a;
-  return y < 0.0f ? -a : a;
+  if (bx >> 31) a = 2.0f * CTL_PI_2 - a;
+  return bits_float(float_bits(a) | (by & ~ABS_BITS)); /* the sign of y */
+}
+
+float ctl_clamp_0_max(float x, float max) {
+  const uint32_t b = float_bits(x);
+  if (b >> 31) return b == 0x80000000UL ? 0.0f : (b > 0xff800000UL ? max : 0.0f); /* -0, -NaN */
+  return b > float_bits(max) ? max : x;
+}
+
+float ctl_clamp_unit(float x) {
+  const uint32_t b = float_bits(x);
+  if ((b & ABS_BITS) <= float_bits(1.0f)) return x;
+  if ((b & ABS_BITS) > INF_BITS) return 1.0f; /* NaN */
+  return bits_float(float_bits(1.0f) | (b & ~ABS_BITS));
 }
 
 bool ctl_all_finite(const float *v, uint8_t n) {
-  for (uint8_t i = 0; i < n; ++i) {
-    uint32_t bits;
-    memcpy(&bits, &v[i], sizeof bits);
-    if ((bits & 0x7f800000UL) == 0x7f800000UL) return false; /* exponent all ones: Inf/NaN */
-  }
+  for (uint8_t i = 0; i < n; ++i)
+    if ((float_bits(v[i]) & INF_BITS) == INF_BITS) return false; /* exponent all ones: Inf/NaN */
   return true;
 }

@@ -32,7 +32,11 @@ float ctl_atan2(float y, float x);
 /* True when every one of n floats is finite (bit test: no libm, no FPU flags). */
 bool ctl_all_finite(const float *v, uint8_t n);
 
-static inline float ctl_clampf(float x, float lo, float hi) { return x < lo ? lo : (x > hi ? hi : x); }
+/* Clamps by the bit patterns (a soft-float compare costs ~80 cycles, these a few): a
+ * non-negative float orders like its bits, the sign is the top bit. NaN gives the upper
+ * bound. */
+float ctl_clamp_0_max(float x, float max); /* into [0, max], max >= 0 */
+float ctl_clamp_unit(float x);             /* into [-1, 1] */
 
 #ifdef __cplusplus
 }

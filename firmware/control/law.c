@@ -16,7 +16,7 @@
 /* y_next + (I - K_v) z, z = y - y_now: the pose wanted at k + 1. */
 static void wanted_pose(const ctl_law_in_t *in, const float y[3], float w[3]) {
   for (int i = 0; i < 3; ++i) {
-    const float keep = 1.0f - ctl_clampf(in->kv[i], 0.0f, 1.0f);
+    const float keep = 1.0f - ctl_clamp_0_max(in->kv[i], 1.0f);
     w[i] = in->y_next[i] + keep * (y[i] - in->y_now[i]);
   }
 }

@@ -1,6 +1,8 @@
 /* The inner pressure loop; see pressure_loop.h. */
 #include "control/pressure_loop.h"
 
+#include <string.h>
+
 #include "control/ctl_math.h"
 
 float ctl_p_max(const settings_t *s) {
@@ -13,10 +15,10 @@ void ctl_pressure_loop(const settings_t *s, const float p_law[3], const float p_
   const float p_max = ctl_p_max(s);
   const float gain = s->pressure_gain_per_pa > 0.0f ? s->pressure_gain_per_pa : 0.0f;
   for (int i = 0; i < 3; ++i) {
-    const float p = ctl_clampf(p_law[i], 0.0f, p_max);
-    if (p != p_law[i]) out->flags |= CTRL_FLAG_CLAMPED;
+    const float p = ctl_clamp_0_max(p_law[i], p_max);
+    if (memcmp(&p, &p_law[i], sizeof p) != 0) out->flags |= CTRL_FLAG_CLAMPED; /* bitwise: no float compare */
     out->p_cmd_pa[i] = p;
-    out->valve_demand[i] = ctl_clampf(gain * (p - p_meas[i]), -1.0f, 1.0f);
+    out->valve_demand[i] = ctl_clamp_unit(gain * (p - p_meas[i]));
   }
 }
 

@@ -96,6 +96,17 @@ TEST(FirmwareMath, Atan2MatchesLibmInEveryQuadrant) {
   EXPECT_EQ(ctl_atan2(std::numeric_limits<float>::quiet_NaN(), 1.0f), 0.0f);
 }
 
+TEST(FirmwareMath, BitClampsMatchFloatClamps) {
+  const float nan = std::numeric_limits<float>::quiet_NaN(), inf = std::numeric_limits<float>::infinity();
+  for (float x : {-inf, -3.0f, -1.0f, -0.5f, -1e-30f, -0.0f, 0.0f, 1e-30f, 0.25f, 1.0f, 1.5f, 7e4f, 2e5f, inf}) {
+    EXPECT_EQ(ctl_clamp_unit(x), std::min(1.0f, std::max(-1.0f, x))) << x;
+    EXPECT_EQ(ctl_clamp_0_max(x, 1e5f), std::min(1e5f, std::max(0.0f, x))) << x;
+  }
+  EXPECT_EQ(ctl_clamp_unit(nan), 1.0f);
+  EXPECT_EQ(ctl_clamp_0_max(nan, 5.0f), 5.0f);
+  EXPECT_EQ(ctl_clamp_0_max(-nan, 5.0f), 5.0f);
+}
+
 TEST(FirmwareModel, KinematicsJacobiansAndTorqueMatchTheTwin) {
   for (const Vector3d& q : grid(6)) {
     const ctl_kin_t k = kin(q);
