@@ -42,3 +42,4 @@ add_executable(rnea_bench bench_main.cpp)
 target_link_libraries(rnea_bench PRIVATE exo_rnea)
 target_compile_options(rnea_bench PRIVATE -Wall -Wextra)
 set_target_properties(rnea_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${EXO_BUILD_ROOT}/bench")
+

@@ -11,7 +11,6 @@
 #include "urdf.hpp"
 
 namespace exo::rnea {
-namespace {
 
 long parse_int(const std::string& flag, const std::string& text, long lo, long hi) {
   char* end = nullptr;
@@ -20,6 +19,14 @@ long parse_int(const std::string& flag, const std::string& text, long lo, long h
   if (text.empty() || *end || errno || v < lo || v > hi)
     throw UsageError(flag + " expects an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) +
                      "], got '" + text + "'");
+  return v;
+}
+
+double parse_positive(const std::string& flag, const std::string& text) {
+  char* end = nullptr;
+  const double v = std::strtod(text.c_str(), &end);
+  if (text.empty() || *end || !(v > 0) || !std::isfinite(v))
+    throw UsageError(flag + " expects a positive number, got '" + text + "'");
   return v;
 }
 
@@ -37,8 +44,6 @@ Eigen::Vector3d parse_gravity(const std::string& text) {
   if (std::getline(in, part)) throw UsageError("--gravity expects exactly three numbers, got '" + text + "'");
   return g;
 }
-
-}  // namespace
 
 const char* usage() {
   return "usage: rnea (--urdf FILE | --soft-digit M) --in knots.csv --out tau.csv\n"

@@ -24,6 +24,11 @@ struct CliOptions {
   bool help = false;
 };
 
+// Option values, checked; messages name the flag. Shared with refgen.
+long parse_int(const std::string& flag, const std::string& text, long lo, long hi);
+double parse_positive(const std::string& flag, const std::string& text);
+Eigen::Vector3d parse_gravity(const std::string& text);  // "gx,gy,gz"
+
 const char* usage();
 CliOptions parse_cli(int argc, char** argv);  // throws UsageError
 Model build_model(const CliOptions& options);  // from --urdf or --soft-digit, gravity applied
