@@ -128,4 +128,29 @@ inline void sincos(const Lanes<W>& x, Lanes<W>& s, Lanes<W>& c) {
   });
 }
 
+// s[i], c[i] = sin, cos(offset[i] + scale[i] * x[i]) for i < n (offset, scale: null for 0, 1).
+// For double, eight entries per instruction; for Lanes<W> (already SIMD across knots), one
+// entry at a time.
+inline void sincos_affine(const double* offset, const double* scale, const double* x, double* s, double* c,
+                          int n) {
+  constexpr int W = 8;
+  int i = 0;
+  for (; i + W <= n; i += W) {
+    Lanes<W> a, sw, cw;
+    for (int k = 0; k < W; ++k)
+      a[k] = (offset ? offset[i + k] : 0.0) + (scale ? scale[i + k] : 1.0) * x[i + k];
+    sincos(a, sw, cw);
+    for (int k = 0; k < W; ++k) {
+      s[i + k] = sw[k];
+      c[i + k] = cw[k];
+    }
+  }
+  for (; i < n; ++i) sincos((offset ? offset[i] : 0.0) + (scale ? scale[i] : 1.0) * x[i], s[i], c[i]);
+}
+template <int W>
+inline void sincos_affine(const double* offset, const double* scale, const Lanes<W>* x, Lanes<W>* s,
+                          Lanes<W>* c, int n) {
+  for (int i = 0; i < n; ++i) sincos((offset ? offset[i] : 0.0) + (scale ? scale[i] : 1.0) * x[i], s[i], c[i]);
+}
+
 }  // namespace exo::rnea

@@ -130,6 +130,8 @@ std::optional<PlanarChain> detect_planar(const std::vector<JointSpec>& moving,
     pj.hy = hh.y();
     pj.Izz = basis.col(2).dot(bodies[i].Ibar * basis.col(2));
     chain.joints.push_back(pj);
+    chain.angle0.push_back(pj.angle0);
+    chain.sign.push_back(pj.sign);
     parent_basis = basis;
   }
   return chain;

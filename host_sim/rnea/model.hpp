@@ -65,6 +65,7 @@ struct PlanarJoint {
 
 struct PlanarChain {
   std::vector<PlanarJoint> joints;
+  std::vector<double> angle0, sign;  // the same per joint, as arrays for SIMD
   Eigen::Matrix3d base_basis;  // columns: planar x, y and the common axis, in the base frame
 };
 

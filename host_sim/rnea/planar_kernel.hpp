@@ -25,12 +25,13 @@ void rnea_planar_kernel(const PlanarChain& chain, const Eigen::Vector3d& gravity
                         PlanarScratch<S>& ws, const S* q, const S* qd, const S* qdd, S* tau) {
   const int count = static_cast<int>(chain.joints.size());
   const Eigen::Vector3d g = chain.base_basis.transpose() * gravity;
+  // Every joint's rotation first: independent work, SIMD across joints for one knot.
+  sincos_affine(chain.angle0.data(), chain.sign.data(), q, ws.s.data(), ws.c.data(), count);
   S w(0.0), vx(0.0), vy(0.0), dw(0.0), ax(-g.x()), ay(-g.y());
   for (int i = 0; i < count; ++i) {
     const PlanarJoint& j = chain.joints[i];
     const S qdi = j.sign * qd[i];
-    S sn, cs;
-    sincos(j.angle0 + j.sign * q[i], sn, cs);
+    const S sn = ws.s[i], cs = ws.c[i];
     // Carry the parent's motion to this origin, rotate it into this frame, add the joint's.
     const S ux = vx - w * j.py, uy = vy + w * j.px;
     const S bx = ax - dw * j.py, by = ay + dw * j.px;
@@ -46,8 +47,6 @@ void rnea_planar_kernel(const PlanarChain& chain, const Eigen::Vector3d& gravity
     ws.n[i] = La + (vx * Py - vy * Px);  // w x L vanishes: both along the axis
     ws.fx[i] = j.mass * ax - j.hy * dw - w * Py;
     ws.fy[i] = j.mass * ay + j.hx * dw + w * Px;
-    ws.c[i] = cs;
-    ws.s[i] = sn;
   }
   for (int i = count - 1; i >= 0; --i) {
     const PlanarJoint& j = chain.joints[i];

@@ -94,7 +94,9 @@ void scan_knot(const Model& model, Workspace& ws, SpinBarrier& barrier, int lo, 
     const KernelJoint& k = joints[i];
     const V3<double> s_qd = qd[i] * k.axis;
     const bool rev = k.type == JointType::Revolute;
-    ws.aff[0][i] = {joint_pose(k, q[i]), {rev ? s_qd : V3<double>{0, 0, 0}, rev ? V3<double>{0, 0, 0} : s_qd}};
+    double sn, cs;
+    sincos(q[i], sn, cs);
+    ws.aff[0][i] = {joint_pose(k, q[i], sn, cs), {rev ? s_qd : V3<double>{0, 0, 0}, rev ? V3<double>{0, 0, 0} : s_qd}};
   }
   barrier.wait();
   const int ra = kogge_stone(ws.aff, n, lo, hi, false, barrier, combine);

@@ -20,18 +20,20 @@ template <class S>
 struct SerialScratch {
   std::vector<Pose<S>> pose;    // pose of joint i's frame in its parent's, at q
   std::vector<Force<S>> force;  // body force, then the total force carried by joint i
+  std::vector<S> sin_q, cos_q;
   void resize(int n) {
     pose.resize(n);
     force.resize(n);
+    sin_q.resize(n);
+    cos_q.resize(n);
   }
 };
 
+// Pose of the joint frame in its parent at q (s, c: sin q, cos q, used by revolute joints).
 template <class S>
-inline Pose<S> joint_pose(const KernelJoint& k, const S& q) {
+inline Pose<S> joint_pose(const KernelJoint& k, const S& q, const S& s, const S& c) {
   Pose<S> x;
   if (k.type == JointType::Revolute) {
-    S s, c;
-    sincos(q, s, c);
     for (int e = 0; e < 9; ++e) x.R.m[e] = c * k.A.m[e] + k.B.m[e] + s * k.C.m[e];
     x.p = lift<S>(k.p);
   } else {
@@ -61,9 +63,10 @@ void rnea_serial_kernel(const Model& model, SerialScratch<S>& ws, const S* q, co
   const V3<double> g{model.gravity.x(), model.gravity.y(), model.gravity.z()};
   Motion<S> v{lift<S>({0, 0, 0}), lift<S>({0, 0, 0})};
   Motion<S> a{lift<S>({0, 0, 0}), lift<S>({-g.x, -g.y, -g.z})};
+  sincos_affine(nullptr, nullptr, q, ws.sin_q.data(), ws.cos_q.data(), n);  // SIMD across joints
   for (int i = 0; i < n; ++i) {
     const KernelJoint& k = joints[i];
-    const Pose<S> x = joint_pose(k, q[i]);
+    const Pose<S> x = joint_pose(k, q[i], ws.sin_q[i], ws.cos_q[i]);
     v = motion_to_child(x, v);
     a = motion_to_child(x, a);
     const V3<S> axis = lift<S>(k.axis);
