@@ -112,7 +112,9 @@ RunResult run_session(const RunOptions& opt, const Params& params_in) {
 
   PcLink link;
   Phase phase = Phase::Boot;
-  std::vector<std::string> config = {"$law=" + std::to_string(res.law),
+  // The bench routine: zero the mounting offsets with the finger straight (its rest pose here),
+  // then the law and feed-forward, as an operator types them on the console.
+  std::vector<std::string> config = {"$zero", "$law=" + std::to_string(res.law),
                                      "$feedforward=" + std::to_string(res.feedforward)};
   size_t config_next = 0;
   std::vector<Knot> knots;

@@ -115,9 +115,10 @@ TEST(Plant, StableAtTheTickStepWithoutDamping) {
 
 TEST(Plant, GravityBendsTheRestPose) {
   auto statics = std::make_shared<LinearStatics>();
-  Plant plant(exo::Params::load_default(), statics);
+  // gravity with a component towards flexion (palm down) flexes the finger at rest
+  Plant plant(params_with({"plant.gravity_base_m_per_s2=9.81"}), statics);
   const Vec3 q0 = plant.rest_pose();
-  EXPECT_GT(q0[0], 0.0);  // palm down: gravity flexes the finger
+  EXPECT_GT(q0[0], 0.05);
   plant.reset(q0);
   for (int i = 0; i < 100; ++i) plant.advance(0.01, inflating(0));
   EXPECT_LT((plant.state().q - q0).norm(), 1e-6);
