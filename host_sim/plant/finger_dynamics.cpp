@@ -46,8 +46,10 @@ Vec3 vec3(const Params& p, const std::string& name) {
 FingerBody FingerBody::from_params(const Params& p) {
   FingerBody b;
   b.half_length_m = vec3(p, "finger.link_half_length_m");
-  b.mass_kg = vec3(p, "plant.link_mass_kg");
-  b.inertia_kg_m2 = vec3(p, "plant.link_inertia_kg_m2");
+  b.mass_kg = vec3(p, "rnea.finger_link_mass_kg") + vec3(p, "rnea.block_mass_kg") +
+              vec3(p, "rnea.silicone_mass_kg");
+  for (int i = 0; i < 3; ++i)  // a slender link of length 2 l about its centre
+    b.inertia_kg_m2[i] = b.mass_kg[i] * std::pow(2.0 * b.half_length_m[i], 2) / 12.0;
   b.damping_nm_s_per_rad = vec3(p, "plant.joint_damping_nm_s_per_rad");
   const auto g = p.vec("plant.gravity_base_m_per_s2");
   if (g.size() != 2) throw std::invalid_argument("plant.gravity_base_m_per_s2 needs 2 values");

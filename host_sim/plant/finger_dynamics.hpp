@@ -12,7 +12,7 @@ namespace exo::plant {
 
 struct FingerBody {
   Vec3 half_length_m;       // l_i (finger.link_half_length_m)
-  Vec3 mass_kg;             // m_i
+  Vec3 mass_kg;             // m_i: phalanx + block + soft segment of [rnea]
   Vec3 inertia_kg_m2;       // I_i about the centre of mass
   Vec3 damping_nm_s_per_rad;
   Eigen::Vector2d gravity_m_per_s2;  // in the base frame

@@ -7,11 +7,11 @@ if(TARGET exo_hal_sim)
   target_link_options(exo_hal_sim INTERFACE "LINKER:--undefined=hal_sim_socket_backend")
 endif()
 
-if(TARGET exo_bench AND TARGET exo_fw)
+if(TARGET exo_bench AND TARGET exo_fw AND TARGET exo_rnea)
   add_library(exo_sim STATIC world.cpp faults.cpp lockstep.cpp pc_link.cpp pty_link.cpp session.cpp
-                             report.cpp)
+                             report.cpp feedforward.cpp)
   target_include_directories(exo_sim PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}" "${PROJECT_SOURCE_DIR}/firmware")
-  target_link_libraries(exo_sim PUBLIC exo_plant exo_traj exo_bench exo_fw)
+  target_link_libraries(exo_sim PUBLIC exo_plant exo_traj exo_bench exo_fw exo_rnea)
   target_compile_options(exo_sim PRIVATE -Wall -Wextra)
 
   add_executable(hil hil_main.cpp)

@@ -6,6 +6,7 @@
 #include <climits>
 #include <cstdlib>
 #include <cstring>
+#include <fstream>
 #include <iostream>
 #include <string>
 
@@ -21,7 +22,8 @@ const char* kUsage =
     "  --seed N                sensor noise, offsets and drift (default 1)\n"
     "  --law paper|exact       control law sent to the firmware (default: parameter file)\n"
     "  --feedforward on|off    RNEA feed-forward (default: parameter file)\n"
-    "  --set name=value        parameter override (name=*factor scales), repeatable\n"
+    "  --set name=value        world parameter override (name=*factor scales), repeatable\n"
+    "  --console LINE          console line sent to the firmware before the run ($name=value)\n"
     "  --fault kind[:dev]@t    inject a fault at t s of virtual time, repeatable; kinds:\n"
     "                          unplug nack bus_low freeze mprls_integrity leak supply_loss\n"
     "  --realtime X            pace virtual time at X times real time (default: flat out)\n"
@@ -84,6 +86,7 @@ int main(int argc, char** argv) {
     else if (a == "--law") opt.law = on_off(a, value(), "paper", "exact");
     else if (a == "--feedforward") opt.feedforward = on_off(a, value(), "off", "on");
     else if (a == "--set") opt.sets.push_back(value());
+    else if (a == "--console") opt.console.push_back(value());
     else if (a == "--fault") {
       try {
         opt.faults.push_back(exo::sim::parse_fault(value()));
@@ -111,8 +114,10 @@ int main(int argc, char** argv) {
     const exo::sim::Rmse e = exo::sim::compute_rmse(r);
     exo::sim::write_telemetry_csv(r, opt.out_dir + "/telemetry.csv");
     exo::sim::write_summary_json(r, e, opt.out_dir + "/summary.json");
+    std::ofstream console(opt.out_dir + "/console.log");
+    for (const std::string& line : r.console) console << line << "\n";
     if (!quiet) exo::sim::print_table(r, e, std::cout);
-    std::cout << "wrote " << opt.out_dir << "/summary.json, telemetry.csv\n";
+    std::cout << "wrote " << opt.out_dir << "/summary.json, telemetry.csv, console.log\n";
     return 0;
   } catch (const std::exception& e) {
     std::cerr << "hil: " << e.what() << "\n";

@@ -89,7 +89,6 @@ void write_summary_json(const RunResult& r, const Rmse& e, const std::string& pa
   f << "  \"trajectory\": \"" << json_escape(r.trajectory_name) << "\",\n";
   f << "  \"law\": \"" << (r.law == 0 ? "paper" : "exact") << "\",\n";
   f << "  \"feedforward\": \"" << (r.feedforward ? "on" : "off") << "\",\n";
-  f << "  \"feedforward_source\": \"zero (RNEA library not merged yet)\",\n";
   f << "  \"duration_s\": " << num(r.duration_s, 3) << ",\n";
   f << "  \"lead_in_s\": " << num(r.lead_in_s, 3) << ",\n";
   f << "  \"rmse_samples\": " << e.samples << ",\n";

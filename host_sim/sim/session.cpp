@@ -8,6 +8,7 @@
 #include <thread>
 
 #include "exo_model.hpp"
+#include "feedforward.hpp"
 #include "pc_link.hpp"
 #include "pty_link.hpp"
 #include "twin_statics.hpp"
@@ -27,8 +28,8 @@ struct Knot {
 };
 
 // Rest -> start in 3/4 of the lead-in (min-jerk in joint space), then hold.
-std::vector<Knot> make_knots(const traj::Trajectory& tr, const Eigen::Vector3d& q_from, double lead_s,
-                             double duration_s, double dt) {
+std::vector<Knot> make_knots(const traj::Trajectory& tr, FeedForward& ff, const Eigen::Vector3d& q_from,
+                             double lead_s, double duration_s, double dt) {
   const int n = int(std::llround((lead_s + duration_s) / dt));
   const traj::Knot start = tr.at(0.0);
   const double t_move = 0.75 * lead_s;
@@ -55,11 +56,12 @@ std::vector<Knot> make_knots(const traj::Trajectory& tr, const Eigen::Vector3d& 
     out.pose = k.pose;
     out.traj_t = t - lead_s;
     out.ref.t_s = float(t);
+    const Eigen::Vector3d tau_ff = ff.segment_torques(k.q, k.qd, k.qdd);
     for (int i = 0; i < 3; ++i) {
       out.ref.q_d[i] = float(k.q[i]);
       out.ref.qd_d[i] = float(k.qd[i]);
       out.ref.qdd_d[i] = float(k.qdd[i]);
-      out.ref.tau_ff[i] = 0.0f;  // RNEA feed-forward: host_sim/rnea has not landed yet
+      out.ref.tau_ff[i] = float(tau_ff[i]);  // the firmware adds it only with $feedforward=1
     }
   }
   return knots;
@@ -110,12 +112,14 @@ RunResult run_session(const RunOptions& opt, const Params& params_in) {
   LockstepServer server(sock, opt.firmware, opt.out_dir + "/firmware.log");
   server.send_world(world.message({}));
 
+  FeedForward ff(params);
   PcLink link;
   Phase phase = Phase::Boot;
   // The bench routine: zero the mounting offsets with the finger straight (its rest pose here),
   // then the law and feed-forward, as an operator types them on the console.
   std::vector<std::string> config = {"$zero", "$law=" + std::to_string(res.law),
                                      "$feedforward=" + std::to_string(res.feedforward)};
+  config.insert(config.end(), opt.console.begin(), opt.console.end());
   size_t config_next = 0;
   std::vector<Knot> knots;
   int next_send = 0, run_ticks = 0;
@@ -171,7 +175,7 @@ RunResult run_session(const RunOptions& opt, const Params& params_in) {
         fw_fault_seen = true;
       }
       if (phase == Phase::Boot && t.state == kStateIdle) {
-        knots = make_knots(tr, r.q_fw, opt.lead_in_s, res.duration_s, dt);
+        knots = make_knots(tr, ff, r.q_fw, opt.lead_in_s, res.duration_s, dt);
         phase = Phase::Configure;
       }
       res.rows.push_back(r);

@@ -18,7 +18,8 @@ struct RunOptions {
   uint64_t seed = 1;
   int law = -1;             // -1: the parameter file's controller.law
   int feedforward = -1;     // -1: controller.feedforward
-  std::vector<std::string> sets;
+  std::vector<std::string> sets;     // world parameters (plant, pneumatics, sensors)
+  std::vector<std::string> console;  // extra console lines for the firmware ($name=value)
   std::vector<FaultSpec> faults;
   double realtime = 0.0;    // 0: as fast as possible; X: X times real time
   double lead_in_s = 2.0;   // rest -> start pose (min-jerk) and hold, before the trajectory

@@ -84,7 +84,7 @@ TEST(Plant, SettlesAtTheQuasiStaticEquilibriumWithoutGravity) {
   ValveDrive hold = inflating(10000);
   for (int i = 0; i < 15; ++i) plant.advance(0.01, hold);  // inflate ~150 ms
   hold = inflating(0);                                     // then seal the chambers
-  for (int i = 0; i < 300; ++i) plant.advance(0.01, hold);
+  for (int i = 0; i < 800; ++i) plant.advance(0.01, hold);  // 8 s to ring down
   Vec3 q_eq;
   statics->equilibrium(plant.gauge_pa(), Vec3::Zero(), plant.state().q, &q_eq);
   EXPECT_GT(plant.gauge_pa().minCoeff(), 10e3);

@@ -1,0 +1,126 @@
+"""The host-in-the-loop simulator end to end: build/host/hil driving the native firmware
+(build/native/exo) in lock-step on the simulated finger, through its summary.json and
+telemetry.csv. A full paper run is ~22 s of virtual time and well under a second of wall time.
+"""
+import json
+import subprocess
+
+import pytest
+
+from conftest import BUILD
+
+HIL = BUILD / "host" / "hil"
+FIRMWARE = BUILD / "native" / "exo"
+
+# Alam et al. 2023, experiment 1 (REFERENCE.md): MCP, PIP, DIP deg; tip x, y mm.
+PAPER_EXP1 = {"mcp": 1.32, "pip": 1.46, "dip": 0.86, "x": 1.98, "y": 2.79}
+FAULT_AT_S = 5.0  # 3 s into the trajectory (2 s lead-in)
+
+pytestmark = pytest.mark.skipif(not (HIL.exists() and FIRMWARE.exists()),
+                                reason="build/host/hil or build/native/exo not built (make host)")
+
+CLOSED_LOOP_GAP = ("the firmware's closed loop does not reach the paper's experiment 1 on this plant "
+                   "yet (docs/hil.md, 'Where the loop stands')")
+
+
+def run_hil(out, *args, check=True):
+    proc = subprocess.run([str(HIL), "--quiet", "--out", str(out), *args], capture_output=True, text=True,
+                          timeout=120)
+    if check:
+        assert proc.returncode == 0, proc.stderr
+    return proc
+
+
+def summary(out):
+    return json.loads((out / "summary.json").read_text())
+
+
+def assert_beats_experiment_1(s):
+    rmse = dict(s["rmse_deg"], **s["rmse_tip_mm"])
+    worse = {k: (rmse[k], PAPER_EXP1[k]) for k in PAPER_EXP1 if not rmse[k] < PAPER_EXP1[k]}
+    assert not worse, f"RMSE not below the paper's experiment 1 (ours, paper): {worse}"
+
+
+def test_summary_holds_every_field_the_issue_names(tmp_path):
+    run_hil(tmp_path, "--duration", "2")
+    s = summary(tmp_path)
+    for key in ("trajectory", "law", "feedforward", "duration_s", "rmse_deg", "rmse_tip_mm",
+                "rmse_theta_deg", "max_pressure_kpa", "realtime_factor", "final_state", "faults",
+                "loop_overruns"):
+        assert key in s, key
+    assert set(s["rmse_deg"]) == {"mcp", "pip", "dip"} and set(s["rmse_tip_mm"]) == {"x", "y"}
+    assert len(s["max_pressure_kpa"]) == 3
+    assert s["final_state"] == "RUN" and s["rmse_samples"] > 50
+    assert (s["trajectory"], s["law"], s["feedforward"]) == ("paper", "exact", "on")
+
+
+@pytest.mark.xfail(reason=CLOSED_LOOP_GAP, strict=False)
+def test_paper_trajectory_beats_experiment_1(tmp_path):
+    run_hil(tmp_path)
+    assert_beats_experiment_1(summary(tmp_path))
+
+
+@pytest.mark.xfail(reason=CLOSED_LOOP_GAP, strict=False)
+@pytest.mark.parametrize("scale", ["1.2", "0.8"])
+def test_still_beats_it_with_every_plant_stiffness_scaled(tmp_path, scale):
+    stiffness = ["finger.joint_stiffness_nm_per_rad"] + [
+        f"actuator.tau_num_{j}" for j in ("mcp", "pip", "dip")]
+    args = []
+    for name in stiffness:
+        args += ["--set", f"{name}=*{scale}"]
+    run_hil(tmp_path, *args)
+    assert_beats_experiment_1(summary(tmp_path))
+
+
+SENSOR_FAULTS = ["unplug", "nack", "bus_low", "freeze", "mprls_integrity"]
+PNEUMATIC_FAULTS = ["leak", "supply_loss"]
+
+
+@pytest.mark.parametrize("kind", SENSOR_FAULTS + [
+    pytest.param(k, marks=pytest.mark.xfail(
+        reason="the firmware's supervisor does not detect a leak or a lost supply yet", strict=False))
+    for k in PNEUMATIC_FAULTS])
+def test_each_fault_faults_and_vents_within_a_second(tmp_path, kind):
+    run_hil(tmp_path, "--duration", "5", "--fault", f"{kind}@{FAULT_AT_S}")
+    s = summary(tmp_path)
+    f = s["faults"][0]
+    assert f["kind"] == kind and f["t_s"] == FAULT_AT_S
+    assert s["final_state"] == "FAULT"
+    assert 0 <= f["firmware_fault_s"] - FAULT_AT_S <= 1.0, f
+    assert 0 <= f["vented_s"] - FAULT_AT_S <= 1.0, f  # every chamber below 5 kPa
+    assert not f["inflate_after_fault"], "an inflate valve opened after the FAULT"
+
+
+def test_same_seed_same_telemetry_other_seed_other(tmp_path):
+    a, b, c = (tmp_path / n for n in "abc")
+    for out, seed in ((a, "5"), (b, "5"), (c, "6")):
+        run_hil(out, "--duration", "3", "--seed", seed)
+    assert (a / "telemetry.csv").read_bytes() == (b / "telemetry.csv").read_bytes()
+    assert (a / "telemetry.csv").read_bytes() != (c / "telemetry.csv").read_bytes()
+
+
+def test_law_and_feedforward_reach_the_firmware(tmp_path):
+    run_hil(tmp_path, "--duration", "1", "--law", "paper", "--feedforward", "off")
+    s = summary(tmp_path)
+    assert (s["law"], s["feedforward"]) == ("paper", "off")
+    console = (tmp_path / "console.log").read_text()
+    assert "> $law=0" in console and "> $feedforward=0" in console
+
+
+def test_bad_options_are_clear_errors(tmp_path):
+    p = run_hil(tmp_path, "--fault", "melt@1", check=False)
+    assert p.returncode == 2 and "unknown kind 'melt'" in p.stderr
+    p = run_hil(tmp_path, "--set", "plant.no_such_key=1", check=False)
+    assert p.returncode == 1 and "no_such_key" in p.stderr
+    bad = tmp_path / "bad.csv"
+    bad.write_text("t,q1_deg,q2_deg,q3_deg\n0,1,2,3\n1,2,x,4\n")
+    p = run_hil(tmp_path, "--traj", str(bad), check=False)
+    assert p.returncode == 1 and "bad.csv:3" in p.stderr
+
+
+def test_joint_csv_trajectory_runs(tmp_path):
+    traj = tmp_path / "q.csv"
+    traj.write_text("t,q1_deg,q2_deg,q3_deg\n0,5,20,5\n1,10,30,10\n2,15,35,15\n")
+    run_hil(tmp_path, "--traj", str(traj))
+    s = summary(tmp_path)
+    assert s["trajectory"] == str(traj) and s["duration_s"] == 2.0 and s["rmse_samples"] > 20
