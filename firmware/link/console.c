@@ -38,6 +38,10 @@ static void put_str(reply_t *r, const char *s) {
   while (*s != '\0' && r->n < CONSOLE_REPLY_MAX) r->s[r->n++] = *s++;
 }
 
+static void put_rom(reply_t *r, rom_char_t *s) {
+  while (*s != '\0' && r->n < CONSOLE_REPLY_MAX) r->s[r->n++] = *s++;
+}
+
 static void put_float(reply_t *r, float v, uint8_t decimals) {
   char num[TEXT_NUM_MAX];
   text_float(num, v, decimals);
@@ -91,12 +95,12 @@ static void send_setting(const setting_entry_t *e) {
   settings_defaults(&defaults);
   reply_t r = {{0}, 0};
   put_str(&r, "$");
-  put_str(&r, e->name);
+  put_rom(&r, e->name);
   put_str(&r, "=");
   put_float(&r, settings_table_get_si(e, app_settings()) * e->scale, 6);
   if (e->unit[0] != '\0') {
     put_str(&r, " ");
-    put_str(&r, e->unit);
+    put_rom(&r, e->unit);
   }
   put_str(&r, " [");
   put_float(&r, e->min_si * e->scale, 6);
@@ -105,7 +109,7 @@ static void send_setting(const setting_entry_t *e) {
   put_str(&r, "] (default ");
   put_float(&r, settings_table_get_si(e, &defaults) * e->scale, 6);
   put_str(&r, ") ");
-  put_str(&r, e->help);
+  put_rom(&r, e->help);
   if (e->flags & SETTING_IDLE_ONLY) put_str(&r, "; idle only");
   if (e->flags & SETTING_AT_BOOT) put_str(&r, "; at boot");
   send(&r);
@@ -198,14 +202,14 @@ static void run_dollar(const char *w, uint8_t len) {
   } else {
     uint8_t eq = 0;
     while (eq < len && w[eq] != '=') ++eq;
-    const setting_entry_t *e = settings_table_find(w, eq);
-    if (e == NULL)
+    setting_entry_t e;
+    if (!settings_table_find(w, eq, &e))
       reply_error(eq < len ? ERR_UNKNOWN_SETTING : ERR_UNKNOWN_COMMAND);
     else if (eq == len) {
-      send_setting(e);
+      send_setting(&e);
       reply_ok();
     } else
-      set_setting(e, w + eq + 1, (uint8_t)(len - eq - 1u));
+      set_setting(&e, w + eq + 1, (uint8_t)(len - eq - 1u));
   }
 }
 
@@ -225,8 +229,11 @@ static void run_line(void) {
 
 static void step_job(void) {
   if (con.job == JOB_LIST) {
-    while (con.job_index < settings_table_count() && out_room() >= REPLY_ROOM)
-      send_setting(settings_table_entry(con.job_index++));
+    setting_entry_t e;
+    while (out_room() >= REPLY_ROOM && settings_table_entry(con.job_index, &e)) {
+      send_setting(&e);
+      con.job_index++;
+    }
     if (con.job_index == settings_table_count() && out_room() >= REPLY_ROOM) {
       reply_ok();
       con.job = JOB_NONE;

@@ -16,9 +16,13 @@
 static uint16_t table_signature(void) {
   uint16_t crc = CRC16_INIT;
   for (uint8_t i = 0; i < settings_table_count(); ++i) {
-    const setting_entry_t *e = settings_table_entry(i);
-    crc = crc16_update(crc, (const uint8_t *)e->name, (uint16_t)strlen(e->name));
-    const uint8_t size = settings_table_size(e);
+    setting_entry_t e;
+    settings_table_entry(i, &e);
+    for (rom_char_t *c = e.name; *c != '\0'; ++c) { /* byte by byte: the name is in ROM */
+      const uint8_t b = (uint8_t)*c;
+      crc = crc16_update(crc, &b, 1);
+    }
+    const uint8_t size = settings_table_size(&e);
     crc = crc16_update(crc, &size, 1);
   }
   return crc;
@@ -26,7 +30,8 @@ static uint16_t table_signature(void) {
 
 static uint16_t payload_length(void) {
   uint16_t n = 0;
-  for (uint8_t i = 0; i < settings_table_count(); ++i) n = (uint16_t)(n + settings_table_size(settings_table_entry(i)));
+  setting_entry_t e;
+  for (uint8_t i = 0; settings_table_entry(i, &e); ++i) n = (uint16_t)(n + settings_table_size(&e));
   return n;
 }
 
@@ -46,10 +51,11 @@ uint16_t settings_store_image(const settings_t *s, uint8_t *out) {
   put_u16(out + 6, payload_length());
   uint16_t n = STORE_HEADER;
   for (uint8_t i = 0; i < settings_table_count(); ++i) {
-    const setting_entry_t *e = settings_table_entry(i);
-    const uint8_t size = settings_table_size(e);
+    setting_entry_t e;
+    settings_table_entry(i, &e);
+    const uint8_t size = settings_table_size(&e);
     /* little-endian on the AVR and on x86: the bytes of the field as they are */
-    memcpy(out + n, (const uint8_t *)s + e->offset, size);
+    memcpy(out + n, (const uint8_t *)s + e.offset, size);
     n = (uint16_t)(n + size);
   }
   put_u16(out + n, crc16(out, n));
@@ -67,9 +73,10 @@ static store_load_t parse(const uint8_t *img, settings_t *s) {
   settings_defaults(&trial); /* fields the table does not hold (none today) keep defaults */
   uint16_t at = STORE_HEADER;
   for (uint8_t i = 0; i < settings_table_count(); ++i) {
-    const setting_entry_t *e = settings_table_entry(i);
-    const uint8_t size = settings_table_size(e);
-    memcpy((uint8_t *)&trial + e->offset, img + at, size);
+    setting_entry_t e;
+    settings_table_entry(i, &e);
+    const uint8_t size = settings_table_size(&e);
+    memcpy((uint8_t *)&trial + e.offset, img + at, size);
     at = (uint16_t)(at + size);
   }
   if (!settings_table_valid(&trial)) return STORE_CORRUPT;

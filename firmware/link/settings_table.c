@@ -11,57 +11,59 @@
 #define OFF_KV(i) ((uint8_t)(offsetof(settings_t, kv) + (i) * sizeof(float)))
 
 /* Ranges: what the hardware and the control law can take, never wider than settings_validate()
- * (core/settings.c) accepts; not tuning advice. */
-static const setting_entry_t table[] = {
-    {"loop_rate_hz", "Hz", "control tick rate", OFF(loop_rate_hz), SETTING_U16,
-     SETTING_IDLE_ONLY | SETTING_AT_BOOT, 1.0f, 50.0f, 500.0f},
-    {"overrun_limit", "", "consecutive overruns before fault", OFF(overrun_limit), SETTING_U16, 0, 1.0f,
-     1.0f, 1000.0f},
-    {"telemetry_div", "", "telemetry frame every N ticks, 0 off", OFF(telemetry_div), SETTING_U16, 0,
-     1.0f, 0.0f, 1000.0f},
-    {"baud", "baud", "serial link baud rate", OFF(baud), SETTING_U32, SETTING_IDLE_ONLY | SETTING_AT_BOOT,
-     1.0f, 9600.0f, 1000000.0f},
-    {"i2c_hz", "Hz", "I2C bus clock, 100000 or 400000", OFF(i2c_hz), SETTING_U32,
-     SETTING_IDLE_ONLY | SETTING_AT_BOOT, 1.0f, 100000.0f, 400000.0f},
-    {"pwm_freq_hz", "Hz", "valve PWM frequency", OFF(pwm_freq_hz), SETTING_U16,
-     SETTING_IDLE_ONLY | SETTING_AT_BOOT, 1.0f, 10.0f, 100.0f},
-    {"valve_deadband", "", "demand below this closes both valves", OFF(valve_deadband), SETTING_F32, 0,
-     1.0f, 0.0f, 0.5f},
-    {"valve_duty_min", "", "smallest non-zero valve duty", OFF(valve_duty_min), SETTING_F32, 0, 1.0f,
-     0.0f, 1.0f},
-    {"valve_duty_max", "", "largest valve duty", OFF(valve_duty_max), SETTING_F32, 0, 1.0f, 0.0f, 1.0f},
-    {"p_max_kpa", "kPa", "chamber pressure limit", OFF(p_max_pa), SETTING_F32, 0, 1.0e-3f, 1000.0f,
-     SETTINGS_P_MAX_CEILING_PA},
-    {"pressure_gain_per_kpa", "1/kPa", "valve demand per kPa of pressure error",
-     OFF(pressure_gain_per_pa), SETTING_F32, 0, 1.0e3f, 0.0f, 1.0e-2f},
-    {"law", "", "control law: 0 paper, 1 exact inversion", OFF(law), SETTING_U8, SETTING_IDLE_ONLY, 1.0f,
-     0.0f, 1.0f},
-    {"feedforward", "", "1 adds the streamed tau_ff", OFF(feedforward), SETTING_U8, 0, 1.0f, 0.0f, 1.0f},
-    {"kv_x", "", "IOFL output error gain, x", OFF_KV(0), SETTING_F32, 0, 1.0f, 0.0f, 1.0f},
-    {"kv_y", "", "IOFL output error gain, y", OFF_KV(1), SETTING_F32, 0, 1.0f, 0.0f, 1.0f},
-    {"kv_theta", "", "IOFL output error gain, theta", OFF_KV(2), SETTING_F32, 0, 1.0f, 0.0f, 1.0f},
-    {"fusion_tau_s", "s", "complementary filter time constant", OFF(fusion_tau_s), SETTING_F32, 0, 1.0f,
-     0.02f, 20.0f},
-    {"joint_margin_deg", "deg", "tolerance beyond the joint range before fault", OFF(joint_margin_rad),
-     SETTING_F32, 0, RAD_TO_DEG, 0.0f, 0.5f},
-};
+ * (core/settings.c) accepts; not tuning advice.
+ * X(name, console unit, help, offset, type, flags, scale, min SI, max SI) */
+#define SETTINGS_TABLE(X) \
+  X(loop_rate_hz, "Hz", "control tick rate", OFF(loop_rate_hz), SETTING_U16, SETTING_IDLE_ONLY | SETTING_AT_BOOT, 1.0f, 50.0f, 500.0f) \
+  X(overrun_limit, "", "consecutive overruns before fault", OFF(overrun_limit), SETTING_U16, 0, 1.0f, 1.0f, 1000.0f) \
+  X(telemetry_div, "", "telemetry frame every N ticks, 0 off", OFF(telemetry_div), SETTING_U16, 0, 1.0f, 0.0f, 1000.0f) \
+  X(baud, "baud", "serial link baud rate", OFF(baud), SETTING_U32, SETTING_IDLE_ONLY | SETTING_AT_BOOT, 1.0f, 9600.0f, 1000000.0f) \
+  X(i2c_hz, "Hz", "I2C bus clock, 100000 or 400000", OFF(i2c_hz), SETTING_U32, SETTING_IDLE_ONLY | SETTING_AT_BOOT, 1.0f, 100000.0f, 400000.0f) \
+  X(pwm_freq_hz, "Hz", "valve PWM frequency", OFF(pwm_freq_hz), SETTING_U16, SETTING_IDLE_ONLY | SETTING_AT_BOOT, 1.0f, 10.0f, 100.0f) \
+  X(valve_deadband, "", "demand below this closes both valves", OFF(valve_deadband), SETTING_F32, 0, 1.0f, 0.0f, 0.5f) \
+  X(valve_duty_min, "", "smallest non-zero valve duty", OFF(valve_duty_min), SETTING_F32, 0, 1.0f, 0.0f, 1.0f) \
+  X(valve_duty_max, "", "largest valve duty", OFF(valve_duty_max), SETTING_F32, 0, 1.0f, 0.0f, 1.0f) \
+  X(p_max_kpa, "kPa", "chamber pressure limit", OFF(p_max_pa), SETTING_F32, 0, 1.0e-3f, 1000.0f, SETTINGS_P_MAX_CEILING_PA) \
+  X(pressure_gain_per_kpa, "1/kPa", "valve demand per kPa of pressure error", OFF(pressure_gain_per_pa), SETTING_F32, 0, 1.0e3f, 0.0f, 1.0e-2f) \
+  X(law, "", "control law: 0 paper, 1 exact inversion", OFF(law), SETTING_U8, SETTING_IDLE_ONLY, 1.0f, 0.0f, 1.0f) \
+  X(feedforward, "", "1 adds the streamed tau_ff", OFF(feedforward), SETTING_U8, 0, 1.0f, 0.0f, 1.0f) \
+  X(kv_x, "", "IOFL output error gain, x", OFF_KV(0), SETTING_F32, 0, 1.0f, 0.0f, 1.0f) \
+  X(kv_y, "", "IOFL output error gain, y", OFF_KV(1), SETTING_F32, 0, 1.0f, 0.0f, 1.0f) \
+  X(kv_theta, "", "IOFL output error gain, theta", OFF_KV(2), SETTING_F32, 0, 1.0f, 0.0f, 1.0f) \
+  X(fusion_tau_s, "s", "complementary filter time constant", OFF(fusion_tau_s), SETTING_F32, 0, 1.0f, 0.02f, 20.0f) \
+  X(joint_margin_deg, "deg", "tolerance beyond the joint range before fault", OFF(joint_margin_rad), SETTING_F32, 0, RAD_TO_DEG, 0.0f, 0.5f)
+
+/* the texts as named ROM arrays (a string literal in an initialiser would live in RAM) */
+#define TEXTS(name, unit, help, ...)                  \
+  static rom_char_t name##_name[] = #name;            \
+  static rom_char_t name##_unit[] = unit;             \
+  static rom_char_t name##_help[] = help;
+SETTINGS_TABLE(TEXTS)
+
+#define ENTRY(name, unit, help, ...) {name##_name, name##_unit, name##_help, __VA_ARGS__},
+static const LINK_ROM setting_entry_t table[] = {SETTINGS_TABLE(ENTRY)};
 
 #define TABLE_COUNT ((uint8_t)(sizeof table / sizeof table[0]))
 
 uint8_t settings_table_count(void) { return TABLE_COUNT; }
 
-const setting_entry_t *settings_table_entry(uint8_t index) {
-  return index < TABLE_COUNT ? &table[index] : NULL;
+bool settings_table_entry(uint8_t index, setting_entry_t *out) {
+  if (index >= TABLE_COUNT) return false;
+  *out = table[index];
+  return true;
 }
 
-const setting_entry_t *settings_table_find(const char *name, uint8_t len) {
+bool settings_table_find(const char *name, uint8_t len, setting_entry_t *out) {
   for (uint8_t i = 0; i < TABLE_COUNT; ++i) {
-    const char *n = table[i].name;
+    rom_char_t *n = table[i].name;
     uint8_t k = 0;
     while (k < len && n[k] != '\0' && text_lower(name[k]) == n[k]) ++k;
-    if (k == len && n[k] == '\0') return &table[i];
+    if (k == len && n[k] == '\0') {
+      *out = table[i];
+      return true;
+    }
   }
-  return NULL;
+  return false;
 }
 
 uint8_t settings_table_size(const setting_entry_t *e) {
@@ -113,11 +115,9 @@ static bool in_range(const setting_entry_t *e, float si) {
   return isfinite(si) && si >= e->min_si && si <= e->max_si;
 }
 
-/* Rules that involve more than one setting, or a set of allowed values. */
-static bool consistent(const settings_t *s) {
-  return s->valve_duty_min <= s->valve_duty_max && (s->i2c_hz == 100000u || s->i2c_hz == 400000u) &&
-         s->p_max_pa <= SETTINGS_P_MAX_CEILING_PA;
-}
+/* Rules that involve more than one setting or a set of allowed values (duty_min <= duty_max,
+ * I2C 100 or 400 kHz with room for a tick's transfers, the ceilings): core/settings.c's. */
+static bool consistent(const settings_t *s) { return settings_validate(s) == SETTINGS_FIELD_NONE; }
 
 setting_result_t settings_table_set_si(const setting_entry_t *e, settings_t *s, float si) {
   if (!in_range(e, si)) return SETTING_OUT_OF_RANGE;
@@ -142,8 +142,8 @@ setting_result_t settings_table_set_console(const setting_entry_t *e, settings_t
 
 bool settings_table_valid(const settings_t *s) {
   for (uint8_t i = 0; i < TABLE_COUNT; ++i) {
-    const float v = settings_table_get_si(&table[i], s);
-    if (!in_range(&table[i], v)) return false;
+    const setting_entry_t e = table[i];
+    if (!in_range(&e, settings_table_get_si(&e, s))) return false;
   }
   return consistent(s);
 }

@@ -11,6 +11,7 @@
 #include <stdint.h>
 
 #include "core/settings.h"
+#include "link/rom.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -21,10 +22,11 @@ typedef enum { SETTING_U8 = 0, SETTING_U16, SETTING_U32, SETTING_F32 } setting_t
 #define SETTING_IDLE_ONLY 0x01u /* cannot change while running */
 #define SETTING_AT_BOOT 0x02u   /* takes effect at the next reset (after $save) */
 
+/* A copy in RAM of one entry; its texts stay in ROM (link/rom.h). */
 typedef struct {
-  const char *name; /* console name, lower case, with the console unit when it has one */
-  const char *unit; /* console unit, "" when dimensionless */
-  const char *help;
+  rom_char_t *name; /* console name, lower case, with the console unit when it has one */
+  rom_char_t *unit; /* console unit, "" when dimensionless */
+  rom_char_t *help;
   uint8_t offset;   /* of the value inside settings_t */
   uint8_t type;     /* setting_type_t */
   uint8_t flags;
@@ -40,9 +42,10 @@ typedef enum {
 } setting_result_t;
 
 uint8_t settings_table_count(void);
-const setting_entry_t *settings_table_entry(uint8_t index);
-/* Case-insensitive lookup of name[0..len); NULL when unknown. */
-const setting_entry_t *settings_table_find(const char *name, uint8_t len);
+/* Copies entry `index` to *out; false past the end. */
+bool settings_table_entry(uint8_t index, setting_entry_t *out);
+/* Case-insensitive lookup of name[0..len) into *out; false when unknown. */
+bool settings_table_find(const char *name, uint8_t len, setting_entry_t *out);
 /* Stored size of one entry in bytes (EEPROM image). */
 uint8_t settings_table_size(const setting_entry_t *e);
 

@@ -13,8 +13,9 @@ extern "C" {
 // settings_t has padding: compare what the table holds.
 static bool same(const settings_t &a, const settings_t &b) {
   for (uint8_t i = 0; i < settings_table_count(); ++i) {
-    const setting_entry_t *e = settings_table_entry(i);
-    if (settings_table_get_si(e, &a) != settings_table_get_si(e, &b)) return false;
+    setting_entry_t e;
+    settings_table_entry(i, &e);
+    if (settings_table_get_si(&e, &a) != settings_table_get_si(&e, &b)) return false;
   }
   return true;
 }
@@ -30,9 +31,10 @@ TEST(Console, ListsEverySettingWithUnitRangeDefaultAndHelp) {
   LinkHarness h;
   const std::string t = h.cmd("$$");
   for (uint8_t i = 0; i < settings_table_count(); ++i) {
-    const setting_entry_t *e = settings_table_entry(i);
-    EXPECT_NE(t.find(std::string("$") + e->name + "="), std::string::npos) << e->name;
-    EXPECT_NE(t.find(e->help), std::string::npos) << e->name;
+    setting_entry_t e;
+    ASSERT_TRUE(settings_table_entry(i, &e));
+    EXPECT_NE(t.find(std::string("$") + e.name + "="), std::string::npos) << e.name;
+    EXPECT_NE(t.find(e.help), std::string::npos) << e.name;
   }
   EXPECT_NE(t.find("$p_max_kpa=100 kPa [1..150] (default 100) chamber pressure limit"), std::string::npos) << t;
   EXPECT_EQ(t.substr(t.size() - 4), "ok\r\n");
@@ -57,6 +59,7 @@ TEST(Console, OutOfRangeKeepsTheOldValueAndTheCeilingCannotBeRaised) {
   EXPECT_EQ(h.cmd("$kv_x=-0.1"), "error:4 out of range\r\n");
   EXPECT_EQ(h.cmd("$loop_rate_hz=100.5"), "error:4 out of range\r\n");
   EXPECT_EQ(h.cmd("$i2c_hz=250000"), "error:9 invalid\r\n");
+  EXPECT_EQ(h.cmd("$loop_rate_hz=500"), "error:9 invalid\r\n");  // the I2C bus cannot keep up
   EXPECT_TRUE(same(before, fake.settings));
   EXPECT_EQ(h.cmd("$valve_duty_max=0.5"), "ok\r\n");
   EXPECT_EQ(h.cmd("$valve_duty_min=0.6"), "error:9 invalid\r\n");  // above duty_max
