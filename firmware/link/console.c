@@ -38,7 +38,7 @@ static void put_str(reply_t *r, const char *s) {
   while (*s != '\0' && r->n < CONSOLE_REPLY_MAX) r->s[r->n++] = *s++;
 }
 
-static void put_rom(reply_t *r, rom_char_t *s) {
+static void put_rom_str(reply_t *r, const ROM char *s) {
   while (*s != '\0' && r->n < CONSOLE_REPLY_MAX) r->s[r->n++] = *s++;
 }
 
@@ -68,15 +68,18 @@ static void send_text(const char *s) {
 
 static void reply_ok(void) { send_text("ok"); }
 
+static const ROM char *const ROM error_text[] = {
+    ROM_STR(""),           ROM_STR("unknown command"), ROM_STR("bad number"),
+    ROM_STR("unknown setting"), ROM_STR("out of range"), ROM_STR("line too long"),
+    ROM_STR("refused"),    ROM_STR("busy"),            ROM_STR("eeprom"),
+    ROM_STR("invalid")};
+
 static void reply_error(console_error_t code) {
-  static const char *const text[] = {"",          "unknown command", "bad number", "unknown setting",
-                                     "out of range", "line too long", "refused",    "busy",
-                                     "eeprom",       "invalid"};
   reply_t r = {{0}, 0};
   put_str(&r, "error:");
   put_uint(&r, (uint32_t)code);
   put_str(&r, " ");
-  put_str(&r, text[code]);
+  put_rom_str(&r, error_text[code]);
   send(&r);
 }
 
@@ -90,17 +93,17 @@ void console_message(const char *text) {
 
 /* ---- settings ----------------------------------------------------------------------------- */
 
-static void send_setting(const setting_entry_t *e) {
+static void send_setting(const ROM setting_entry_t *e) {
   settings_t defaults;
   settings_defaults(&defaults);
   reply_t r = {{0}, 0};
   put_str(&r, "$");
-  put_rom(&r, e->name);
+  put_rom_str(&r, e->name);
   put_str(&r, "=");
   put_float(&r, settings_table_get_si(e, app_settings()) * e->scale, 6);
   if (e->unit[0] != '\0') {
     put_str(&r, " ");
-    put_rom(&r, e->unit);
+    put_rom_str(&r, e->unit);
   }
   put_str(&r, " [");
   put_float(&r, e->min_si * e->scale, 6);
@@ -109,7 +112,7 @@ static void send_setting(const setting_entry_t *e) {
   put_str(&r, "] (default ");
   put_float(&r, settings_table_get_si(e, &defaults) * e->scale, 6);
   put_str(&r, ") ");
-  put_rom(&r, e->help);
+  put_rom_str(&r, e->help);
   if (e->flags & SETTING_IDLE_ONLY) put_str(&r, "; idle only");
   if (e->flags & SETTING_AT_BOOT) put_str(&r, "; at boot");
   send(&r);
@@ -121,7 +124,7 @@ static bool running(void) {
   return st.state == APP_RUN;
 }
 
-static void set_setting(const setting_entry_t *e, const char *value, uint8_t len) {
+static void set_setting(const ROM setting_entry_t *e, const char *value, uint8_t len) {
   float v;
   if (!text_parse_float(value, len, &v)) {
     reply_error(ERR_BAD_NUMBER);
@@ -202,14 +205,14 @@ static void run_dollar(const char *w, uint8_t len) {
   } else {
     uint8_t eq = 0;
     while (eq < len && w[eq] != '=') ++eq;
-    setting_entry_t e;
-    if (!settings_table_find(w, eq, &e))
+    const ROM setting_entry_t *e = settings_table_find(w, eq);
+    if (e == NULL)
       reply_error(eq < len ? ERR_UNKNOWN_SETTING : ERR_UNKNOWN_COMMAND);
     else if (eq == len) {
-      send_setting(&e);
+      send_setting(e);
       reply_ok();
     } else
-      set_setting(&e, w + eq + 1, (uint8_t)(len - eq - 1u));
+      set_setting(e, w + eq + 1, (uint8_t)(len - eq - 1u));
   }
 }
 
@@ -229,11 +232,8 @@ static void run_line(void) {
 
 static void step_job(void) {
   if (con.job == JOB_LIST) {
-    setting_entry_t e;
-    while (out_room() >= REPLY_ROOM && settings_table_entry(con.job_index, &e)) {
-      send_setting(&e);
-      con.job_index++;
-    }
+    while (con.job_index < settings_table_count() && out_room() >= REPLY_ROOM)
+      send_setting(settings_table_entry(con.job_index++));
     if (con.job_index == settings_table_count() && out_room() >= REPLY_ROOM) {
       reply_ok();
       con.job = JOB_NONE;

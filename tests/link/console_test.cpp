@@ -13,9 +13,8 @@ extern "C" {
 // settings_t has padding: compare what the table holds.
 static bool same(const settings_t &a, const settings_t &b) {
   for (uint8_t i = 0; i < settings_table_count(); ++i) {
-    setting_entry_t e;
-    settings_table_entry(i, &e);
-    if (settings_table_get_si(&e, &a) != settings_table_get_si(&e, &b)) return false;
+    const setting_entry_t *e = settings_table_entry(i);
+    if (settings_table_get_si(e, &a) != settings_table_get_si(e, &b)) return false;
   }
   return true;
 }
@@ -31,10 +30,9 @@ TEST(Console, ListsEverySettingWithUnitRangeDefaultAndHelp) {
   LinkHarness h;
   const std::string t = h.cmd("$$");
   for (uint8_t i = 0; i < settings_table_count(); ++i) {
-    setting_entry_t e;
-    ASSERT_TRUE(settings_table_entry(i, &e));
-    EXPECT_NE(t.find(std::string("$") + e.name + "="), std::string::npos) << e.name;
-    EXPECT_NE(t.find(e.help), std::string::npos) << e.name;
+    const setting_entry_t *e = settings_table_entry(i);
+    EXPECT_NE(t.find(std::string("$") + e->name + "="), std::string::npos) << e->name;
+    EXPECT_NE(t.find(e->help), std::string::npos) << e->name;
   }
   EXPECT_NE(t.find("$p_max_kpa=100 kPa [1..150] (default 100) chamber pressure limit"), std::string::npos) << t;
   EXPECT_EQ(t.substr(t.size() - 4), "ok\r\n");
