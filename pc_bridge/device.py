@@ -127,6 +127,7 @@ class Device:
         self._ser: serial.Serial | None = None
         self._reader: threading.Thread | None = None
         self._last_tel_seq: int | None = None
+        self._stream: _Stream | None = None
 
     # ---- connection ---------------------------------------------------------------------
     def __enter__(self) -> "Device":
@@ -222,6 +223,7 @@ class Device:
     def _frame(self, fr: proto.Frame) -> None:
         msg = proto.parse_payload(fr)
         if isinstance(msg, proto.Flow):
+            self._pump(msg)
             with self._flow_cv:
                 self.flow = msg
                 self._flow_cv.notify_all()
@@ -349,35 +351,56 @@ class Device:
                drain: bool = True) -> proto.Flow:
         """Sends every knot under the device's credit (docs/protocol.md, "Reference flow
         control"); `start` runs once the buffer has its first knots (e.g. `$run`). Returns the
-        last FLOW once the device has taken them all and, with `drain`, used them all."""
-        payloads = [k.pack() for k in knots]
-        n = len(payloads)
+        last FLOW once the device has taken them all and, with `drain`, used them all.
+        The reader thread sends the next knots the moment a FLOW arrives (no thread hand-off)."""
+        st = _Stream([proto.encode(proto.REF, i & 0xFFFF, k.pack()) for i, k in enumerate(knots)])
         with self._flow_cv:
             self.flow = None
         self._write(proto.encode(proto.REF_RESET, 0))
         flow = self._wait_flow(lambda f: f.next_seq == 0, timeout)
-        sent = 0
-        while True:
-            in_flight = (sent - flow.next_seq) & 0xFFFF  # sent, not yet taken
-            burst = []
-            for _ in range(max(0, flow.free_slots - in_flight)):
-                if sent == n:
-                    break
-                burst.append(proto.encode(proto.REF, sent & 0xFFFF, payloads[sent]))
-                sent += 1
-            if burst:
-                self._write(b"".join(burst))
+        self._stream = st
+        try:
+            self._pump(flow)
             if start is not None:
                 start()
-                start = None
-            taken = sent - ((sent - flow.next_seq) & 0xFFFF)
-            if progress:
-                progress(taken, n)
-            if taken == n and (not drain or flow.free_slots >= self.ref_capacity):
-                return flow
-            seen = flow
-            try:
-                flow = self._wait_flow(lambda f: f is not seen, timeout)
-            except NoAnswer:
-                raise NoAnswer(f"{self.port_name}: the device took no knot for {timeout:.1f} s "
-                               f"({taken} of {n} taken): is it running?") from None
+            n = len(st.frames)
+            while True:
+                taken = st.sent - ((st.sent - flow.next_seq) & 0xFFFF)
+                if progress:
+                    progress(taken, n)
+                if taken == n and (not drain or flow.free_slots >= self.ref_capacity):
+                    return flow
+                seen = flow
+                try:
+                    flow = self._wait_flow(lambda f: f is not seen, timeout)
+                except NoAnswer:
+                    raise NoAnswer(f"{self.port_name}: the device took no knot for {timeout:.1f} s "
+                                   f"({taken} of {n} taken): is it running?") from None
+                if st.error:
+                    raise st.error
+        finally:
+            self._stream = None
+
+    def _pump(self, flow: proto.Flow) -> None:
+        """Sends what the credit of `flow` allows (the reader thread, or stream() at start)."""
+        st = self._stream
+        if st is None:
+            return
+        with st.lock:
+            in_flight = (st.sent - flow.next_seq) & 0xFFFF  # sent, not yet taken
+            end = min(len(st.frames), st.sent + max(0, flow.free_slots - in_flight))
+            if end > st.sent:
+                try:
+                    self._write(b"".join(st.frames[st.sent:end]))
+                except LinkError as err:
+                    st.error = err
+                    return
+                st.sent = end
+
+
+class _Stream:
+    def __init__(self, frames: list[bytes]):
+        self.frames = frames
+        self.sent = 0
+        self.lock = threading.Lock()
+        self.error: LinkError | None = None

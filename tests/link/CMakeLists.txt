@@ -37,7 +37,7 @@ set_target_properties(link_unit_tests PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${EXO
 gtest_discover_tests(link_unit_tests)
 
 # The link on a pseudo-terminal over the fakes, for pc_bridge's tests (tests/pc_bridge/).
-add_executable(link_pty_device pty_device.c)
+add_executable(link_pty_device pty_device.c pty_open.c)
 target_link_libraries(link_pty_device PRIVATE exo_link_faked)
 set_target_properties(link_pty_device PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${EXO_BUILD_ROOT}/tests")
 
@@ -50,7 +50,7 @@ endif()
 
 # The native firmware on the bench rig behind a pty, for the end-to-end tests (tests/link/).
 if(EXISTS "${PROJECT_SOURCE_DIR}/firmware/core/app.c" AND TARGET exo_bench AND TARGET exo_hal_sim)
-  add_executable(link_bench_pty bench_pty.c)
+  add_executable(link_bench_pty bench_pty.c pty_open.c)
   target_link_libraries(link_bench_pty PRIVATE exo_fw exo_hal_sim exo_bench exo_fw m)
   target_compile_options(link_bench_pty PRIVATE -Wall -Wextra)
   set_target_properties(link_bench_pty PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${EXO_BUILD_ROOT}/tests")

@@ -4,19 +4,17 @@
  *
  *   link_bench_pty --pty PATH [--speed X]
  * The world holds the finger still in a slightly flexed pose (gravity on the accelerometers,
- * datasheet-level noise, 2 kPa in the chambers). --speed runs virtual time X times faster than
- * the wall clock (default 1). $EXO_SIM_EEPROM (hal/sim) keeps the EEPROM across runs: a
+ * datasheet-level noise, 2 kPa in the chambers). --speed runs virtual time up to X times faster
+ * than the wall clock (default 1). $EXO_SIM_EEPROM (hal/sim) keeps the EEPROM across runs: a
  * restart is a power cycle. Ends on SIGTERM/SIGINT.
  */
 #define _GNU_SOURCE
 #include <errno.h>
-#include <fcntl.h>
 #include <math.h>
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <termios.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -24,6 +22,7 @@
 #include "core/app.h"
 #include "hal/hal.h"
 #include "hal/sim/sim_backend.h"
+#include "pty_open.h"
 
 static volatile sig_atomic_t quit;
 static void on_signal(int sig) { (void)sig; quit = 1; }
@@ -73,17 +72,21 @@ static void shuttle_uart(bench_backend_t *bb) {
   host.pending_len = (uint16_t)(host.pending_len - took);
 }
 
-/* Keeps virtual time no faster than speed x the wall clock. */
+/* Each tick takes at least its period / speed of wall time. A tick that came late is not made
+ * up for by a burst of fast ones (a loaded machine would then drain the reference buffer
+ * faster than any host refills it): virtual time only ever runs at speed x or slower. */
 static void pace(uint64_t now_us) {
-  const double want_s = (double)now_us * 1e-6 / host.speed;
+  static uint64_t last_us;
+  const double period_s = (double)(now_us - last_us) * 1e-6 / host.speed;
+  last_us = now_us;
   struct timespec t;
   clock_gettime(CLOCK_MONOTONIC, &t);
-  const double have_s = (double)(t.tv_sec - host.t0.tv_sec) + 1e-9 * (double)(t.tv_nsec - host.t0.tv_nsec);
-  if (want_s > have_s) {
-    const double d = want_s - have_s;
-    struct timespec s = {(time_t)d, (long)((d - (double)(time_t)d) * 1e9)};
+  double wait_s = period_s - ((double)(t.tv_sec - host.t0.tv_sec) + 1e-9 * (double)(t.tv_nsec - host.t0.tv_nsec));
+  if (wait_s > 0.0) {
+    struct timespec s = {(time_t)wait_s, (long)((wait_s - (double)(time_t)wait_s) * 1e9)};
     nanosleep(&s, NULL);
   }
+  clock_gettime(CLOCK_MONOTONIC, &host.t0); /* t0: when the last tick ended */
 }
 
 static void world_step(void *user, bench_backend_t *bb, uint64_t now_us, const sim_tick_io_t *io) {
@@ -98,21 +101,6 @@ static void world_step(void *user, bench_backend_t *bb, uint64_t now_us, const s
   }
 }
 
-static int open_pty(const char *link_path) {
-  host.master = posix_openpt(O_RDWR | O_NOCTTY);
-  if (host.master < 0 || grantpt(host.master) != 0 || unlockpt(host.master) != 0) return -1;
-  const char *name = ptsname(host.master);
-  host.slave = open(name, O_RDWR | O_NOCTTY); /* held open: no EIO while no client is there */
-  if (host.slave < 0) return -1;
-  struct termios tio;
-  tcgetattr(host.slave, &tio);
-  cfmakeraw(&tio);
-  tcsetattr(host.slave, TCSANOW, &tio);
-  fcntl(host.master, F_SETFL, fcntl(host.master, F_GETFL) | O_NONBLOCK);
-  unlink(link_path);
-  return symlink(name, link_path);
-}
-
 int main(int argc, char **argv) {
   static bench_backend_t bb;
   host.speed = 1.0;
@@ -125,7 +113,7 @@ int main(int argc, char **argv) {
     fprintf(stderr, "usage: link_bench_pty --pty PATH [--speed X]\n");
     return 2;
   }
-  if (open_pty(host.link) != 0) {
+  if (pty_open(host.link, &host.master, &host.slave) != 0) {
     fprintf(stderr, "link_bench_pty: cannot create a pty at %s: %s\n", host.link, strerror(errno));
     return 1;
   }

@@ -10,16 +10,15 @@
  */
 #define _GNU_SOURCE
 #include <errno.h>
-#include <fcntl.h>
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <termios.h>
 #include <time.h>
 #include <unistd.h>
 
 #include "fakes/fake.h"
+#include "pty_open.h"
 #include "link/link.h"
 
 static volatile sig_atomic_t quit;
@@ -42,23 +41,6 @@ static void save_eeprom(const char *path) {
   fwrite(fake.eeprom, 1, sizeof fake.eeprom, f);
   fclose(f);
   rename(tmp, path);
-}
-
-static int open_pty(const char *link_path, int *slave_out) {
-  int master = posix_openpt(O_RDWR | O_NOCTTY);
-  if (master < 0 || grantpt(master) != 0 || unlockpt(master) != 0) return -1;
-  const char *slave_name = ptsname(master);
-  int slave = open(slave_name, O_RDWR | O_NOCTTY);
-  if (slave < 0) return -1;
-  struct termios tio;
-  tcgetattr(slave, &tio);
-  cfmakeraw(&tio); /* no echo, no line editing: the device sees bytes as sent */
-  tcsetattr(slave, TCSANOW, &tio);
-  fcntl(master, F_SETFL, fcntl(master, F_GETFL) | O_NONBLOCK);
-  unlink(link_path);
-  if (symlink(slave_name, link_path) != 0) return -1;
-  *slave_out = slave;
-  return master;
 }
 
 /* The fake application: RUN consumes one knot per tick (holding the last when dry). */
@@ -97,9 +79,8 @@ int main(int argc, char **argv) {
   const char *eeprom_path = getenv("EXO_SIM_EEPROM");
   fake_reset();
   load_eeprom(eeprom_path);
-  int slave = -1;
-  int master = open_pty(pty, &slave);
-  if (master < 0) {
+  int master = -1, slave = -1;
+  if (pty_open(pty, &master, &slave) != 0) {
     fprintf(stderr, "link_pty_device: cannot create a pty at %s: %s\n", pty, strerror(errno));
     return 1;
   }
