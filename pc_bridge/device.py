@@ -107,12 +107,13 @@ class Device:
     """A connected exo-digit. Use as a context manager; every method is thread-safe."""
 
     def __init__(self, port: str, baud: int = 115200, timeout: float = 2.0,
-                 reconnect_s: float = 10.0, on_text: Callable[[str], None] | None = None,
+                 reconnect_s: float = 10.0, boot_s: float = 2.5, on_text: Callable[[str], None] | None = None,
                  on_telemetry: Callable[[int, proto.Telemetry], None] | None = None):
         self.port_name = port
         self.baud = baud
         self.timeout = timeout
         self.reconnect_s = reconnect_s
+        self.boot_s = boot_s
         self.on_text = on_text
         self.on_telemetry = on_telemetry
         self.info: dict[str, str] = {}
@@ -157,17 +158,24 @@ class Device:
         self._ser = None
 
     def _handshake(self) -> None:
-        self._write(b"\n")  # ends whatever half line the device holds
-        time.sleep(0.05)
-        self._drain_lines()
-        try:
-            lines = self._command_once("$info", self.timeout)
-        except NoAnswer:
-            raise NoAnswer(f"no answer from {self.port_name} at {self.baud} baud: not an exo-digit, "
-                           "wrong baud rate, or the firmware is not running") from None
-        except DeviceError as err:
-            raise Incompatible(f"{self.port_name}: the device does not know $info ({err}): "
-                               "not an exo-digit firmware") from None
+        # Opening a MEGA 2560's USB port resets the board (DTR): its bootloader runs for a moment
+        # before the firmware answers, so ask again until boot_s has passed.
+        deadline = time.monotonic() + self.timeout + self.boot_s
+        while True:
+            self._write(b"\n")  # ends whatever half line the device holds
+            time.sleep(0.05)
+            self._drain_lines()
+            try:
+                lines = self._command_once("$info", min(self.timeout, max(0.1, deadline - time.monotonic())))
+                break
+            except NoAnswer:
+                if time.monotonic() < deadline and not self._port_lost.is_set():
+                    continue
+                raise NoAnswer(f"no answer from {self.port_name} at {self.baud} baud: not an exo-digit, "
+                               "wrong baud rate, or the firmware is not running") from None
+            except DeviceError as err:
+                raise Incompatible(f"{self.port_name}: the device does not know $info ({err}): "
+                                   "not an exo-digit firmware") from None
         info = {}
         for ln in lines:
             m = re.match(r"^\[(\w+):(.*)\]$", ln)

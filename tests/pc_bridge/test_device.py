@@ -28,7 +28,7 @@ def test_silent_device_is_a_clear_error():
     master, slave = pty.openpty()
     try:
         with pytest.raises(NoAnswer, match="no answer"):
-            Device(os.ttyname(slave), timeout=0.3).connect()
+            Device(os.ttyname(slave), timeout=0.3, boot_s=0.5).connect()
     finally:
         os.close(master)
         os.close(slave)
@@ -53,7 +53,7 @@ def test_incompatible_firmware_is_refused():
     th.start()
     try:
         with pytest.raises(Incompatible, match="protocol 99"):
-            Device(os.ttyname(slave), timeout=1.0).connect()
+            Device(os.ttyname(slave), timeout=1.0, boot_s=0.0).connect()
     finally:
         stop.set()
         os.close(slave)
