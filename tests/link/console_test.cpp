@@ -186,6 +186,12 @@ TEST(Eeprom, SaveThenPowerCycleReadsTheSettingsBack) {
   EXPECT_EQ(fake.eeprom_writes, writes);
 }
 
+TEST(Eeprom, AWriteThatDoesNotReadBackIsAnError) {
+  LinkHarness h;
+  fake.eeprom_broken = true;
+  EXPECT_EQ(h.cmd("$save"), "error:8 eeprom\r\n");
+}
+
 TEST(Eeprom, SaveWritesAtMostOneBytePerTick) {
   LinkHarness h;
   h.send("$save\n");

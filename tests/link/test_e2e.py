@@ -53,6 +53,14 @@ def test_every_command(firmware):
         d.command("$zero")
         d.command("$run")
         assert d.status()["state"] == "Run"
+        d._write(b"$kv_x=0.")  # '!' in the middle of a line: acts at once, the line goes on
+        d.realtime("!")
+        wait_state(d, "Idle", 0.5)
+        d.command("25")
+        assert d.get("kv_x").value == 0.25
+        assert error_code(d, "$run") == 6  # stopped: only '~' resumes
+        d.realtime("~")
+        wait_state(d, "Run", 1.0)
         d.realtime("!")
         wait_state(d, "Idle", 1.0)
         d.realtime("~")

@@ -25,6 +25,7 @@ void fake_power_cycle(void) {
 void fake_reset(void) {
   memset(fake.eeprom, 0xFF, sizeof fake.eeprom);
   fake.eeprom_writes = 0;
+  fake.eeprom_broken = false;
   fake_power_cycle();
 }
 
@@ -67,6 +68,7 @@ void hal_eeprom_read(uint16_t addr, void *dst, uint16_t len) {
 }
 
 void hal_eeprom_write(uint16_t addr, const void *src, uint16_t len) {
+  if (fake.eeprom_broken) return;
   for (uint16_t i = 0; i < len; ++i) fake.eeprom[(addr + i) % sizeof fake.eeprom] = ((const uint8_t *)src)[i];
   fake.eeprom_writes += len;
 }

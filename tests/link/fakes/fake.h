@@ -29,6 +29,7 @@ typedef struct {
   /* EEPROM */
   uint8_t eeprom[4096];
   uint32_t eeprom_writes;
+  bool eeprom_broken; /* writes are lost (a worn-out cell) */
   /* app */
   app_status_t status;
   settings_t settings;
