@@ -33,9 +33,8 @@ if(EXISTS "${PROJECT_SOURCE_DIR}/host_sim/bench/bench_bus.h")
 endif()
 
 # avr_exo: the image as a drop-in for build/native/exo on the world's lock-step socket.
-if(TARGET exo_hal_sim AND EXISTS "${PROJECT_SOURCE_DIR}/firmware/hal/sim/backend_socket.c")
-  add_executable(avr_exo avr_exo_main.c avrh_txn.c
-                         "${PROJECT_SOURCE_DIR}/firmware/hal/sim/backend_socket.c")
+if(EXISTS "${PROJECT_SOURCE_DIR}/firmware/hal/sim/lockstep_wire.h")
+  add_executable(avr_exo avr_exo_main.c avrh_lockstep.c)
   target_include_directories(avr_exo PRIVATE "${PROJECT_SOURCE_DIR}/firmware")
   target_link_libraries(avr_exo PRIVATE avrh exo_params)
   target_compile_options(avr_exo PRIVATE -Wall -Wextra -Werror)

@@ -1,63 +1,76 @@
 /*
- * avr_exo: the AVR image in simavr as a drop-in for build/native/exo. It speaks the same
- * lock-step protocol to the simulator's world (hal/sim's socket backend, reused as is): at
- * the start of every control step of the real binary (entry of app_step) it sends the valve
- * duties read from the six PWM pins and the bytes USART0 transmitted, and receives the world's
- * next state: UART bytes (reference stream, console), device register images and faults.
- * Every I2C transaction the firmware makes in a tick is answered from those images.
+ * avr_exo: the AVR image in simavr as a drop-in for build/native/exo: `build/host/hil
+ * --firmware build/host/avr_exo` runs the real binary in the simulator's closed loop. It
+ * speaks the world's lock-step protocol (avrh_lockstep.h) and keeps the world's clock on the
+ * core's: one exchange at the start of every control step of the binary (entry of app_step),
+ * more when a step overran, one every period while no step comes (boot). The world then
+ * advances one control period per exchange, as for the native firmware.
  *
- *   EXO_SIM_SOCKET=/path/to/world.sock avr_exo [ELF] [--map FILE] [--warmup S]
- *                                              [--cycles-json FILE]
- *
- * ELF defaults to $EXO_AVR_ELF, else build/avr/exo.elf. At the end of the run (the world's
- * quit) the cycle budget of the steps after the warm-up (default 2 s: boot and gyro
- * calibration) goes to stderr, and to FILE (or $EXO_AVR_CYCLES_JSON) as JSON.
+ * Started by the world with no arguments; configured by the environment:
+ *   EXO_SIM_SOCKET       the world's socket (required)
+ *   EXO_AVR_ELF          the image (default build/avr/exo.elf)
+ *   EXO_AVR_MAP          the phase map (default host_sim/avr/phases.map of the source tree)
+ *   EXO_AVR_WARMUP_S     seconds left out of the cycle budget (default 2: boot, calibration)
+ *   EXO_AVR_UNTIL_S      the budget covers the steps up to this time (default: the whole run)
+ *   EXO_AVR_CYCLES_JSON  where the cycle budget goes as JSON (default: nowhere)
+ *   EXO_AVR_STEPS_CSV    where every step's cycles by phase go as CSV (default: nowhere)
+ * The cycle budget table goes to stderr (the world's firmware.log) at the end of the run.
  */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include "avrh_lockstep.h"
 #include "avrh_report.h"
-#include "avrh_txn.h"
 #include "exo_params.h"
-#include "hal/sim/backend_socket.h"
-#include "hal/sim/lockstep_wire.h"
 
-#define READ_AHEAD 32            /* bytes: more than any read of the firmware (14) */
-#define STALL_PERIODS 20         /* no step for this many periods: exchange anyway */
 #define DEFAULT_WARMUP_S 2.0
 
 typedef struct {
-  const char *elf, *map, *json;
-  double warmup_s;
+  const char *elf, *map, *json, *steps_csv;
+  double warmup_s, until_s; /* until_s < 0: the end of the run */
 } options_t;
 
-static int usage(void) {
-  fprintf(stderr, "usage: EXO_SIM_SOCKET=PATH avr_exo [ELF] [--map FILE] [--warmup S]"
-                  " [--cycles-json FILE]\n");
-  return 2;
+static const char *env_or(const char *name, const char *fallback) {
+  const char *v = getenv(name);
+  return v && *v ? v : fallback;
 }
 
-static bool parse(int argc, char **argv, options_t *o) {
-  const char *env_elf = getenv("EXO_AVR_ELF");
-  *o = (options_t){env_elf ? env_elf : "build/avr/exo.elf", EXO_AVR_PHASE_MAP,
-                   getenv("EXO_AVR_CYCLES_JSON"), DEFAULT_WARMUP_S};
-  for (int i = 1; i < argc; i++) {
-    bool more = i + 1 < argc;
-    if (strcmp(argv[i], "--map") == 0 && more) {
-      o->map = argv[++i];
-    } else if (strcmp(argv[i], "--cycles-json") == 0 && more) {
-      o->json = argv[++i];
-    } else if (strcmp(argv[i], "--warmup") == 0 && more) {
-      char *end = NULL;
-      o->warmup_s = strtod(argv[++i], &end);
-      if (!end || *end || !(o->warmup_s >= 0.0))
-        return false;
-    } else if (argv[i][0] != '-') {
-      o->elf = argv[i];
-    } else {
-      return false;
-    }
+/* A time in seconds from the environment; false (with a message) when it is not one. */
+static bool env_seconds(const char *name, double *out, char *err, unsigned errlen) {
+  const char *v = env_or(name, NULL);
+  if (!v)
+    return true;
+  char *end = NULL;
+  double s = strtod(v, &end);
+  if (!end || *end || !(s >= 0.0)) {
+    snprintf(err, errlen, "%s must be a number of seconds >= 0, got '%s'", name, v);
+    return false;
+  }
+  *out = s;
+  return true;
+}
+
+static bool options(options_t *o, char *err, unsigned errlen) {
+  o->elf = env_or("EXO_AVR_ELF", "build/avr/exo.elf");
+  o->map = env_or("EXO_AVR_MAP", EXO_AVR_PHASE_MAP);
+  o->json = env_or("EXO_AVR_CYCLES_JSON", NULL);
+  o->steps_csv = env_or("EXO_AVR_STEPS_CSV", NULL);
+  o->warmup_s = DEFAULT_WARMUP_S;
+  o->until_s = -1.0;
+  return env_seconds("EXO_AVR_WARMUP_S", &o->warmup_s, err, errlen) &&
+         env_seconds("EXO_AVR_UNTIL_S", &o->until_s, err, errlen);
+}
+
+/* The cycle budget to stderr and, when asked, to JSON; false when the JSON cannot be written. */
+static bool report(const avrh_machine_t *m, const options_t *o) {
+  avrh_report_t r;
+  avrh_report_make(m, &r);
+  avrh_report_print(&r, stderr);
+  avrh_report_print_hot(m, 12, stderr);
+  if (o->json && !avrh_report_write_json(&r, o->json)) {
+    fprintf(stderr, "avr_exo: cannot write %s\n", o->json);
+    return false;
   }
   return true;
 }
@@ -73,75 +86,98 @@ static uint16_t pwm_freq_hz(const avrh_machine_t *m) {
   return (uint16_t)EXO_VALVES_PWM_FREQ_HZ;
 }
 
-/* One lock-step exchange; false when the world has ended the run. */
-static bool exchange(avrh_machine_t *m, const sim_backend_t *world, uint16_t rate_hz) {
+/* One TICK for one WORLD; false when the run is over (quit, or the world has gone). */
+static bool exchange(avrh_machine_t *m, avrh_lockstep_t *ls, uint16_t rate_hz, bool with_data) {
   static uint8_t tx[LOCKSTEP_MAX_UART], rx[LOCKSTEP_MAX_UART];
-  sim_tick_io_t io;
-  memset(&io, 0, sizeof io);
   uint64_t now = avrh_machine_cycle(m);
+  avrh_ls_tick_t tick = {.pwm_freq_hz = pwm_freq_hz(m), .tick_rate_hz = rate_hz, .uart_tx = tx};
   for (unsigned ch = 0; ch < AVRH_PWM_CHANNELS; ch++)
-    io.pwm_duty[ch] = avrh_pwm_duty(&m->pwm, ch, now);
-  io.pwm_freq_hz = pwm_freq_hz(m);
-  io.tick_rate_hz = rate_hz;
-  io.uart_tx = tx;
-  io.uart_tx_len = (uint16_t)avrh_uart_take(&m->uart, tx, sizeof tx);
+    tick.duty[ch] = avrh_pwm_duty(&m->pwm, ch, now);
+  if (with_data)
+    tick.uart_tx_len = (uint16_t)avrh_uart_take(&m->uart, tx, sizeof tx);
   const avrh_byte_queue_t *q = &m->uart.to_avr;
   uint32_t room = AVRH_UART_QUEUE - (q->head - q->tail);
-  io.uart_rx = rx;
-  io.uart_rx_cap = (uint16_t)(room < sizeof rx ? room : sizeof rx);
-  world->tick(world->ctx, &io);
-  avrh_uart_send(&m->uart, rx, io.uart_rx_len);
-  return !io.quit;
+  tick.uart_rx_cap = (uint16_t)(room < sizeof rx ? room : sizeof rx);
+  avrh_ls_world_t world = {.uart_rx = rx, .uart_rx_cap = tick.uart_rx_cap};
+  char err[128];
+  if (!avrh_lockstep_exchange(ls, &tick, &world, err, sizeof err)) {
+    fprintf(stderr, "avr_exo: %s\n", err);
+    return false;
+  }
+  avrh_uart_send(&m->uart, rx, world.uart_rx_len);
+  return !world.quit;
 }
 
-int main(int argc, char **argv) {
+/* Runs the core in step with the world until the world ends the run; reports the budget at
+ * until_s or at the end. false when the report could not be written. */
+static bool run(avrh_machine_t *m, avrh_lockstep_t *ls, const options_t *o) {
+  const uint16_t rate_hz = (uint16_t)EXO_LOOP_RATE_HZ;
+  const uint64_t period = AVRH_F_CPU / rate_hz, slack = period / 4;
+  const uint64_t warm_end = (uint64_t)(o->warmup_s * AVRH_F_CPU);
+  uint64_t world_cycle = 0; /* the core's cycle the world's clock stands at */
+  bool warm = warm_end == 0, alive = true, reported = false, ok = true;
+  while (alive) {
+    if (!reported && o->until_s >= 0.0 && avrh_machine_time_s(m) >= o->until_s) {
+      ok = report(m, o);
+      reported = true;
+    }
+    bool stepped = avrh_machine_run_to_step(m, world_cycle + period + slack);
+    int state = avrh_machine_state(m);
+    if (state != cpu_Running && state != cpu_Sleeping) {
+      fprintf(stderr, "avr_exo: the core stopped at %.6f s (simavr state %d)\n",
+              avrh_machine_time_s(m), state);
+      break;
+    }
+    if (!warm && avrh_machine_cycle(m) >= warm_end) {
+      avrh_profile_clear_totals(&m->prof);
+      warm = true;
+    }
+    uint64_t behind = avrh_machine_cycle(m) - world_cycle;
+    uint64_t periods = stepped ? (behind + period / 2) / period : 1;
+    for (uint64_t k = 0; alive && k < (periods ? periods : 1); k++) {
+      alive = exchange(m, ls, rate_hz, k == 0);
+      world_cycle += period;
+    }
+  }
+  return reported ? ok : report(m, o);
+}
+
+int main(void) {
   options_t o;
-  if (!parse(argc, argv, &o))
-    return usage();
-  const char *sock = getenv("EXO_SIM_SOCKET");
-  if (!sock || !*sock) {
+  char err[256];
+  if (!options(&o, err, sizeof err)) {
+    fprintf(stderr, "avr_exo: %s\n", err);
+    return 2;
+  }
+  const char *sock = env_or("EXO_SIM_SOCKET", NULL);
+  if (!sock) {
     fprintf(stderr, "avr_exo: EXO_SIM_SOCKET does not name the world's socket\n");
     return 2;
   }
-  const sim_backend_t *world = sim_socket_backend(sock);
-  if (!world)
-    return 1; /* the backend said why */
-  static avrh_txn_t txn;
-  avrh_txn_target_t target = {world->ctx, world->i2c_transfer, NULL, READ_AHEAD};
-  avrh_config_t cfg = {.elf_path = o.elf, .phase_map_path = o.map,
-                       .bus = avrh_txn_bus(&txn, &target)};
-  static avrh_machine_t m;
-  char err[256];
-  if (!avrh_machine_open(&m, &cfg, err, sizeof err)) {
+  static avrh_lockstep_t ls;
+  if (!avrh_lockstep_connect(&ls, sock, err, sizeof err)) {
     fprintf(stderr, "avr_exo: %s\n", err);
     return 1;
   }
-  const uint16_t rate_hz = (uint16_t)EXO_LOOP_RATE_HZ;
-  const uint64_t period = AVRH_F_CPU / rate_hz;
-  const uint64_t warm_end = (uint64_t)(o.warmup_s * AVRH_F_CPU);
-  bool warm = warm_end == 0, alive = true;
-  while (alive) {
-    avrh_machine_run_to_step(&m, avrh_machine_cycle(&m) + STALL_PERIODS * period);
-    if (!warm && avrh_machine_cycle(&m) >= warm_end) {
-      avrh_profile_clear_totals(&m.prof);
-      warm = true;
-    }
-    int state = avrh_machine_state(&m);
-    if (state != cpu_Running && state != cpu_Sleeping) {
-      fprintf(stderr, "avr_exo: the core stopped at %.6f s (simavr state %d)\n",
-              avrh_machine_time_s(&m), state);
-      break;
-    }
-    alive = exchange(&m, world, rate_hz);
+  static const uint64_t no_cycles = 0;
+  avrh_config_t cfg = {.elf_path = o.elf, .phase_map_path = o.map,
+                       .bus = avrh_lockstep_bus(&ls, &no_cycles, AVRH_F_CPU)};
+  static avrh_machine_t m;
+  if (!avrh_machine_open(&m, &cfg, err, sizeof err)) {
+    fprintf(stderr, "avr_exo: %s\n", err);
+    avrh_lockstep_close(&ls);
+    return 1;
   }
-  avrh_report_t r;
-  avrh_report_make(&m, &r);
-  avrh_report_print(&r, stderr);
-  int rc = 0;
-  if (o.json && !avrh_report_write_json(&r, o.json)) {
-    fprintf(stderr, "avr_exo: cannot write %s\n", o.json);
-    rc = 1;
-  }
+  ls.cycle = &m.avr->cycle; /* the bridge's clock is the core's from now on */
+  FILE *steps = o.steps_csv ? fopen(o.steps_csv, "w") : NULL;
+  if (o.steps_csv && !steps)
+    fprintf(stderr, "avr_exo: cannot write %s (steps not logged)\n", o.steps_csv);
+  if (steps)
+    avrh_profile_log_steps(&m.prof, steps);
+  int rc = run(&m, &ls, &o) ? 0 : 1;
+  if (steps)
+    fclose(steps);
   avrh_machine_close(&m);
+  avrh_lockstep_close(&ls);
   return rc;
 }

@@ -88,11 +88,12 @@ static void step_once(avrh_machine_t *m) {
   uint64_t cycles = avr->cycle - before;
   if (!asleep && avr->state == cpu_Sleeping && cycles > SLEEP_CYCLES) {
     /* simavr adds the first stretch of sleep to the SLEEP instruction's own step */
-    avrh_profile_account(&m->prof, pc, false, SLEEP_CYCLES, pc, stack_pointer(avr));
+    avrh_profile_account(&m->prof, pc, false, SLEEP_CYCLES, pc, stack_pointer(avr),
+                         before + SLEEP_CYCLES);
     cycles -= SLEEP_CYCLES;
     asleep = true;
   }
-  avrh_profile_account(&m->prof, pc, asleep, cycles, avr->pc, stack_pointer(avr));
+  avrh_profile_account(&m->prof, pc, asleep, cycles, avr->pc, stack_pointer(avr), avr->cycle);
 }
 
 bool avrh_machine_run_until(avrh_machine_t *m, uint64_t cycle) {

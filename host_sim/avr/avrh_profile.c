@@ -143,8 +143,25 @@ uint64_t avrh_phase_busy(const avrh_phase_cycles_t *c) {
   return sum;
 }
 
+static void log_step(const avrh_profile_t *p) {
+  fprintf(p->steps_csv, "%.6f", (double)p->step_start_cycle / 16e6);
+  for (int i = 0; i < AVRH_PHASE_COUNT; i++)
+    fprintf(p->steps_csv, ",%llu", (unsigned long long)p->current.cycles[i]);
+  fprintf(p->steps_csv, ",%llu\n", (unsigned long long)p->current.idle);
+}
+
+void avrh_profile_log_steps(avrh_profile_t *p, FILE *f) {
+  p->steps_csv = f;
+  fprintf(f, "t_s");
+  for (int i = 0; i < AVRH_PHASE_COUNT; i++)
+    fprintf(f, ",%s", phase_names[i]);
+  fprintf(f, ",idle\n");
+}
+
 static void close_step(avrh_profile_t *p) {
   avrh_profile_totals_t *t = &p->totals;
+  if (p->steps_csv)
+    log_step(p);
   uint64_t busy = avrh_phase_busy(&p->current);
   for (int i = 0; i < AVRH_PHASE_COUNT; i++) {
     t->sum.cycles[i] += p->current.cycles[i];
@@ -183,7 +200,7 @@ static void track_frames(avrh_profile_t *p, uint32_t pc, uint16_t sp) {
 }
 
 void avrh_profile_account(avrh_profile_t *p, uint32_t pc_before, bool asleep, uint64_t cycles,
-                          uint32_t pc_after, uint16_t sp_after) {
+                          uint32_t pc_after, uint16_t sp_after, uint64_t now_cycle) {
   if (asleep) {
     p->current.idle += cycles;
   } else {
@@ -205,6 +222,7 @@ void avrh_profile_account(avrh_profile_t *p, uint32_t pc_before, bool asleep, ui
     else
       memset(&p->current, 0, sizeof p->current); /* boot is not a step */
     p->step_index++;
+    p->step_start_cycle = now_cycle;
   }
   track_frames(p, pc_after, sp_after);
 }

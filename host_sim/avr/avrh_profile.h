@@ -16,6 +16,7 @@
 
 #include <stdbool.h>
 #include <stdint.h>
+#include <stdio.h>
 
 #include "avrh_elf.h"
 
@@ -63,6 +64,8 @@ typedef struct {
   avrh_phase_cycles_t current;  /* the step in progress */
   avrh_profile_totals_t totals;
   uint16_t min_sp;              /* lowest SP seen (cross-check of the painted stack) */
+  FILE *steps_csv;              /* when set: one row per completed step */
+  uint64_t step_start_cycle;
   uint32_t mapped_funcs;
 } avrh_profile_t;
 
@@ -78,7 +81,9 @@ void avrh_profile_free(avrh_profile_t *p);
 /* One simulator step: `cycles` elapsed with the PC at pc_before (byte address), asleep or
  * not; then the core is at pc_after with stack pointer sp_after. */
 void avrh_profile_account(avrh_profile_t *p, uint32_t pc_before, bool asleep, uint64_t cycles,
-                          uint32_t pc_after, uint16_t sp_after);
+                          uint32_t pc_after, uint16_t sp_after, uint64_t now_cycle);
+/* Writes every completed step to f as CSV (header now): start time, cycles by phase, idle. */
+void avrh_profile_log_steps(avrh_profile_t *p, FILE *f);
 /* Drops the totals so far (boot and warm-up), keeps the step in progress. */
 void avrh_profile_clear_totals(avrh_profile_t *p);
 /* Self cycles (PC inside the function) of a function since the last clear. */
