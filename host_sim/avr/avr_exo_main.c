@@ -14,6 +14,8 @@
  *   EXO_AVR_UNTIL_S      the budget covers the steps up to this time (default: the whole run)
  *   EXO_AVR_CYCLES_JSON  where the cycle budget goes as JSON (default: nowhere)
  *   EXO_AVR_STEPS_CSV    where every step's cycles by phase go as CSV (default: nowhere)
+ *   EXO_AVR_COUNT        "control" (default): the budget counts the steps in which the control
+ *                        law ran (RUN); "all": every step (boot, IDLE and FAULT too)
  * The cycle budget table goes to stderr (the world's firmware.log) at the end of the run.
  */
 #include <stdio.h>
@@ -28,6 +30,7 @@
 
 typedef struct {
   const char *elf, *map, *json, *steps_csv;
+  bool control_steps_only;
   double warmup_s, until_s; /* until_s < 0: the end of the run */
 } options_t;
 
@@ -58,6 +61,12 @@ static bool options(options_t *o, char *err, unsigned errlen) {
   o->steps_csv = env_or("EXO_AVR_STEPS_CSV", NULL);
   o->warmup_s = DEFAULT_WARMUP_S;
   o->until_s = -1.0;
+  const char *count = env_or("EXO_AVR_COUNT", "control");
+  o->control_steps_only = strcmp(count, "control") == 0;
+  if (!o->control_steps_only && strcmp(count, "all") != 0) {
+    snprintf(err, errlen, "EXO_AVR_COUNT must be 'control' or 'all', got '%s'", count);
+    return false;
+  }
   return env_seconds("EXO_AVR_WARMUP_S", &o->warmup_s, err, errlen) &&
          env_seconds("EXO_AVR_UNTIL_S", &o->until_s, err, errlen);
 }
@@ -169,6 +178,8 @@ int main(void) {
     return 1;
   }
   ls.cycle = &m.avr->cycle; /* the bridge's clock is the core's from now on */
+  if (o.control_steps_only)
+    m.prof.count_only_with = AVRH_PHASE_CONTROL;
   FILE *steps = o.steps_csv ? fopen(o.steps_csv, "w") : NULL;
   if (o.steps_csv && !steps)
     fprintf(stderr, "avr_exo: cannot write %s (steps not logged)\n", o.steps_csv);

@@ -125,6 +125,7 @@ bool avrh_profile_init(avrh_profile_t *p, const avrh_elf_t *elf, uint32_t flash_
   p->frames[0].phase = AVRH_PHASE_OTHER;
   p->depth = 1;
   p->min_sp = ramend;
+  p->count_only_with = -1;
   return true;
 }
 
@@ -162,6 +163,11 @@ static void close_step(avrh_profile_t *p) {
   avrh_profile_totals_t *t = &p->totals;
   if (p->steps_csv)
     log_step(p);
+  if (p->count_only_with >= 0 && p->current.cycles[p->count_only_with] == 0) {
+    p->steps_left_out++;
+    memset(&p->current, 0, sizeof p->current);
+    return;
+  }
   uint64_t busy = avrh_phase_busy(&p->current);
   for (int i = 0; i < AVRH_PHASE_COUNT; i++) {
     t->sum.cycles[i] += p->current.cycles[i];
@@ -229,6 +235,7 @@ void avrh_profile_account(avrh_profile_t *p, uint32_t pc_before, bool asleep, ui
 
 void avrh_profile_clear_totals(avrh_profile_t *p) {
   memset(&p->totals, 0, sizeof p->totals);
+  p->steps_left_out = 0;
   memset(p->word_cycles, 0, p->words * sizeof *p->word_cycles);
   memset(p->owner_cycles, 0, p->words * sizeof *p->owner_cycles);
 }

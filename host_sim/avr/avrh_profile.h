@@ -65,6 +65,8 @@ typedef struct {
   avrh_profile_totals_t totals;
   uint16_t min_sp;              /* lowest SP seen (cross-check of the painted stack) */
   FILE *steps_csv;              /* when set: one row per completed step */
+  int count_only_with;          /* a phase: only steps in which it ran count; -1: all steps */
+  uint64_t steps_left_out;      /* completed steps that did not count */
   uint64_t step_start_cycle;
   uint32_t mapped_funcs;
 } avrh_profile_t;

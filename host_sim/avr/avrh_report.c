@@ -9,6 +9,8 @@ void avrh_report_make(const avrh_machine_t *m, avrh_report_t *r) {
   const avrh_profile_totals_t *t = &m->prof.totals;
   *r = (avrh_report_t){0};
   r->steps = t->steps;
+  r->steps_left_out = m->prof.steps_left_out;
+  r->steps_counted = m->prof.count_only_with == AVRH_PHASE_CONTROL ? "with control" : "all";
   double n = t->steps ? (double)t->steps : 1.0;
   for (int i = 0; i < AVRH_PHASE_COUNT; i++) {
     r->cycles_per_step[i] = (double)t->sum.cycles[i] / n;
@@ -29,8 +31,10 @@ void avrh_report_make(const avrh_machine_t *m, avrh_report_t *r) {
 
 void avrh_report_print(const avrh_report_t *r, FILE *out) {
   double period = r->busy_per_step + r->idle_per_step;
-  fprintf(out, "AVR cycle budget (ATmega2560 @ 16 MHz, %llu steps at %.1f Hz)\n",
-          (unsigned long long)r->steps, r->rate_hz);
+  fprintf(out, "AVR cycle budget (ATmega2560 @ 16 MHz, %llu steps (%s; %llu others left out)"
+               " at %.1f Hz)\n",
+          (unsigned long long)r->steps, r->steps_counted,
+          (unsigned long long)r->steps_left_out, r->rate_hz);
   fprintf(out, "| phase | mean cycles/step | us/step | share of period | max in a step |"
                " in the worst step |\n|---|---|---|---|---|---|\n");
   for (int i = 0; i < AVRH_PHASE_COUNT; i++)
@@ -57,8 +61,10 @@ bool avrh_report_write_json(const avrh_report_t *r, const char *path) {
   FILE *f = fopen(path, "w");
   if (!f)
     return false;
-  fprintf(f, "{\n  \"rate_hz\": %.3f,\n  \"steps\": %llu,\n  \"cycles_per_step\": {", r->rate_hz,
-          (unsigned long long)r->steps);
+  fprintf(f, "{\n  \"rate_hz\": %.3f,\n  \"steps\": %llu,\n  \"steps_counted\": \"%s\",\n"
+             "  \"steps_left_out\": %llu,\n  \"cycles_per_step\": {",
+          r->rate_hz, (unsigned long long)r->steps, r->steps_counted,
+          (unsigned long long)r->steps_left_out);
   for (int i = 0; i < AVRH_PHASE_COUNT; i++)
     fprintf(f, "%s\"%s\": %.1f", i ? ", " : "", avrh_phase_name((avrh_phase_t)i),
             r->cycles_per_step[i]);

@@ -17,6 +17,8 @@ extern "C" {
 typedef struct {
   double rate_hz;                                /* measured: steps per second of CPU time */
   uint64_t steps;
+  uint64_t steps_left_out;                       /* steps without the required phase */
+  const char *steps_counted;                     /* "all" or "with <phase>" */
   double cycles_per_step[AVRH_PHASE_COUNT];      /* mean over the steps */
   double busy_per_step;                          /* sum of the above */
   double idle_per_step;
