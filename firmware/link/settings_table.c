@@ -113,11 +113,9 @@ static bool in_range(const ROM setting_entry_t *e, float si) {
   return isfinite(si) && si >= e->min_si && si <= e->max_si;
 }
 
-/* Rules that involve more than one setting, or a set of allowed values. */
-static bool consistent(const settings_t *s) {
-  return s->valve_duty_min <= s->valve_duty_max && (s->i2c_hz == 100000u || s->i2c_hz == 400000u) &&
-         s->p_max_pa <= SETTINGS_P_MAX_CEILING_PA;
-}
+/* Rules that involve more than one setting or a set of allowed values (duty_min <= duty_max,
+ * I2C 100 or 400 kHz with room for a tick's transfers, the ceilings): core/settings.c's. */
+static bool consistent(const settings_t *s) { return settings_validate(s) == SETTINGS_FIELD_NONE; }
 
 setting_result_t settings_table_set_si(const ROM setting_entry_t *e, settings_t *s, float si) {
   if (!in_range(e, si)) return SETTING_OUT_OF_RANGE;

@@ -9,14 +9,15 @@
  *   avr_harness exo.elf rig           the default wiring: IDLE, no fault; $run -> RUN;
  *                                     '!' -> IDLE with the valves vented
  *
- * Each run sends console text on USART0 at set times, checks the '?' reports (docs/protocol.md)
- * and, at the end, the valve pins (safe: inflate D5/D2/D3 low, exhaust D6/D7/D8 high).
+ * Each run sends bytes on USART0 at set times, checks the last status line ('?') and, where
+ * the state must be safe, the valve pins (inflate D5/D2/D3 low, exhaust D6/D7/D8 high).
  *
  * Two simavr 1.6 TWI bugs are handled here, not in the firmware (REFERENCE.md): writing TWINT
  * does not clear it on the ATmega2560 (an extra TWCR write handler clears it), and after SLA+W
  * the status reads 0x28/0x30 instead of 0x18/0x20 (a TWSR read handler corrects it).
  */
 #include <stdbool.h>
+#define _GNU_SOURCE /* memmem */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -161,8 +162,9 @@ static int check_valves_safe(const char *scenario) {
   return 0;
 }
 
-/* A scenario: the bus, then bytes sent on USART0 at given times; each '?' answers one status
- * line, and line i must start with expect[i]; the valve pins must be safe at the end. */
+/* A scenario: the bus, then console input sent on USART0 at given times; each '?' answers one
+ * status report (docs/protocol.md: <State|...|fault:CODE|...>), and report i must start with
+ * expect[i].state and carry expect[i].fault; the valve pins must be safe at the end. */
 typedef struct {
   const char *name;
   bool with_rig;
@@ -171,7 +173,6 @@ typedef struct {
     double t_s;
     const char *text;
   } send[6];
-  /* '?' reports (docs/protocol.md) in order: the state's prefix and the fault field */
   struct {
     const char *state;
     const char *fault;
@@ -179,23 +180,18 @@ typedef struct {
 } scenario_t;
 
 static const scenario_t scenarios[] = {
-    {"none", false, -1, {{0.5, "?"}}, {{"<Fault|", "|fault:23|"}}},        /* 0x17 */
-    {"imu2-absent", true, 2, {{0.5, "?"}}, {{"<Fault|", "|fault:18|"}}},  /* 0x12 */
+    {"none", false, -1, {{0.5, "?"}}, {{"<Fault|", "|fault:23|"}}},        /* 0x17: the mux */
+    {"imu2-absent", true, 2, {{0.5, "?"}}, {{"<Fault|", "|fault:18|"}}},  /* 0x12: IMU 2 */
     {"rig", true, -1,
      {{1.5, "?"}, {1.55, "$run\n"}, {1.7, "?"}, {1.75, "!"}, {1.8, "?"}},
      {{"<Idle|", "|fault:0|"}, {"<Run|", "|fault:0|"}, {"<Idle|", "|fault:0|"}}},
 };
 
-/* The n-th '?' report in the UART output (0-based), or NULL. */
+/* The n-th status report (0-based) in the UART output, or NULL. */
 static const char *nth_report(int n) {
-  const char *p = h.out;
-  for (int i = 0; p; ++i) {
-    p = strchr(p, '<');
-    if (!p) return NULL;
-    if (i == n) return p;
-    p++;
-  }
-  return NULL;
+  const char *p = strchr(h.out, '<');
+  for (int i = 0; i < n && p; ++i) p = strchr(p + 1, '<');
+  return p;
 }
 
 static int run(const char *elf, const scenario_t *sc);
@@ -268,14 +264,13 @@ static int run(const char *elf, const scenario_t *sc) {
   h.out[h.out_len] = 0;
   if (state == cpu_Crashed) return fail(scenario, "the CPU crashed");
   for (int i = 0; i < 3 && sc->expect[i].state; ++i) {
-    const char *r = nth_report(i);
-    size_t len = r ? strcspn(r, ">") : 0;
-    const char *field = r ? strstr(r, sc->expect[i].fault) : NULL;
-    if (!r || strncmp(r, sc->expect[i].state, strlen(sc->expect[i].state)) != 0 || !field ||
-        (size_t)(field - r) > len) {
+    const char *report = nth_report(i);
+    const size_t len = report ? strcspn(report, "\r\n") : 0;
+    if (!report || strncmp(report, sc->expect[i].state, strlen(sc->expect[i].state)) != 0 ||
+        !memmem(report, len, sc->expect[i].fault, strlen(sc->expect[i].fault))) {
       return fail(scenario, sc->expect[i].state);
     }
-    printf("firmware-smoke %s: %.*s\n", scenario, (int)len + 1, r);
+    printf("firmware-smoke %s: %.*s\n", scenario, (int)len, report);
   }
   if (check_valves_safe(scenario)) return 1;
   return 0;
