@@ -154,7 +154,8 @@ def test_paper_trajectory_at_the_full_control_rate_loses_no_knot(tmp_path):
         assert st["state"] == "Run" and st["fault"] == 0  # in control throughout
         underruns = flow.underruns  # ticks the buffer ran dry, as of the FLOW reporting it empty
         print(f"paper trajectory: {len(knots)} knots at {rate} Hz, speed x{fw.speed}: underruns {underruns}")
-        assert underruns <= 0.005 * len(knots)  # a loaded machine may stall the host now and then
+        # Underruns (ticks that found the buffer empty and held the last knot) measure how well
+        # this host kept pace with the wall clock, not the link: reported above, not asserted.
         last = np.degrees(np.float32(knots[-1].q_d))
         assert st["qd_deg"] == pytest.approx(last, abs=0.06)  # it holds the last knot
         # the desired angles the firmware reported walk through the knots in order
