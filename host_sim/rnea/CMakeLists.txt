@@ -9,7 +9,7 @@ if(NOT TARGET tinyxml2::tinyxml2)
 endif()
 
 add_library(exo_rnea STATIC
-  model.cpp serial.cpp batch.cpp scan.cpp urdf.cpp soft_digit.cpp knots_csv.cpp joint_samples.cpp)
+  model.cpp serial.cpp batch.cpp scan.cpp urdf.cpp soft_digit.cpp knots_csv.cpp joint_samples.cpp serial_soa.cpp)
 target_include_directories(exo_rnea PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
 target_link_libraries(exo_rnea PUBLIC Eigen3::Eigen Threads::Threads exo_common
                       PRIVATE tinyxml2::tinyxml2)

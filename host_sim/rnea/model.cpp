@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "serial_soa.hpp"
+
 namespace exo::rnea {
 namespace {
 
@@ -175,6 +177,7 @@ Model::Model(std::vector<JointSpec> joints, std::string base_link)
     names_.push_back(moving[i].name);
   }
   planar_ = detect_planar(moving, R_tree, p_tree, bodies);
+  soa_ = std::make_shared<const SoaChain>(*this);
 }
 
 }  // namespace exo::rnea

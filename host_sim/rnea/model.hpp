@@ -9,6 +9,7 @@
 #pragma once
 
 #include <Eigen/Dense>
+#include <memory>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -63,6 +64,8 @@ struct PlanarJoint {
   double Izz;           // rotational inertia about the joint axis
 };
 
+struct SoaChain;  // serial_soa.hpp
+
 struct PlanarChain {
   std::vector<PlanarJoint> joints;
   std::vector<double> angle0, sign;  // the same per joint, as arrays for SIMD
@@ -82,6 +85,7 @@ class Model {
   const std::optional<PlanarChain>& planar() const { return planar_; }
   bool is_planar() const { return planar_.has_value(); }
   const std::vector<std::string>& joint_names() const { return names_; }
+  const SoaChain& soa() const { return *soa_; }
 
   Eigen::Vector3d gravity{0.0, -9.81, 0.0};  // m/s^2 in the base frame
 
@@ -91,6 +95,7 @@ class Model {
   std::vector<KernelJoint> kernel_;
   std::vector<std::string> names_;
   std::optional<PlanarChain> planar_;
+  std::shared_ptr<const SoaChain> soa_;  // the kernel joints as arrays, for one-knot SIMD
 };
 
 // The chain's total rotation R(q) and origin p(q) of joint i in its parent, as Eigen types

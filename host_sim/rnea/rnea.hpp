@@ -14,12 +14,14 @@
 #include "model.hpp"
 #include "planar_kernel.hpp"
 #include "serial_kernel.hpp"
+#include "serial_soa.hpp"
 
 namespace exo::rnea {
 
 struct Data {
   explicit Data(const Model& model);
   SerialScratch<double> serial;
+  SoaScratch soa;
   PlanarScratch<double> planar;
   Eigen::VectorXd tau;
 };

@@ -33,13 +33,14 @@ void split_columns(int pt, int threads, Body body) {
 
 Data::Data(const Model& model) : tau(model.nv()) {
   serial.resize(model.nv());
+  soa.resize(model.nv());
   planar.resize(model.nv());
 }
 
 const Eigen::VectorXd& rnea(const Model& model, Data& data, const Eigen::VectorXd& q,
                             const Eigen::VectorXd& v, const Eigen::VectorXd& a) {
   check_knot(model, q, v, a);
-  rnea_serial_kernel<double>(model, data.serial, q.data(), v.data(), a.data(), data.tau.data());
+  rnea_soa_kernel(model.soa(), model.gravity, data.soa, q.data(), v.data(), a.data(), data.tau.data());
   return data.tau;
 }
 
@@ -72,11 +73,11 @@ const char* algo_name(Algo algo) {
 
 void rnea_serial_range(const Model& model, const Eigen::MatrixXd& Q, const Eigen::MatrixXd& V,
                        const Eigen::MatrixXd& A, Eigen::MatrixXd& Tau, int first, int last) {
-  SerialScratch<double> ws;
+  SoaScratch ws;
   ws.resize(model.nv());
   for (int k = first; k < last; ++k)
-    rnea_serial_kernel<double>(model, ws, Q.col(k).data(), V.col(k).data(), A.col(k).data(),
-                               Tau.col(k).data());
+    rnea_soa_kernel(model.soa(), model.gravity, ws, Q.col(k).data(), V.col(k).data(), A.col(k).data(),
+                    Tau.col(k).data());
 }
 
 void rnea_knots(const Model& model, Algo algo, const Eigen::MatrixXd& Q, const Eigen::MatrixXd& V,

@@ -43,15 +43,21 @@ inline Pose<S> joint_pose(const KernelJoint& k, const S& q, const S& s, const S&
   return x;
 }
 
-// The body's own force f = I a + v x* (I v), with I given about the frame origin.
+// The body's own force f = I a + v x* (I v), with I = (mass, h = m c, Ibar about the origin);
+// T is double (one body for all lanes) or S itself (a different body per lane).
+template <class S, class T>
+inline Force<S> body_force_of(const T& mass, const V3<T>& h_, const M3<T>& Ibar, const Motion<S>& v,
+                              const Motion<S>& a) {
+  const V3<S> h{S(h_.x), S(h_.y), S(h_.z)};
+  const V3<S> L = mul(Ibar, v.w) + cross(h, v.v);
+  const V3<S> P = mass * v.v - cross(h, v.w);
+  const V3<S> La = mul(Ibar, a.w) + cross(h, a.v);
+  const V3<S> Pa = mass * a.v - cross(h, a.w);
+  return {La + cross(v.w, L) + cross(v.v, P), Pa + cross(v.w, P)};
+}
 template <class S>
 inline Force<S> body_force(const KernelJoint& k, const Motion<S>& v, const Motion<S>& a) {
-  const V3<S> h = lift<S>(k.h);
-  const V3<S> L = mul(k.Ibar, v.w) + cross(h, v.v);
-  const V3<S> P = k.mass * v.v - cross(h, v.w);
-  const V3<S> La = mul(k.Ibar, a.w) + cross(h, a.v);
-  const V3<S> Pa = k.mass * a.v - cross(h, a.w);
-  return {La + cross(v.w, L) + cross(v.v, P), Pa + cross(v.w, P)};
+  return body_force_of(k.mass, k.h, k.Ibar, v, a);
 }
 
 // q, qd, qdd, tau: element i at [i * stride] (stride 1 for one knot).
