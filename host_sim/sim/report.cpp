@@ -103,6 +103,7 @@ void write_summary_json(const RunResult& r, const Rmse& e, const std::string& pa
   f << "  \"wall_s\": " << num(r.wall_s, 3) << ",\n";
   f << "  \"ticks\": " << r.ticks << ",\n";
   f << "  \"final_state\": \"" << state_name(r.final_state) << "\",\n";
+  f << "  \"final_fault_code\": " << (r.rows.empty() ? 0 : r.rows.back().fault) << ",\n";
   f << "  \"faults\": [";
   for (size_t i = 0; i < r.faults.size(); ++i) {
     const FaultOutcome& o = r.faults[i];
@@ -120,8 +121,12 @@ void write_summary_json(const RunResult& r, const Rmse& e, const std::string& pa
 
 void print_table(const RunResult& r, const Rmse& e, std::ostream& out) {
   auto row = [&](const std::string& name, double m, double p, double d, double x, double y) {
-    out << std::left << std::setw(30) << name << std::right << std::fixed << std::setprecision(2)
-        << std::setw(8) << m << std::setw(8) << p << std::setw(8) << d << std::setw(10) << x
+    out << std::left << std::setw(30) << name << std::right << std::fixed << std::setprecision(2);
+    if (!std::isfinite(m)) {  // never in RUN on the trajectory
+      out << "   n/a: no RUN sample on the trajectory (final state " << state_name(r.final_state) << ")\n";
+      return;
+    }
+    out << std::setw(8) << m << std::setw(8) << p << std::setw(8) << d << std::setw(10) << x
         << std::setw(10) << y << "\n";
   };
   out << "\nTracking RMSE on '" << r.trajectory_name << "' (" << r.duration_s << " s, law "
