@@ -107,12 +107,13 @@ class Device:
     """A connected exo-digit. Use as a context manager; every method is thread-safe."""
 
     def __init__(self, port: str, baud: int = 115200, timeout: float = 2.0,
-                 reconnect_s: float = 10.0, on_text: Callable[[str], None] | None = None,
+                 reconnect_s: float = 10.0, boot_s: float = 2.5, on_text: Callable[[str], None] | None = None,
                  on_telemetry: Callable[[int, proto.Telemetry], None] | None = None):
         self.port_name = port
         self.baud = baud
         self.timeout = timeout
         self.reconnect_s = reconnect_s
+        self.boot_s = boot_s
         self.on_text = on_text
         self.on_telemetry = on_telemetry
         self.info: dict[str, str] = {}
@@ -127,6 +128,7 @@ class Device:
         self._ser: serial.Serial | None = None
         self._reader: threading.Thread | None = None
         self._last_tel_seq: int | None = None
+        self._stream: _Stream | None = None
 
     # ---- connection ---------------------------------------------------------------------
     def __enter__(self) -> "Device":
@@ -156,17 +158,24 @@ class Device:
         self._ser = None
 
     def _handshake(self) -> None:
-        self._write(b"\n")  # ends whatever half line the device holds
-        time.sleep(0.05)
-        self._drain_lines()
-        try:
-            lines = self._command_once("$info", self.timeout)
-        except NoAnswer:
-            raise NoAnswer(f"no answer from {self.port_name} at {self.baud} baud: not an exo-digit, "
-                           "wrong baud rate, or the firmware is not running") from None
-        except DeviceError as err:
-            raise Incompatible(f"{self.port_name}: the device does not know $info ({err}): "
-                               "not an exo-digit firmware") from None
+        # Opening a MEGA 2560's USB port resets the board (DTR): its bootloader runs for a moment
+        # before the firmware answers, so ask again until boot_s has passed.
+        deadline = time.monotonic() + self.timeout + self.boot_s
+        while True:
+            self._write(b"\n")  # ends whatever half line the device holds
+            time.sleep(0.05)
+            self._drain_lines()
+            try:
+                lines = self._command_once("$info", min(self.timeout, max(0.1, deadline - time.monotonic())))
+                break
+            except NoAnswer:
+                if time.monotonic() < deadline and not self._port_lost.is_set():
+                    continue
+                raise NoAnswer(f"no answer from {self.port_name} at {self.baud} baud: not an exo-digit, "
+                               "wrong baud rate, or the firmware is not running") from None
+            except DeviceError as err:
+                raise Incompatible(f"{self.port_name}: the device does not know $info ({err}): "
+                                   "not an exo-digit firmware") from None
         info = {}
         for ln in lines:
             m = re.match(r"^\[(\w+):(.*)\]$", ln)
@@ -222,6 +231,7 @@ class Device:
     def _frame(self, fr: proto.Frame) -> None:
         msg = proto.parse_payload(fr)
         if isinstance(msg, proto.Flow):
+            self._pump(msg)
             with self._flow_cv:
                 self.flow = msg
                 self._flow_cv.notify_all()
@@ -349,35 +359,56 @@ class Device:
                drain: bool = True) -> proto.Flow:
         """Sends every knot under the device's credit (docs/protocol.md, "Reference flow
         control"); `start` runs once the buffer has its first knots (e.g. `$run`). Returns the
-        last FLOW once the device has taken them all and, with `drain`, used them all."""
-        payloads = [k.pack() for k in knots]
-        n = len(payloads)
+        last FLOW once the device has taken them all and, with `drain`, used them all.
+        The reader thread sends the next knots the moment a FLOW arrives (no thread hand-off)."""
+        st = _Stream([proto.encode(proto.REF, i & 0xFFFF, k.pack()) for i, k in enumerate(knots)])
         with self._flow_cv:
             self.flow = None
         self._write(proto.encode(proto.REF_RESET, 0))
         flow = self._wait_flow(lambda f: f.next_seq == 0, timeout)
-        sent = 0
-        while True:
-            in_flight = (sent - flow.next_seq) & 0xFFFF  # sent, not yet taken
-            burst = []
-            for _ in range(max(0, flow.free_slots - in_flight)):
-                if sent == n:
-                    break
-                burst.append(proto.encode(proto.REF, sent & 0xFFFF, payloads[sent]))
-                sent += 1
-            if burst:
-                self._write(b"".join(burst))
+        self._stream = st
+        try:
+            self._pump(flow)
             if start is not None:
                 start()
-                start = None
-            taken = sent - ((sent - flow.next_seq) & 0xFFFF)
-            if progress:
-                progress(taken, n)
-            if taken == n and (not drain or flow.free_slots >= self.ref_capacity):
-                return flow
-            seen = flow
-            try:
-                flow = self._wait_flow(lambda f: f is not seen, timeout)
-            except NoAnswer:
-                raise NoAnswer(f"{self.port_name}: the device took no knot for {timeout:.1f} s "
-                               f"({taken} of {n} taken): is it running?") from None
+            n = len(st.frames)
+            while True:
+                taken = st.sent - ((st.sent - flow.next_seq) & 0xFFFF)
+                if progress:
+                    progress(taken, n)
+                if taken == n and (not drain or flow.free_slots >= self.ref_capacity):
+                    return flow
+                seen = flow
+                try:
+                    flow = self._wait_flow(lambda f: f is not seen, timeout)
+                except NoAnswer:
+                    raise NoAnswer(f"{self.port_name}: the device took no knot for {timeout:.1f} s "
+                                   f"({taken} of {n} taken): is it running?") from None
+                if st.error:
+                    raise st.error
+        finally:
+            self._stream = None
+
+    def _pump(self, flow: proto.Flow) -> None:
+        """Sends what the credit of `flow` allows (the reader thread, or stream() at start)."""
+        st = self._stream
+        if st is None:
+            return
+        with st.lock:
+            in_flight = (st.sent - flow.next_seq) & 0xFFFF  # sent, not yet taken
+            end = min(len(st.frames), st.sent + max(0, flow.free_slots - in_flight))
+            if end > st.sent:
+                try:
+                    self._write(b"".join(st.frames[st.sent:end]))
+                except LinkError as err:
+                    st.error = err
+                    return
+                st.sent = end
+
+
+class _Stream:
+    def __init__(self, frames: list[bytes]):
+        self.frames = frames
+        self.sent = 0
+        self.lock = threading.Lock()
+        self.error: LinkError | None = None

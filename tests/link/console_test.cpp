@@ -57,6 +57,7 @@ TEST(Console, OutOfRangeKeepsTheOldValueAndTheCeilingCannotBeRaised) {
   EXPECT_EQ(h.cmd("$kv_x=-0.1"), "error:4 out of range\r\n");
   EXPECT_EQ(h.cmd("$loop_rate_hz=100.5"), "error:4 out of range\r\n");
   EXPECT_EQ(h.cmd("$i2c_hz=250000"), "error:9 invalid\r\n");
+  EXPECT_EQ(h.cmd("$loop_rate_hz=500"), "error:9 invalid\r\n");  // the I2C bus cannot keep up
   EXPECT_TRUE(same(before, fake.settings));
   EXPECT_EQ(h.cmd("$valve_duty_max=0.5"), "ok\r\n");
   EXPECT_EQ(h.cmd("$valve_duty_min=0.6"), "error:9 invalid\r\n");  // above duty_max
@@ -183,6 +184,12 @@ TEST(Eeprom, SaveThenPowerCycleReadsTheSettingsBack) {
   const uint32_t writes = fake.eeprom_writes;
   EXPECT_EQ(h2.cmd("$save"), "ok\r\n");
   EXPECT_EQ(fake.eeprom_writes, writes);
+}
+
+TEST(Eeprom, AWriteThatDoesNotReadBackIsAnError) {
+  LinkHarness h;
+  fake.eeprom_broken = true;
+  EXPECT_EQ(h.cmd("$save"), "error:8 eeprom\r\n");
 }
 
 TEST(Eeprom, SaveWritesAtMostOneBytePerTick) {
