@@ -9,7 +9,7 @@
  * Fixed buffers only; a vanished world ends the run (quit), it never hangs the firmware.
  */
 #define _POSIX_C_SOURCE 200809L
-#include "hal/sim/backend_socket.h"
+#include "hal/sim/sim_backend.h"
 
 #include <errno.h>
 #include <stdio.h>
@@ -101,12 +101,12 @@ static long recv_msg(uint8_t want_type) {
 /* Parses a WORLD message; UART bytes go to rx (up to cap). false on a malformed message. */
 static bool parse_world(long len, sim_tick_io_t *io) {
   const uint8_t *p = g_sock.msg, *end = g_sock.msg + len;
-  if (len < 14) return false;
+  if (len < 13) return false;
   const uint64_t now = get_u64(p);
   const uint16_t elapsed = get_u16(p + 8);
-  const bool quit = p[10] != 0; /* p[11] reserved */
-  const uint16_t n_rx = get_u16(p + 12);
-  p += 14;
+  const bool quit = p[10] != 0;
+  const uint16_t n_rx = get_u16(p + 11);
+  p += 13;
   if (n_rx > end - p) return false;
   if (io != NULL) {
     const uint16_t take = n_rx < io->uart_rx_cap ? n_rx : io->uart_rx_cap;
@@ -231,9 +231,10 @@ static void sock_tick(void *ctx, sim_tick_io_t *io) {
   uint32_t n = 0;
   for (int ch = 0; ch < HAL_PWM_CHANNELS; ++ch, n += 2) put_u16(out + n, io->pwm_duty[ch]);
   put_u16(out + n, io->pwm_freq_hz);
-  put_u16(out + n + 2, io->uart_rx_cap);
-  put_u16(out + n + 4, n_tx);
-  n += 6;
+  put_u16(out + n + 2, io->tick_rate_hz);
+  put_u16(out + n + 4, io->uart_rx_cap);
+  put_u16(out + n + 6, n_tx);
+  n += 8;
   if (n_tx > 0) memcpy(out + n, io->uart_tx, n_tx);
   n += n_tx;
   put_u16(out + n, g_sock.n_writes);
@@ -241,8 +242,7 @@ static void sock_tick(void *ctx, sim_tick_io_t *io) {
   memcpy(out + n, g_sock.wlog, g_sock.wlog_len);
   n += g_sock.wlog_len;
   put_u32(out + n, g_sock.n_transactions);
-  put_u16(out + n + 4, io->tick_rate_hz);
-  n += 6;
+  n += 4;
   g_sock.n_writes = 0;
   g_sock.wlog_len = 0;
   g_sock.n_transactions = 0;
@@ -265,7 +265,7 @@ static const sim_backend_t k_socket_backend = {
     .now_us = sock_now_us,
 };
 
-const sim_backend_t *sim_socket_backend(const char *path) {
+const sim_backend_t *hal_sim_socket_backend(const char *path) {
   struct sockaddr_un sa;
   if (path == NULL || strlen(path) >= sizeof sa.sun_path) {
     fprintf(stderr, "exo sim: socket path missing or too long\n");

@@ -6,6 +6,8 @@
 #include <cstdio>
 #include <fstream>
 
+#include <unistd.h>
+
 using exo::Params;
 using exo::traj::Knot;
 using exo::traj::Trajectory;
@@ -16,8 +18,9 @@ namespace {
 
 constexpr double kDeg = M_PI / 180.0;
 
+// Unique per process: ctest runs every test in its own process, in parallel with other suites.
 std::string write_temp(const std::string& name, const std::string& text) {
-  const std::string path = ::testing::TempDir() + name;
+  const std::string path = ::testing::TempDir() + "exo_traj_" + std::to_string(::getpid()) + "_" + name;
   std::ofstream(path) << text;
   return path;
 }
