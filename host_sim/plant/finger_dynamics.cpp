@@ -3,6 +3,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "param_vec3.hpp"
+
 namespace exo::plant {
 namespace {
 
@@ -35,22 +37,17 @@ Vec2 com_bias_acceleration(const FingerBody& b, const Vec3& q, const Vec3& qd, i
   return a;
 }
 
-Vec3 vec3(const Params& p, const std::string& name) {
-  const auto v = p.vec(name);
-  if (v.size() != 3) throw std::invalid_argument(name + " needs 3 values");
-  return Vec3(v[0], v[1], v[2]);
-}
 
 }  // namespace
 
 FingerBody FingerBody::from_params(const Params& p) {
   FingerBody b;
-  b.half_length_m = vec3(p, "finger.link_half_length_m");
-  b.mass_kg = vec3(p, "rnea.finger_link_mass_kg") + vec3(p, "rnea.block_mass_kg") +
-              vec3(p, "rnea.silicone_mass_kg");
+  b.half_length_m = param_vec3(p, "finger.link_half_length_m");
+  b.mass_kg = param_vec3(p, "rnea.finger_link_mass_kg") + param_vec3(p, "rnea.block_mass_kg") +
+              param_vec3(p, "rnea.silicone_mass_kg");
   for (int i = 0; i < 3; ++i)  // a slender link of length 2 l about its centre
     b.inertia_kg_m2[i] = b.mass_kg[i] * std::pow(2.0 * b.half_length_m[i], 2) / 12.0;
-  b.damping_nm_s_per_rad = vec3(p, "plant.joint_damping_nm_s_per_rad");
+  b.damping_nm_s_per_rad = param_vec3(p, "plant.joint_damping_nm_s_per_rad");
   const auto g = p.vec("plant.gravity_base_m_per_s2");
   if (g.size() != 2) throw std::invalid_argument("plant.gravity_base_m_per_s2 needs 2 values");
   b.gravity_m_per_s2 = Vec2(g[0], g[1]);

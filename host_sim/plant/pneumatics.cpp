@@ -4,6 +4,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "param_vec3.hpp"
+
 namespace exo::plant {
 namespace {
 
@@ -16,11 +18,6 @@ double flow_between(const OrificeParams& o, double pa, double pb, double t_k, do
   return pa >= pb ? iso6358_mass_flow(o, pa, pb, t_k, band) : -iso6358_mass_flow(o, pb, pa, t_k, band);
 }
 
-Vec3 vec3(const Params& p, const std::string& name) {
-  const auto v = p.vec(name);
-  if (v.size() != 3) throw std::invalid_argument(name + " needs 3 values");
-  return Vec3(v[0], v[1], v[2]);
-}
 
 }  // namespace
 
@@ -46,12 +43,12 @@ PneumaticParams PneumaticParams::from_params(const Params& p) {
   q.supply_gauge_pa = p.scalar("pneumatics.supply_gauge_pa");
   q.temperature_k = p.scalar("pneumatics.gas_temperature_k");
   q.gas_constant = p.scalar("pneumatics.gas_constant_j_per_kg_k");
-  q.volume_m3 = vec3(p, "pneumatics.chamber_volume_m3");
-  q.volume_per_rad_m3 = vec3(p, "pneumatics.chamber_volume_per_rad_m3");
-  const Vec3 ci = vec3(p, "pneumatics.inflate_conductance_m3_per_s_pa");
-  const Vec3 bi = vec3(p, "pneumatics.inflate_critical_ratio");
-  const Vec3 ce = vec3(p, "pneumatics.exhaust_conductance_m3_per_s_pa");
-  const Vec3 be = vec3(p, "pneumatics.exhaust_critical_ratio");
+  q.volume_m3 = param_vec3(p, "pneumatics.chamber_volume_m3");
+  q.volume_per_rad_m3 = param_vec3(p, "pneumatics.chamber_volume_per_rad_m3");
+  const Vec3 ci = param_vec3(p, "pneumatics.inflate_conductance_m3_per_s_pa");
+  const Vec3 bi = param_vec3(p, "pneumatics.inflate_critical_ratio");
+  const Vec3 ce = param_vec3(p, "pneumatics.exhaust_conductance_m3_per_s_pa");
+  const Vec3 be = param_vec3(p, "pneumatics.exhaust_critical_ratio");
   for (int i = 0; i < 3; ++i) {
     q.inflate[i] = {ci[i], bi[i]};
     q.exhaust[i] = {ce[i], be[i]};

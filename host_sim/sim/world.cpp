@@ -2,18 +2,17 @@
 
 #include <cmath>
 
+#include "param_vec3.hpp"
+
 extern "C" {
 #include "hal/sim/lockstep_wire.h"
 }
 
 namespace exo::sim {
-namespace {
 
-Eigen::Vector3d vec3(const Params& p, const std::string& name) {
-  const auto v = p.vec(name);
-  if (v.size() != 3) throw std::invalid_argument(name + " needs 3 values");
-  return Eigen::Vector3d(v[0], v[1], v[2]);
-}
+using plant::param_vec3;
+
+namespace {
 
 uint8_t lockstep_flags(const bench_faults_t& f) {
   return uint8_t((f.absent ? LOCKSTEP_DEV_ABSENT : 0) | (f.data_nack ? LOCKSTEP_DEV_DATA_NACK : 0) |
@@ -28,7 +27,7 @@ SensorNoise SensorNoise::from_params(const Params& p) {
   n.gyro_offset_max = p.scalar("plant.gyro_offset_max_rad_per_s");
   n.gyro_drift = p.scalar("plant.gyro_drift_rad_per_s_per_rts");
   n.accel_density = p.scalar("plant.accel_noise_m_per_s2_per_rthz");
-  n.accel_offset_max = vec3(p, "plant.accel_offset_max_m_per_s2");
+  n.accel_offset_max = param_vec3(p, "plant.accel_offset_max_m_per_s2");
   n.pressure_pa = p.scalar("plant.pressure_noise_pa");
   return n;
 }
