@@ -292,6 +292,3 @@ const sim_backend_t *hal_sim_socket_backend(const char *path) {
   }
   return &k_socket_backend;
 }
-
-/* The name hal/sim looks for (a weak reference in hal_sim.c). */
-const sim_backend_t *hal_sim_socket_backend(const char *path) { return sim_socket_backend(path); }
