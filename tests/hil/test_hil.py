@@ -4,10 +4,11 @@ telemetry.csv. A full paper run is ~22 s of virtual time and well under a second
 """
 import json
 import subprocess
+from pathlib import Path
 
 import pytest
 
-from conftest import BUILD
+BUILD = Path(__file__).resolve().parents[2] / "build"
 
 HIL = BUILD / "host" / "hil"
 FIRMWARE = BUILD / "native" / "exo"
