@@ -5,7 +5,7 @@
 #   make bench-hil                 real-time factor of the default run: build/bench/hil.json
 .PHONY: hil bench-hil
 
-HIL_RUN = $(BUILD)/hil/$(shell date +%Y%m%d-%H%M%S)
+HIL_RUN := $(BUILD)/hil/$(shell date +%Y%m%d-%H%M%S)
 
 hil: host deps-venv
 	@build/host/hil --out $(HIL_RUN) $(ARGS)
