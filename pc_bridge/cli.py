@@ -91,20 +91,40 @@ class TelemetryOn:
             pass
 
 
+class CsvLog:
+    """Telemetry rows to a CSV file while a command runs (the reader thread adds them)."""
+
+    def __init__(self, path: str):
+        self.path = path
+        self.file = open(path, "w", newline="") if path != "-" else sys.stdout
+        self.lock = threading.Lock()
+        self.writer: telemetry_csv.Writer | None = None
+        self.rows = 0
+
+    def on_telemetry(self, seq, t) -> None:
+        with self.lock:
+            if self.writer:
+                self.writer.add(seq, t)
+
+    def start(self, dev: Device) -> None:
+        settings = dev.settings()
+        with self.lock:
+            self.writer = telemetry_csv.Writer(self.file, dev.info, settings)
+
+    def close(self, dev: Device) -> None:
+        with self.lock:
+            self.rows = self.writer.rows if self.writer else 0
+            self.writer = None
+        if self.file is not sys.stdout:
+            self.file.close()
+        print(f"exo: {self.rows} telemetry rows to {self.path}, {dev.telemetry_lost} frames lost on the way",
+              file=sys.stderr)
+
+
 def cmd_log(args) -> int:
-    out = open(args.out, "w", newline="") if args.out != "-" else sys.stdout
-    lock = threading.Lock()
-    writer: list[telemetry_csv.Writer] = []
-
-    def on_tel(seq, t):
-        with lock:
-            if writer:
-                writer[0].add(seq, t)
-
-    with open_device(args, on_telemetry=on_tel) as d:
-        settings = d.settings()
-        with lock:
-            writer.append(telemetry_csv.Writer(out, d.info, settings))
+    log = CsvLog(args.out)
+    with open_device(args, on_telemetry=log.on_telemetry) as d:
+        log.start(d)
         with TelemetryOn(d, args.div):
             t_end = time.monotonic() + args.duration
             try:
@@ -112,13 +132,7 @@ def cmd_log(args) -> int:
                     time.sleep(0.05)
             except KeyboardInterrupt:
                 pass
-        with lock:
-            rows = writer[0].rows
-            writer.clear()
-        lost = d.telemetry_lost
-    if out is not sys.stdout:
-        out.close()
-    print(f"exo log: {rows} rows to {args.out}, {lost} telemetry frames lost on the way", file=sys.stderr)
+        log.close(d)
     return 0
 
 
@@ -159,28 +173,44 @@ def cmd_monitor(args) -> int:
     return 0
 
 
-def progress_bar(done: int, total: int, width: int = 40) -> None:
-    frac = done / total if total else 1.0
-    bar = "#" * int(frac * width)
-    sys.stderr.write(f"\r[{bar:<{width}}] {done}/{total} knots")
-    if done == total:
-        sys.stderr.write("\n")
-    sys.stderr.flush()
+class ProgressBar:
+    """A one-line bar on stderr, redrawn when it changes by a percent, closed once at the end."""
+
+    def __init__(self, width: int = 40):
+        self.width = width
+        self.shown = -1
+
+    def __call__(self, done: int, total: int) -> None:
+        pct = 100 * done // total if total else 100
+        if pct == self.shown:
+            return
+        self.shown = pct
+        bar = "#" * (pct * self.width // 100)
+        sys.stderr.write(f"\r[{bar:<{self.width}}] {done}/{total} knots")
+        if done == total:
+            sys.stderr.write("\n")
+        sys.stderr.flush()
 
 
 def cmd_stream(args) -> int:
     knots = reffile.load(args.file)
-    with open_device(args) as d:
+    log = CsvLog(args.log) if args.log else None
+    with open_device(args, on_telemetry=log.on_telemetry if log else None) as d:
+        if log:
+            log.start(d)
         start = (lambda: d.command("$run")) if args.run else None
         t0 = time.monotonic()
-        flow = d.stream(knots, progress=None if args.quiet else progress_bar, start=start,
+        flow = d.stream(knots, progress=None if args.quiet else ProgressBar(), start=start,
                         timeout=args.stall_timeout)
         took = time.monotonic() - t0
         if args.run:
             d.command("$idle")
+        if log:
+            log.close(d)
     lost = flow.gaps + flow.overflows
     print(f"exo stream: {len(knots)} knots in {took:.2f} s; gaps {flow.gaps}, duplicates {flow.duplicates}, "
-          f"overflows {flow.overflows}, frame errors {flow.frame_errors}", file=sys.stderr)
+          f"overflows {flow.overflows}, frame errors {flow.frame_errors}, underruns {flow.underruns}",
+          file=sys.stderr)
     return 0 if lost == 0 and flow.duplicates == 0 else 1
 
 
@@ -250,6 +280,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("file", help="reference CSV (as refgen writes it)")
     p.add_argument("--run", action="store_true", help="$run once the buffer is primed, $idle at the end")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument("--log", help="also write the telemetry to this CSV while streaming")
     p.add_argument("--stall-timeout", type=float, default=5.0,
                    help="give up when the device takes no knot for this long (s)")
     p = sub.add_parser("plot", help="CSV log -> PNG")

@@ -81,12 +81,12 @@ def plot(csv_path: str | Path, png_path: str | Path) -> None:
     t = c["t_s"]
     fig, ax = plt.subplots(3, 1, figsize=(9, 9), sharex=True)
     names = ("MCP", "PIP", "DIP")
-    for i in range(3):
-        line, = ax[0].plot(t, c[f"q{i + 1}_deg"], label=f"{names[i]} q")
-        ax[0].plot(t, c[f"q_d{i + 1}_deg"], "--", color=line.get_color(), label=f"{names[i]} q_d")
-        ax[1].plot(t, c[f"p{i + 1}_kpa"], label=f"{names[i]}")
-        ax[2].plot(t, c[f"duty_in{i + 1}_pct"], label=f"{names[i]} inflate")
-        ax[2].plot(t, c[f"duty_ex{i + 1}_pct"], ":", label=f"{names[i]} exhaust")
+    for i, color in enumerate(("tab:blue", "tab:orange", "tab:green")):  # one colour per joint
+        ax[0].plot(t, c[f"q{i + 1}_deg"], color=color, label=f"{names[i]} q")
+        ax[0].plot(t, c[f"q_d{i + 1}_deg"], "--", color=color, label=f"{names[i]} q_d")
+        ax[1].plot(t, c[f"p{i + 1}_kpa"], color=color, label=f"{names[i]}")
+        ax[2].plot(t, c[f"duty_in{i + 1}_pct"], color=color, label=f"{names[i]} inflate")
+        ax[2].plot(t, c[f"duty_ex{i + 1}_pct"], ":", color=color, label=f"{names[i]} exhaust")
     ax[0].set_ylabel("joint angle (deg)")
     ax[1].set_ylabel("chamber pressure (kPa)")
     ax[2].set_ylabel("valve duty (%)")

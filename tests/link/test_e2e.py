@@ -167,12 +167,19 @@ def test_paper_trajectory_at_the_full_control_rate_loses_no_knot(tmp_path):
         fw.stop()
 
 
-def test_log_and_plot_the_firmware(firmware, tmp_path):
+def test_stream_log_and_plot_through_the_cli(firmware, tmp_path, capsys):
+    if not PAPER_REF.exists():
+        pytest.skip(f"{PAPER_REF} not built")
+    ref = tmp_path / "paper.csv"
+    subprocess.run([str(PAPER_REF), "--rate", "200", "--duration", "2", "--out", str(ref)], check=True)
+    with firmware.device() as d:
+        wait_state(d, "Idle")
     csv = tmp_path / "run.csv"
-    assert main(["log", "--port", firmware.port, "--out", str(csv), "--duration", "1.0"]) == 0
+    assert main(["stream", "--port", firmware.port, str(ref), "--run", "--quiet", "--log", str(csv)]) == 0
+    assert "knots in" in capsys.readouterr().err
     comments, cols = telemetry_csv.read(csv)
     assert any(c.startswith("# $kv_x=") for c in comments)
-    assert len(cols["t_s"]) >= 30  # 200 Hz / telemetry_div 4 for 1 s
+    assert cols["state"].count("run") >= 80  # 2 s at 200 Hz / telemetry_div 4
     png = tmp_path / "run.png"
     assert main(["plot", str(csv), "--out", str(png)]) == 0
     assert png.stat().st_size > 10000
