@@ -301,6 +301,20 @@ class Device:
                 self.reconnect()
             return self._command_once(line, timeout or self.timeout)
 
+    def send_raw(self, data: bytes) -> None:
+        """Bytes as they are, bypassing the console's checks (diagnostics, garbage tests)."""
+        self._write(data)
+
+    def next_line(self, timeout: float) -> str:
+        """The next console line the device sent that no command took (replies to send_raw)."""
+        try:
+            return self._lines.get(timeout=timeout)
+        except queue.Empty:
+            raise NoAnswer(f"{self.port_name}: no line within {timeout:.1f} s") from None
+
+    def discard_lines(self) -> None:
+        self._drain_lines()
+
     def realtime(self, byte: str) -> None:
         if byte not in "!~?":
             raise LinkError(f"not a real-time byte: {byte!r}")

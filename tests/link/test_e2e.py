@@ -53,7 +53,7 @@ def test_every_command(firmware):
         d.command("$zero")
         d.command("$run")
         assert d.status()["state"] == "Run"
-        d._write(b"$kv_x=0.")  # '!' in the middle of a line: acts at once, the line goes on
+        d.send_raw(b"$kv_x=0.")  # '!' in the middle of a line: acts at once, the line goes on
         d.realtime("!")
         wait_state(d, "Idle", 0.5)
         d.command("25")
@@ -88,8 +88,8 @@ def test_every_error_path_keeps_the_settings(firmware):
         assert error_code(d, "$valve_duty_min=1.1") == 4
         assert error_code(d, "$i2c_hz=200000") == 9
         assert error_code(d, "$valve_duty_max=0.01") == 9  # below duty_min
-        d._write(b"$" + b"k" * 200 + b"\n")
-        assert d._lines.get(timeout=2) == "error:5 line too long"
+        d.send_raw(b"$" + b"k" * 200 + b"\n")
+        assert d.next_line(2.0) == "error:5 line too long"
         d.command("$run")
         assert error_code(d, "$save") == 7
         assert error_code(d, "$defaults") == 7
@@ -207,12 +207,12 @@ def test_garbage_leaves_it_responsive_in_control_and_settings_unchanged(firmware
         d.command("$run")
         for junk in garbage_streams(rng):
             for i in range(0, len(junk), 512):
-                d._write(junk[i:i + 512])
+                d.send_raw(junk[i:i + 512])
                 time.sleep(0.002)
-            d._write(b"\n")
+            d.send_raw(b"\n")
             st = d.status()
             assert st["state"] == "Run" and st["fault"] == 0, st
         time.sleep(0.5)
-        d._drain_lines()
+        d.discard_lines()
         d.command("$idle")
         assert snapshot(d) == before
