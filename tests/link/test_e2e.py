@@ -216,3 +216,11 @@ def test_garbage_leaves_it_responsive_in_control_and_settings_unchanged(firmware
         d.discard_lines()
         d.command("$idle")
         assert snapshot(d) == before
+
+
+def test_reconnects_after_the_board_resets(firmware):
+    with firmware.device(reconnect_s=10.0) as d:
+        d.set("kv_x", 0.3)  # not saved
+        firmware.power_cycle()  # the port goes away and comes back, as a board's USB does
+        assert d.get("kv_x").value == 0.5  # the command reconnected; the firmware has its defaults
+        assert d.info["protocol"] == "1"
