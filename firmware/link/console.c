@@ -217,13 +217,9 @@ static void run_dollar(const char *w, uint8_t len) {
 }
 
 static void run_line(void) {
-  /* trim surrounding blanks; the words themselves contain none */
-  uint8_t a = 0, b = con.len;
-  while (a < b && (con.line[a] == ' ' || con.line[a] == '\t')) ++a;
-  while (b > a && (con.line[b - 1u] == ' ' || con.line[b - 1u] == '\t')) --b;
-  if (a == b) return; /* empty line: no reply */
-  if (con.line[a] == '$')
-    run_dollar(con.line + a + 1, (uint8_t)(b - a - 1u));
+  if (con.len == 0u) return; /* empty line: no reply */
+  if (con.line[0] == '$')
+    run_dollar(con.line + 1, (uint8_t)(con.len - 1u));
   else
     reply_error(ERR_UNKNOWN_COMMAND);
 }
@@ -284,7 +280,7 @@ static bool line_byte(uint8_t c) {
   }
   if (c == 0x08u || c == 0x7Fu) { /* backspace / delete from a terminal */
     if (con.len > 0u && !con.overflow) --con.len;
-  } else if (c >= 0x20u && c < 0x7Fu) {
+  } else if (c > 0x20u && c < 0x7Fu) { /* blanks are dropped, as grbl does: "$kv_x = 1" works */
     if (con.len < CONSOLE_LINE_MAX)
       con.line[con.len++] = (char)c;
     else

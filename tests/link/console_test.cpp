@@ -47,6 +47,8 @@ TEST(Console, SetsInConsoleUnitsAndStoresSi) {
   EXPECT_EQ(h.cmd("$kv_y=0.25"), "ok\r\n");
   EXPECT_FLOAT_EQ(fake.settings.kv[1], 0.25f);
   EXPECT_EQ(h.cmd("$kv_y").substr(0, 10), "$kv_y=0.25");
+  EXPECT_EQ(h.cmd("  $kv_y = 0.125\t"), "ok\r\n");  // blanks do not count
+  EXPECT_FLOAT_EQ(fake.settings.kv[1], 0.125f);
 }
 
 TEST(Console, OutOfRangeKeepsTheOldValueAndTheCeilingCannotBeRaised) {
@@ -67,7 +69,7 @@ TEST(Console, OutOfRangeKeepsTheOldValueAndTheCeilingCannotBeRaised) {
 TEST(Console, BadNumbersAndUnknownNames) {
   LinkHarness h;
   const settings_t before = fake.settings;
-  for (const char *v : {"", "abc", "1.2.3", "nan", "inf", "1e", "--1", "0x10", "1 2", "1e99"})
+  for (const char *v : {"", "abc", "1.2.3", "nan", "inf", "1e", "--1", "0x10", "1,2", "1e99"})
     EXPECT_EQ(h.cmd(std::string("$kv_x=") + v), "error:2 bad number\r\n") << v;
   EXPECT_EQ(h.cmd("$nope=1"), "error:3 unknown setting\r\n");
   EXPECT_EQ(h.cmd("$nope"), "error:1 unknown command\r\n");
