@@ -1,0 +1,90 @@
+"""The real AVR image in closed loop: build/host/hil with build/host/avr_exo as its firmware.
+
+A short run (2 s of the paper trajectory after the boot and the 2 s lead-in: about 6 s of
+virtual time). Runs from `make test` (target test-avr-hil, which builds the image first and
+sets EXO_AVR_HIL=1); a plain pytest pass skips it when the image or the runner is missing.
+Asserts the loop, not the budget: the budget is measured by `make bench`.
+"""
+import csv
+import json
+import os
+import subprocess
+
+import pytest
+
+from conftest import BUILD, REPO
+
+HIL = BUILD / "host" / "hil"
+AVR_EXO = BUILD / "host" / "avr_exo"
+ELF = BUILD / "avr" / "exo.elf"
+REQUIRED = os.environ.get("EXO_AVR_HIL") == "1"
+MISSING = [str(p) for p in (HIL, AVR_EXO, ELF) if not p.exists()]
+
+STATE_IDLE, STATE_RUN, STATE_FAULT = 1, 2, 3
+DUTY_FULL = 10000
+IDLE_ANGLE_TOLERANCE_DEG = 5.0
+
+
+@pytest.fixture(scope="module")
+def run(tmp_path_factory):
+    if MISSING:
+        if REQUIRED:
+            pytest.fail(f"AVR closed loop needs {', '.join(MISSING)}")
+        pytest.skip("AVR closed loop not built (make firmware host)")
+    out = tmp_path_factory.mktemp("hil-avr")
+    env = dict(os.environ, EXO_AVR_ELF=str(ELF), EXO_AVR_CYCLES_JSON=str(out / "avr_cycles.json"),
+               EXO_AVR_STEPS_CSV=str(out / "avr_steps.csv"), EXO_AVR_COUNT="all",
+               EXO_AVR_WARMUP_S="0")
+    proc = subprocess.run([str(HIL), "--firmware", str(AVR_EXO), "--traj", "paper",
+                           "--duration", "2", "--seed", "1", "--quiet", "--out", str(out)],
+                          cwd=REPO, env=env, capture_output=True, text=True, timeout=600)
+    log = (out / "firmware.log").read_text() if (out / "firmware.log").exists() else ""
+    assert proc.returncode == 0, proc.stderr + log
+    with open(out / "telemetry.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    return {"out": out, "rows": rows, "log": log,
+            "summary": json.loads((out / "summary.json").read_text()),
+            "cycles": json.loads((out / "avr_cycles.json").read_text())}
+
+
+def rows_in(run, state):
+    return [r for r in run["rows"] if int(r["state"]) == state]
+
+
+def test_at_least_two_seconds_of_virtual_time(run):
+    assert run["summary"]["virtual_s"] >= 2.0 + run["summary"]["lead_in_s"]
+    assert run["cycles"]["steps"] >= 200 * 2
+
+
+def test_sensors_answer_through_the_twi_bridge(run):
+    # IDLE is reached only after every device was found and configured; the fused angles
+    # then follow the plant's.
+    idle = rows_in(run, STATE_IDLE)
+    assert idle, run["log"]
+    for r in idle:
+        for j in (1, 2, 3):
+            assert abs(float(r[f"q{j}_fw_deg"]) - float(r[f"q{j}_deg"])) < IDLE_ANGLE_TOLERANCE_DEG
+    assert run["cycles"]["cycles_per_step"]["sensor_io"] > 0
+
+
+def test_console_and_stream_start_the_law_and_valves_move(run):
+    running = rows_in(run, STATE_RUN)
+    assert running, "the image never ran: $law/$run over USART0 failed?\n" + run["log"]
+    assert any(int(r[f"duty_in{j}"]) > 0 for r in running for j in (1, 2, 3))
+    assert run["cycles"]["max_cycles_per_phase"]["control"] > 0
+
+
+def test_a_fault_leaves_the_valves_safe(run):
+    # Whatever ends a run in FAULT (at 200 Hz today: loop overruns), the pins show the safe
+    # state: every inflow valve closed, every exhaust open.
+    for r in rows_in(run, STATE_FAULT)[2:]:  # the valve driver acts on the tick after
+        assert [int(r[f"duty_in{j}"]) for j in (1, 2, 3)] == [0, 0, 0]
+        assert [int(r[f"duty_ex{j}"]) for j in (1, 2, 3)] == [DUTY_FULL] * 3
+
+
+def test_budget_file_has_the_issue_keys(run):
+    c = run["cycles"]
+    assert {"rate_hz", "cycles_per_step", "worst_cycles", "idle_fraction", "peak_stack_bytes",
+            "static_ram_bytes", "flash_bytes"} <= set(c)
+    assert 0 < c["peak_stack_bytes"] < 8192 - c["static_ram_bytes"]
+    assert c["worst_cycles"] >= c["cycles_per_step"]["busy"]
