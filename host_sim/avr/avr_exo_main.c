@@ -10,7 +10,7 @@
  *   EXO_SIM_SOCKET       the world's socket (required)
  *   EXO_AVR_ELF          the image (default build/avr/exo.elf)
  *   EXO_AVR_MAP          the phase map (default host_sim/avr/phases.map of the source tree)
- *   EXO_AVR_WARMUP_S     seconds left out of the cycle budget (default 2: boot, calibration)
+ *   EXO_AVR_WARMUP_S     seconds left out of the cycle budget (default 0)
  *   EXO_AVR_UNTIL_S      the budget covers the steps up to this time (default: the whole run)
  *   EXO_AVR_CYCLES_JSON  where the cycle budget goes as JSON (default: nowhere)
  *   EXO_AVR_STEPS_CSV    where every step's cycles by phase go as CSV (default: nowhere)
@@ -26,7 +26,7 @@
 #include "avrh_report.h"
 #include "exo_params.h"
 
-#define DEFAULT_WARMUP_S 2.0
+#define DEFAULT_WARMUP_S 0.0 /* the boot has no control steps: they need no warm-up */
 
 typedef struct {
   const char *elf, *map, *json, *steps_csv;
