@@ -67,10 +67,17 @@ def test_sensors_answer_through_the_twi_bridge(run):
     assert run["cycles"]["cycles_per_step"]["sensor_io"] > 0
 
 
+def duties(r):
+    return tuple(int(r[f"duty_{kind}{j}"]) for kind in ("in", "ex") for j in (1, 2, 3))
+
+
 def test_console_and_stream_start_the_law_and_valves_move(run):
+    # $law, $feedforward and $run went over USART0 and were accepted (the world stops the run
+    # otherwise); in RUN the law drives the valve pins away from IDLE's vent.
     running = rows_in(run, STATE_RUN)
-    assert running, "the image never ran: $law/$run over USART0 failed?\n" + run["log"]
-    assert any(int(r[f"duty_in{j}"]) > 0 for r in running for j in (1, 2, 3))
+    assert running, "the image never ran\n" + run["log"]
+    idle_duties = {duties(r) for r in rows_in(run, STATE_IDLE)}
+    assert any(duties(r) not in idle_duties for r in running)
     assert run["cycles"]["max_cycles_per_phase"]["control"] > 0
 
 
