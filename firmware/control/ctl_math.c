@@ -58,7 +58,7 @@ ctl_angle_t ctl_angle(float x) {
 
 /* A Q30 integer as a float without a multiply: (float)v has an exact power-of-two scale
  * to remove, so the exponent field drops by 30 (v = 0 stays 0; |v| >= 1 cannot underflow). */
-static float q30_to_float(int32_t v) {
+float ctl_q30_to_float(int32_t v) {
   float f = (float)v;
   uint32_t bits;
   memcpy(&bits, &f, sizeof bits);
@@ -75,7 +75,7 @@ void ctl_sincos_angle(ctl_angle_t a, float *s, float *c) {
   const int32_t base = lerp_q30(k, frac); /* sin of the angle within its quadrant */
   const int32_t top = sin_tab[CTL_TAB_N - k];
   const int32_t comp = top - ((((int32_t)(int16_t)((top - sin_tab[CTL_TAB_N - 1 - k]) >> 8)) * frac) >> 8);
-  const float sb = q30_to_float(base), cb = q30_to_float(comp);
+  const float sb = ctl_q30_to_float(base), cb = ctl_q30_to_float(comp);
   switch ((n >> 8) & 3) {
     case 0: *s = sb; *c = cb; break;
     case 1: *s = cb; *c = -sb; break;
@@ -132,6 +132,9 @@ float ctl_clamp_unit(float x) {
   if ((b & ABS_BITS) > INF_BITS) return 1.0f; /* NaN */
   return bits_float(float_bits(1.0f) | (b & ~ABS_BITS));
 }
+
+__attribute__((noinline)) int32_t ctl_mul_s16_u16(int16_t a, uint16_t b) { return (int32_t)a * (int32_t)b; }
+__attribute__((noinline)) uint32_t ctl_mul_u16_u16(uint16_t a, uint16_t b) { return (uint32_t)a * b; }
 
 bool ctl_all_finite(const float *v, uint8_t n) {
   for (uint8_t i = 0; i < n; ++i)

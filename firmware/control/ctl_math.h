@@ -23,11 +23,18 @@ static inline ctl_angle_t ctl_angle_add(ctl_angle_t a, ctl_angle_t b) {
   return (ctl_angle_t)((uint32_t)a + (uint32_t)b); /* wraps by whole turns */
 }
 void ctl_sincos_angle(ctl_angle_t a, float *s, float *c);
+/* v / 2^30 as a float, exactly (the power of two comes off the exponent: no multiply). */
+float ctl_q30_to_float(int32_t v);
 /* sin and cos of x together from one table look-up (integer interpolation),
  * |error| < 5e-6 for |x| < 100 rad (0 and 1 beyond, and for NaN). */
 void ctl_sincos(float x, float *s, float *c);
 /* atan2(y, x) in (-pi, pi], |error| < 1.5e-6 rad; 0 for (0, 0) and NaN. */
 float ctl_atan2(float y, float x);
+
+/* 16 x 16 -> 32 bit products. Out of line on purpose: inlined, avr-gcc 5.4 widens the
+ * operands and calls the 32 x 32 multiply (3x slower). */
+int32_t ctl_mul_s16_u16(int16_t a, uint16_t b);
+uint32_t ctl_mul_u16_u16(uint16_t a, uint16_t b);
 
 /* True when every one of n floats is finite (bit test: no libm, no FPU flags). */
 bool ctl_all_finite(const float *v, uint8_t n);

@@ -40,17 +40,21 @@
                (double)EXO_FINGER_JOINT_MAX_RAD_##i + EXO_ACTUATOR_TAU_FIT_MARGIN_RAD),     \
          N, D)
 
-/* value at the grid point and its step to the next: v(q) = v_k + frac * dv_k */
-#define PAIR(F, k) (float)(F(QK(k))), (float)(F(QK((k) + 1)) - F(QK(k)))
+/* value at the grid point and its step to the next, Q30 integers: v(q) = v_k + frac dv_k is
+ * then integer arithmetic (a soft-float multiply-add costs ~260 cycles). Every term is below
+ * 2 in SI units (m, N·m): a larger one would overflow the constant conversion, which the
+ * compiler reports. */
+#define Q30(v) ((int32_t)((v) * 1073741824.0 + ((v) < 0.0 ? -0.5 : 0.5)))
+#define PAIR(F, k) Q30(F(QK(k))), Q30(F(QK((k) + 1))) - Q30(F(QK(k)))
 
 typedef struct {
-  float e, de, alpha, dalpha, beta, dbeta, tau, dtau;
+  int32_t e, de, alpha, dalpha, beta, dbeta, tau, dtau;
 } row1_t;
 typedef struct {
-  float e, de, alpha, dalpha, beta, dbeta, gamma, dgamma, nu, dnu, tau, dtau;
+  int32_t e, de, alpha, dalpha, beta, dbeta, gamma, dgamma, nu, dnu, tau, dtau;
 } row2_t;
 typedef struct {
-  float e, de, gamma, dgamma, tau, dtau;
+  int32_t e, de, gamma, dgamma, tau, dtau;
 } row3_t;
 
 #define LS1 EXO_EXO_SOFT_LENGTH_M_0
@@ -84,24 +88,25 @@ typedef struct {
 #define R25(M, b) R5(M, b) R5(M, (b) + 5) R5(M, (b) + 10) R5(M, (b) + 15) R5(M, (b) + 20)
 #define R242(M)                                                                              \
   R25(M, 0) R25(M, 25) R25(M, 50) R25(M, 75) R25(M, 100) R25(M, 125) R25(M, 150) R25(M, 175) \
-      R25(M, 200) R5(M, 225) R5(M, 230) R5(M, 235) R1(M, 240) R1(M, 241)
+      R25(M, 200) R5(M, 225) R5(M, 230) R5(M, 235) R1(M, 240) R1(M, 241) R1(M, 242)
 #if CTL_TABLE_ROWS != 242
 #error "CTL_TABLE_ROWS changed: update R242"
 #endif
 
-static const CTL_ROM row1_t table1[CTL_TABLE_ROWS] = {R242(ROW1)};
-static const CTL_ROM row2_t table2[CTL_TABLE_ROWS] = {R242(ROW2)};
-static const CTL_ROM row3_t table3[CTL_TABLE_ROWS] = {R242(ROW3)};
+/* CTL_TABLE_ROWS intervals, plus the end point (where q clamps at the top) */
+static const CTL_ROM row1_t table1[CTL_TABLE_ROWS + 1] = {R242(ROW1)};
+static const CTL_ROM row2_t table2[CTL_TABLE_ROWS + 1] = {R242(ROW2)};
+static const CTL_ROM row3_t table3[CTL_TABLE_ROWS + 1] = {R242(ROW3)};
 #define ENSURE_TABLES() ((void)0)
 #else
 /* A compiler that cannot fold __builtin_sin in an initialiser (clang, host builds only):
  * the same expressions, evaluated once at run time. */
-static row1_t table1[CTL_TABLE_ROWS];
-static row2_t table2[CTL_TABLE_ROWS];
-static row3_t table3[CTL_TABLE_ROWS];
+static row1_t table1[CTL_TABLE_ROWS + 1];
+static row2_t table2[CTL_TABLE_ROWS + 1];
+static row3_t table3[CTL_TABLE_ROWS + 1];
 static uint8_t tables_ready;
 static void fill_tables(void) {
-  for (int k = 0; k < CTL_TABLE_ROWS; ++k) {
+  for (int k = 0; k <= CTL_TABLE_ROWS; ++k) {
     table1[k] = (row1_t)ROW1(k);
     table2[k] = (row2_t)ROW2(k);
     table3[k] = (row3_t)ROW3(k);
@@ -111,30 +116,30 @@ static void fill_tables(void) {
 #define ENSURE_TABLES() (tables_ready ? (void)0 : fill_tables())
 #endif
 
-/* 2^-17 as a float factor: the fraction of a row from its 17 low bits */
-#define ROW_FRAC_SCALE (1.0f / 131072.0f)
-
-/* Row and fraction of the angle a in the table (clamped into it): a shift and a mask. */
-static uint8_t table_row(ctl_angle_t a, float *frac) {
+/* Row and 16-bit fraction of the angle a in the table (clamped into it): a shift and a mask. */
+static uint8_t table_row(ctl_angle_t a, uint16_t *frac) {
   const int32_t u = a + ((int32_t)-CTL_TABLE_Q0_STEPS << CTL_TABLE_STEP_SHIFT); /* from row 0 */
-  if (u <= 0) {
-    *frac = 0.0f;
-    return 0;
-  }
-  const int32_t k = u >> CTL_TABLE_STEP_SHIFT;
-  if (k >= CTL_TABLE_ROWS) {
-    *frac = 1.0f;
-    return CTL_TABLE_ROWS - 1;
-  }
-  *frac = (float)(uint32_t)(u & ((1L << CTL_TABLE_STEP_SHIFT) - 1)) * ROW_FRAC_SCALE;
-  return (uint8_t)k;
+  *frac = 0;
+  if (u <= 0) return 0;
+  const uint32_t hi = (uint32_t)u >> 16; /* whole bytes: no shift loop on the AVR */
+  if (hi >= 2 * CTL_TABLE_ROWS) return CTL_TABLE_ROWS;
+  *frac = (uint16_t)((uint32_t)u << (32 - CTL_TABLE_STEP_SHIFT) >> 16); /* the 17 low bits' top 16 */
+  return (uint8_t)(hi >> (CTL_TABLE_STEP_SHIFT - 16));
+}
+
+/* v + d frac / 2^16 without a 48-bit product: d split into its signed high and unsigned
+ * low halves, two 16 x 16 -> 32 bit multiplies (ctl_mul_s16_u16, ctl_mul_u16_u16) */
+static int32_t lerp_q30(int32_t v, int32_t d, uint16_t frac) {
+  const int32_t hi = ctl_mul_s16_u16((int16_t)(d >> 16), frac);
+  const uint32_t lo = ctl_mul_u16_u16((uint16_t)d, frac) >> 16;
+  return v + hi + (int32_t)lo;
 }
 
 /* one interpolated field of row r */
-#define LERP(name) (t->name = r->name + f * r->d##name)
+#define LERP(name) (t->name = ctl_q30_to_float(lerp_q30(r->name, r->d##name, f)))
 
 static void joint1(ctl_angle_t q, ctl_joint_terms_t *t) {
-  float f;
+  uint16_t f;
   const CTL_ROM row1_t *r = &table1[table_row(q, &f)];
   LERP(e);
   LERP(alpha);
@@ -143,7 +148,7 @@ static void joint1(ctl_angle_t q, ctl_joint_terms_t *t) {
 }
 
 static void joint2(ctl_angle_t q, ctl_joint_terms_t *t) {
-  float f;
+  uint16_t f;
   const CTL_ROM row2_t *r = &table2[table_row(q, &f)];
   LERP(e);
   LERP(alpha);
@@ -154,7 +159,7 @@ static void joint2(ctl_angle_t q, ctl_joint_terms_t *t) {
 }
 
 static void joint3(ctl_angle_t q, ctl_joint_terms_t *t) {
-  float f;
+  uint16_t f;
   const CTL_ROM row3_t *r = &table3[table_row(q, &f)];
   LERP(e);
   LERP(gamma);
