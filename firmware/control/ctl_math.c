@@ -49,10 +49,16 @@ static int32_t lerp_q30(uint16_t k, uint16_t frac) {
   return a + (((int32_t)step * frac) >> 8);
 }
 
+static uint32_t float_bits(float f);
+#define ABS_BITS 0x7fffffffUL
+#define INF_BITS 0x7f800000UL
+#define BITS_100 0x42c80000UL /* 100.0f */
+
 ctl_angle_t ctl_angle(float x) {
   /* |x| < 100 rad keeps x in table units inside an int32; beyond (and NaN) the angle is 0:
-   * callers validate their inputs, this only keeps the trigonometry finite */
-  if (!(x > -100.0f && x < 100.0f)) return 0;
+   * callers validate their inputs, this only keeps the trigonometry finite. The range test
+   * is on the bits (|x| orders like its bit pattern): no soft-float compare. */
+  if ((float_bits(x) & ABS_BITS) >= BITS_100) return 0;
   return (ctl_angle_t)(x * CTL_ANGLE_PER_RAD);
 }
 
@@ -97,9 +103,6 @@ static float bits_float(uint32_t b) {
   memcpy(&f, &b, sizeof f);
   return f;
 }
-
-#define ABS_BITS 0x7fffffffUL
-#define INF_BITS 0x7f800000UL
 
 float ctl_atan2(float y, float x) {
   ENSURE_TABLES();

@@ -61,7 +61,8 @@ void ctl_law_paper(const ctl_law_in_t *in, ctl_law_out_t *out) {
  * solution as it goes. A pose out of reach is projected onto the workspace boundary. */
 static uint8_t ik(const float pose[3], ctl_kin_t *k) {
   float st, ct;
-  ctl_sincos(pose[2], &st, &ct);
+  const ctl_angle_t theta = ctl_angle(pose[2]);
+  ctl_sincos_angle(theta, &st, &ct);
   const float xw = pose[0] - L3 * ct, yw = pose[1] - L3 * st;
   const float r2 = xw * xw + yw * yw;
   float c2 = (r2 - (A1 * A1 + A2 * A2)) * (1.0f / (2.0f * A1 * A2));
@@ -91,7 +92,7 @@ static uint8_t ik(const float pose[3], ctl_kin_t *k) {
   k->q[0] = ctl_atan2(k->s[0], k->c[0]);
   k->q[1] = ctl_atan2(s2, c2);
   k->q[2] = pose[2] - k->q[0] - k->q[1];
-  ctl_kin_from_parts(k);
+  ctl_kin_from_parts(k, theta);
   return projected;
 }
 

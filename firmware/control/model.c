@@ -29,15 +29,15 @@ void ctl_kin_from_q(const float q[3], ctl_kin_t *k) {
   ctl_sincos_angle(ctl_angle_add(a12, k->a[2]), &k->s123, &k->c123);
 }
 
-void ctl_kin_from_parts(ctl_kin_t *k) {
-  const float st = k->s123, ct = k->c123;
-  k->s12 = k->s[0] * k->c[1] + k->c[0] * k->s[1];
-  k->c12 = k->c[0] * k->c[1] - k->s[0] * k->s[1];
-  k->s[2] = st * k->c12 - ct * k->s12; /* q3 = theta - (q1 + q2) */
-  k->c[2] = ct * k->c12 + st * k->s12;
-  k->s23 = st * k->c[0] - ct * k->s[0]; /* q2 + q3 = theta - q1 */
-  k->c23 = ct * k->c[0] + st * k->s[0];
-  kin_angles(k);
+void ctl_kin_from_parts(ctl_kin_t *k, ctl_angle_t theta) {
+  k->a[0] = ctl_angle(k->q[0]);
+  k->a[1] = ctl_angle(k->q[1]);
+  const ctl_angle_t a12 = ctl_angle_add(k->a[0], k->a[1]);
+  k->a[2] = ctl_angle_add(theta, -a12); /* q3 = theta - (q1 + q2) */
+  /* three table look-ups: cheaper than the angle-sum formulas from s, c and theta's */
+  ctl_sincos_angle(a12, &k->s12, &k->c12);
+  ctl_sincos_angle(k->a[2], &k->s[2], &k->c[2]);
+  ctl_sincos_angle(ctl_angle_add(k->a[1], k->a[2]), &k->s23, &k->c23);
 }
 
 void ctl_fk(const ctl_kin_t *k, float y[3]) {
