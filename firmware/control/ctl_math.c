@@ -131,13 +131,15 @@ float ctl_clamp_0_max(float x, float max) {
 
 float ctl_clamp_unit(float x) {
   const uint32_t b = float_bits(x);
-  if ((b & ABS_BITS) <= float_bits(1.0f)) return x;
+  if (ctl_within_unit(x)) return x;
   if ((b & ABS_BITS) > INF_BITS) return 1.0f; /* NaN */
   return bits_float(float_bits(1.0f) | (b & ~ABS_BITS));
 }
 
 __attribute__((noinline)) int32_t ctl_mul_s16_u16(int16_t a, uint16_t b) { return (int32_t)a * (int32_t)b; }
 __attribute__((noinline)) uint32_t ctl_mul_u16_u16(uint16_t a, uint16_t b) { return (uint32_t)a * b; }
+
+bool ctl_within_unit(float x) { return (float_bits(x) & ABS_BITS) <= float_bits(1.0f); }
 
 bool ctl_all_finite(const float *v, uint8_t n) {
   for (uint8_t i = 0; i < n; ++i)

@@ -44,6 +44,7 @@ bool ctl_all_finite(const float *v, uint8_t n);
  * bound. */
 float ctl_clamp_0_max(float x, float max); /* into [0, max], max >= 0 */
 float ctl_clamp_unit(float x);             /* into [-1, 1] */
+bool ctl_within_unit(float x);             /* -1 <= x <= 1 (false for NaN) */
 
 #ifdef __cplusplus
 }

@@ -67,30 +67,20 @@ static uint8_t ik(const float pose[3], ctl_kin_t *k) {
   const float r2 = xw * xw + yw * yw;
   float c2 = (r2 - (A1 * A1 + A2 * A2)) * (1.0f / (2.0f * A1 * A2));
   uint8_t projected = 0;
-  if (!(c2 >= -1.0f && c2 <= 1.0f)) {
-    c2 = c2 > 0.0f ? 1.0f : -1.0f;
+  if (!ctl_within_unit(c2)) { /* out of reach (or NaN) */
+    c2 = ctl_clamp_unit(c2);
     projected = 1;
   }
   const float s2 = sqrtf(1.0f - c2 * c2);
   const float k1 = A1 + A2 * c2, k2 = A2 * s2;
-  /* q1 = atan2(yw, xw) - atan2(k2, k1): its cosine and sine by the vector algebra of that
-   * difference, normalised by |w||k| (= r2 when the pose is in reach). */
-  const float norm = projected ? sqrtf(r2 * (k1 * k1 + k2 * k2)) : r2;
-  if (!(norm > 1e-12f)) {
-    k->c[0] = 1.0f;
-    k->s[0] = 0.0f;
-    projected = 1;
-  } else {
-    const float inv = 1.0f / norm;
-    k->c[0] = (xw * k1 + yw * k2) * inv;
-    k->s[0] = (yw * k1 - xw * k2) * inv;
-  }
+  /* q1 = atan2(yw, xw) - atan2(k2, k1) as one atan2 of the rotated vector (atan2 needs no
+   * normalisation; its sine and cosine come from the table with the other angles) */
+  k->q[0] = ctl_atan2(yw * k1 - xw * k2, xw * k1 + yw * k2);
+  k->q[1] = ctl_atan2(s2, c2);
   k->s[1] = s2;
   k->c[1] = c2;
   k->s123 = st;
   k->c123 = ct;
-  k->q[0] = ctl_atan2(k->s[0], k->c[0]);
-  k->q[1] = ctl_atan2(s2, c2);
   k->q[2] = pose[2] - k->q[0] - k->q[1];
   ctl_kin_from_parts(k, theta);
   return projected;

@@ -34,7 +34,8 @@ void ctl_kin_from_parts(ctl_kin_t *k, ctl_angle_t theta) {
   k->a[1] = ctl_angle(k->q[1]);
   const ctl_angle_t a12 = ctl_angle_add(k->a[0], k->a[1]);
   k->a[2] = ctl_angle_add(theta, -a12); /* q3 = theta - (q1 + q2) */
-  /* three table look-ups: cheaper than the angle-sum formulas from s, c and theta's */
+  /* table look-ups: cheaper than the angle-sum formulas from s, c and theta's */
+  ctl_sincos_angle(k->a[0], &k->s[0], &k->c[0]);
   ctl_sincos_angle(a12, &k->s12, &k->c12);
   ctl_sincos_angle(k->a[2], &k->s[2], &k->c[2]);
   ctl_sincos_angle(ctl_angle_add(k->a[1], k->a[2]), &k->s23, &k->c23);
