@@ -5,6 +5,8 @@
  */
 #include "control/controller.h"
 
+#include <string.h>
+
 #include "control/ctl_math.h"
 #include "control/law.h"
 #include "control/model.h"
@@ -21,7 +23,8 @@ void controller_init(controller_t *c) {
 /* FK of a desired configuration, reusing the previous tick's FK of `next` when it is the
  * same knot (the usual case: the stream advances by one knot per tick). */
 static void desired_pose(controller_t *c, const float q_d[3], float y[3]) {
-  if (c->have_prev && q_d[0] == c->q_d_prev[0] && q_d[1] == c->q_d_prev[1] && q_d[2] == c->q_d_prev[2]) {
+  /* bitwise: the same knot is the same bits (finite, checked), without soft-float compares */
+  if (c->have_prev && memcmp(q_d, c->q_d_prev, sizeof c->q_d_prev) == 0) {
     for (int i = 0; i < 3; ++i) y[i] = c->y_d_prev[i];
     return;
   }
