@@ -84,7 +84,7 @@ TEST(Plant, SettlesAtTheQuasiStaticEquilibriumWithoutGravity) {
   ValveDrive hold = inflating(10000);
   for (int i = 0; i < 15; ++i) plant.advance(0.01, hold);  // inflate ~150 ms
   hold = inflating(0);                                     // then seal the chambers
-  for (int i = 0; i < 300; ++i) plant.advance(0.01, hold);
+  for (int i = 0; i < 800; ++i) plant.advance(0.01, hold);  // 8 s to ring down
   Vec3 q_eq;
   statics->equilibrium(plant.gauge_pa(), Vec3::Zero(), plant.state().q, &q_eq);
   EXPECT_GT(plant.gauge_pa().minCoeff(), 10e3);
@@ -115,9 +115,10 @@ TEST(Plant, StableAtTheTickStepWithoutDamping) {
 
 TEST(Plant, GravityBendsTheRestPose) {
   auto statics = std::make_shared<LinearStatics>();
-  Plant plant(exo::Params::load_default(), statics);
+  // gravity with a component towards flexion (palm down) flexes the finger at rest
+  Plant plant(params_with({"plant.gravity_base_m_per_s2=9.81"}), statics);
   const Vec3 q0 = plant.rest_pose();
-  EXPECT_GT(q0[0], 0.0);  // palm down: gravity flexes the finger
+  EXPECT_GT(q0[0], 0.05);
   plant.reset(q0);
   for (int i = 0; i < 100; ++i) plant.advance(0.01, inflating(0));
   EXPECT_LT((plant.state().q - q0).norm(), 1e-6);
