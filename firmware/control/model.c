@@ -32,13 +32,11 @@ void ctl_kin_from_q(const float q[3], ctl_kin_t *k) {
 void ctl_kin_from_parts(ctl_kin_t *k, ctl_angle_t theta) {
   k->a[0] = ctl_angle(k->q[0]);
   k->a[1] = ctl_angle(k->q[1]);
-  const ctl_angle_t a12 = ctl_angle_add(k->a[0], k->a[1]);
-  k->a[2] = ctl_angle_add(theta, -a12); /* q3 = theta - (q1 + q2) */
-  /* table look-ups: cheaper than the angle-sum formulas from s, c and theta's */
-  ctl_sincos_angle(k->a[0], &k->s[0], &k->c[0]);
-  ctl_sincos_angle(a12, &k->s12, &k->c12);
+  k->a[2] = ctl_angle_add(theta, -ctl_angle_add(k->a[0], k->a[1])); /* q3 = theta - (q1 + q2) */
   ctl_sincos_angle(k->a[2], &k->s[2], &k->c[2]);
   ctl_sincos_angle(ctl_angle_add(k->a[1], k->a[2]), &k->s23, &k->c23);
+  /* only the FK reads these, and the FK of a target is its pose: not worth 1.1 k cycles */
+  k->s[0] = k->c[0] = k->s12 = k->c12 = 0.0f;
 }
 
 void ctl_fk(const ctl_kin_t *k, float y[3]) {

@@ -28,8 +28,9 @@ typedef struct {
 typedef float ctl_upper_t[6];
 
 void ctl_kin_from_q(const float q[3], ctl_kin_t *k);
-/* Completes k from q, the sine/cosine of q2 and of theta = q1 + q2 + q3, and the table
- * angle of theta (ctl_angle). */
+/* Completes k for the model (J_H*, J_R*, tau_s) from q, the sine/cosine of q2 and of
+ * theta = q1 + q2 + q3, and the table angle of theta (ctl_angle). The FK's own terms
+ * (s[0], c[0], s12, c12) are left 0: ctl_fk must not be called on such a kin. */
 void ctl_kin_from_parts(ctl_kin_t *k, ctl_angle_t theta);
 /* Eq. 1-3: (x, y, theta), m, rad. */
 void ctl_fk(const ctl_kin_t *k, float y[3]);
