@@ -1,7 +1,8 @@
 # Control law (issue 3): the AVR cycle benchmark of one control step, and the model maps.
 #   make control-bench   build/bench/control_cycles.json (simavr, cycle-accurate)
 #   make control-maps    build/plots/*.png: det L_G h (Fig. A1), pressure maps (Figs. 5-7, 9)
-.PHONY: control-bench control-bench-check control-maps
+#   make control-phases  build/bench/control_phases.txt: cycles of the law's building blocks
+.PHONY: control-bench control-bench-check control-maps control-phases
 
 CTL_BENCH_DIR := $(BUILD)/bench
 CTL_BENCH_ELF := $(CTL_BENCH_DIR)/control_bench.elf
@@ -30,6 +31,17 @@ $(CTL_BENCH_DIR)/control_cycles.json: $(CTL_BENCH_ELF) tools/control/bench_repor
 
 control-bench: $(CTL_BENCH_DIR)/control_cycles.json
 	@cat $<
+
+CTL_PHASES_ELF := $(CTL_BENCH_DIR)/control_phases.elf
+$(CTL_PHASES_ELF): $(CTL_SOURCES) $(CTL_HEADERS) bench/control/control_phases_avr.c \
+                   $(CTL_BENCH_GEN)/exo_params.h $(CTL_BENCH_GEN)/control_bench_inputs.h
+	avr-gcc $(CTL_AVR_FLAGS) -Ifirmware -I$(CTL_BENCH_GEN) -o $@ \
+	  $(CTL_SOURCES) bench/control/control_phases_avr.c -lm
+
+control-phases: $(CTL_PHASES_ELF)
+	timeout 120 simavr -m atmega2560 -f 16000000 $< 2>&1 | sed 's/\x1b\[[0-9;]*m//g' | \
+	  grep -a '^ph ' | sed 's/^ph //; s/\.$$//' > $(CTL_BENCH_DIR)/control_phases.txt
+	@cat $(CTL_BENCH_DIR)/control_phases.txt
 
 # Quick check for `make test`: the JSON is produced and well formed (no speed assertion).
 control-bench-check: $(CTL_BENCH_DIR)/control_cycles.json
