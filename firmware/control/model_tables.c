@@ -41,9 +41,8 @@
          N, D)
 
 /* value at the grid point and its step to the next, Q30 integers: v(q) = v_k + frac dv_k is
- * then integer arithmetic (a soft-float multiply-add costs ~260 cycles). Every term is below
- * 2 in SI units (m, N·m): a larger one would overflow the constant conversion, which the
- * compiler reports. */
+ * then integer arithmetic. Every term must stay below 2 in SI units (m, N·m): the compiler
+ * does not report a wrapped constant, so EveryTableRowMatchesTheTwin checks each row. */
 #define Q30(v) ((int32_t)((v) * 1073741824.0 + ((v) < 0.0 ? -0.5 : 0.5)))
 #define PAIR(F, k) Q30(F(QK(k))), Q30(F(QK((k) + 1))) - Q30(F(QK(k)))
 

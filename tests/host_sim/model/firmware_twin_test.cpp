@@ -13,6 +13,7 @@ extern "C" {
 #include "control/ctl_math.h"
 #include "control/law.h"
 #include "control/model.h"
+#include "control/model_tables.h"
 #include "control/pressure_loop.h"
 }
 
@@ -123,6 +124,37 @@ TEST(FirmwareModel, KinematicsJacobiansAndTorqueMatchTheTwin) {
     const double det = det_lg_h(twin(), q);
     EXPECT_NEAR(ctl_det_lgh(&k), det, 2e-4 * std::fabs(det) + 1e-30);  // table sin: 5e-6
   }
+}
+
+// Every row of the per-joint tables (Q30 integers: an entry out of range would wrap, which
+// no compiler reports), at grid points and between them, each joint over the whole table.
+TEST(FirmwareModel, EveryTableRowMatchesTheTwin) {
+  const double step = CTL_TABLE_STEP_RAD / 2.0;
+  const double lo = CTL_TABLE_Q0_STEPS * CTL_TABLE_STEP_RAD, hi = lo + CTL_TABLE_ROWS * CTL_TABLE_STEP_RAD;
+  double worst = 0.0;
+  for (int joint = 0; joint < 3; ++joint)
+    for (double x = lo; x <= hi + 1e-9; x += step) {
+      Vector3d q(0.4, 0.7, 0.3);
+      q[joint] = x;
+      const ctl_kin_t k = kin(q);
+      const Vector3d qf(k.q[0], k.q[1], k.q[2]);
+      ctl_upper_t e;
+      float tau[3];
+      ctl_jr_star_t(&k, e);
+      ctl_soft_torque(k.q, tau);
+      const Eigen::Matrix3d r = jr_star_t(twin(), qf);
+      const double ref[6] = {r(0, 0), r(0, 1), r(0, 2), r(1, 1), r(1, 2), r(2, 2)};
+      for (int i = 0; i < 6; ++i) {
+        EXPECT_NEAR(e[i], ref[i], 3e-6) << "joint " << joint << " q " << x << " entry " << i;  // m
+        worst = std::max(worst, std::fabs(e[i] - ref[i]));
+      }
+      // tau_s is clamped at the ends of its fit interval: a table interval across that kink
+      // interpolates it (outside the joint range plus margin), so two rows each side are left out
+      const SoftTorqueFit& fit = twin().tau[joint];
+      if (std::fabs(x - fit.q_lo) > 2 * CTL_TABLE_STEP_RAD && std::fabs(x - fit.q_hi) > 2 * CTL_TABLE_STEP_RAD)
+        EXPECT_NEAR(tau[joint], soft_torque(twin(), qf)[joint], 2e-6) << "joint " << joint << " q " << x;
+    }
+  std::cout << "tables: largest |(J_R*)^T float - double| = " << worst << " m\n";
 }
 
 TEST(FirmwareModel, SeriesLimitsAtZeroAndAroundTheThreshold) {
