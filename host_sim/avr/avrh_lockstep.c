@@ -10,8 +10,6 @@
 #include <sys/un.h>
 #include <unistd.h>
 
-#define WORLD_HEADER 14u /* u64 now, u16 elapsed, u8 quit, u8 reserved, u16 n_rx */
-#define WORLD_N_RX 12u
 #define DEVICE_HEADER 6u /* kind, addr, channel, flags, u16 len */
 #define MUX_CHANNELS 8u
 
@@ -69,18 +67,19 @@ static long recv_world(avrh_lockstep_t *ls) {
 /* The WORLD in ls->msg: UART bytes into w (when given), the device images into ls. */
 static bool parse_world(avrh_lockstep_t *ls, long len, avrh_ls_world_t *w) {
   const uint8_t *p = ls->msg, *end = ls->msg + len;
-  if (len < (long)WORLD_HEADER)
+  if (len < (long)LOCKSTEP_WORLD_HEADER)
     return false;
-  uint16_t n_rx = get_u16(p + WORLD_N_RX);
+  uint16_t n_rx = get_u16(p + LOCKSTEP_WORLD_N_RX);
   if (w) {
-    w->now_us = (uint64_t)get_u32(p) | ((uint64_t)get_u32(p + 4) << 32);
-    w->quit = p[10] != 0;
+    w->now_us = (uint64_t)get_u32(p + LOCKSTEP_WORLD_NOW) |
+                ((uint64_t)get_u32(p + LOCKSTEP_WORLD_NOW + 4) << 32);
+    w->quit = p[LOCKSTEP_WORLD_QUIT] != 0;
     w->uart_rx_len = n_rx < w->uart_rx_cap ? n_rx : w->uart_rx_cap;
-    if (n_rx > end - (p + WORLD_HEADER))
+    if (n_rx > end - (p + LOCKSTEP_WORLD_HEADER))
       return false;
-    memcpy(w->uart_rx, p + WORLD_HEADER, w->uart_rx_len);
+    memcpy(w->uart_rx, p + LOCKSTEP_WORLD_HEADER, w->uart_rx_len);
   }
-  p += WORLD_HEADER + n_rx;
+  p += LOCKSTEP_WORLD_HEADER + n_rx;
   if (p >= end || *p > LOCKSTEP_MAX_DEVICES)
     return false;
   uint8_t n_dev = *p++;
@@ -269,10 +268,11 @@ bool avrh_lockstep_exchange(avrh_lockstep_t *ls, const avrh_ls_tick_t *tick,
   uint32_t n = 0;
   for (int ch = 0; ch < 6; ch++, n += 2)
     put_u16(out + n, tick->duty[ch]);
-  put_u16(out + n, tick->pwm_freq_hz);
-  put_u16(out + n + 2, tick->uart_rx_cap);
-  put_u16(out + n + 4, n_tx);
-  n += 6;
+  put_u16(out + n, tick->pwm_freq_hz); /* the TICK layout of lockstep_wire.h */
+  put_u16(out + n + 2, tick->tick_rate_hz);
+  put_u16(out + n + 4, tick->uart_rx_cap);
+  put_u16(out + n + 6, n_tx);
+  n += 8;
   memcpy(out + n, tick->uart_tx, n_tx);
   n += n_tx;
   put_u16(out + n, ls->n_writes);
@@ -280,8 +280,7 @@ bool avrh_lockstep_exchange(avrh_lockstep_t *ls, const avrh_ls_tick_t *tick,
   memcpy(out + n, ls->wlog, ls->wlog_len);
   n += ls->wlog_len;
   put_u32(out + n, ls->n_transactions);
-  put_u16(out + n + 4, tick->tick_rate_hz);
-  n += 6;
+  n += 4;
   ls->n_writes = ls->wlog_len = 0;
   ls->n_transactions = 0;
   long len = send_msg(ls, LOCKSTEP_MSG_TICK, out, n) ? recv_world(ls) : -1;

@@ -101,12 +101,12 @@ static long recv_msg(uint8_t want_type) {
 /* Parses a WORLD message; UART bytes go to rx (up to cap). false on a malformed message. */
 static bool parse_world(long len, sim_tick_io_t *io) {
   const uint8_t *p = g_sock.msg, *end = g_sock.msg + len;
-  if (len < 13) return false;
-  const uint64_t now = get_u64(p);
-  const uint16_t elapsed = get_u16(p + 8);
-  const bool quit = p[10] != 0;
-  const uint16_t n_rx = get_u16(p + 11);
-  p += 13;
+  if (len < (long)LOCKSTEP_WORLD_HEADER) return false;
+  const uint64_t now = get_u64(p + LOCKSTEP_WORLD_NOW);
+  const uint16_t elapsed = get_u16(p + LOCKSTEP_WORLD_ELAPSED);
+  const bool quit = p[LOCKSTEP_WORLD_QUIT] != 0;
+  const uint16_t n_rx = get_u16(p + LOCKSTEP_WORLD_N_RX);
+  p += LOCKSTEP_WORLD_HEADER;
   if (n_rx > end - p) return false;
   if (io != NULL) {
     const uint16_t take = n_rx < io->uart_rx_cap ? n_rx : io->uart_rx_cap;

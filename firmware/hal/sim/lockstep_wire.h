@@ -29,6 +29,13 @@
 #define LOCKSTEP_MSG_TICK 2u
 #define LOCKSTEP_MSG_WORLD 3u
 
+/* WORLD header: offsets of its fields, then its size (the UART bytes follow it). */
+#define LOCKSTEP_WORLD_NOW 0u
+#define LOCKSTEP_WORLD_ELAPSED 8u
+#define LOCKSTEP_WORLD_QUIT 10u
+#define LOCKSTEP_WORLD_N_RX 11u
+#define LOCKSTEP_WORLD_HEADER 13u
+
 #define LOCKSTEP_MAX_DEVICES 16u
 #define LOCKSTEP_MAX_IMAGE 128u   /* bytes of one device image */
 #define LOCKSTEP_MAX_UART 1024u   /* bytes of UART per direction per tick */
