@@ -8,9 +8,12 @@ AVR_CC          := avr-gcc
 AVR_MCU         := atmega2560
 AVR_RAM_LIMIT   := 4096
 AVR_FLASH_LIMIT := 65536
+# -mcall-prologues and --relax (rcall/rjmp where they reach) keep the image about 2.5 KB under
+# the 64 KiB gate with the link and the control law's tables; the shared prologue costs a few
+# cycles a call.
 AVR_CFLAGS      := -mmcu=$(AVR_MCU) -DF_CPU=16000000UL -Os -std=gnu11 -Wall -Wextra -Werror \
-                   -ffunction-sections -fdata-sections -Ifirmware -I$(AVR_DIR)/gen
-AVR_LDFLAGS     := -mmcu=$(AVR_MCU) -Wl,--gc-sections
+                   -mcall-prologues -ffunction-sections -fdata-sections -Ifirmware -I$(AVR_DIR)/gen
+AVR_LDFLAGS     := -mmcu=$(AVR_MCU) -Wl,--gc-sections -Wl,--relax
 AVR_SOURCES     := firmware/main.c $(sort $(wildcard firmware/core/*.c firmware/drivers/*.c \
                    firmware/control/*.c firmware/link/*.c firmware/hal/avr/*.c))
 AVR_OBJECTS     := $(patsubst firmware/%.c,$(AVR_DIR)/obj/%.o,$(AVR_SOURCES))
