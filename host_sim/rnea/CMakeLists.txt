@@ -9,7 +9,7 @@ if(NOT TARGET tinyxml2::tinyxml2)
 endif()
 
 add_library(exo_rnea STATIC
-  model.cpp serial.cpp batch.cpp scan.cpp urdf.cpp soft_digit.cpp knots_csv.cpp joint_samples.cpp serial_soa.cpp)
+  model.cpp serial.cpp batch.cpp scan.cpp urdf.cpp soft_digit.cpp knots_csv.cpp serial_soa.cpp)
 target_include_directories(exo_rnea PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
 target_link_libraries(exo_rnea PUBLIC Eigen3::Eigen Threads::Threads exo_common
                       PRIVATE tinyxml2::tinyxml2)
@@ -43,7 +43,7 @@ target_link_libraries(rnea_bench PRIVATE exo_rnea)
 target_compile_options(rnea_bench PRIVATE -Wall -Wextra)
 set_target_properties(rnea_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${EXO_BUILD_ROOT}/bench")
 
-# Reference generator: joint trajectory -> reference file with tau_ff (refgen_main.cpp).
+# Reference generator: trajectory (host_sim/traj) -> reference file with tau_ff.
 add_executable(refgen refgen_main.cpp cli_args.cpp)
-target_link_libraries(refgen PRIVATE exo_rnea)
+target_link_libraries(refgen PRIVATE exo_rnea exo_traj)
 target_compile_options(refgen PRIVATE -Wall -Wextra)

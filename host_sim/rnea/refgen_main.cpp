@@ -7,32 +7,34 @@
 // (soft_digit.hpp), each segment bent as its finger joint (micro angle q_s / m), reduced to
 // the segments by virtual work, Q_s = sum_j tau_j d(theta_j)/d(q_s) = sum over s of tau_j / m.
 //
-// Input: a joint-space CSV t,q1_deg,q2_deg,q3_deg (joint_samples.hpp: rates and accelerations
-// by finite differences), one reference row per sample.
+// Input: host_sim/traj's trajectories (the paper's Section 5.3 path through the IK, or a pose
+// or joint CSV by cubic splines), sampled at --rate.
 #include <iostream>
 #include <string>
 
 #include "cli_args.hpp"
-#include "joint_samples.hpp"
 #include "knots_csv.hpp"
 #include "params.hpp"
 #include "rnea.hpp"
 #include "soft_digit.hpp"
+#include "trajectory.hpp"
 
 namespace {
 
 using namespace exo::rnea;
 
 const char* kUsage =
-    "usage: refgen --traj FILE.csv --out ref.csv [--micro M] [--algo planar|batch|serial|scan]\n"
-    "              [--threads N] [--gravity gx,gy,gz]\n"
-    "  FILE.csv: t,q1_deg,q2_deg,q3_deg (strictly increasing t); rates and accelerations by\n"
-    "  second-order finite differences. --micro: micro joints per soft segment (default\n"
-    "  rnea.micro_joints_per_segment in params/exo_digit.toml). Output (SI): t_s, q1..3_rad,\n"
-    "  qd1..3_rad_s, qdd1..3_rad_s2, tau1..3_nm.\n";
+    "usage: refgen --out ref.csv [--traj paper|FILE.csv] [--rate HZ] [--duration S] [--micro M]\n"
+    "              [--algo planar|batch|serial|scan] [--threads N] [--gravity gx,gy,gz]\n"
+    "  --traj: the paper's Section 5.3 trajectory (default) or a CSV t,x_mm,y_mm,theta_deg or\n"
+    "  t,q1_deg,q2_deg,q3_deg (host_sim/traj). --rate: knots per second (default 200);\n"
+    "  --duration: seconds (default the trajectory's). --micro: micro joints per soft segment\n"
+    "  (default rnea.micro_joints_per_segment in params/exo_digit.toml). Output (SI): t_s,\n"
+    "  q1..3_rad, qd1..3_rad_s, qdd1..3_rad_s2, tau1..3_nm.\n";
 
 struct Options {
-  std::string traj, out, algo = "planar";
+  std::string traj = "paper", out, algo = "planar";
+  double rate_hz = 200.0, duration_s = 0.0;
   int micro = 0, threads = 1;
   Eigen::Vector3d gravity{0.0, -9.81, 0.0};
 };
@@ -45,40 +47,41 @@ Options parse(int argc, char** argv) {
     const std::string v = argv[++i];
     if (flag == "--traj") o.traj = v;
     else if (flag == "--out") o.out = v;
+    else if (flag == "--rate") o.rate_hz = parse_positive(flag, v);
+    else if (flag == "--duration") o.duration_s = parse_positive(flag, v);
     else if (flag == "--micro") o.micro = static_cast<int>(parse_int(flag, v, 1, 100000));
     else if (flag == "--algo") o.algo = v;
     else if (flag == "--threads") o.threads = static_cast<int>(parse_int(flag, v, 1, 1024));
     else if (flag == "--gravity") o.gravity = parse_gravity(v);
     else throw UsageError("unknown option " + flag);
   }
-  if (o.out.empty() || o.traj.empty()) throw UsageError("--traj and --out are required");
+  if (o.out.empty()) throw UsageError("--out is required");
   algo_from_name(o.algo);
   return o;
 }
 
 void run(const Options& o) {
   const exo::Params params = exo::Params::load_default();
-  const JointSamples s = read_joint_samples(o.traj);
+  const exo::traj::Trajectory tr = exo::traj::Trajectory::load(o.traj, params);
   const int m = o.micro > 0 ? o.micro : static_cast<int>(params.scalar("rnea.micro_joints_per_segment"));
   const SegmentSplit split{m, m, m};
   Model model = soft_digit_model(SoftDigitParams::from(params), split);
   model.gravity = o.gravity;
-  const Eigen::Index count = s.t_s.size();
-  Eigen::MatrixXd Q(model.nv(), count), V(model.nv(), count), A(model.nv(), count), tau;
+  const double duration = o.duration_s > 0 ? std::min(o.duration_s, tr.duration()) : tr.duration();
+  const Eigen::Index count = static_cast<Eigen::Index>(duration * o.rate_hz + 1e-9) + 1;
+  Eigen::MatrixXd rows(count, 13), Q(model.nv(), count), V(model.nv(), count), A(model.nv(), count), tau;
   for (Eigen::Index k = 0; k < count; ++k) {
-    Q.col(k) = micro_from_segments(s.q.col(k), split);
-    V.col(k) = micro_from_segments(s.qd.col(k), split);
-    A.col(k) = micro_from_segments(s.qdd.col(k), split);
+    const exo::traj::Knot knot = tr.at(static_cast<double>(k) / o.rate_hz);
+    rows(k, 0) = knot.t_s;
+    rows.block<1, 3>(k, 1) = knot.q.transpose();
+    rows.block<1, 3>(k, 4) = knot.qd.transpose();
+    rows.block<1, 3>(k, 7) = knot.qdd.transpose();
+    Q.col(k) = micro_from_segments(knot.q, split);
+    V.col(k) = micro_from_segments(knot.qd, split);
+    A.col(k) = micro_from_segments(knot.qdd, split);
   }
   rnea_knots(model, algo_from_name(o.algo), Q, V, A, tau, o.threads);
-  Eigen::MatrixXd rows(count, 13);
-  for (Eigen::Index k = 0; k < count; ++k) {
-    rows(k, 0) = s.t_s[k];
-    rows.block<1, 3>(k, 1) = s.q.col(k).transpose();
-    rows.block<1, 3>(k, 4) = s.qd.col(k).transpose();
-    rows.block<1, 3>(k, 7) = s.qdd.col(k).transpose();
-    rows.block<1, 3>(k, 10) = segment_torques(tau.col(k), split).transpose();
-  }
+  for (Eigen::Index k = 0; k < count; ++k) rows.block<1, 3>(k, 10) = segment_torques(tau.col(k), split).transpose();
   write_csv_file(o.out,
                  {"t_s", "q1_rad", "q2_rad", "q3_rad", "qd1_rad_s", "qd2_rad_s", "qd3_rad_s", "qdd1_rad_s2",
                   "qdd2_rad_s2", "qdd3_rad_s2", "tau1_nm", "tau2_nm", "tau3_nm"},

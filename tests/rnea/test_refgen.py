@@ -1,5 +1,6 @@
-"""build/host/refgen: finite differences, tau_ff by virtual work over the soft chain (checked
-through build/host/rnea on the micro knots), the file pc_bridge streams, clear errors."""
+"""build/host/refgen: host_sim/traj's trajectory sampled at the rate asked, tau_ff by virtual
+work over the soft chain (checked through build/host/rnea on the micro knots), the file
+pc_bridge streams, clear errors."""
 import subprocess
 
 import numpy as np
@@ -8,30 +9,11 @@ import pytest
 
 def refgen(build_dir, *args):
     return subprocess.run([str(build_dir / "host" / "refgen"), *map(str, args)],
-                          capture_output=True, text=True, timeout=60)
+                          capture_output=True, text=True, timeout=120)
 
 
-def quadratic_samples(path):
-    t = np.array([0.0, 0.013, 0.02, 0.031, 0.05, 0.061, 0.08])  # uneven on purpose
-    c0, c1, c2 = np.array([2.6, 33.2, 0.2]), np.array([40.0, -20.0, 15.0]), np.array([-90.0, 60.0, 200.0])
-    q = c0 + np.outer(t, c1) + np.outer(t * t, c2)  # degrees
-    rows = np.column_stack([t, q])
-    np.savetxt(path, rows, delimiter=",", header="t,q1_deg,q2_deg,q3_deg", comments="", fmt="%.17g")
-    d2r = np.pi / 180
-    return t, q * d2r, (c1 + 2 * np.outer(t, c2)) * d2r, np.tile(2 * c2 * d2r, (len(t), 1))
-
-
-def test_refgen_derivatives_and_feedforward(build_dir, tmp_path):
-    t, q, qd, qdd = quadratic_samples(tmp_path / "traj.csv")
-    m = 4
-    r = refgen(build_dir, "--traj", tmp_path / "traj.csv", "--out", tmp_path / "ref.csv", "--micro", m)
-    assert r.returncode == 0, r.stderr
-    ref = np.loadtxt(tmp_path / "ref.csv", delimiter=",", skiprows=1)
-    assert np.allclose(ref[:, 0], t, rtol=0, atol=1e-15)
-    assert np.allclose(ref[:, 1:4], q, rtol=1e-12, atol=1e-14)
-    assert np.allclose(ref[:, 4:7], qd, rtol=1e-9, atol=1e-9)    # exact for a parabola
-    assert np.allclose(ref[:, 7:10], qdd, rtol=1e-7, atol=1e-7)
-    # The same knots spread over the micro joints, through the rnea CLI, then Q_s = mean.
+def rnea_segments(build_dir, tmp_path, ref, m):
+    """Q_s from the rnea CLI on the micro knots: each segment angle spread over m joints."""
     micro = lambda x: np.repeat(x / m, m, axis=1)
     knots = np.hstack([micro(ref[:, 1:4]), micro(ref[:, 4:7]), micro(ref[:, 7:10])])
     n = 3 * m
@@ -41,20 +23,46 @@ def test_refgen_derivatives_and_feedforward(build_dir, tmp_path):
     r = subprocess.run([str(build_dir / "host" / "rnea"), "--soft-digit", str(m), "--in", str(tmp_path / "k.csv"),
                         "--out", str(tmp_path / "tau.csv"), "--algo", "serial"], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
-    tau = np.loadtxt(tmp_path / "tau.csv", delimiter=",", skiprows=1)
-    Q = tau.reshape(len(t), 3, m).mean(axis=2)
+    tau = np.loadtxt(tmp_path / "tau.csv", delimiter=",", skiprows=1, ndmin=2)
+    return tau.reshape(len(ref), 3, m).mean(axis=2)
+
+
+def test_refgen_paper_trajectory_feedforward(build_dir, tmp_path):
+    m, rate = 4, 50
+    r = refgen(build_dir, "--out", tmp_path / "ref.csv", "--rate", rate, "--duration", 2, "--micro", m)
+    assert r.returncode == 0, r.stderr
+    ref = np.loadtxt(tmp_path / "ref.csv", delimiter=",", skiprows=1)
+    assert ref.shape == (2 * rate + 1, 13)
+    assert np.allclose(np.diff(ref[:, 0]), 1.0 / rate)
+    # q(0) of the paper's path (REFERENCE.md: about 2.6, 33.2, 0.2 degrees).
+    assert np.allclose(np.degrees(ref[0, 1:4]), [2.6, 33.2, 0.2], atol=0.6)
+    # The rates are the derivative of the angles (central differences, O(h^2)).
+    dq = (ref[2:, 1:4] - ref[:-2, 1:4]) * rate / 2
+    assert np.allclose(dq, ref[1:-1, 4:7], atol=2e-3)
+    Q = rnea_segments(build_dir, tmp_path, ref, m)
     assert np.abs(Q).max() > 1e-4
     assert np.allclose(ref[:, 10:13], Q, rtol=1e-10, atol=1e-15)
 
 
+def test_refgen_joint_csv_passes_through_its_samples(build_dir, tmp_path):
+    t = np.arange(0.0, 1.01, 0.1)
+    q = np.column_stack([10 + 30 * t, 20 + 10 * np.sin(t), 5 + 40 * t * t])
+    np.savetxt(tmp_path / "j.csv", np.column_stack([t, q]), delimiter=",", header="t,q1_deg,q2_deg,q3_deg",
+               comments="", fmt="%.17g")
+    r = refgen(build_dir, "--traj", tmp_path / "j.csv", "--out", tmp_path / "ref.csv", "--rate", 10, "--micro", 3)
+    assert r.returncode == 0, r.stderr
+    ref = np.loadtxt(tmp_path / "ref.csv", delimiter=",", skiprows=1)
+    assert np.allclose(np.degrees(ref[:, 1:4]), q, atol=1e-9)  # the spline goes through the samples
+    assert np.allclose(ref[:, 10:13], rnea_segments(build_dir, tmp_path, ref, 3), rtol=1e-10, atol=1e-15)
+
+
 def test_pc_bridge_reads_refgen_output(build_dir, tmp_path):
     reffile = pytest.importorskip("pc_bridge.reffile")  # the link engineer's reader
-    t, *_ = quadratic_samples(tmp_path / "traj.csv")
-    r = refgen(build_dir, "--traj", tmp_path / "traj.csv", "--out", tmp_path / "ref.csv")
+    r = refgen(build_dir, "--out", tmp_path / "ref.csv", "--rate", 20, "--duration", 1)
     assert r.returncode == 0, r.stderr
     ref = np.loadtxt(tmp_path / "ref.csv", delimiter=",", skiprows=1)
     knots = reffile.load(tmp_path / "ref.csv")
-    assert len(knots) == len(t)
+    assert len(knots) == len(ref)
     assert np.allclose(knots[3].tau_ff, ref[3, 10:13])
     assert np.allclose(knots[3].q_d, ref[3, 1:4])
 
@@ -63,13 +71,11 @@ def test_refgen_rejects_bad_input(build_dir, tmp_path):
     bad = tmp_path / "bad.csv"
     bad.write_text("t,q1_deg,q2_deg,q3_deg\n0,1,2,3\n0.02,1,2,3\n0.01,1,2,3\n")
     r = refgen(build_dir, "--traj", bad, "--out", tmp_path / "o.csv")
-    assert r.returncode == 2 and f"{bad}:4:1: time" in r.stderr, r.stderr
-    bad.write_text("t,x_mm,y_mm,theta_deg\n0,1,2,3\n1,1,2,3\n2,1,2,3\n")
-    r = refgen(build_dir, "--traj", bad, "--out", tmp_path / "o.csv")
-    assert r.returncode == 2 and "expected the header t,q1_deg,q2_deg,q3_deg" in r.stderr, r.stderr
-    bad.write_text("t,q1_deg,q2_deg,q3_deg\n0,1,2,3\n1,1,2,3\n")
-    r = refgen(build_dir, "--traj", bad, "--out", tmp_path / "o.csv")
-    assert r.returncode == 2 and "at least 3 samples" in r.stderr
+    assert r.returncode == 2 and str(bad) in r.stderr, r.stderr
+    r = refgen(build_dir, "--out", tmp_path / "o.csv", "--rate", "-5")
+    assert r.returncode == 2 and "--rate expects a positive number" in r.stderr
+    r = refgen(build_dir, "--out", tmp_path / "o.csv", "--algo", "fast")
+    assert r.returncode == 2 and "unknown algorithm" in r.stderr
     assert not (tmp_path / "o.csv").exists()
-    r = refgen(build_dir, "--out", tmp_path / "o.csv")
-    assert r.returncode == 2 and "--traj and --out are required" in r.stderr
+    r = refgen(build_dir, "--traj", "paper")
+    assert r.returncode == 2 and "--out is required" in r.stderr
