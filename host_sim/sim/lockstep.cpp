@@ -82,6 +82,7 @@ std::vector<uint8_t> encode_world(const WorldMsg& w) {
   put32(b, uint32_t(w.now_us >> 32));
   put16(b, w.ticks_elapsed);
   b.push_back(w.quit ? 1 : 0);
+  b.push_back(0);  // reserved
   if (w.uart_rx.size() > LOCKSTEP_MAX_UART) throw LockstepError("too many UART bytes for one tick");
   put16(b, uint16_t(w.uart_rx.size()));
   b.insert(b.end(), w.uart_rx.begin(), w.uart_rx.end());
@@ -101,7 +102,6 @@ TickMsg decode_tick(const std::vector<uint8_t>& payload) {
   TickMsg t;
   for (auto& d : t.duty) d = r.u16();
   t.pwm_freq_hz = r.u16();
-  t.tick_rate_hz = r.u16();
   t.uart_rx_cap = r.u16();
   t.uart_tx = r.bytes(r.u16());
   const uint16_t n = r.u16();
@@ -113,6 +113,7 @@ TickMsg decode_tick(const std::vector<uint8_t>& payload) {
     t.writes.push_back(std::move(w));
   }
   t.i2c_transactions = r.u32();
+  t.tick_rate_hz = r.u16();
   if (!r.done()) throw LockstepError("TICK message has trailing bytes");
   return t;
 }

@@ -101,12 +101,12 @@ static long recv_msg(uint8_t want_type) {
 /* Parses a WORLD message; UART bytes go to rx (up to cap). false on a malformed message. */
 static bool parse_world(long len, sim_tick_io_t *io) {
   const uint8_t *p = g_sock.msg, *end = g_sock.msg + len;
-  if (len < 13) return false;
+  if (len < 14) return false;
   const uint64_t now = get_u64(p);
   const uint16_t elapsed = get_u16(p + 8);
-  const bool quit = p[10] != 0;
-  const uint16_t n_rx = get_u16(p + 11);
-  p += 13;
+  const bool quit = p[10] != 0; /* p[11] reserved */
+  const uint16_t n_rx = get_u16(p + 12);
+  p += 14;
   if (n_rx > end - p) return false;
   if (io != NULL) {
     const uint16_t take = n_rx < io->uart_rx_cap ? n_rx : io->uart_rx_cap;
@@ -231,10 +231,9 @@ static void sock_tick(void *ctx, sim_tick_io_t *io) {
   uint32_t n = 0;
   for (int ch = 0; ch < HAL_PWM_CHANNELS; ++ch, n += 2) put_u16(out + n, io->pwm_duty[ch]);
   put_u16(out + n, io->pwm_freq_hz);
-  put_u16(out + n + 2, io->tick_rate_hz);
-  put_u16(out + n + 4, io->uart_rx_cap);
-  put_u16(out + n + 6, n_tx);
-  n += 8;
+  put_u16(out + n + 2, io->uart_rx_cap);
+  put_u16(out + n + 4, n_tx);
+  n += 6;
   if (n_tx > 0) memcpy(out + n, io->uart_tx, n_tx);
   n += n_tx;
   put_u16(out + n, g_sock.n_writes);
@@ -242,7 +241,8 @@ static void sock_tick(void *ctx, sim_tick_io_t *io) {
   memcpy(out + n, g_sock.wlog, g_sock.wlog_len);
   n += g_sock.wlog_len;
   put_u32(out + n, g_sock.n_transactions);
-  n += 4;
+  put_u16(out + n + 4, io->tick_rate_hz);
+  n += 6;
   g_sock.n_writes = 0;
   g_sock.wlog_len = 0;
   g_sock.n_transactions = 0;

@@ -8,10 +8,10 @@
  *   world -> firmware  WORLD  (the reply to HELLO, then to every TICK)
  *   firmware -> world  TICK   once per control tick, at hal_tick_wait()
  *
- * TICK: u16 duty[6], u16 pwm_freq_hz, u16 tick_rate_hz, u16 uart_rx_cap, u16 n_tx, tx bytes,
+ * TICK: u16 duty[6], u16 pwm_freq_hz, u16 uart_rx_cap, u16 n_tx, tx bytes,
  *       u16 n_writes, n_writes x (u8 device index, u16 us into the tick, u8 len, len bytes),
- *       u32 i2c_transactions (count since the previous TICK)
- * WORLD: u64 now_us, u16 ticks_elapsed, u8 quit, u16 n_rx, rx bytes,
+ *       u32 i2c_transactions (count since the previous TICK), u16 tick_rate_hz
+ * WORLD: u64 now_us, u16 ticks_elapsed, u8 quit, u8 reserved (0), u16 n_rx, rx bytes,
  *        u8 n_devices, n_devices x (u8 kind, u8 addr, u8 channel, u8 flags, u16 len, image)
  *
  * The world serves each device as a register image for the whole tick; the backend answers
