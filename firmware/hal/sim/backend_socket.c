@@ -230,7 +230,7 @@ static void sock_tick(void *ctx, sim_tick_io_t *io) {
     fprintf(stderr, "exo sim: %u UART bytes in one tick, %u sent\n", io->uart_tx_len, n_tx);
   uint32_t n = 0;
   for (int ch = 0; ch < HAL_PWM_CHANNELS; ++ch, n += 2) put_u16(out + n, io->pwm_duty[ch]);
-  put_u16(out + n, io->pwm_freq_hz);
+  put_u16(out + n, io->pwm_freq_hz); /* the TICK layout of lockstep_wire.h */
   put_u16(out + n + 2, io->tick_rate_hz);
   put_u16(out + n + 4, io->uart_rx_cap);
   put_u16(out + n + 6, n_tx);

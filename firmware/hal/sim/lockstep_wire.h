@@ -23,7 +23,7 @@
 #define EXO_LOCKSTEP_WIRE_H
 
 #define LOCKSTEP_MAGIC 0x534F5845u /* "EXOS" */
-#define LOCKSTEP_VERSION 1u
+#define LOCKSTEP_VERSION 2u /* 2: this layout; change it only here, with the constants */
 
 #define LOCKSTEP_MSG_HELLO 1u
 #define LOCKSTEP_MSG_TICK 2u
