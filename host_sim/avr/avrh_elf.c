@@ -1,24 +1,17 @@
 /* libelf reader for the firmware symbols and section sizes (see avrh_elf.h). */
 #include "avrh_elf.h"
 
+#include "avrh_err.h"
+
 #include <fcntl.h>
 #include <gelf.h>
 #include <libelf.h>
-#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
 
 #define AVR_DATA_SPACE 0x800000u /* avr-ld places SRAM addresses at 0x800000 + address */
-
-static bool fail(char *err, unsigned errlen, const char *fmt, ...) {
-  va_list ap;
-  va_start(ap, fmt);
-  vsnprintf(err, errlen, fmt, ap);
-  va_end(ap);
-  return false;
-}
 
 static int by_addr(const void *a, const void *b) {
   const avrh_func_t *fa = a, *fb = b;
@@ -63,10 +56,10 @@ static bool read_functions(Elf *e, Elf_Scn *scn, const GElf_Shdr *sh, avrh_elf_t
 bool avrh_elf_load(const char *path, avrh_elf_t *out, char *err, unsigned errlen) {
   memset(out, 0, sizeof *out);
   if (elf_version(EV_CURRENT) == EV_NONE)
-    return fail(err, errlen, "libelf: %s", elf_errmsg(-1));
+    return avrh_fail(err, errlen, "libelf: %s", elf_errmsg(-1));
   int fd = open(path, O_RDONLY);
   if (fd < 0)
-    return fail(err, errlen, "cannot open %s", path);
+    return avrh_fail(err, errlen, "cannot open %s", path);
   Elf *e = elf_begin(fd, ELF_C_READ, NULL);
   size_t shstrndx = 0;
   bool ok = e && elf_kind(e) == ELF_K_ELF && elf_getshdrstrndx(e, &shstrndx) == 0;
@@ -86,7 +79,7 @@ bool avrh_elf_load(const char *path, avrh_elf_t *out, char *err, unsigned errlen
   close(fd);
   if (!ok || !have_symtab) {
     avrh_elf_free(out);
-    return fail(err, errlen, "%s: not an AVR ELF with a symbol table", path);
+    return avrh_fail(err, errlen, "%s: not an AVR ELF with a symbol table", path);
   }
   return true;
 }

@@ -2,8 +2,9 @@
 #define _POSIX_C_SOURCE 200809L
 #include "avrh_lockstep.h"
 
+#include "avrh_err.h"
+
 #include <errno.h>
-#include <stdarg.h>
 #include <stdio.h>
 #include <string.h>
 #include <sys/socket.h>
@@ -14,14 +15,6 @@
 #define WORLD_N_RX 12u
 #define DEVICE_HEADER 6u /* kind, addr, channel, flags, u16 len */
 #define MUX_CHANNELS 8u
-
-static bool fail(char *err, unsigned errlen, const char *fmt, ...) {
-  va_list ap;
-  va_start(ap, fmt);
-  vsnprintf(err, errlen, fmt, ap);
-  va_end(ap);
-  return false;
-}
 
 /* ---- framing ------------------------------------------------------------------------------ */
 
@@ -111,12 +104,12 @@ bool avrh_lockstep_connect(avrh_lockstep_t *ls, const char *path, char *err, uns
   struct sockaddr_un sa;
   memset(&sa, 0, sizeof sa);
   if (!path || strlen(path) >= sizeof sa.sun_path)
-    return fail(err, errlen, "socket path missing or too long");
+    return avrh_fail(err, errlen, "socket path missing or too long");
   sa.sun_family = AF_UNIX;
   memcpy(sa.sun_path, path, strlen(path) + 1);
   ls->fd = socket(AF_UNIX, SOCK_STREAM, 0);
   if (ls->fd < 0 || connect(ls->fd, (const struct sockaddr *)&sa, sizeof sa) != 0) {
-    fail(err, errlen, "cannot connect to %s: %s", path, strerror(errno));
+    avrh_fail(err, errlen, "cannot connect to %s: %s", path, strerror(errno));
     avrh_lockstep_close(ls);
     return false;
   }
@@ -125,7 +118,7 @@ bool avrh_lockstep_connect(avrh_lockstep_t *ls, const char *path, char *err, uns
   put_u16(hello + 4, LOCKSTEP_VERSION);
   long len = send_msg(ls, LOCKSTEP_MSG_HELLO, hello, sizeof hello) ? recv_world(ls) : -1;
   if (len < 0 || !parse_world(ls, len, NULL)) {
-    fail(err, errlen, "no valid WORLD from %s", path);
+    avrh_fail(err, errlen, "no valid WORLD from %s", path);
     avrh_lockstep_close(ls);
     return false;
   }
@@ -286,9 +279,9 @@ bool avrh_lockstep_exchange(avrh_lockstep_t *ls, const avrh_ls_tick_t *tick,
   ls->n_transactions = 0;
   long len = send_msg(ls, LOCKSTEP_MSG_TICK, out, n) ? recv_world(ls) : -1;
   if (len < 0)
-    return fail(err, errlen, "the world has gone");
+    return avrh_fail(err, errlen, "the world has gone");
   if (!parse_world(ls, len, world))
-    return fail(err, errlen, "malformed WORLD message");
+    return avrh_fail(err, errlen, "malformed WORLD message");
   ls->tick_start_cycle = *ls->cycle;
   return true;
 }

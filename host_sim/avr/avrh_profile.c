@@ -1,8 +1,9 @@
 /* PC-range cycle attribution with a shadow call stack (see avrh_profile.h). */
 #include "avrh_profile.h"
 
+#include "avrh_err.h"
+
 #include <ctype.h>
-#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -18,14 +19,6 @@ static const char *const phase_names[AVRH_PHASE_COUNT] = {
 
 const char *avrh_phase_name(avrh_phase_t phase) {
   return phase < AVRH_PHASE_COUNT ? phase_names[phase] : "?";
-}
-
-static bool fail(char *err, unsigned errlen, const char *fmt, ...) {
-  va_list ap;
-  va_start(ap, fmt);
-  vsnprintf(err, errlen, fmt, ap);
-  va_end(ap);
-  return false;
 }
 
 static int phase_by_name(const char *name) {
@@ -44,7 +37,7 @@ static bool load_rules(const char *path, map_rule_t *rules, unsigned *count, cha
                        unsigned errlen) {
   FILE *f = fopen(path, "r");
   if (!f)
-    return fail(err, errlen, "cannot open phase map %s", path);
+    return avrh_fail(err, errlen, "cannot open phase map %s", path);
   char line[MAP_LINE_MAX];
   unsigned lineno = 0;
   *count = 0;
@@ -59,12 +52,12 @@ static bool load_rules(const char *path, map_rule_t *rules, unsigned *count, cha
     int phase = phase_by_name(tok);
     if (phase < 0) {
       fclose(f);
-      return fail(err, errlen, "%s:%u: unknown phase '%s'", path, lineno, tok);
+      return avrh_fail(err, errlen, "%s:%u: unknown phase '%s'", path, lineno, tok);
     }
     while ((tok = strtok(NULL, " \t\r\n")) != NULL) {
       if (*count == MAP_RULES_MAX || strlen(tok) >= AVRH_NAME_MAX) {
         fclose(f);
-        return fail(err, errlen, "%s:%u: too many or too long prefixes", path, lineno);
+        return avrh_fail(err, errlen, "%s:%u: too many or too long prefixes", path, lineno);
       }
       snprintf(rules[*count].prefix, AVRH_NAME_MAX, "%s", tok);
       rules[(*count)++].phase = (uint8_t)phase;
@@ -99,14 +92,14 @@ bool avrh_profile_init(avrh_profile_t *p, const avrh_elf_t *elf, uint32_t flash_
     return false;
   const avrh_func_t *step = avrh_elf_find(elf, step_symbol);
   if (!step)
-    return fail(err, errlen, "step function '%s' not in the ELF", step_symbol);
+    return avrh_fail(err, errlen, "step function '%s' not in the ELF", step_symbol);
   p->words = flash_bytes / 2 + 1;
   p->word_info = malloc(p->words);
   p->word_cycles = calloc(p->words, sizeof *p->word_cycles);
   p->owner_cycles = calloc(p->words, sizeof *p->owner_cycles);
   if (!p->word_info || !p->word_cycles || !p->owner_cycles) {
     avrh_profile_free(p);
-    return fail(err, errlen, "out of memory");
+    return avrh_fail(err, errlen, "out of memory");
   }
   memset(p->word_info, AVRH_INHERIT, p->words);
   for (uint32_t i = 0; i < elf->func_count; i++) {

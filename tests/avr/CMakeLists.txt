@@ -17,23 +17,19 @@ add_custom_command(
   COMMENT "avr-gcc: harness test program")
 add_custom_target(avr_harness_fw ALL DEPENDS "${HARNESS_FW_ELF}")
 
-add_executable(avr_harness_tests harness_test.cpp)
-add_dependencies(avr_harness_tests avr_harness_fw)
-target_link_libraries(avr_harness_tests PRIVATE avrh GTest::gtest_main)
-target_compile_definitions(avr_harness_tests PRIVATE
-  HARNESS_FW_ELF="${HARNESS_FW_ELF}"
-  HARNESS_FW_MAP="${CMAKE_CURRENT_SOURCE_DIR}/fw/harness_fw.map")
-set_target_properties(avr_harness_tests PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${EXO_BUILD_ROOT}/tests")
-gtest_discover_tests(avr_harness_tests)
-
-if(TARGET avrh_bench)
-  add_executable(avr_bench_bridge_tests bench_bridge_test.cpp)
-  add_dependencies(avr_bench_bridge_tests avr_harness_fw)
-  target_link_libraries(avr_bench_bridge_tests PRIVATE avrh_bench GTest::gtest_main)
-  target_compile_definitions(avr_bench_bridge_tests PRIVATE
+# A GoogleTest binary that runs the harness test program.
+function(avr_harness_test name source lib)
+  add_executable(${name} ${source})
+  add_dependencies(${name} avr_harness_fw)
+  target_link_libraries(${name} PRIVATE ${lib} GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE
     HARNESS_FW_ELF="${HARNESS_FW_ELF}"
     HARNESS_FW_MAP="${CMAKE_CURRENT_SOURCE_DIR}/fw/harness_fw.map")
-  set_target_properties(avr_bench_bridge_tests PROPERTIES
-    RUNTIME_OUTPUT_DIRECTORY "${EXO_BUILD_ROOT}/tests")
-  gtest_discover_tests(avr_bench_bridge_tests)
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${EXO_BUILD_ROOT}/tests")
+  gtest_discover_tests(${name})
+endfunction()
+
+avr_harness_test(avr_harness_tests harness_test.cpp avrh)
+if(TARGET avrh_bench)
+  avr_harness_test(avr_bench_bridge_tests bench_bridge_test.cpp avrh_bench)
 endif()

@@ -1,8 +1,9 @@
 """The real AVR image in closed loop: build/host/hil with build/host/avr_exo as its firmware.
 
 A short run (2 s of the paper trajectory after the boot and the 2 s lead-in: about 6 s of
-virtual time). Runs from `make test` (target test-avr-hil, which builds the image first and
-sets EXO_AVR_HIL=1); a plain pytest pass skips it when the image or the runner is missing.
+virtual time, some 30 s of wall time). Runs from `make test` through its target test-avr-hil,
+which builds the image first and sets EXO_AVR_HIL=1; the plain pytest pass leaves it to that
+target (once is enough).
 Asserts the loop, not the budget: the budget is measured by `make bench`.
 """
 import csv
@@ -27,10 +28,10 @@ IDLE_ANGLE_TOLERANCE_DEG = 5.0
 
 @pytest.fixture(scope="module")
 def run(tmp_path_factory):
+    if not REQUIRED:
+        pytest.skip("runs in make test-avr-hil (EXO_AVR_HIL=1)")
     if MISSING:
-        if REQUIRED:
-            pytest.fail(f"AVR closed loop needs {', '.join(MISSING)}")
-        pytest.skip("AVR closed loop not built (make firmware host)")
+        pytest.fail(f"AVR closed loop needs {', '.join(MISSING)}")
     out = tmp_path_factory.mktemp("hil-avr")
     env = dict(os.environ, EXO_AVR_ELF=str(ELF), EXO_AVR_CYCLES_JSON=str(out / "avr_cycles.json"),
                EXO_AVR_STEPS_CSV=str(out / "avr_steps.csv"), EXO_AVR_COUNT="all",
