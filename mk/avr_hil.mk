@@ -1,7 +1,8 @@
 # The real AVR image in the loop (host_sim/avr, docs/avr_hil.md): build/avr/exo.elf in simavr
 # as the firmware of the simulator's closed loop (build/host/hil --firmware build/host/avr_exo).
 #   make hil-avr      paper trajectory, native and AVR runs on the same seed: RMSE table, cycle
-#                     table, summary.json + plots under build/hil-avr/<run>/ (native/ beside)
+#                     table, summary.json + make hil's plots (tools/hil_plots.py) under
+#                     build/hil-avr/<run>/ (native/ beside), + tracking.png, cycles.png
 #   make bench        ... + build/bench/avr_cycles.json (bench-avr)
 #   make test         ... + a 2 s closed loop on the image (test-avr-hil)
 .PHONY: hil-avr bench-avr test-avr-hil
@@ -24,6 +25,8 @@ hil-avr: host firmware deps-venv
 	  --out $(HIL_AVR_OUT)/native $(HIL_AVR_ARGS)
 	$(call avr_exo_env,$(HIL_AVR_OUT)) $(AVR_HIL_RUNNER) --firmware $(AVR_EXO) \
 	  --traj $(HIL_AVR_TRAJ) --seed $(HIL_AVR_SEED) --quiet --out $(HIL_AVR_OUT) $(HIL_AVR_ARGS)
+	$(PYTHON) tools/hil_plots.py $(HIL_AVR_OUT)/native
+	$(PYTHON) tools/hil_plots.py $(HIL_AVR_OUT)
 	$(PYTHON) tools/avr/hil_report.py --native $(HIL_AVR_OUT)/native --avr $(HIL_AVR_OUT) --plots
 
 # The budget of the control steps (RUN) of a short closed loop; measured, never asserted.
