@@ -49,16 +49,22 @@ static int32_t lerp_q30(uint16_t k, uint16_t frac) {
   return a + (((int32_t)step * frac) >> 8);
 }
 
+static uint32_t float_bits(float f);
+#define ABS_BITS 0x7fffffffUL
+#define INF_BITS 0x7f800000UL
+#define BITS_100 0x42c80000UL /* 100.0f */
+
 ctl_angle_t ctl_angle(float x) {
   /* |x| < 100 rad keeps x in table units inside an int32; beyond (and NaN) the angle is 0:
-   * callers validate their inputs, this only keeps the trigonometry finite */
-  if (!(x > -100.0f && x < 100.0f)) return 0;
+   * callers validate their inputs, this only keeps the trigonometry finite. The range test
+   * is on the bits (|x| orders like its bit pattern): no soft-float compare. */
+  if ((float_bits(x) & ABS_BITS) >= BITS_100) return 0;
   return (ctl_angle_t)(x * CTL_ANGLE_PER_RAD);
 }
 
 /* A Q30 integer as a float without a multiply: (float)v has an exact power-of-two scale
  * to remove, so the exponent field drops by 30 (v = 0 stays 0; |v| >= 1 cannot underflow). */
-static float q30_to_float(int32_t v) {
+float ctl_q30_to_float(int32_t v) {
   float f = (float)v;
   uint32_t bits;
   memcpy(&bits, &f, sizeof bits);
@@ -75,7 +81,7 @@ void ctl_sincos_angle(ctl_angle_t a, float *s, float *c) {
   const int32_t base = lerp_q30(k, frac); /* sin of the angle within its quadrant */
   const int32_t top = sin_tab[CTL_TAB_N - k];
   const int32_t comp = top - ((((int32_t)(int16_t)((top - sin_tab[CTL_TAB_N - 1 - k]) >> 8)) * frac) >> 8);
-  const float sb = q30_to_float(base), cb = q30_to_float(comp);
+  const float sb = ctl_q30_to_float(base), cb = ctl_q30_to_float(comp);
   switch ((n >> 8) & 3) {
     case 0: *s = sb; *c = cb; break;
     case 1: *s = cb; *c = -sb; break;
@@ -97,9 +103,6 @@ static float bits_float(uint32_t b) {
   memcpy(&f, &b, sizeof f);
   return f;
 }
-
-#define ABS_BITS 0x7fffffffUL
-#define INF_BITS 0x7f800000UL
 
 float ctl_atan2(float y, float x) {
   ENSURE_TABLES();
@@ -128,10 +131,15 @@ float ctl_clamp_0_max(float x, float max) {
 
 float ctl_clamp_unit(float x) {
   const uint32_t b = float_bits(x);
-  if ((b & ABS_BITS) <= float_bits(1.0f)) return x;
+  if (ctl_within_unit(x)) return x;
   if ((b & ABS_BITS) > INF_BITS) return 1.0f; /* NaN */
   return bits_float(float_bits(1.0f) | (b & ~ABS_BITS));
 }
+
+__attribute__((noinline)) int32_t ctl_mul_s16_u16(int16_t a, uint16_t b) { return (int32_t)a * (int32_t)b; }
+__attribute__((noinline)) uint32_t ctl_mul_u16_u16(uint16_t a, uint16_t b) { return (uint32_t)a * b; }
+
+bool ctl_within_unit(float x) { return (float_bits(x) & ABS_BITS) <= float_bits(1.0f); }
 
 bool ctl_all_finite(const float *v, uint8_t n) {
   for (uint8_t i = 0; i < n; ++i)

@@ -53,7 +53,7 @@ def test_every_command(firmware):
         d.command("$zero")
         d.command("$run")
         assert d.status()["state"] == "Run"
-        d._write(b"$kv_x=0.")  # '!' in the middle of a line: acts at once, the line goes on
+        d.send_raw(b"$kv_x=0.")  # '!' in the middle of a line: acts at once, the line goes on
         d.realtime("!")
         wait_state(d, "Idle", 0.5)
         d.command("25")
@@ -88,8 +88,8 @@ def test_every_error_path_keeps_the_settings(firmware):
         assert error_code(d, "$valve_duty_min=1.1") == 4
         assert error_code(d, "$i2c_hz=200000") == 9
         assert error_code(d, "$valve_duty_max=0.01") == 9  # below duty_min
-        d._write(b"$" + b"k" * 200 + b"\n")
-        assert d._lines.get(timeout=2) == "error:5 line too long"
+        d.send_raw(b"$" + b"k" * 200 + b"\n")
+        assert d.next_line(2.0) == "error:5 line too long"
         d.command("$run")
         assert error_code(d, "$save") == 7
         assert error_code(d, "$defaults") == 7
@@ -168,12 +168,19 @@ def test_paper_trajectory_at_the_full_control_rate_loses_no_knot(tmp_path):
         fw.stop()
 
 
-def test_log_and_plot_the_firmware(firmware, tmp_path):
+def test_stream_log_and_plot_through_the_cli(firmware, tmp_path, capsys):
+    if not PAPER_REF.exists():
+        pytest.skip(f"{PAPER_REF} not built")
+    ref = tmp_path / "paper.csv"
+    subprocess.run([str(PAPER_REF), "--rate", "200", "--duration", "2", "--out", str(ref)], check=True)
+    with firmware.device() as d:
+        wait_state(d, "Idle")
     csv = tmp_path / "run.csv"
-    assert main(["log", "--port", firmware.port, "--out", str(csv), "--duration", "1.0"]) == 0
+    assert main(["stream", "--port", firmware.port, str(ref), "--run", "--quiet", "--log", str(csv)]) == 0
+    assert "knots in" in capsys.readouterr().err
     comments, cols = telemetry_csv.read(csv)
     assert any(c.startswith("# $kv_x=") for c in comments)
-    assert len(cols["t_s"]) >= 30  # 200 Hz / telemetry_div 4 for 1 s
+    assert cols["state"].count("run") >= 80  # 2 s at 200 Hz / telemetry_div 4
     png = tmp_path / "run.png"
     assert main(["plot", str(csv), "--out", str(png)]) == 0
     assert png.stat().st_size > 10000
@@ -201,12 +208,20 @@ def test_garbage_leaves_it_responsive_in_control_and_settings_unchanged(firmware
         d.command("$run")
         for junk in garbage_streams(rng):
             for i in range(0, len(junk), 512):
-                d._write(junk[i:i + 512])
+                d.send_raw(junk[i:i + 512])
                 time.sleep(0.002)
-            d._write(b"\n")
+            d.send_raw(b"\n")
             st = d.status()
             assert st["state"] == "Run" and st["fault"] == 0, st
         time.sleep(0.5)
-        d._drain_lines()
+        d.discard_lines()
         d.command("$idle")
         assert snapshot(d) == before
+
+
+def test_reconnects_after_the_board_resets(firmware):
+    with firmware.device(reconnect_s=10.0) as d:
+        d.set("kv_x", 0.3)  # not saved
+        firmware.power_cycle()  # the port goes away and comes back, as a board's USB does
+        assert d.get("kv_x").value == 0.5  # the command reconnected; the firmware has its defaults
+        assert d.info["protocol"] == "1"
