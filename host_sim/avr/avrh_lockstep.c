@@ -11,8 +11,8 @@
 #include <sys/un.h>
 #include <unistd.h>
 
-#define WORLD_HEADER 14u /* u64 now, u16 elapsed, u8 quit, u8 reserved, u16 n_rx */
-#define WORLD_N_RX 12u
+#define WORLD_HEADER 13u /* u64 now, u16 elapsed, u8 quit, u16 n_rx */
+#define WORLD_N_RX 11u
 #define DEVICE_HEADER 6u /* kind, addr, channel, flags, u16 len */
 #define MUX_CHANNELS 8u
 
@@ -263,9 +263,10 @@ bool avrh_lockstep_exchange(avrh_lockstep_t *ls, const avrh_ls_tick_t *tick,
   for (int ch = 0; ch < 6; ch++, n += 2)
     put_u16(out + n, tick->duty[ch]);
   put_u16(out + n, tick->pwm_freq_hz);
-  put_u16(out + n + 2, tick->uart_rx_cap);
-  put_u16(out + n + 4, n_tx);
-  n += 6;
+  put_u16(out + n + 2, tick->tick_rate_hz);
+  put_u16(out + n + 4, tick->uart_rx_cap);
+  put_u16(out + n + 6, n_tx);
+  n += 8;
   memcpy(out + n, tick->uart_tx, n_tx);
   n += n_tx;
   put_u16(out + n, ls->n_writes);
@@ -273,8 +274,7 @@ bool avrh_lockstep_exchange(avrh_lockstep_t *ls, const avrh_ls_tick_t *tick,
   memcpy(out + n, ls->wlog, ls->wlog_len);
   n += ls->wlog_len;
   put_u32(out + n, ls->n_transactions);
-  put_u16(out + n + 4, tick->tick_rate_hz);
-  n += 6;
+  n += 4;
   ls->n_writes = ls->wlog_len = 0;
   ls->n_transactions = 0;
   long len = send_msg(ls, LOCKSTEP_MSG_TICK, out, n) ? recv_world(ls) : -1;

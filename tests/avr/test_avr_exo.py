@@ -45,22 +45,22 @@ def recv_msg(conn):
 def world_msg(now_us, quit_run):
     image = bytes((3 * r + 1) & 0xFF for r in range(128))
     dev = struct.pack("<BBBBH", KIND_REGFILE, 0x68, CHANNEL_DIRECT, 0, len(image)) + image
-    payload = struct.pack("<QHBBH", now_us, 1, 1 if quit_run else 0, 0, 0) + bytes([1]) + dev
+    payload = struct.pack("<QHBH", now_us, 1, 1 if quit_run else 0, 0) + bytes([1]) + dev
     return struct.pack("<IB", len(payload), MSG_WORLD) + payload
 
 
 def parse_tick(payload):
     duty = struct.unpack_from("<6H", payload, 0)
-    freq, _rx_cap, n_tx = struct.unpack_from("<3H", payload, 12)
-    tx = payload[18:18 + n_tx]
-    n_writes = struct.unpack_from("<H", payload, 18 + n_tx)[0]
-    writes, at = [], 20 + n_tx
+    freq, rate, _rx_cap, n_tx = struct.unpack_from("<4H", payload, 12)
+    assert rate == 200
+    tx = payload[20:20 + n_tx]
+    n_writes = struct.unpack_from("<H", payload, 20 + n_tx)[0]
+    writes, at = [], 22 + n_tx
     for _ in range(n_writes):
         dev, at_us, length = struct.unpack_from("<BHB", payload, at)
         writes.append((dev, at_us, payload[at + 4:at + 4 + length]))
         at += 4 + length
-    _transactions, rate = struct.unpack_from("<IH", payload, at)
-    assert rate == 200
+    assert len(payload) == at + 4  # u32 i2c_transactions closes the TICK
     return duty, freq, tx, writes
 
 
