@@ -2,19 +2,24 @@
 #define _POSIX_C_SOURCE 200809L
 #include "avrh_lockstep.h"
 
-#include "avrh_err.h"
-
 #include <errno.h>
+#include <stdarg.h>
 #include <stdio.h>
 #include <string.h>
 #include <sys/socket.h>
 #include <sys/un.h>
 #include <unistd.h>
 
-#define WORLD_HEADER 13u /* u64 now, u16 elapsed, u8 quit, u16 n_rx */
-#define WORLD_N_RX 11u
 #define DEVICE_HEADER 6u /* kind, addr, channel, flags, u16 len */
 #define MUX_CHANNELS 8u
+
+static bool fail(char *err, unsigned errlen, const char *fmt, ...) {
+  va_list ap;
+  va_start(ap, fmt);
+  vsnprintf(err, errlen, fmt, ap);
+  va_end(ap);
+  return false;
+}
 
 /* ---- framing ------------------------------------------------------------------------------ */
 
@@ -62,18 +67,19 @@ static long recv_world(avrh_lockstep_t *ls) {
 /* The WORLD in ls->msg: UART bytes into w (when given), the device images into ls. */
 static bool parse_world(avrh_lockstep_t *ls, long len, avrh_ls_world_t *w) {
   const uint8_t *p = ls->msg, *end = ls->msg + len;
-  if (len < (long)WORLD_HEADER)
+  if (len < (long)LOCKSTEP_WORLD_HEADER)
     return false;
-  uint16_t n_rx = get_u16(p + WORLD_N_RX);
+  uint16_t n_rx = get_u16(p + LOCKSTEP_WORLD_N_RX);
   if (w) {
-    w->now_us = (uint64_t)get_u32(p) | ((uint64_t)get_u32(p + 4) << 32);
-    w->quit = p[10] != 0;
+    w->now_us = (uint64_t)get_u32(p + LOCKSTEP_WORLD_NOW) |
+                ((uint64_t)get_u32(p + LOCKSTEP_WORLD_NOW + 4) << 32);
+    w->quit = p[LOCKSTEP_WORLD_QUIT] != 0;
     w->uart_rx_len = n_rx < w->uart_rx_cap ? n_rx : w->uart_rx_cap;
-    if (n_rx > end - (p + WORLD_HEADER))
+    if (n_rx > end - (p + LOCKSTEP_WORLD_HEADER))
       return false;
-    memcpy(w->uart_rx, p + WORLD_HEADER, w->uart_rx_len);
+    memcpy(w->uart_rx, p + LOCKSTEP_WORLD_HEADER, w->uart_rx_len);
   }
-  p += WORLD_HEADER + n_rx;
+  p += LOCKSTEP_WORLD_HEADER + n_rx;
   if (p >= end || *p > LOCKSTEP_MAX_DEVICES)
     return false;
   uint8_t n_dev = *p++;
@@ -104,12 +110,12 @@ bool avrh_lockstep_connect(avrh_lockstep_t *ls, const char *path, char *err, uns
   struct sockaddr_un sa;
   memset(&sa, 0, sizeof sa);
   if (!path || strlen(path) >= sizeof sa.sun_path)
-    return avrh_fail(err, errlen, "socket path missing or too long");
+    return fail(err, errlen, "socket path missing or too long");
   sa.sun_family = AF_UNIX;
   memcpy(sa.sun_path, path, strlen(path) + 1);
   ls->fd = socket(AF_UNIX, SOCK_STREAM, 0);
   if (ls->fd < 0 || connect(ls->fd, (const struct sockaddr *)&sa, sizeof sa) != 0) {
-    avrh_fail(err, errlen, "cannot connect to %s: %s", path, strerror(errno));
+    fail(err, errlen, "cannot connect to %s: %s", path, strerror(errno));
     avrh_lockstep_close(ls);
     return false;
   }
@@ -118,7 +124,7 @@ bool avrh_lockstep_connect(avrh_lockstep_t *ls, const char *path, char *err, uns
   put_u16(hello + 4, LOCKSTEP_VERSION);
   long len = send_msg(ls, LOCKSTEP_MSG_HELLO, hello, sizeof hello) ? recv_world(ls) : -1;
   if (len < 0 || !parse_world(ls, len, NULL)) {
-    avrh_fail(err, errlen, "no valid WORLD from %s", path);
+    fail(err, errlen, "no valid WORLD from %s", path);
     avrh_lockstep_close(ls);
     return false;
   }
@@ -262,7 +268,7 @@ bool avrh_lockstep_exchange(avrh_lockstep_t *ls, const avrh_ls_tick_t *tick,
   uint32_t n = 0;
   for (int ch = 0; ch < 6; ch++, n += 2)
     put_u16(out + n, tick->duty[ch]);
-  put_u16(out + n, tick->pwm_freq_hz);
+  put_u16(out + n, tick->pwm_freq_hz); /* the TICK layout of lockstep_wire.h */
   put_u16(out + n + 2, tick->tick_rate_hz);
   put_u16(out + n + 4, tick->uart_rx_cap);
   put_u16(out + n + 6, n_tx);
@@ -279,9 +285,9 @@ bool avrh_lockstep_exchange(avrh_lockstep_t *ls, const avrh_ls_tick_t *tick,
   ls->n_transactions = 0;
   long len = send_msg(ls, LOCKSTEP_MSG_TICK, out, n) ? recv_world(ls) : -1;
   if (len < 0)
-    return avrh_fail(err, errlen, "the world has gone");
+    return fail(err, errlen, "the world has gone");
   if (!parse_world(ls, len, world))
-    return avrh_fail(err, errlen, "malformed WORLD message");
+    return fail(err, errlen, "malformed WORLD message");
   ls->tick_start_cycle = *ls->cycle;
   return true;
 }

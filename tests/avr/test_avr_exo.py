@@ -45,11 +45,13 @@ def recv_msg(conn):
 def world_msg(now_us, quit_run):
     image = bytes((3 * r + 1) & 0xFF for r in range(128))
     dev = struct.pack("<BBBBH", KIND_REGFILE, 0x68, CHANNEL_DIRECT, 0, len(image)) + image
+    # WORLD of firmware/hal/sim/lockstep_wire.h: now, ticks elapsed, quit, n_rx, n_devices
     payload = struct.pack("<QHBH", now_us, 1, 1 if quit_run else 0, 0) + bytes([1]) + dev
     return struct.pack("<IB", len(payload), MSG_WORLD) + payload
 
 
 def parse_tick(payload):
+    """TICK of firmware/hal/sim/lockstep_wire.h."""
     duty = struct.unpack_from("<6H", payload, 0)
     freq, rate, _rx_cap, n_tx = struct.unpack_from("<4H", payload, 12)
     assert rate == 200
@@ -60,7 +62,8 @@ def parse_tick(payload):
         dev, at_us, length = struct.unpack_from("<BHB", payload, at)
         writes.append((dev, at_us, payload[at + 4:at + 4 + length]))
         at += 4 + length
-    assert len(payload) == at + 4  # u32 i2c_transactions closes the TICK
+    (_transactions,) = struct.unpack_from("<I", payload, at)
+    assert at + 4 == len(payload)
     return duty, freq, tx, writes
 
 
