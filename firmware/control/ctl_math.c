@@ -35,6 +35,25 @@ static void fill_tables(void) {
 
 #define CTL_PI_2 1.5707963f
 
+/* IEEE single bit patterns: a non-negative float orders like its bits, the sign is the top
+ * bit, so compares and clamps need no soft-float call */
+#define ABS_BITS 0x7fffffffUL
+#define INF_BITS 0x7f800000UL
+#define BITS_100 0x42c80000UL /* 100.0f */
+
+static uint32_t float_bits(float f) {
+  uint32_t b;
+  memcpy(&b, &f, sizeof b);
+  return b;
+}
+
+static float bits_float(uint32_t b) {
+  float f;
+  memcpy(&f, &b, sizeof f);
+  return f;
+}
+
+
 /* value between samples k and k + 1 of a float table */
 static float lerp_tab(const CTL_ROM float *tab, uint16_t k, float frac) {
   const float a = tab[k];
@@ -49,10 +68,6 @@ static int32_t lerp_q30(uint16_t k, uint16_t frac) {
   return a + (((int32_t)step * frac) >> 8);
 }
 
-static uint32_t float_bits(float f);
-#define ABS_BITS 0x7fffffffUL
-#define INF_BITS 0x7f800000UL
-#define BITS_100 0x42c80000UL /* 100.0f */
 
 ctl_angle_t ctl_angle(float x) {
   /* |x| < 100 rad keeps x in table units inside an int32; beyond (and NaN) the angle is 0:
@@ -65,12 +80,8 @@ ctl_angle_t ctl_angle(float x) {
 /* A Q30 integer as a float without a multiply: (float)v has an exact power-of-two scale
  * to remove, so the exponent field drops by 30 (v = 0 stays 0; |v| >= 1 cannot underflow). */
 float ctl_q30_to_float(int32_t v) {
-  float f = (float)v;
-  uint32_t bits;
-  memcpy(&bits, &f, sizeof bits);
-  if (v != 0) bits -= (uint32_t)30 << 23;
-  memcpy(&f, &bits, sizeof f);
-  return f;
+  const float f = (float)v;
+  return v == 0 ? f : bits_float(float_bits(f) - ((uint32_t)30 << 23));
 }
 
 void ctl_sincos_angle(ctl_angle_t a, float *s, float *c) {
@@ -91,18 +102,6 @@ void ctl_sincos_angle(ctl_angle_t a, float *s, float *c) {
 }
 
 void ctl_sincos(float x, float *s, float *c) { ctl_sincos_angle(ctl_angle(x), s, c); }
-
-static uint32_t float_bits(float f) {
-  uint32_t b;
-  memcpy(&b, &f, sizeof b);
-  return b;
-}
-
-static float bits_float(uint32_t b) {
-  float f;
-  memcpy(&f, &b, sizeof f);
-  return f;
-}
 
 float ctl_atan2(float y, float x) {
   ENSURE_TABLES();
