@@ -97,12 +97,12 @@ void ctl_jr_star_t(const ctl_kin_t *k, ctl_upper_t e) {
 }
 
 void ctl_coupling_apply(const ctl_kin_t *k, const ctl_upper_t r, const float x[3], float out[3]) {
-  ctl_upper_t h;
-  ctl_jh_star_t(k, h);
-  /* contact forces: (J_H*)^T f = K_H x, back substitution (h diagonal = l_i, constant) */
+  /* contact forces: (J_H*)^T f = K_H x by back substitution; the diagonal of (J_H*)^T is the
+   * constant l_i, so every division is a folded constant (the rows of ctl_jh_star_t / l_i) */
   const float f3 = (K3 / L3) * x[2];
-  const float f2 = ((K2 / L2) * x[1]) - h[4] * (1.0f / L2) * f3;
-  const float f1 = ((K1 / L1) * x[0]) - (h[1] * f2 + h[2] * f3) * (1.0f / L1);
+  const float f2 = (K2 / L2) * x[1] - (L3 / L2 + 2.0f * k->c[2]) * f3;
+  const float f1 = (K1 / L1) * x[0] - ((L2 / L1 + 2.0f * k->c[1]) * f2 +
+                                       (L3 / L1 + (2.0f * L2 / L1) * k->c[2] + 2.0f * k->c23) * f3);
   out[0] = r[0] * f1 + r[1] * f2 + r[2] * f3;
   out[1] = r[3] * f2 + r[4] * f3;
   out[2] = r[5] * f3;
