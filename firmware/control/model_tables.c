@@ -40,20 +40,45 @@
                (double)EXO_FINGER_JOINT_MAX_RAD_##i + EXO_ACTUATOR_TAU_FIT_MARGIN_RAD),     \
          N, D)
 
-/* value at the grid point and its step to the next, Q30 integers: v(q) = v_k + frac dv_k is
- * then integer arithmetic. Every term must stay below 2 in SI units (m, N·m): the compiler
- * does not report a wrapped constant, so EveryTableRowMatchesTheTwin checks each row. */
+/* value at the grid point (Q30) and its step to the next (Q22, 16 bits): v(q) = v_k + frac dv_k
+ * is then one 16 x 16-bit product. Every term must stay below 2 in SI units (m, N·m) and its
+ * step below 2^-7 (a slope under 0.64 per rad); the compiler does not report a wrapped
+ * constant, so EveryTableRowMatchesTheTwin checks each row. */
 #define Q30(v) ((int32_t)((v) * 1073741824.0 + ((v) < 0.0 ? -0.5 : 0.5)))
-#define PAIR(F, k) Q30(F(QK(k))), Q30(F(QK((k) + 1))) - Q30(F(QK(k)))
+#define Q22(v) ((int16_t)((v) * 4194304.0 + ((v) < 0.0 ? -0.5 : 0.5)))
+#define PAIR(F, k) Q30(F(QK(k))), Q22(F(QK((k) + 1)) - F(QK(k)))
 
 typedef struct {
-  int32_t e, de, alpha, dalpha, beta, dbeta, tau, dtau;
+  int32_t e;
+  int16_t de;
+  int32_t alpha;
+  int16_t dalpha;
+  int32_t beta;
+  int16_t dbeta;
+  int32_t tau;
+  int16_t dtau;
 } row1_t;
 typedef struct {
-  int32_t e, de, alpha, dalpha, beta, dbeta, gamma, dgamma, nu, dnu, tau, dtau;
+  int32_t e;
+  int16_t de;
+  int32_t alpha;
+  int16_t dalpha;
+  int32_t beta;
+  int16_t dbeta;
+  int32_t gamma;
+  int16_t dgamma;
+  int32_t nu;
+  int16_t dnu;
+  int32_t tau;
+  int16_t dtau;
 } row2_t;
 typedef struct {
-  int32_t e, de, gamma, dgamma, tau, dtau;
+  int32_t e;
+  int16_t de;
+  int32_t gamma;
+  int16_t dgamma;
+  int32_t tau;
+  int16_t dtau;
 } row3_t;
 
 #define LS1 EXO_EXO_SOFT_LENGTH_M_0
@@ -126,16 +151,13 @@ static uint8_t table_row(ctl_angle_t a, uint16_t *frac) {
   return (uint8_t)(hi >> (CTL_TABLE_STEP_SHIFT - 16));
 }
 
-/* v + d frac / 2^16 without a 48-bit product: d split into its signed high and unsigned
- * low halves, two 16 x 16 -> 32 bit multiplies (ctl_mul_s16_u16, ctl_mul_u16_u16) */
-static int32_t lerp_q30(int32_t v, int32_t d, uint16_t frac) {
-  const int32_t hi = ctl_mul_s16_u16((int16_t)(d >> 16), frac);
-  const uint32_t lo = ctl_mul_u16_u16((uint16_t)d, frac) >> 16;
-  return v + hi + (int32_t)lo;
+/* v + d frac / 2^16 with v in Q30 and d in Q22: (d frac) / 2^8 is the Q30 increment */
+static float lerp_q30_q22(int32_t v, int16_t d, uint16_t frac) {
+  return ctl_q30_to_float(v + (ctl_mul_s16_u16(d, frac) >> 8));
 }
 
 /* one interpolated field of row r */
-#define LERP(name) (t->name = ctl_q30_to_float(lerp_q30(r->name, r->d##name, f)))
+#define LERP(name) (t->name = lerp_q30_q22(r->name, r->d##name, f))
 
 static void joint1(ctl_angle_t q, ctl_joint_terms_t *t) {
   uint16_t f;
