@@ -6,10 +6,18 @@
 #include "control/ctl_rom.h"
 
 /* 257 samples of sin over [0, pi/2] and of atan over [0, 1], folded by the compiler: linear
- * interpolation between them is within h^2/8 |f''| = 4.7e-6 (sin) and 1.2e-6 rad (atan). */
+ * interpolation between them is within h^2/8 |f''| = 4.7e-6 (sin) and 1.2e-6 rad (atan).
+ * Both in Q30 integers; atan with its step to the next sample in Q22 (16 bits, < 2^14). */
 #define CTL_TAB_N 256
 #define SIN_AT(k) (int32_t)(__builtin_sin((k) * (1.5707963267948966 / CTL_TAB_N)) * 1073741824.0 + 0.5)
-#define ATAN_AT(k) (float)__builtin_atan((k) * (1.0 / CTL_TAB_N))
+#define ATAN_RAD(k) __builtin_atan((k) * (1.0 / CTL_TAB_N))
+#define ATAN_AT(k) {(int32_t)(ATAN_RAD(k) * 1073741824.0 + 0.5), \
+                    (int16_t)((ATAN_RAD((k) + 1) - ATAN_RAD(k)) * 4194304.0 + 0.5)}
+
+typedef struct {
+  int32_t a;  /* atan(k / 256), Q30 rad */
+  int16_t da; /* to the next sample, Q22 rad */
+} atan_row_t;
 #define TAB4(F, k) F(k), F(k + 1), F(k + 2), F(k + 3)
 #define TAB16(F, k) TAB4(F, k), TAB4(F, k + 4), TAB4(F, k + 8), TAB4(F, k + 12)
 #define TAB64(F, k) TAB16(F, k), TAB16(F, k + 16), TAB16(F, k + 32), TAB16(F, k + 48)
@@ -17,23 +25,24 @@
 
 #if CTL_TABLES_FOLDED
 static const CTL_ROM int32_t sin_tab[CTL_TAB_N + 1] = {TAB257(SIN_AT)}; /* Q30 */
-static const CTL_ROM float atan_tab[CTL_TAB_N + 1] = {TAB257(ATAN_AT)};
+static const CTL_ROM atan_row_t atan_tab[CTL_TAB_N + 1] = {TAB257(ATAN_AT)};
 #define ENSURE_TABLES() ((void)0)
 #else
 static int32_t sin_tab[CTL_TAB_N + 1]; /* Q30 */
-static float atan_tab[CTL_TAB_N + 1];
+static atan_row_t atan_tab[CTL_TAB_N + 1];
 static uint8_t tables_ready;
 static void fill_tables(void) {
   for (int k = 0; k <= CTL_TAB_N; ++k) {
     sin_tab[k] = SIN_AT(k);
-    atan_tab[k] = ATAN_AT(k);
+    atan_tab[k] = (atan_row_t)ATAN_AT(k);
   }
   tables_ready = 1;
 }
 #define ENSURE_TABLES() (tables_ready ? (void)0 : fill_tables())
 #endif
 
-#define CTL_PI_2 1.5707963f
+#define PI_2_Q29 843314857L  /* pi/2 * 2^29 */
+#define PI_Q29 1686629713L    /* pi * 2^29 */
 
 /* IEEE single bit patterns: a non-negative float orders like its bits, the sign is the top
  * bit, so compares and clamps need no soft-float call */
@@ -53,11 +62,11 @@ static float bits_float(uint32_t b) {
   return f;
 }
 
-
-/* value between samples k and k + 1 of a float table */
-static float lerp_tab(const CTL_ROM float *tab, uint16_t k, float frac) {
-  const float a = tab[k];
-  return a + frac * (tab[k + 1] - a);
+/* v / 2^shift as a float, exactly: the power of two comes off the exponent field (v = 0
+ * stays 0; |v| >= 1 and shift <= 30 cannot underflow) */
+static float scaled_to_float(int32_t v, uint8_t shift) {
+  const float f = (float)v;
+  return v == 0 ? f : bits_float(float_bits(f) - ((uint32_t)shift << 23));
 }
 
 /* sin_tab[k] + (sin_tab[k+1] - sin_tab[k]) * frac / 2^16 in Q30, integer only: the step (at
@@ -79,10 +88,7 @@ ctl_angle_t ctl_angle(float x) {
 
 /* A Q30 integer as a float without a multiply: (float)v has an exact power-of-two scale
  * to remove, so the exponent field drops by 30 (v = 0 stays 0; |v| >= 1 cannot underflow). */
-float ctl_q30_to_float(int32_t v) {
-  const float f = (float)v;
-  return v == 0 ? f : bits_float(float_bits(f) - ((uint32_t)30 << 23));
-}
+float ctl_q30_to_float(int32_t v) { return scaled_to_float(v, 30); }
 
 void ctl_sincos_angle(ctl_angle_t a, float *s, float *c) {
   ENSURE_TABLES();
@@ -103,23 +109,34 @@ void ctl_sincos_angle(ctl_angle_t a, float *s, float *c) {
 
 void ctl_sincos(float x, float *s, float *c) { ctl_sincos_angle(ctl_angle(x), s, c); }
 
+/* atan(r) for r = ratio in [0, 1], Q29 rad: the ratio's mantissa shifted by its exponent is
+ * r * 2^24 (a fixed-point index: row = top 8 bits, fraction = low 16), then the table. */
+static int32_t atan_unit_q29(float ratio) {
+  const uint32_t b = float_bits(ratio);
+  if (b >= float_bits(1.0f)) return PI_2_Q29 / 2; /* 1 (and NaN: both infinite) */
+  const uint8_t e = (uint8_t)(b >> 23);
+  if (e < 127 - 24) return 0; /* r < 2^-24: atan r < 6e-8 rad */
+  uint32_t fixed = (b & 0x7fffffUL) | 0x800000UL; /* r * 2^(150 - e) */
+  for (uint8_t sh = 126 - e; sh; --sh) fixed >>= 1; /* to r * 2^24 (at most 23 steps) */
+  const uint8_t k = (uint8_t)(fixed >> 16);
+  const uint16_t frac = (uint16_t)fixed;
+  const CTL_ROM atan_row_t *row = &atan_tab[k];
+  const int32_t a30 = row->a + (ctl_mul_s16_u16(row->da, frac) >> 8);
+  return a30 >> 1;
+}
+
 float ctl_atan2(float y, float x) {
   ENSURE_TABLES();
   /* octant logic on the bits: non-negative floats order like their bit patterns, and the
-   * sign is one bit (soft-float compares cost ~80 cycles each) */
+   * sign is one bit (soft-float compares cost ~80 cycles each); the angle in Q29 integers */
   const uint32_t by = float_bits(y), bx = float_bits(x);
   const uint32_t ay = by & ABS_BITS, ax = bx & ABS_BITS;
   if (ay > INF_BITS || ax > INF_BITS || (ay | ax) == 0) return 0.0f; /* NaN, (0, 0) */
   const bool steep = ay > ax;
-  float ratio = steep ? bits_float(ax) / bits_float(ay) : bits_float(ay) / bits_float(ax);
-  if (float_bits(ratio) > float_bits(1.0f)) ratio = 1.0f; /* both infinite: NaN */
-  const float u = ratio * (float)CTL_TAB_N;
-  uint16_t k = (uint16_t)u;
-  if (k >= CTL_TAB_N) k = CTL_TAB_N - 1;
-  float a = lerp_tab(atan_tab, k, u - (float)k);
-  if (steep) a = CTL_PI_2 - a;
-  if (bx >> 31) a = 2.0f * CTL_PI_2 - a;
-  return bits_float(float_bits(a) | (by & ~ABS_BITS)); /* the sign of y */
+  int32_t a = atan_unit_q29(steep ? bits_float(ax) / bits_float(ay) : bits_float(ay) / bits_float(ax));
+  if (steep) a = PI_2_Q29 - a;
+  if (bx >> 31) a = PI_Q29 - a;
+  return bits_float(float_bits(scaled_to_float(a, 29)) | (by & ~ABS_BITS)); /* the sign of y */
 }
 
 float ctl_clamp_0_max(float x, float max) {
