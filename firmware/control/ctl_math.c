@@ -7,34 +7,35 @@
 
 /* 257 samples of sin over [0, pi/2] and of atan over [0, 1], folded by the compiler: linear
  * interpolation between them is within h^2/8 |f''| = 4.7e-6 (sin) and 1.2e-6 rad (atan).
- * Both in Q30 integers; atan with its step to the next sample in Q22 (16 bits, < 2^14). */
+ * Both as Q30 samples with their Q22 steps. */
 #define CTL_TAB_N 256
-#define SIN_AT(k) (int32_t)(__builtin_sin((k) * (1.5707963267948966 / CTL_TAB_N)) * 1073741824.0 + 0.5)
+#define SIN_RAD(k) __builtin_sin((k) * (1.5707963267948966 / CTL_TAB_N))
+#define SIN_AT(k) {(int32_t)(SIN_RAD(k) * 1073741824.0 + 0.5), \
+                   (int16_t)((SIN_RAD((k) + 1) - SIN_RAD(k)) * 4194304.0 + 0.5)}
 #define ATAN_RAD(k) __builtin_atan((k) * (1.0 / CTL_TAB_N))
 #define ATAN_AT(k) {(int32_t)(ATAN_RAD(k) * 1073741824.0 + 0.5), \
                     (int16_t)((ATAN_RAD((k) + 1) - ATAN_RAD(k)) * 4194304.0 + 0.5)}
-
 typedef struct {
-  int32_t a;  /* atan(k / 256), Q30 rad */
-  int16_t da; /* to the next sample, Q22 rad */
-} atan_row_t;
+  int32_t v; /* sin(k pi/512) or atan(k / 256), Q30 */
+  int16_t d; /* to the next sample, Q22 (below 2^15: pi/512 and 1/256 steps) */
+} tab_row_t;
 #define TAB4(F, k) F(k), F(k + 1), F(k + 2), F(k + 3)
 #define TAB16(F, k) TAB4(F, k), TAB4(F, k + 4), TAB4(F, k + 8), TAB4(F, k + 12)
 #define TAB64(F, k) TAB16(F, k), TAB16(F, k + 16), TAB16(F, k + 32), TAB16(F, k + 48)
 #define TAB257(F) TAB64(F, 0), TAB64(F, 64), TAB64(F, 128), TAB64(F, 192), F(256)
 
 #if CTL_TABLES_FOLDED
-static const CTL_ROM int32_t sin_tab[CTL_TAB_N + 1] = {TAB257(SIN_AT)}; /* Q30 */
-static const CTL_ROM atan_row_t atan_tab[CTL_TAB_N + 1] = {TAB257(ATAN_AT)};
+static const CTL_ROM tab_row_t sin_tab[CTL_TAB_N + 1] = {TAB257(SIN_AT)};
+static const CTL_ROM tab_row_t atan_tab[CTL_TAB_N + 1] = {TAB257(ATAN_AT)};
 #define ENSURE_TABLES() ((void)0)
 #else
-static int32_t sin_tab[CTL_TAB_N + 1]; /* Q30 */
-static atan_row_t atan_tab[CTL_TAB_N + 1];
+static tab_row_t sin_tab[CTL_TAB_N + 1];
+static tab_row_t atan_tab[CTL_TAB_N + 1];
 static uint8_t tables_ready;
 static void fill_tables(void) {
   for (int k = 0; k <= CTL_TAB_N; ++k) {
-    sin_tab[k] = SIN_AT(k);
-    atan_tab[k] = (atan_row_t)ATAN_AT(k);
+    sin_tab[k] = (tab_row_t)SIN_AT(k);
+    atan_tab[k] = (tab_row_t)ATAN_AT(k);
   }
   tables_ready = 1;
 }
@@ -69,14 +70,10 @@ static float scaled_to_float(int32_t v, uint8_t shift) {
   return v == 0 ? f : bits_float(float_bits(f) - ((uint32_t)shift << 23));
 }
 
-/* sin_tab[k] + (sin_tab[k+1] - sin_tab[k]) * frac / 2^16 in Q30, integer only: the step (at
- * most 2^30 * pi/512) shifted to 15 bits times the 16-bit fraction fits an int32. */
-static int32_t lerp_q30(uint16_t k, uint16_t frac) {
-  const int32_t a = sin_tab[k];
-  const int16_t step = (int16_t)((sin_tab[k + 1] - a) >> 8);
-  return a + (((int32_t)step * frac) >> 8);
+/* sample k of a table plus frac / 2^16 of its step, Q30: (Q22 step * Q16 frac) / 2^8 */
+static int32_t tab_between(const CTL_ROM tab_row_t *row, uint16_t frac) {
+  return row->v + (ctl_mul_s16_u16(row->d, frac) >> 8);
 }
-
 
 ctl_angle_t ctl_angle(float x) {
   /* |x| < 100 rad keeps x in table units inside an int32; beyond (and NaN) the angle is 0:
@@ -95,9 +92,9 @@ void ctl_sincos_angle(ctl_angle_t a, float *s, float *c) {
   const int16_t n = (int16_t)(a >> 16); /* table steps, floor: arithmetic shift */
   const uint16_t frac = (uint16_t)(a & 0xffff);
   const uint16_t k = (uint16_t)n & (CTL_TAB_N - 1);
-  const int32_t base = lerp_q30(k, frac); /* sin of the angle within its quadrant */
-  const int32_t top = sin_tab[CTL_TAB_N - k];
-  const int32_t comp = top - ((((int32_t)(int16_t)((top - sin_tab[CTL_TAB_N - 1 - k]) >> 8)) * frac) >> 8);
+  const int32_t base = tab_between(&sin_tab[k], frac); /* sin of the angle within its quadrant */
+  /* its cosine: sin(pi/2 - angle), the same interpolation read backwards */
+  const int32_t comp = sin_tab[CTL_TAB_N - k].v - (ctl_mul_s16_u16(sin_tab[CTL_TAB_N - 1 - k].d, frac) >> 8);
   const float sb = ctl_q30_to_float(base), cb = ctl_q30_to_float(comp);
   switch ((n >> 8) & 3) {
     case 0: *s = sb; *c = cb; break;
@@ -120,9 +117,7 @@ static int32_t atan_unit_q29(float ratio) {
   for (uint8_t sh = 126 - e; sh; --sh) fixed >>= 1; /* to r * 2^24 (at most 23 steps) */
   const uint8_t k = (uint8_t)(fixed >> 16);
   const uint16_t frac = (uint16_t)fixed;
-  const CTL_ROM atan_row_t *row = &atan_tab[k];
-  const int32_t a30 = row->a + (ctl_mul_s16_u16(row->da, frac) >> 8);
-  return a30 >> 1;
+  return tab_between(&atan_tab[k], frac) >> 1;
 }
 
 float ctl_atan2(float y, float x) {
