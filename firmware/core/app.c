@@ -98,7 +98,10 @@ void app_init(void) {
   hal_i2c_init(app.settings.i2c_hz);
   refbuf_init();
   restart_fusion();
-  link_init();
+  link_init(); /* loads the saved settings (EEPROM) and applies the baud rate */
+  /* The saved settings that act on peripherals already set up with the defaults. */
+  valves_init(app.settings.pwm_freq_hz);
+  hal_i2c_init(app.settings.i2c_hz);
   start_boot(true);
   hal_tick_start(app.settings.loop_rate_hz);
 }

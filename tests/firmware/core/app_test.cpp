@@ -3,6 +3,7 @@
 #include <string>
 
 #include "app_fixture.hpp"
+#include "link/settings_store.h"
 
 TEST_F(AppTest, BootsToIdleWithTheValvesSafeThroughout) {
   EXPECT_EQ(status().state, APP_BOOT);
@@ -130,4 +131,19 @@ TEST_F(AppTest, FusionKeepsTimeThroughOverruns) {
   }
   EXPECT_LT(worst, 0.02);  // rad; integrating with the nominal 5 ms lags by about 0.1 rad
   EXPECT_GT(status().overruns, 40u);
+}
+
+TEST_F(AppTest, SavedSettingsThatActOnPeripheralsApplyAtBoot) {
+  settings_t saved;
+  settings_defaults(&saved);
+  saved.pwm_freq_hz = 50;  // the default is 25 Hz
+  uint8_t image[SETTINGS_STORE_MAX];
+  const uint16_t n = settings_store_image(&saved, image);
+  std::memcpy(hal_sim_eeprom_image() + SETTINGS_STORE_ADDR, image, n);
+  boot(HAL_RESET_POWER_ON);  // a power cycle with that image in EEPROM
+  EXPECT_EQ(app_settings()->pwm_freq_hz, 50u);
+  EXPECT_EQ(hal_sim_pwm_freq_hz(), 50u);
+  boot_to_idle();
+  check_valves();
+  std::memset(hal_sim_eeprom_image(), 0xFF, HAL_EEPROM_SIZE);  // erased again for other tests
 }
