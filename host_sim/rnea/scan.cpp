@@ -92,11 +92,11 @@ void scan_knot(const Model& model, Workspace& ws, SpinBarrier& barrier, int lo, 
   const int n = model.nv();
   for (int i = lo; i < hi; ++i) {
     const KernelJoint& k = joints[i];
-    const V3<double> s_qd = qd[i] * k.axis;
-    const bool rev = k.type == JointType::Revolute;
     double sn, cs;
     sincos(q[i], sn, cs);
-    ws.aff[0][i] = {joint_pose(k, q[i], sn, cs), {rev ? s_qd : V3<double>{0, 0, 0}, rev ? V3<double>{0, 0, 0} : s_qd}};
+    Motion<double> b{{0, 0, 0}, {0, 0, 0}};
+    add_joint_velocity(k.type == JointType::Revolute, qd[i] * k.axis, b);
+    ws.aff[0][i] = {joint_pose(k, q[i], sn, cs), b};
   }
   barrier.wait();
   const int ra = kogge_stone(ws.aff, n, lo, hi, false, barrier, combine);
@@ -104,12 +104,8 @@ void scan_knot(const Model& model, Workspace& ws, SpinBarrier& barrier, int lo, 
   for (int i = lo; i < hi; ++i) {
     const KernelJoint& k = joints[i];
     const Motion<double>& v = base[i].b;
-    const V3<double> s_qd = qd[i] * k.axis;
-    Motion<double> c;
-    if (k.type == JointType::Revolute)
-      c = {qdd[i] * k.axis + cross(v.w, s_qd), cross(v.v, s_qd)};
-    else
-      c = {{0, 0, 0}, qdd[i] * k.axis + cross(v.w, s_qd)};
+    const Motion<double> c =
+        joint_acceleration(k.type == JointType::Revolute, k.axis, qdd[i], qd[i] * k.axis, v);
     ws.vel[i] = v;
     ws.mot[0][i] = motion_to_parent(base[i].pose, c);
   }

@@ -43,6 +43,23 @@ inline Pose<S> joint_pose(const KernelJoint& k, const S& q, const S& s, const S&
   return x;
 }
 
+// The joint's own motion: S qd added to the carried velocity v (revolute: angular, prismatic:
+// linear), then the acceleration term S qdd + v x (S qd) with v the joint's full velocity.
+template <class S>
+inline void add_joint_velocity(bool revolute, const V3<S>& s_qd, Motion<S>& v) {
+  if (revolute)
+    v.w = v.w + s_qd;
+  else
+    v.v = v.v + s_qd;
+}
+template <class S>
+inline Motion<S> joint_acceleration(bool revolute, const V3<S>& axis, const S& qdd, const V3<S>& s_qd,
+                                    const Motion<S>& v) {
+  const V3<S> along = qdd * axis + cross(v.w, s_qd);
+  if (revolute) return {along, cross(v.v, s_qd)};
+  return {{S(0.0), S(0.0), S(0.0)}, along};
+}
+
 // The body's own force f = I a + v x* (I v), with I = (mass, h = m c, Ibar about the origin);
 // T is double (one body for all lanes) or S itself (a different body per lane).
 template <class S, class T>
@@ -77,14 +94,9 @@ void rnea_serial_kernel(const Model& model, SerialScratch<S>& ws, const S* q, co
     a = motion_to_child(x, a);
     const V3<S> axis = lift<S>(k.axis);
     const V3<S> s_qd = qd[i] * axis;
-    if (k.type == JointType::Revolute) {
-      v.w = v.w + s_qd;
-      a.w = a.w + qdd[i] * axis + cross(v.w, s_qd);
-      a.v = a.v + cross(v.v, s_qd);
-    } else {
-      v.v = v.v + s_qd;
-      a.v = a.v + qdd[i] * axis + cross(v.w, s_qd);
-    }
+    const bool revolute = k.type == JointType::Revolute;
+    add_joint_velocity(revolute, s_qd, v);
+    a = a + joint_acceleration(revolute, axis, qdd[i], s_qd, v);
     ws.pose[i] = x;
     ws.force[i] = body_force(k, v, a);
   }

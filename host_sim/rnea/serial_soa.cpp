@@ -101,14 +101,8 @@ void rnea_soa_kernel(const SoaChain& ch, const Eigen::Vector3d& gravity, SoaScra
     a = motion_to_child(x, a);
     const V3<double> axis{ch.axis[0][i], ch.axis[1][i], ch.axis[2][i]};
     const V3<double> s_qd = qd[i] * axis;
-    if (ch.revolute[i]) {
-      v.w = v.w + s_qd;
-      a.w = a.w + qdd[i] * axis + cross(v.w, s_qd);
-      a.v = a.v + cross(v.v, s_qd);
-    } else {
-      v.v = v.v + s_qd;
-      a.v = a.v + qdd[i] * axis + cross(v.w, s_qd);
-    }
+    add_joint_velocity(ch.revolute[i] != 0, s_qd, v);
+    a = a + joint_acceleration(ch.revolute[i] != 0, axis, qdd[i], s_qd, v);
     const double vs[6] = {v.w.x, v.w.y, v.w.z, v.v.x, v.v.y, v.v.z}, as[6] = {a.w.x, a.w.y, a.w.z, a.v.x, a.v.y, a.v.z};
     for (int e = 0; e < 6; ++e) {
       ws.v[e][i] = vs[e];
