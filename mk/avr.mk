@@ -8,7 +8,9 @@ AVR_CC          := avr-gcc
 AVR_MCU         := atmega2560
 AVR_RAM_LIMIT   := 4096
 AVR_FLASH_LIMIT := 65536
-AVR_CFLAGS      := -mmcu=$(AVR_MCU) -DF_CPU=16000000UL -Os -std=gnu11 -Wall -Wextra -Werror \
+# -mcall-prologues: shared register save/restore instead of inline pushes, -2.3 KB of flash
+# (tune branch: integral action and the pneumatic watch took the image over the gate).
+AVR_CFLAGS      := -mmcu=$(AVR_MCU) -DF_CPU=16000000UL -Os -mcall-prologues -std=gnu11 -Wall -Wextra -Werror \
                    -ffunction-sections -fdata-sections -Ifirmware -I$(AVR_DIR)/gen
 AVR_LDFLAGS     := -mmcu=$(AVR_MCU) -Wl,--gc-sections
 AVR_SOURCES     := firmware/main.c $(sort $(wildcard firmware/core/*.c firmware/drivers/*.c \

@@ -8,6 +8,7 @@
 #include <string.h>
 
 #include "control/ctl_math.h"
+#include "control/integral.h"
 #include "control/law.h"
 #include "control/model.h"
 #include "control/pressure_loop.h"
@@ -18,6 +19,7 @@ void controller_init(controller_t *c) {
     c->q_d_prev[i] = 0.0f;
   }
   c->have_prev = 0;
+  ctl_integral_reset(&c->integral);
 }
 
 /* FK of a desired configuration, reusing the previous tick's FK of `next` when it is the
@@ -34,7 +36,7 @@ static void desired_pose(controller_t *c, const float q_d[3], float y[3]) {
 static bool inputs_finite(const settings_t *s, const ctrl_measurement_t *m, const reference_knot_t *now,
                           const reference_knot_t *next) {
   return ctl_all_finite(m->q, 3) && ctl_all_finite(m->p_pa, 3) && ctl_all_finite(now->q_d, 3) &&
-         ctl_all_finite(next->q_d, 3) && ctl_all_finite(next->tau_ff, 3) && ctl_all_finite(s->kv, 3) &&
+         ctl_all_finite(next->q_d, 3) && ctl_all_finite(next->tau_ff, 3) && ctl_all_finite(s->kv, 3) && ctl_all_finite(&s->integral_gain, 1) &&
          ctl_all_finite(&s->pressure_gain_per_pa, 1) && ctl_all_finite(&s->p_max_pa, 1);
 }
 
@@ -47,11 +49,12 @@ void controller_step(controller_t *c, const settings_t *s, const ctrl_measuremen
     c->have_prev = 0;
     return;
   }
-  float y_now[3], y_next[3];
+  float y_now[3], y_next[3], q_next[3];
+  ctl_integral_step(&c->integral, s->integral_gain, m->q, now->q_d, next->q_d, q_next);
   desired_pose(c, now->q_d, y_now);
-  desired_pose(c, next->q_d, y_next);
+  desired_pose(c, q_next, y_next);
   for (int i = 0; i < 3; ++i) {
-    c->q_d_prev[i] = next->q_d[i];
+    c->q_d_prev[i] = q_next[i];
     c->y_d_prev[i] = y_next[i];
   }
   c->have_prev = 1;
@@ -69,4 +72,5 @@ void controller_step(controller_t *c, const settings_t *s, const ctrl_measuremen
   }
   if (law.singular) out->flags |= CTRL_FLAG_SINGULAR;
   ctl_pressure_loop(s, law.p, m->p_pa, out);
+  ctl_integral_note_output(&c->integral, out->p_cmd_pa, ctl_p_max(s) * CTL_P_CMD_SHARE);
 }

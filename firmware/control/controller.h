@@ -10,6 +10,7 @@
 
 #include <stdint.h>
 
+#include "control/integral.h"
 #include "core/settings.h"
 
 #ifdef __cplusplus
@@ -46,6 +47,7 @@ typedef struct {
   float y_d_prev[3]; /* h(q_d) of the previous tick's next knot */
   float q_d_prev[3]; /* that knot's q_d, to recognise it */
   uint8_t have_prev;
+  ctl_integral_t integral; /* joint-error integral (control/integral.h) */
 } controller_t;
 
 void controller_init(controller_t *c);

@@ -12,7 +12,7 @@ float ctl_p_max(const settings_t *s) {
 
 void ctl_pressure_loop(const settings_t *s, const float p_law[3], const float p_meas[3],
                        ctrl_output_t *out) {
-  const float p_max = ctl_p_max(s);
+  const float p_max = ctl_p_max(s) * CTL_P_CMD_SHARE;
   const float gain = s->pressure_gain_per_pa > 0.0f ? s->pressure_gain_per_pa : 0.0f;
   for (int i = 0; i < 3; ++i) {
     const float p = ctl_clamp_0_max(p_law[i], p_max);

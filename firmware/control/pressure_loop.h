@@ -14,11 +14,14 @@ extern "C" {
 #endif
 
 /* p_law: the law's pressures (any float); p_meas: measured gauge pressures. Sets p_cmd_pa
- * (clamped into [0, p_max]), valve_demand and CTRL_FLAG_CLAMPED in out->flags. */
+ * (clamped into [0, CTL_P_CMD_SHARE p_max]), valve_demand and CTRL_FLAG_CLAMPED in out->flags. */
 void ctl_pressure_loop(const settings_t *s, const float p_law[3], const float p_meas[3],
                        ctrl_output_t *out);
 /* Safe state: no pressure asked for, exhaust fully open. */
 void ctl_vent(ctrl_output_t *out);
+/* Commands stop this share of p_max below it: one inflate pulse (about 5 kPa in the MCP chamber
+ * at the valves' shortest opening) must not carry the chamber over the supervisor's limit. */
+#define CTL_P_CMD_SHARE 0.95f
 /* The p_max in force: the setting, within (0, SETTINGS_P_MAX_CEILING_PA]. */
 float ctl_p_max(const settings_t *s);
 

@@ -14,6 +14,7 @@
 
 #include "core/app_boot.h"
 #include "core/fusion.h"
+#include "core/pneumatic_watch.h"
 #include "core/refbuf.h"
 #include "core/sensors.h"
 #include "core/supervisor.h"
@@ -30,6 +31,7 @@ static struct {
   sensors_t sensors;
   fusion_t fusion;
   controller_t controller;
+  pneumatic_watch_t pneu; /* leak / supply loss in RUN */
   reference_knot_t knot; /* the knot of this tick (held when the buffer runs dry) */
   bool have_knot;
   bool stopped;          /* '!' seen: RUN refused until '~' */
@@ -176,6 +178,13 @@ static void step_run(void) {
     enter_fault(f);
     return;
   }
+  uint16_t duty[HAL_PWM_CHANNELS];
+  valves_get(duty); /* as applied during the tick that led to these pressures */
+  f = pneumatic_watch_step(&app.pneu, app.sensors.p_pa, &duty[VALVES_CHAMBERS]);
+  if (f) {
+    enter_fault(f);
+    return;
+  }
   reference_knot_t next;
   next_knots(&next);
   ctrl_measurement_t m;
@@ -255,6 +264,7 @@ static bool command_run(void) {
   if (app.state != APP_IDLE || app.stopped) return false;
   if (supervisor_check_joints(app.q, app.settings.joint_margin_rad)) return false;
   controller_init(&app.controller);
+  pneumatic_watch_reset(&app.pneu);
   app.have_knot = false;
   if (!take_knot()) hold_current_pose();
   app.state = APP_RUN;

@@ -19,6 +19,7 @@ void settings_defaults(settings_t *s) {
   s->law = EXO_CONTROLLER_LAW;
   s->feedforward = EXO_CONTROLLER_FEEDFORWARD;
   for (uint8_t i = 0; i < 3; ++i) s->kv[i] = kv[i];
+  s->integral_gain = EXO_CONTROLLER_INTEGRAL_GAIN;
   s->fusion_tau_s = EXO_SENSORS_FUSION_TAU_S;
   s->joint_margin_rad = EXO_LOOP_JOINT_MARGIN_RAD;
 }
@@ -59,6 +60,7 @@ static settings_field_t check_control(const settings_t *s) {
   for (uint8_t i = 0; i < 3; ++i) {
     if (!in_range(s->kv[i], 0.0f, 1.0f)) return SETTINGS_FIELD_KV;
   }
+  if (!in_range(s->integral_gain, 0.0f, 0.5f)) return SETTINGS_FIELD_INTEGRAL_GAIN;
   if (!in_range(s->fusion_tau_s, 0.02f, 20.0f)) return SETTINGS_FIELD_FUSION_TAU_S;
   if (!in_range(s->joint_margin_rad, 0.0f, 0.5f)) return SETTINGS_FIELD_JOINT_MARGIN_RAD;
   return SETTINGS_FIELD_NONE;
@@ -76,8 +78,8 @@ const char *settings_field_name(settings_field_t field) {
       "none",          "loop_rate_hz",   "overrun_limit",   "telemetry_div",
       "baud",          "i2c_hz",         "pwm_freq_hz",     "valve_deadband",
       "valve_duty_min", "valve_duty_max", "p_max_pa",        "pressure_gain_per_pa",
-      "law",           "feedforward",    "kv",              "fusion_tau_s",
-      "joint_margin_rad",
+      "law",           "feedforward",    "kv",              "integral_gain",
+      "fusion_tau_s",  "joint_margin_rad",
   };
   return (unsigned)field < sizeof names / sizeof names[0] ? names[field] : "?";
 }

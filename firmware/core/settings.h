@@ -37,6 +37,7 @@ typedef struct {
   uint8_t law;                /* control_law_t */
   uint8_t feedforward;        /* 0 off, 1 add the streamed tau_ff */
   float kv[3];                /* IOFL error gains (x, y, theta), see docs/control.md */
+  float integral_gain;        /* joint-error integral per tick, 0 off (control/integral.h) */
   /* fusion */
   float fusion_tau_s;         /* complementary filter time constant, s */
   /* supervisor */
@@ -63,6 +64,7 @@ typedef enum {
   SETTINGS_FIELD_LAW,
   SETTINGS_FIELD_FEEDFORWARD,
   SETTINGS_FIELD_KV,
+  SETTINGS_FIELD_INTEGRAL_GAIN,
   SETTINGS_FIELD_FUSION_TAU_S,
   SETTINGS_FIELD_JOINT_MARGIN_RAD,
 } settings_field_t;

@@ -26,6 +26,7 @@ extern "C" {
 #define FAULT_SENSOR(status, device) ((uint8_t)(((uint8_t)(status) << 4) | (device)))
 #define FAULT_OVERPRESSURE(chamber) ((uint8_t)(0xB0u | (chamber))) /* MCP 0, PIP 1, DIP 2 */
 #define FAULT_JOINT_RANGE(joint) ((uint8_t)(0xC0u | (joint)))     /* MCP 0, PIP 1, DIP 2 */
+#define FAULT_PNEUMATIC(chamber) ((uint8_t)(0xD0u | (chamber)))   /* leak / supply loss: core/pneumatic_watch.h */
 #define FAULT_LOOP_OVERRUN 0xE1u   /* overrun_limit overrunning ticks in a row */
 #define FAULT_WATCHDOG_RESET 0xE2u /* the MCU was reset by its watchdog */
 #define FAULT_CONTROLLER 0xE3u     /* the controller reported a non-finite value */

@@ -40,6 +40,8 @@ static const ROM setting_entry_t table[] = {
     {ROM_STR("kv_x"), ROM_STR(""), ROM_STR("IOFL output error gain, x"), OFF_KV(0), SETTING_F32, 0, 1.0f, 0.0f, 1.0f},
     {ROM_STR("kv_y"), ROM_STR(""), ROM_STR("IOFL output error gain, y"), OFF_KV(1), SETTING_F32, 0, 1.0f, 0.0f, 1.0f},
     {ROM_STR("kv_theta"), ROM_STR(""), ROM_STR("IOFL output error gain, theta"), OFF_KV(2), SETTING_F32, 0, 1.0f, 0.0f, 1.0f},
+    {ROM_STR("ki"), ROM_STR(""), ROM_STR("joint error integral gain"), OFF(integral_gain), SETTING_F32, 0, 1.0f,
+     0.0f, 0.5f},
     {ROM_STR("fusion_tau_s"), ROM_STR("s"), ROM_STR("complementary filter time constant"), OFF(fusion_tau_s), SETTING_F32, 0, 1.0f,
      0.02f, 20.0f},
     {ROM_STR("joint_margin_deg"), ROM_STR("deg"), ROM_STR("tolerance beyond the joint range before fault"), OFF(joint_margin_rad),

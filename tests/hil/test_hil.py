@@ -77,10 +77,7 @@ SENSOR_FAULTS = ["unplug", "nack", "bus_low", "freeze", "mprls_integrity"]
 PNEUMATIC_FAULTS = ["leak", "supply_loss"]
 
 
-@pytest.mark.parametrize("kind", SENSOR_FAULTS + [
-    pytest.param(k, marks=pytest.mark.xfail(
-        reason="the firmware's supervisor does not detect a leak or a lost supply yet", strict=False))
-    for k in PNEUMATIC_FAULTS])
+@pytest.mark.parametrize("kind", SENSOR_FAULTS + PNEUMATIC_FAULTS)
 def test_each_fault_faults_and_vents_within_a_second(tmp_path, kind):
     run_hil(tmp_path, "--duration", "5", "--fault", f"{kind}@{FAULT_AT_S}")
     s = summary(tmp_path)

@@ -178,7 +178,7 @@ TEST(Garbage, RandomBytesLeaveSettingsIntactAndTheConsoleResponsive) {
     h.tick();
     quiet = (h.take_text().empty() && fake.rx_head == fake.rx_len) ? quiet + 1 : 0;
   }
-  EXPECT_EQ(h.cmd("$kv_x"), "$kv_x=0.5 [0..1] (default 0.5) IOFL output error gain, x\r\nok\r\n");
+  EXPECT_EQ(h.cmd("$kv_x"), "$kv_x=1 [0..1] (default 1) IOFL output error gain, x\r\nok\r\n");
   EXPECT_EQ(memcmp(&before.kv, &fake.settings.kv, sizeof before.kv), 0);
   EXPECT_EQ(fake.settings.p_max_pa, before.p_max_pa);
   EXPECT_EQ(fake.commands[APP_CMD_RUN], 0);

@@ -14,7 +14,10 @@ from fw_pty import BUILD, Firmware, wait_state
 from pc_bridge import protocol as p
 from pc_bridge import reffile, telemetry_csv
 from pc_bridge.cli import main
+from pc_bridge.params import Params
 from pc_bridge.device import DeviceError
+
+KV_DEFAULT = Params.load().get("controller.kv")  # the firmware's $defaults
 
 PAPER_REF = BUILD / "tests" / "link_paper_ref"
 # virtual time against the wall clock for the trajectory test ($EXO_E2E_SPEED, default 2: the
@@ -70,7 +73,7 @@ def test_every_command(firmware):
         assert error_code(d, "$clear") == 6  # nothing to clear
         d.set("kv_x", 0.3)
         d.command("$defaults")
-        assert d.get("kv_x").value == 0.5
+        assert d.get("kv_x").value == KV_DEFAULT[0]
         d.save()
         assert d.command("$")[0].startswith("[HLP:")
 
@@ -107,7 +110,7 @@ def test_gain_saved_survives_a_power_cycle_and_unsaved_does_not(firmware):
     assert "[MSG:settings loaded from EEPROM]" in boot
     with firmware.device() as d:
         assert d.get("kv_y").value == 0.375
-        assert d.get("kv_x").value == 0.5
+        assert d.get("kv_x").value == KV_DEFAULT[0]
 
 
 def test_corrupt_and_empty_eeprom_give_defaults_and_a_message(firmware):
@@ -223,5 +226,5 @@ def test_reconnects_after_the_board_resets(firmware):
     with firmware.device(reconnect_s=10.0) as d:
         d.set("kv_x", 0.3)  # not saved
         firmware.power_cycle()  # the port goes away and comes back, as a board's USB does
-        assert d.get("kv_x").value == 0.5  # the command reconnected; the firmware has its defaults
+        assert d.get("kv_x").value == KV_DEFAULT[0]  # the command reconnected; the firmware has its defaults
         assert d.info["protocol"] == "1"

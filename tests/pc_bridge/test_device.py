@@ -10,7 +10,10 @@ import pytest
 from pc_bridge import protocol as p
 from pc_bridge import reffile, telemetry_csv
 from pc_bridge.cli import main
+from pc_bridge.params import Params
 from pc_bridge.device import Device, DeviceError, Incompatible, NoAnswer, PortBusy, PortMissing
+
+KV_DEFAULT = Params.load().get("controller.kv")  # the firmware's $defaults
 
 
 def test_missing_port_is_a_clear_error(tmp_path):
@@ -108,7 +111,7 @@ def test_log_then_plot(pty_device, tmp_path):
     csv = tmp_path / "log.csv"
     assert main(["log", "--port", pty_device.port, "--out", str(csv), "--duration", "0.6", "--div", "4"]) == 0
     comments, cols = telemetry_csv.read(csv)
-    assert "# $kv_x=0.5" in comments
+    assert f"# $kv_x={KV_DEFAULT[0]:g}" in comments
     assert any(c.startswith("# params: ") for c in comments)
     assert 15 <= len(cols["t_s"]) <= 40  # 200 Hz / 4 for 0.6 s, give or take the start
     assert all(b > a for a, b in zip(cols["t_s"], cols["t_s"][1:]))
@@ -124,7 +127,7 @@ def test_reconnects_after_a_board_reset(pty_device):
         d.set("kv_y", 0.125)
         pty_device.restart()  # the settings were not saved: the device comes back with defaults
         time.sleep(0.2)
-        assert d.get("kv_y").value == 0.5
+        assert d.get("kv_y").value == KV_DEFAULT[1]
 
 
 def test_realtime_stop_and_status(pty_device):

@@ -40,6 +40,7 @@ TEST(Settings, EachOutOfRangeFieldIsNamed) {
       {[](settings_t* s) { s->p_max_pa = NAN; }, SETTINGS_FIELD_P_MAX_PA, "p_max_pa"},
       {[](settings_t* s) { s->law = 7; }, SETTINGS_FIELD_LAW, "law"},
       {[](settings_t* s) { s->kv[1] = 1.5f; }, SETTINGS_FIELD_KV, "kv"},
+      {[](settings_t* s) { s->integral_gain = -0.1f; }, SETTINGS_FIELD_INTEGRAL_GAIN, "integral_gain"},
       {[](settings_t* s) { s->fusion_tau_s = 0.0f; }, SETTINGS_FIELD_FUSION_TAU_S, "fusion_tau_s"},
       {[](settings_t* s) { s->joint_margin_rad = 1.0f; }, SETTINGS_FIELD_JOINT_MARGIN_RAD, "joint_margin_rad"},
   };

@@ -279,12 +279,12 @@ TEST(PressureLoop, DemandFollowsTheErrorAndClampsAtPmax) {
   settings_t s = test_settings(LAW_EXACT);
   s.p_max_pa = 50000.0f;
   const float p_law[3] = {30000.0f, 80000.0f, -5000.0f};
-  const float p_meas[3] = {20000.0f, 49000.0f, 10000.0f};
+  const float p_meas[3] = {20000.0f, 46500.0f, 10000.0f};
   ctrl_output_t out{};
   ctl_pressure_loop(&s, p_law, p_meas, &out);
   EXPECT_FLOAT_EQ(out.p_cmd_pa[0], 30000.0f);
   EXPECT_FLOAT_EQ(out.valve_demand[0], 0.5f);   // 10 kPa * 5e-5 /Pa
-  EXPECT_FLOAT_EQ(out.p_cmd_pa[1], 50000.0f);   // clamped to p_max
+  EXPECT_FLOAT_EQ(out.p_cmd_pa[1], 47500.0f);   // clamped to CTL_P_CMD_SHARE p_max
   EXPECT_FLOAT_EQ(out.valve_demand[1], 0.05f);
   EXPECT_FLOAT_EQ(out.p_cmd_pa[2], 0.0f);
   EXPECT_FLOAT_EQ(out.valve_demand[2], -0.5f);  // exhaust

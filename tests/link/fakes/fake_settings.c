@@ -18,6 +18,7 @@ void settings_defaults(settings_t *s) {
   s->law = EXO_CONTROLLER_LAW;
   s->feedforward = EXO_CONTROLLER_FEEDFORWARD;
   for (int i = 0; i < 3; ++i) s->kv[i] = kv[i];
+  s->integral_gain = EXO_CONTROLLER_INTEGRAL_GAIN;
   s->fusion_tau_s = 0.5f;
   s->joint_margin_rad = 0.1f;
 }

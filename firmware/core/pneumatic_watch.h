@@ -1,0 +1,38 @@
+/*
+ * Pneumatic supervision in RUN: a chamber whose pressure falls fast while its exhaust valve has
+ * been closed is losing air where it should not: a leak (the pressure drops between inflate
+ * pulses) or a lost supply (an open inflate valve connects the chamber to an empty line).
+ * Normal operation cannot do that: with the exhaust closed only the chamber's growth with
+ * bending lowers its pressure, well under 30 kPa/s at the paper trajectory's rates.
+ */
+#ifndef EXO_PNEUMATIC_WATCH_H
+#define EXO_PNEUMATIC_WATCH_H
+
+#include <stdint.h>
+
+#include "core/supervisor.h" /* FAULT_PNEUMATIC */
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define PNEU_SETTLE_TICKS 3u       /* exhaust closed this long first (its release delay, 4-20 ms) */
+#define PNEU_WINDOW_TICKS 4u       /* then the drop is measured over windows of this many ticks */
+#define PNEU_DROP_LIMIT_PA 2000.0f /* per window: 100 kPa/s at 200 Hz */
+
+typedef struct {
+  float p_start_pa[3];     /* pressure at the start of the current window */
+  uint8_t closed_ticks[3]; /* ticks in a row with the exhaust valve closed (wraps to SETTLE) */
+} pneumatic_watch_t;
+
+void pneumatic_watch_reset(pneumatic_watch_t *w);
+/* One tick: the chamber pressures just measured and the exhaust duties that were applied
+ * during the tick that led to them. FAULT_PNEUMATIC(c) for the first failing chamber, else
+ * FAULT_NONE. */
+uint8_t pneumatic_watch_step(pneumatic_watch_t *w, const float p_pa[3], const uint16_t exhaust_duty[3]);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* EXO_PNEUMATIC_WATCH_H */
