@@ -96,9 +96,11 @@ void Plant::static_step(double h) {
     r = r_new;
   }
   if (!(r.norm() < 1e-9)) throw PlantError("Eq. 10 has no equilibrium for the current chamber contents");
-  const Vec3 qd = (q - s_.q) / h;
-  s_.qdd = (qd - s_.qd) / h;
-  s_.qd = qd;
+  // Quasi-static: the rate is what the step moved (the gyros integrate it back to q exactly);
+  // accelerations are not part of the model, and differencing the jumps a valve opening makes
+  // would show the accelerometers spikes no finger has.
+  s_.qd = (q - s_.q) / h;
+  s_.qdd = Vec3::Zero();
   s_.q = q;
 }
 

@@ -48,7 +48,7 @@ void World::reset() {
       gyro_offset_(i, a) = noise_.gyro_offset_max * u(rng_);
       accel_offset_(i, a) = noise_.accel_offset_max[a] * u(rng_);
     }
-  set_sensor_inputs(0.0);
+  set_sensor_inputs(0.0, plant_.state().q);
   bench_rig_advance(&rig_, 0);
 }
 
@@ -67,19 +67,22 @@ void World::apply(const TickMsg& tick) {
   }
 }
 
-void World::set_sensor_inputs(double dt_s) {
+void World::set_sensor_inputs(double dt_s, const Eigen::Vector3d& q_before) {
   std::normal_distribution<double> n(0.0, 1.0);
   // white noise band-limited to the rate the inputs are refreshed at (the control tick)
   const double band = dt_s > 0.0 ? std::sqrt(0.5 / dt_s) : 0.0;
   const plant::PlantState& s = plant_.state();
   const Eigen::Vector2d g = plant_.body().gravity_m_per_s2;
+  // The inputs hold for the whole tick while the models sample them: the gyros get the mean
+  // rate over the tick, so what they integrate is exactly how far each link turned.
+  const Eigen::Vector3d rate_mean = dt_s > 0.0 ? Eigen::Vector3d((s.q - q_before) / dt_s) : s.qd;
   for (int i = 0; i < BENCH_IMUS; ++i) {
     double phi = 0.0, rate = 0.0;
     Eigen::Vector2d a = Eigen::Vector2d::Zero();
     if (i > 0) {
       const int link = i - 1;
       phi = s.q.head(i).sum();
-      rate = s.qd.head(i).sum();
+      rate = rate_mean.head(i).sum();
       a = plant::com_acceleration(plant_.body(), s.q, s.qd, s.qdd, link);
     }
     const Eigen::Vector2d f = a - g;  // specific force, base frame
@@ -99,10 +102,11 @@ void World::set_sensor_inputs(double dt_s) {
 }
 
 void World::advance(double dt_s) {
+  const Eigen::Vector3d q_before = plant_.state().q;
   plant_.advance(dt_s, drive_);
   now_us_ += uint64_t(std::llround(dt_s * 1e6));
   fire_due_faults();
-  set_sensor_inputs(dt_s);
+  set_sensor_inputs(dt_s, q_before);
   bench_rig_advance(&rig_, now_us_);
 }
 

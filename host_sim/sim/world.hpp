@@ -61,7 +61,7 @@ class World {
   void fire_due_faults();
   void fire(const FaultSpec& f);
   bench_faults_t* device_faults(const std::string& name);
-  void set_sensor_inputs(double dt_s);
+  void set_sensor_inputs(double dt_s, const Eigen::Vector3d& q_before);
 
   plant::Plant plant_;
   SensorNoise noise_;

@@ -73,14 +73,14 @@ def test_still_beats_it_with_every_plant_stiffness_scaled(tmp_path, scale):
     assert_beats_experiment_1(summary(tmp_path))
 
 
-SENSOR_FAULTS = ["unplug", "nack", "bus_low", "freeze", "mprls_integrity"]
-PNEUMATIC_FAULTS = ["leak", "supply_loss"]
+# supply_loss is caught only indirectly: the finger, no longer held, leaves its joint range.
+DETECTED_FAULTS = ["unplug", "nack", "bus_low", "freeze", "mprls_integrity", "supply_loss"]
 
 
-@pytest.mark.parametrize("kind", SENSOR_FAULTS + [
-    pytest.param(k, marks=pytest.mark.xfail(
-        reason="the firmware's supervisor does not detect a leak or a lost supply yet", strict=False))
-    for k in PNEUMATIC_FAULTS])
+@pytest.mark.parametrize("kind", DETECTED_FAULTS + [
+    pytest.param("leak", marks=pytest.mark.xfail(
+        reason="the firmware's supervisor does not detect a chamber leak (the loop makes up for it)",
+        strict=False))])
 def test_each_fault_faults_and_vents_within_a_second(tmp_path, kind):
     run_hil(tmp_path, "--duration", "5", "--fault", f"{kind}@{FAULT_AT_S}")
     s = summary(tmp_path)
