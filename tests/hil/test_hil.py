@@ -74,6 +74,7 @@ def test_still_beats_it_with_every_plant_stiffness_scaled(tmp_path, scale):
 
 
 SENSOR_FAULTS = ["unplug", "nack", "bus_low", "freeze", "mprls_integrity"]
+# Caught by the firmware's pneumatic watch (core/pneumatic_watch.c): FAULT 0xD0 | chamber.
 PNEUMATIC_FAULTS = ["leak", "supply_loss"]
 
 
