@@ -5,22 +5,24 @@
 #define FRAME_DATA_MASK 0x3Fu
 #define FRAME_DATA_TAG 0x80u /* 0x80..0xBF carry six bits */
 
-/* Packs raw bytes six bits per wire byte, MSB first; returns the wire bytes written. */
+/* Packs raw bytes six bits per wire byte, MSB first, zero-padded; returns the wire bytes
+ * written. Three raw bytes make four wire bytes exactly, so every shift is a constant (a
+ * variable shift is a loop on the AVR). */
 static uint16_t pack6(const uint8_t *raw, uint16_t n, uint8_t *out) {
-  uint16_t w = 0;
-  uint16_t acc = 0; /* at most 13 live bits: fits 16-bit int arithmetic on the AVR */
-  uint8_t nbits = 0;
-  for (uint16_t i = 0; i < n; ++i) {
-    acc = (uint16_t)((acc << 8) | raw[i]);
-    nbits = (uint8_t)(nbits + 8u);
-    while (nbits >= 6u) {
-      nbits = (uint8_t)(nbits - 6u);
-      out[w++] = (uint8_t)(FRAME_DATA_TAG | ((acc >> nbits) & FRAME_DATA_MASK));
-    }
-    acc &= (uint16_t)((1u << nbits) - 1u);
+  uint8_t *const start = out;
+  for (; n >= 3u; n = (uint16_t)(n - 3u), raw += 3) {
+    *out++ = (uint8_t)(FRAME_DATA_TAG | (raw[0] >> 2));
+    *out++ = (uint8_t)(FRAME_DATA_TAG | ((raw[0] << 4) & 0x30u) | (raw[1] >> 4));
+    *out++ = (uint8_t)(FRAME_DATA_TAG | ((raw[1] << 2) & 0x3Cu) | (raw[2] >> 6));
+    *out++ = (uint8_t)(FRAME_DATA_TAG | (raw[2] & FRAME_DATA_MASK));
   }
-  if (nbits > 0u) out[w++] = (uint8_t)(FRAME_DATA_TAG | ((acc << (6u - nbits)) & FRAME_DATA_MASK));
-  return w;
+  if (n > 0u) {
+    const uint8_t b1 = n > 1u ? raw[1] : 0u;
+    *out++ = (uint8_t)(FRAME_DATA_TAG | (raw[0] >> 2));
+    *out++ = (uint8_t)(FRAME_DATA_TAG | ((raw[0] << 4) & 0x30u) | (b1 >> 4));
+    if (n > 1u) *out++ = (uint8_t)(FRAME_DATA_TAG | ((b1 << 2) & 0x3Cu));
+  }
+  return (uint16_t)(out - start);
 }
 
 uint16_t frame_encode(uint8_t type, uint16_t seq, const uint8_t *payload, uint8_t len, uint8_t *out,
@@ -105,11 +107,30 @@ frame_result_t frame_decoder_push(frame_decoder_t *d, uint8_t byte) {
     d->count.stray++;
     return FRAME_ERR_STRAY;
   }
-  d->acc = (uint16_t)((d->acc << 6) | (byte & FRAME_DATA_MASK)); /* at most 12 live bits */
-  d->nbits = (uint8_t)(d->nbits + 6u);
-  if (d->nbits < 8u) return FRAME_PENDING;
-  d->nbits = (uint8_t)(d->nbits - 8u);
-  const uint8_t b = (uint8_t)(d->acc >> d->nbits);
-  d->acc = (uint16_t)(d->acc & ((1u << d->nbits) - 1u));
+  /* nbits is what the previous wire bytes left over: 0, 6, 4 or 2 bits (four wire bytes carry
+   * three raw bytes), so each case has constant shifts */
+  const uint8_t s = (uint8_t)(byte & FRAME_DATA_MASK);
+  uint8_t b;
+  switch (d->nbits) {
+    case 0u:
+      d->acc = s;
+      d->nbits = 6u;
+      return FRAME_PENDING;
+    case 6u:
+      b = (uint8_t)((d->acc << 2) | (s >> 4));
+      d->acc = (uint8_t)(s & 0x0Fu);
+      d->nbits = 4u;
+      break;
+    case 4u:
+      b = (uint8_t)((d->acc << 4) | (s >> 2));
+      d->acc = (uint8_t)(s & 0x03u);
+      d->nbits = 2u;
+      break;
+    default: /* 2 */
+      b = (uint8_t)((d->acc << 6) | s);
+      d->acc = 0u;
+      d->nbits = 0u;
+      break;
+  }
   return raw_byte(d, b);
 }

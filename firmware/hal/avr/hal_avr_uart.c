@@ -18,24 +18,27 @@ static volatile uint8_t tx_buf[TX_SIZE];
 static volatile uint8_t tx_head, tx_tail; /* loop writes head, ISR reads tail */
 static volatile uint16_t rx_overruns;
 
+/* The ISRs read their own index once into a register: a volatile is reloaded at every use. */
 ISR(USART0_RX_vect) {
-  uint8_t byte = UDR0;
-  uint8_t next = (uint8_t)((rx_head + 1u) & (RX_SIZE - 1u));
+  const uint8_t byte = UDR0;
+  const uint8_t head = rx_head;
+  const uint8_t next = (uint8_t)((head + 1u) & (RX_SIZE - 1u));
   if (next == rx_tail) {
     rx_overruns++;
     return;
   }
-  rx_buf[rx_head] = byte;
+  rx_buf[head] = byte;
   rx_head = next;
 }
 
 ISR(USART0_UDRE_vect) {
-  if (tx_tail == tx_head) {
+  const uint8_t tail = tx_tail;
+  if (tail == tx_head) {
     UCSR0B &= (uint8_t)~_BV(UDRIE0);
     return;
   }
-  UDR0 = tx_buf[tx_tail];
-  tx_tail = (uint8_t)(tx_tail + 1u); /* TX_SIZE 256: wraps by itself */
+  UDR0 = tx_buf[tail];
+  tx_tail = (uint8_t)(tail + 1u); /* TX_SIZE 256: wraps by itself */
 }
 
 /* |actual - wanted| for a divisor: F_CPU / (div * (ubrr + 1)). */
@@ -78,12 +81,13 @@ uint8_t hal_uart_getc(uint8_t *byte) {
 
 uint16_t hal_uart_tx_free(void) { return (uint16_t)(TX_SIZE - 1u - (uint8_t)(tx_head - tx_tail)); }
 
+/* The room is read once (the ISR only adds to it) and the head published once, after the data. */
 uint16_t hal_uart_write(const uint8_t *data, uint16_t len) {
-  uint16_t n = 0;
-  while (n < len && (uint8_t)(tx_head + 1u) != tx_tail) {
-    tx_buf[tx_head] = data[n++];
-    tx_head = (uint8_t)(tx_head + 1u);
-  }
+  uint8_t head = tx_head;
+  const uint8_t room = (uint8_t)(TX_SIZE - 1u - (uint8_t)(head - tx_tail));
+  const uint8_t n = len < room ? (uint8_t)len : room;
+  for (uint8_t i = 0; i < n; ++i) tx_buf[head++] = data[i]; /* TX_SIZE 256: wraps by itself */
+  tx_head = head;
   if (n) UCSR0B |= _BV(UDRIE0); /* read-modify-write of UCSR0B: the ISR only clears UDRIE0 */
   return n;
 }
