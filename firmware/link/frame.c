@@ -59,18 +59,16 @@ void frame_decoder_init(frame_decoder_t *d) {
   d->count = (frame_counters_t){0, 0, 0, 0, 0, 0};
 }
 
-/* Called when a raw byte is complete; returns the frame's outcome once it is whole. */
-static frame_result_t raw_byte(frame_decoder_t *d, uint8_t b) {
-  d->raw[d->nraw++] = b;
-  if (d->nraw == FRAME_HEADER_SIZE) {
-    if (d->raw[3] > FRAME_MAX_PAYLOAD) {
-      restart(d, false);
-      d->count.length++;
-      return FRAME_ERR_LENGTH;
-    }
-    d->need = (uint8_t)(FRAME_RAW_OVERHEAD + d->raw[3]);
-  }
-  if (d->need == 0u || d->nraw < d->need) return FRAME_PENDING;
+/* The rare paths out of line: with -mcall-prologues a function that needs many registers
+ * pays a shared prologue on every call, and frame_decoder_push runs once per received byte. */
+static __attribute__((noinline)) frame_result_t length_error(frame_decoder_t *d) {
+  restart(d, false);
+  d->count.length++;
+  return FRAME_ERR_LENGTH;
+}
+
+/* The whole frame is in: checks padding and CRC, publishes type/seq/len. */
+static __attribute__((noinline)) frame_result_t complete(frame_decoder_t *d) {
   const uint8_t body = (uint8_t)(d->need - 2u);
   const uint16_t got = (uint16_t)(d->raw[body] | ((uint16_t)d->raw[body + 1u] << 8));
   const bool padding_clear = d->acc == 0u; /* the encoder pads with zeros: catch flips there too */
@@ -86,27 +84,40 @@ static frame_result_t raw_byte(frame_decoder_t *d, uint8_t b) {
   return FRAME_OK;
 }
 
+/* Called when a raw byte is complete; returns the frame's outcome once it is whole. */
+static inline frame_result_t raw_byte(frame_decoder_t *d, uint8_t b) {
+  d->raw[d->nraw++] = b;
+  if (d->nraw == FRAME_HEADER_SIZE) {
+    if (d->raw[3] > FRAME_MAX_PAYLOAD) return length_error(d);
+    d->need = (uint8_t)(FRAME_RAW_OVERHEAD + d->raw[3]);
+  }
+  if (d->need == 0u || d->nraw < d->need) return FRAME_PENDING;
+  return complete(d);
+}
+
+/* A start byte or a byte 0xC1..0xFF: ends the frame in progress. */
+static __attribute__((noinline)) frame_result_t control_byte(frame_decoder_t *d, uint8_t byte) {
+  const bool was_active = d->active;
+  if (byte == FRAME_SOF) {
+    restart(d, true);
+    if (!was_active) return FRAME_PENDING;
+    d->count.truncated++;
+    return FRAME_ERR_TRUNCATED;
+  }
+  restart(d, false);
+  d->count.bad_byte++;
+  return was_active ? FRAME_ERR_BYTE : FRAME_PENDING;
+}
+
+static __attribute__((noinline)) frame_result_t stray(frame_decoder_t *d) {
+  d->count.stray++;
+  return FRAME_ERR_STRAY;
+}
+
 frame_result_t frame_decoder_push(frame_decoder_t *d, uint8_t byte) {
   if (!frame_byte(byte)) return FRAME_PENDING;
-  if (byte == FRAME_SOF) {
-    const bool was_active = d->active;
-    restart(d, true);
-    if (was_active) {
-      d->count.truncated++;
-      return FRAME_ERR_TRUNCATED;
-    }
-    return FRAME_PENDING;
-  }
-  if (byte > (FRAME_DATA_TAG | FRAME_DATA_MASK)) {
-    const bool was_active = d->active;
-    restart(d, false);
-    d->count.bad_byte++;
-    return was_active ? FRAME_ERR_BYTE : FRAME_PENDING;
-  }
-  if (!d->active) {
-    d->count.stray++;
-    return FRAME_ERR_STRAY;
-  }
+  if (byte > (FRAME_DATA_TAG | FRAME_DATA_MASK)) return control_byte(d, byte);
+  if (!d->active) return stray(d);
   /* nbits is what the previous wire bytes left over: 0, 6, 4 or 2 bits (four wire bytes carry
    * three raw bytes), so each case has constant shifts */
   const uint8_t s = (uint8_t)(byte & FRAME_DATA_MASK);
