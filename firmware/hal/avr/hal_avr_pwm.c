@@ -12,6 +12,11 @@
 #include "hal/hal.h"
 
 static uint16_t top;
+/* OCR counts per duty unit in Q16, (TOP + 1) * 65536 / HAL_PWM_DUTY_FULL rounded down: a duty
+ * update is then a multiply and a byte shift instead of a 32-bit division (~600 cycles). The
+ * floor loses less than one count; duty < FULL and TOP + 1 <= 64516 (31 Hz at /8) keep the
+ * product under 2^32. */
+static uint32_t ocr_per_duty_q16;
 
 void hal_avr_pwm_pins_off(void) {
   PORTE &= (uint8_t)~(_BV(PE3) | _BV(PE4) | _BV(PE5));
@@ -31,6 +36,7 @@ void hal_pwm_init(uint16_t freq_hz) {
   cli();
   hal_avr_pwm_pins_off();
   top = (uint16_t)(counts - 1u);
+  ocr_per_duty_q16 = (counts << 16) / HAL_PWM_DUTY_FULL;
   TCCR3A = _BV(WGM31); /* mode 14: fast PWM, TOP = ICR3; outputs disconnected */
   TCCR3B = _BV(WGM33) | _BV(WGM32) | cs;
   ICR3 = top;
@@ -69,7 +75,7 @@ void hal_pwm_set(uint8_t channel, uint16_t duty) {
       *c->port |= _BV(c->pin);
     }
   } else {
-    *c->ocr = (uint16_t)(((uint32_t)duty * ((uint32_t)top + 1u)) / HAL_PWM_DUTY_FULL);
+    *c->ocr = (uint16_t)(((uint32_t)duty * ocr_per_duty_q16) >> 16);
     *c->tccra |= _BV(c->com_bit); /* non-inverting: high from BOTTOM to the compare match */
   }
   SREG = sreg;
