@@ -2,19 +2,8 @@
 
 #include <string.h>
 
-enum {
-  REG_SMPLRT_DIV = 0x19,
-  REG_CONFIG = 0x1A,
-  REG_GYRO_CONFIG = 0x1B,
-  REG_ACCEL_CONFIG = 0x1C,
-  REG_ACCEL_XOUT_H = 0x3B,
-  REG_GYRO_ZOUT_H = 0x47,
-  REG_PWR_MGMT_1 = 0x6B,
-  REG_WHO_AM_I = 0x75,
-};
+#include "drivers/mpu6050_regs.h"
 
-#define PWR_RESET 0x80u
-#define PWR_CLOCK_PLL_GYRO_X 0x01u
 #define G0_M_S2 9.80665f
 #define DEG_TO_RAD 0.017453293f
 

@@ -10,6 +10,8 @@
 #include <sys/un.h>
 #include <unistd.h>
 
+#include "hal/sim/lockstep_io.h"
+
 #define DEVICE_HEADER 6u /* kind, addr, channel, flags, u16 len */
 #define MUX_CHANNELS 8u
 
@@ -23,45 +25,16 @@ static bool fail(char *err, unsigned errlen, const char *fmt, ...) {
 
 /* ---- framing ------------------------------------------------------------------------------ */
 
-static void put_u16(uint8_t *p, uint16_t v) {
-  p[0] = (uint8_t)v;
-  p[1] = (uint8_t)(v >> 8);
-}
-static void put_u32(uint8_t *p, uint32_t v) {
-  put_u16(p, (uint16_t)v);
-  put_u16(p + 2, (uint16_t)(v >> 16));
-}
-static uint16_t get_u16(const uint8_t *p) { return (uint16_t)(p[0] | (p[1] << 8)); }
-static uint32_t get_u32(const uint8_t *p) { return get_u16(p) | ((uint32_t)get_u16(p + 2) << 16); }
-
-static bool io_all(int fd, uint8_t *buf, size_t len, bool sending) {
-  for (size_t done = 0; done < len;) {
-    ssize_t n = sending ? send(fd, buf + done, len - done, MSG_NOSIGNAL)
-                        : recv(fd, buf + done, len - done, 0);
-    if (n < 0 && errno == EINTR)
-      continue;
-    if (n <= 0)
-      return false;
-    done += (size_t)n;
-  }
-  return true;
-}
-
 static bool send_msg(avrh_lockstep_t *ls, uint8_t type, uint8_t *payload, uint32_t len) {
-  uint8_t head[5];
-  put_u32(head, len);
-  head[4] = type;
-  return io_all(ls->fd, head, sizeof head, true) && io_all(ls->fd, payload, len, true);
+  return lockstep_send_msg(ls->fd, type, payload, len);
 }
 
 static long recv_world(avrh_lockstep_t *ls) {
-  uint8_t head[5];
-  if (!io_all(ls->fd, head, sizeof head, false))
+  uint8_t type;
+  uint32_t len;
+  if (!lockstep_recv_head(ls->fd, &type, &len) || type != LOCKSTEP_MSG_WORLD || len > AVRH_LS_MSG_CAP)
     return -1;
-  uint32_t len = get_u32(head);
-  if (head[4] != LOCKSTEP_MSG_WORLD || len > AVRH_LS_MSG_CAP)
-    return -1;
-  return io_all(ls->fd, ls->msg, len, false) ? (long)len : -1;
+  return lockstep_io_all(ls->fd, ls->msg, len, false) ? (long)len : -1;
 }
 
 /* The WORLD in ls->msg: UART bytes into w (when given), the device images into ls. */
@@ -69,10 +42,9 @@ static bool parse_world(avrh_lockstep_t *ls, long len, avrh_ls_world_t *w) {
   const uint8_t *p = ls->msg, *end = ls->msg + len;
   if (len < (long)LOCKSTEP_WORLD_HEADER)
     return false;
-  uint16_t n_rx = get_u16(p + LOCKSTEP_WORLD_N_RX);
+  uint16_t n_rx = lockstep_get_u16(p + LOCKSTEP_WORLD_N_RX);
   if (w) {
-    w->now_us = (uint64_t)get_u32(p + LOCKSTEP_WORLD_NOW) |
-                ((uint64_t)get_u32(p + LOCKSTEP_WORLD_NOW + 4) << 32);
+    w->now_us = lockstep_get_u64(p + LOCKSTEP_WORLD_NOW);
     w->quit = p[LOCKSTEP_WORLD_QUIT] != 0;
     w->uart_rx_len = n_rx < w->uart_rx_cap ? n_rx : w->uart_rx_cap;
     if (n_rx > end - (p + LOCKSTEP_WORLD_HEADER))
@@ -86,7 +58,7 @@ static bool parse_world(avrh_lockstep_t *ls, long len, avrh_ls_world_t *w) {
   for (uint8_t i = 0; i < n_dev; i++) {
     if (end - p < (long)DEVICE_HEADER)
       return false;
-    uint16_t img = get_u16(p + 4);
+    uint16_t img = lockstep_get_u16(p + 4);
     if (img > LOCKSTEP_MAX_IMAGE || img > end - p - DEVICE_HEADER)
       return false;
     avrh_ls_device_t *d = &ls->dev[i];
@@ -120,8 +92,8 @@ bool avrh_lockstep_connect(avrh_lockstep_t *ls, const char *path, char *err, uns
     return false;
   }
   uint8_t hello[6];
-  put_u32(hello, LOCKSTEP_MAGIC);
-  put_u16(hello + 4, LOCKSTEP_VERSION);
+  lockstep_put_u32(hello, LOCKSTEP_MAGIC);
+  lockstep_put_u16(hello + 4, LOCKSTEP_VERSION);
   long len = send_msg(ls, LOCKSTEP_MSG_HELLO, hello, sizeof hello) ? recv_world(ls) : -1;
   if (len < 0 || !parse_world(ls, len, NULL)) {
     fail(err, errlen, "no valid WORLD from %s", path);
@@ -169,7 +141,7 @@ static void log_write(avrh_lockstep_t *ls) {
     return;
   uint8_t *w = &ls->wlog[ls->wlog_len];
   w[0] = (uint8_t)ls->cur;
-  put_u16(w + 1, us_into_tick(ls));
+  lockstep_put_u16(w + 1, us_into_tick(ls));
   w[3] = ls->wlen;
   memcpy(w + LOCKSTEP_WRITE_HEADER, ls->wbuf, ls->wlen);
   ls->wlog_len = (uint16_t)(ls->wlog_len + LOCKSTEP_WRITE_HEADER + ls->wlen);
@@ -267,19 +239,19 @@ bool avrh_lockstep_exchange(avrh_lockstep_t *ls, const avrh_ls_tick_t *tick,
   uint16_t n_tx = tick->uart_tx_len < LOCKSTEP_MAX_UART ? tick->uart_tx_len : LOCKSTEP_MAX_UART;
   uint32_t n = 0;
   for (int ch = 0; ch < 6; ch++, n += 2)
-    put_u16(out + n, tick->duty[ch]);
-  put_u16(out + n, tick->pwm_freq_hz); /* the TICK layout of lockstep_wire.h */
-  put_u16(out + n + 2, tick->tick_rate_hz);
-  put_u16(out + n + 4, tick->uart_rx_cap);
-  put_u16(out + n + 6, n_tx);
+    lockstep_put_u16(out + n, tick->duty[ch]);
+  lockstep_put_u16(out + n, tick->pwm_freq_hz); /* the TICK layout of lockstep_wire.h */
+  lockstep_put_u16(out + n + 2, tick->tick_rate_hz);
+  lockstep_put_u16(out + n + 4, tick->uart_rx_cap);
+  lockstep_put_u16(out + n + 6, n_tx);
   n += 8;
   memcpy(out + n, tick->uart_tx, n_tx);
   n += n_tx;
-  put_u16(out + n, ls->n_writes);
+  lockstep_put_u16(out + n, ls->n_writes);
   n += 2;
   memcpy(out + n, ls->wlog, ls->wlog_len);
   n += ls->wlog_len;
-  put_u32(out + n, ls->n_transactions);
+  lockstep_put_u32(out + n, ls->n_transactions);
   n += 4;
   ls->n_writes = ls->wlog_len = 0;
   ls->n_transactions = 0;

@@ -3,18 +3,8 @@
 #include <math.h>
 #include <string.h>
 
-enum {
-  REG_SMPLRT_DIV = 0x19,
-  REG_CONFIG = 0x1A,
-  REG_GYRO_CONFIG = 0x1B,
-  REG_ACCEL_CONFIG = 0x1C,
-  REG_ACCEL_XOUT_H = 0x3B,
-  REG_PWR_MGMT_1 = 0x6B,
-  REG_WHO_AM_I = 0x75,
-};
+#include "drivers/mpu6050_regs.h"
 
-#define PWR_RESET 0x80u
-#define PWR_SLEEP 0x40u
 #define G0 9.80665
 #define PI 3.14159265358979323846
 

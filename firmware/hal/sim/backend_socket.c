@@ -18,6 +18,7 @@
 #include <sys/un.h>
 #include <unistd.h>
 
+#include "hal/sim/lockstep_io.h"
 #include "hal/sim/lockstep_wire.h"
 
 #define MSG_CAP 8192u
@@ -50,49 +51,21 @@ static sock_state_t g_sock;
 
 /* ---- byte order and framing ------------------------------------------------------------- */
 
-static void put_u16(uint8_t *p, uint16_t v) {
-  p[0] = (uint8_t)v;
-  p[1] = (uint8_t)(v >> 8);
-}
-static void put_u32(uint8_t *p, uint32_t v) {
-  put_u16(p, (uint16_t)v);
-  put_u16(p + 2, (uint16_t)(v >> 16));
-}
-static uint16_t get_u16(const uint8_t *p) { return (uint16_t)(p[0] | (p[1] << 8)); }
-static uint32_t get_u32(const uint8_t *p) { return get_u16(p) | ((uint32_t)get_u16(p + 2) << 16); }
-static uint64_t get_u64(const uint8_t *p) { return get_u32(p) | ((uint64_t)get_u32(p + 4) << 32); }
-
-static bool io_all(int fd, uint8_t *buf, size_t len, bool sending) {
-  size_t done = 0;
-  while (done < len) {
-    const ssize_t n = sending ? send(fd, buf + done, len - done, MSG_NOSIGNAL)
-                              : recv(fd, buf + done, len - done, 0);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) return false;
-    done += (size_t)n;
-  }
-  return true;
-}
-
 static bool send_msg(uint8_t type, const uint8_t *payload, uint32_t len) {
-  uint8_t head[5];
-  put_u32(head, len);
-  head[4] = type;
-  return io_all(g_sock.fd, head, sizeof head, true) &&
-         io_all(g_sock.fd, (uint8_t *)payload, len, true);
+  return lockstep_send_msg(g_sock.fd, type, payload, len);
 }
 
 /* Receives one message into g_sock.msg; returns its length or -1. */
 static long recv_msg(uint8_t want_type) {
-  uint8_t head[5];
-  if (!io_all(g_sock.fd, head, sizeof head, false)) return -1;
-  const uint32_t len = get_u32(head);
-  if (head[4] != want_type || len > MSG_CAP) {
-    fprintf(stderr, "exo sim: unexpected message type %u length %lu from the world\n", head[4],
+  uint8_t type;
+  uint32_t len;
+  if (!lockstep_recv_head(g_sock.fd, &type, &len)) return -1;
+  if (type != want_type || len > MSG_CAP) {
+    fprintf(stderr, "exo sim: unexpected message type %u length %lu from the world\n", type,
             (unsigned long)len);
     return -1;
   }
-  if (!io_all(g_sock.fd, g_sock.msg, len, false)) return -1;
+  if (!lockstep_io_all(g_sock.fd, g_sock.msg, len, false)) return -1;
   return (long)len;
 }
 
@@ -102,10 +75,10 @@ static long recv_msg(uint8_t want_type) {
 static bool parse_world(long len, sim_tick_io_t *io) {
   const uint8_t *p = g_sock.msg, *end = g_sock.msg + len;
   if (len < (long)LOCKSTEP_WORLD_HEADER) return false;
-  const uint64_t now = get_u64(p + LOCKSTEP_WORLD_NOW);
-  const uint16_t elapsed = get_u16(p + LOCKSTEP_WORLD_ELAPSED);
+  const uint64_t now = lockstep_get_u64(p + LOCKSTEP_WORLD_NOW);
+  const uint16_t elapsed = lockstep_get_u16(p + LOCKSTEP_WORLD_ELAPSED);
   const bool quit = p[LOCKSTEP_WORLD_QUIT] != 0;
-  const uint16_t n_rx = get_u16(p + LOCKSTEP_WORLD_N_RX);
+  const uint16_t n_rx = lockstep_get_u16(p + LOCKSTEP_WORLD_N_RX);
   p += LOCKSTEP_WORLD_HEADER;
   if (n_rx > end - p) return false;
   if (io != NULL) {
@@ -122,7 +95,7 @@ static bool parse_world(long len, sim_tick_io_t *io) {
   for (uint8_t i = 0; i < n_dev; ++i) {
     if (end - p < 6) return false;
     sock_device_t *d = &g_sock.dev[i];
-    const uint16_t img = get_u16(p + 4);
+    const uint16_t img = lockstep_get_u16(p + 4);
     if (img > LOCKSTEP_MAX_IMAGE || img > end - p - 6) return false;
     if (i >= g_sock.n_dev || d->addr != p[1] || d->channel != p[2]) d->ptr = 0; /* a new device */
     d->kind = p[0];
@@ -165,7 +138,7 @@ static void log_write(uint8_t index, const uint8_t *wbuf, uint8_t wlen) {
   if (g_sock.n_writes >= LOCKSTEP_MAX_WRITES) return; /* the world sees the first ones only */
   const uint32_t at = g_sock.tick_elapsed_us < 0xFFFFu ? g_sock.tick_elapsed_us : 0xFFFFu;
   g_sock.wlog[g_sock.wlog_len++] = index;
-  put_u16(&g_sock.wlog[g_sock.wlog_len], (uint16_t)at);
+  lockstep_put_u16(&g_sock.wlog[g_sock.wlog_len], (uint16_t)at);
   g_sock.wlog_len = (uint16_t)(g_sock.wlog_len + 2u);
   g_sock.wlog[g_sock.wlog_len++] = len;
   memcpy(&g_sock.wlog[g_sock.wlog_len], wbuf, len);
@@ -229,19 +202,19 @@ static void sock_tick(void *ctx, sim_tick_io_t *io) {
   if (io->uart_tx_len > LOCKSTEP_MAX_UART)
     fprintf(stderr, "exo sim: %u UART bytes in one tick, %u sent\n", io->uart_tx_len, n_tx);
   uint32_t n = 0;
-  for (int ch = 0; ch < HAL_PWM_CHANNELS; ++ch, n += 2) put_u16(out + n, io->pwm_duty[ch]);
-  put_u16(out + n, io->pwm_freq_hz); /* the TICK layout of lockstep_wire.h */
-  put_u16(out + n + 2, io->tick_rate_hz);
-  put_u16(out + n + 4, io->uart_rx_cap);
-  put_u16(out + n + 6, n_tx);
+  for (int ch = 0; ch < HAL_PWM_CHANNELS; ++ch, n += 2) lockstep_put_u16(out + n, io->pwm_duty[ch]);
+  lockstep_put_u16(out + n, io->pwm_freq_hz); /* the TICK layout of lockstep_wire.h */
+  lockstep_put_u16(out + n + 2, io->tick_rate_hz);
+  lockstep_put_u16(out + n + 4, io->uart_rx_cap);
+  lockstep_put_u16(out + n + 6, n_tx);
   n += 8;
   if (n_tx > 0) memcpy(out + n, io->uart_tx, n_tx);
   n += n_tx;
-  put_u16(out + n, g_sock.n_writes);
+  lockstep_put_u16(out + n, g_sock.n_writes);
   n += 2;
   memcpy(out + n, g_sock.wlog, g_sock.wlog_len);
   n += g_sock.wlog_len;
-  put_u32(out + n, g_sock.n_transactions);
+  lockstep_put_u32(out + n, g_sock.n_transactions);
   n += 4;
   g_sock.n_writes = 0;
   g_sock.wlog_len = 0;
@@ -282,8 +255,8 @@ const sim_backend_t *hal_sim_socket_backend(const char *path) {
     return NULL;
   }
   uint8_t hello[6];
-  put_u32(hello, LOCKSTEP_MAGIC);
-  put_u16(hello + 4, LOCKSTEP_VERSION);
+  lockstep_put_u32(hello, LOCKSTEP_MAGIC);
+  lockstep_put_u16(hello + 4, LOCKSTEP_VERSION);
   const long len = send_msg(LOCKSTEP_MSG_HELLO, hello, sizeof hello) ? recv_msg(LOCKSTEP_MSG_WORLD) : -1;
   if (len < 0 || !parse_world(len, NULL)) {
     fprintf(stderr, "exo sim: no valid WORLD from %s\n", path);
