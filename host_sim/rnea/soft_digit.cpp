@@ -43,7 +43,7 @@ JointSpec fixed(const std::string& name, const Eigen::Vector3d& p, const Inertia
 
 SoftDigitParams SoftDigitParams::from(const exo::Params& params) {
   SoftDigitParams p;
-  p.segment_length_m = triple(params, "rnea.soft_segment_length_m");
+  p.segment_length_m = triple(params, "exo.soft_length_m");  // the exo-digit geometry, one source
   p.silicone_mass_kg = triple(params, "rnea.silicone_mass_kg");
   p.block_length_m = triple(params, "rnea.block_length_m");
   p.block_mass_kg = triple(params, "rnea.block_mass_kg");
