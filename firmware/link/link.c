@@ -143,7 +143,7 @@ static void send_status(void) {
   put(buf, &n, "|t:");
   put_f(buf, &n, (float)st.t_us * 1.0e-6f, 3);
   put_triple(buf, &n, "|q_deg:", st.q, 57.29578f);
-  put_triple(buf, &n, "|qd_deg:", st.q_d, 57.29578f);
+  put_triple(buf, &n, "|q_d_deg:", st.q_d, 57.29578f);
   put_triple(buf, &n, "|p_kpa:", st.p_pa, 1.0e-3f);
   put(buf, &n, "|fault:");
   put_u(buf, &n, st.fault);

@@ -124,7 +124,7 @@ TEST(Console, StatusReport) {
   h.send("?");
   h.tick();
   const std::string t = h.take_text();
-  EXPECT_EQ(t.rfind("<Idle|t:1.5|q_deg:90,0,0|qd_deg:0,0,0|p_kpa:0,0,12.3|fault:0|ref:64,0,0|loop_us:0>", 0), 0u) << t;
+  EXPECT_EQ(t.rfind("<Idle|t:1.5|q_deg:90,0,0|q_d_deg:0,0,0|p_kpa:0,0,12.3|fault:0|ref:64,0,0|loop_us:0>", 0), 0u) << t;
 }
 
 TEST(Console, InfoNamesVersionBuildAndParameterHash) {

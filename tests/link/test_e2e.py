@@ -160,7 +160,7 @@ def test_paper_trajectory_at_the_full_control_rate_loses_no_knot(tmp_path):
         # Underruns (ticks that found the buffer empty and held the last knot) measure how well
         # this host kept pace with the wall clock, not the link: reported above, not asserted.
         last = np.degrees(np.float32(knots[-1].q_d))
-        assert st["qd_deg"] == pytest.approx(last, abs=0.06)  # it holds the last knot
+        assert st["q_d_deg"] == pytest.approx(last, abs=0.06)  # it holds the last knot
         # the desired angles the firmware reported walk through the knots in order
         qd = np.array([t.q_d for t in telemetry if t.state == 2])
         ks = np.array([k.q_d for k in knots], dtype=np.float32)
