@@ -19,7 +19,7 @@ $(CTL_BENCH_GEN)/control_bench_inputs.h: host
 	@mkdir -p $(CTL_BENCH_GEN)
 	$(BUILD)/host/control_maps --bench-header $@
 
-$(CTL_BENCH_ELF): $(CTL_SOURCES) $(CTL_HEADERS) bench/control/control_bench_avr.c \
+$(CTL_BENCH_ELF): $(CTL_SOURCES) $(CTL_HEADERS) bench/control/control_bench_avr.c bench/control/avr_bench_io.h \
                   $(CTL_BENCH_GEN)/exo_params.h $(CTL_BENCH_GEN)/control_bench_inputs.h
 	avr-gcc $(CTL_AVR_FLAGS) -Ifirmware -I$(CTL_BENCH_GEN) -o $@ \
 	  $(CTL_SOURCES) bench/control/control_bench_avr.c -lm
@@ -33,7 +33,7 @@ control-bench: $(CTL_BENCH_DIR)/control_cycles.json
 	@cat $<
 
 CTL_PHASES_ELF := $(CTL_BENCH_DIR)/control_phases.elf
-$(CTL_PHASES_ELF): $(CTL_SOURCES) $(CTL_HEADERS) bench/control/control_phases_avr.c \
+$(CTL_PHASES_ELF): $(CTL_SOURCES) $(CTL_HEADERS) bench/control/control_phases_avr.c bench/control/avr_bench_io.h \
                    $(CTL_BENCH_GEN)/exo_params.h $(CTL_BENCH_GEN)/control_bench_inputs.h
 	avr-gcc $(CTL_AVR_FLAGS) -Ifirmware -I$(CTL_BENCH_GEN) -o $@ \
 	  $(CTL_SOURCES) bench/control/control_phases_avr.c -lm

@@ -17,35 +17,8 @@
 #include <stdio.h>
 
 #include "control/controller.h"
+#include "avr_bench_io.h"
 #include "control_bench_inputs.h"
-
-static volatile uint16_t overflows;
-ISR(TIMER1_OVF_vect) { ++overflows; }
-
-static uint32_t cycles_now(void) {
-  uint8_t sreg = SREG;
-  cli();
-  uint16_t t = TCNT1;
-  uint16_t o = overflows;
-  if ((TIFR1 & _BV(TOV1)) && t < 0x8000u) ++o; /* overflow pending, not yet counted */
-  SREG = sreg;
-  return ((uint32_t)o << 16) | t;
-}
-
-static void uart_init(void) {
-  UCSR0A = _BV(U2X0);
-  UBRR0 = 1; /* 1 Mbaud at 16 MHz with U2X */
-  UCSR0B = _BV(TXEN0);
-}
-
-static int uart_putc(char ch, FILE *f) {
-  (void)f;
-  while (!(UCSR0A & _BV(UDRE0))) {
-  }
-  UDR0 = (uint8_t)ch;
-  return 0;
-}
-static FILE uart_out = FDEV_SETUP_STREAM(uart_putc, NULL, _FDEV_SETUP_WRITE);
 
 static settings_t bench_settings(uint8_t law) {
   settings_t s = {0};
@@ -60,15 +33,7 @@ static settings_t bench_settings(uint8_t law) {
 static volatile float sink; /* keeps the results alive */
 
 int main(void) {
-  uart_init();
-  stdout = &uart_out;
-  TCCR1A = 0;
-  TCCR1B = _BV(CS10); /* clk/1 */
-  TIMSK1 = _BV(TOIE1);
-  sei();
-
-  const uint32_t t0 = cycles_now();
-  const uint32_t overhead = cycles_now() - t0;
+  const uint32_t overhead = bench_io_start();
   for (uint8_t law = 0; law < 2; ++law) {
     settings_t s = bench_settings(law);
     controller_t c;

@@ -17,29 +17,8 @@
 #include "control/model.h"
 #include "control/model_tables.h"
 #include "control/pressure_loop.h"
+#include "avr_bench_io.h"
 #include "control_bench_inputs.h"
-
-static volatile uint16_t overflows;
-ISR(TIMER1_OVF_vect) { ++overflows; }
-
-static uint32_t cycles_now(void) {
-  uint8_t sreg = SREG;
-  cli();
-  uint16_t t = TCNT1;
-  uint16_t o = overflows;
-  if ((TIFR1 & _BV(TOV1)) && t < 0x8000u) ++o;
-  SREG = sreg;
-  return ((uint32_t)o << 16) | t;
-}
-
-static int uart_putc(char ch, FILE *f) {
-  (void)f;
-  while (!(UCSR0A & _BV(UDRE0))) {
-  }
-  UDR0 = (uint8_t)ch;
-  return 0;
-}
-static FILE uart_out = FDEV_SETUP_STREAM(uart_putc, NULL, _FDEV_SETUP_WRITE);
 
 static volatile float fa = 0.7f, fb = 1.3f; /* volatile: not folded */
 static volatile float sink;
@@ -53,16 +32,7 @@ static uint32_t overhead;
   } while (0)
 
 int main(void) {
-  UCSR0A = _BV(U2X0);
-  UBRR0 = 1;
-  UCSR0B = _BV(TXEN0);
-  stdout = &uart_out;
-  TCCR1A = 0;
-  TCCR1B = _BV(CS10);
-  TIMSK1 = _BV(TOIE1);
-  sei();
-  const uint32_t t0 = cycles_now();
-  overhead = cycles_now() - t0;
+  overhead = bench_io_start();
 
   float a = fa, b = fb, r, s, c, y[3], yn[3], yx[3];
   const float *q = bench_q[1];

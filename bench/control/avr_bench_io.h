@@ -1,0 +1,50 @@
+/*
+ * What the AVR control benchmarks share (one program each, run in simavr): a 32-bit cycle
+ * counter on Timer1 at clk/1 with its overflows counted in an ISR, and stdout on USART0 at
+ * 1 Mbaud (U2X). Include it in exactly one translation unit of a benchmark program.
+ */
+#ifndef EXO_AVR_BENCH_IO_H
+#define EXO_AVR_BENCH_IO_H
+
+#include <avr/interrupt.h>
+#include <avr/io.h>
+#include <stdint.h>
+#include <stdio.h>
+
+static volatile uint16_t overflows;
+ISR(TIMER1_OVF_vect) { ++overflows; }
+
+static uint32_t cycles_now(void) {
+  uint8_t sreg = SREG;
+  cli();
+  uint16_t t = TCNT1;
+  uint16_t o = overflows;
+  if ((TIFR1 & _BV(TOV1)) && t < 0x8000u) ++o; /* overflow pending, not yet counted */
+  SREG = sreg;
+  return ((uint32_t)o << 16) | t;
+}
+
+static int uart_putc(char ch, FILE *f) {
+  (void)f;
+  while (!(UCSR0A & _BV(UDRE0))) {
+  }
+  UDR0 = (uint8_t)ch;
+  return 0;
+}
+static FILE uart_out = FDEV_SETUP_STREAM(uart_putc, NULL, _FDEV_SETUP_WRITE);
+
+/* stdout on USART0, the cycle counter running; returns the cost of one cycles_now() pair. */
+static uint32_t bench_io_start(void) {
+  UCSR0A = _BV(U2X0);
+  UBRR0 = 1; /* 1 Mbaud at 16 MHz with U2X */
+  UCSR0B = _BV(TXEN0);
+  stdout = &uart_out;
+  TCCR1A = 0;
+  TCCR1B = _BV(CS10); /* clk/1 */
+  TIMSK1 = _BV(TOIE1);
+  sei();
+  const uint32_t t0 = cycles_now();
+  return cycles_now() - t0;
+}
+
+#endif /* EXO_AVR_BENCH_IO_H */
