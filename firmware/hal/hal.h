@@ -72,6 +72,28 @@ void hal_i2c_init(uint32_t bus_hz); /* 100000 or 400000 */
  * addr is the 7-bit address. */
 hal_i2c_status_t hal_i2c_transfer(uint8_t addr, const uint8_t *wbuf, uint8_t wlen, uint8_t *rbuf,
                                   uint8_t rlen);
+/* Queued transactions: the bus works through a list while the caller does other work.
+ * hal/avr runs it from the TWI interrupt; hal/sim runs it at once, inside hal_i2c_submit. */
+#define HAL_I2C_PENDING 0xFFu /* status of a transaction not finished (or not run) */
+typedef struct {
+  uint8_t addr;         /* 7-bit */
+  const uint8_t *wbuf;  /* written first (wlen bytes), then a repeated START if rlen > 0 */
+  uint8_t wlen;
+  uint8_t *rbuf;        /* rlen bytes read; the buffer is written while the list runs */
+  uint8_t rlen;
+  uint8_t status;       /* hal_i2c_status_t once done, HAL_I2C_PENDING before */
+} hal_i2c_txn_t;
+/* Starts the transactions of `list` in order (each bounded by HAL_I2C_TIMEOUT_US from its own
+ * START); the list stops at the first failure, the rest stay HAL_I2C_PENDING. The list and
+ * its buffers must stay untouched until hal_i2c_wait() returns. false (nothing started): a
+ * list is still running, count is 0, or an entry is invalid (as for hal_i2c_transfer). */
+bool hal_i2c_submit(hal_i2c_txn_t *list, uint8_t count);
+/* true while a submitted list is on the bus. */
+bool hal_i2c_busy(void);
+/* Waits (sleeping, on the AVR) until the submitted list ended; returns how many of its
+ * transactions, from the first, finished OK. A timeout releases the peripheral: the caller
+ * recovers the bus (hal_i2c_recover). */
+uint8_t hal_i2c_wait(void);
 /* Frees a bus held low (nine SCL pulses, STOP) and re-initialises the peripheral. */
 void hal_i2c_recover(void);
 

@@ -76,7 +76,7 @@ static bool report(const avrh_machine_t *m, const options_t *o) {
   avrh_report_t r;
   avrh_report_make(m, &r);
   avrh_report_print(&r, stderr);
-  avrh_report_print_hot(m, 12, stderr);
+  avrh_report_print_hot(m, 40, stderr);
   if (o->json && !avrh_report_write_json(&r, o->json)) {
     fprintf(stderr, "avr_exo: cannot write %s\n", o->json);
     return false;

@@ -1,7 +1,10 @@
 /* The harness side of the TWI: simavr IRQ messages <-> avrh_i2c_bus_t (see avrh_twi.h). */
 #include "avrh_twi.h"
 
+#include <stddef.h>
+
 #include <avr_twi.h>
+#include <sim_cycle_timers.h>
 #include <sim_io.h>
 
 /* ATmega2560 data-space addresses and bits of the TWI registers (datasheet 24.9). */
@@ -15,6 +18,7 @@
 #define TWPS_MASK 0x03
 #define START_BITS 1 /* a START (or repeated START) condition: about one SCL period */
 #define BYTE_BITS 9  /* eight data bits and the acknowledge */
+#define STOP_BITS 1  /* a STOP condition and the bus free time before the next START */
 #define TWS_MASK 0xF8
 #define TW_MT_SLA_ACK 0x18
 #define TW_MT_SLA_NACK 0x20
@@ -89,6 +93,27 @@ uint32_t avrh_twi_bit_cycles(const avr_t *avr) {
   return 16u + 2u * avr->data[TWBR_ADDR] * prescale;
 }
 
+/* simavr's pending "next TWI state" cycle timer (the one that sets TWSR and raises the TWI
+ * interrupt) is found by its parameter, the TWI module, and moved to the end of the action at
+ * the TWBR bit rate, or dropped on a stuck bus: an interrupt-driven master is then woken when
+ * the board would wake it. The callback is simavr's own, read from the timer slot. */
+static void retime_state_timer(avrh_twi_t *t, avr_t *avr) {
+  if (!t->module)
+    return;
+  for (avr_cycle_timer_slot_p s = avr->cycle_timers.timer; s; s = s->next) {
+    if (s->param != t->module)
+      continue;
+    avr_cycle_timer_t fn = s->timer;
+    avr_cycle_timer_cancel(avr, fn, t->module);
+    if (t->stuck)
+      return;
+    uint64_t delay = t->busy_until > avr->cycle ? t->busy_until - avr->cycle : 1;
+    avr_cycle_timer_register(avr, delay, fn, t->module);
+    t->stats.retimed++;
+    return;
+  }
+}
+
 /* Workaround 2: writing 1 to TWINT clears it (runs after simavr's own TWCR handler). Also
  * starts the bit-rate timing of the action the write begins. */
 static void on_twcr_write(avr_t *avr, avr_io_addr_t addr, uint8_t v, void *param) {
@@ -101,9 +126,11 @@ static void on_twcr_write(avr_t *avr, avr_io_addr_t addr, uint8_t v, void *param
     t->twint_owed = false; /* the firmware moved on: simavr has the new action */
   if (!(v & TWEN_BIT))
     t->twint_owed = false;
-  if ((v & TWINT_BIT) && (v & TWEN_BIT) && !(v & TWSTO_BIT)) {
-    uint32_t bits = (v & TWSTA_BIT) ? START_BITS : BYTE_BITS;
+  if ((v & TWINT_BIT) && (v & TWEN_BIT) && (!(v & TWSTO_BIT) || (v & TWSTA_BIT))) {
+    /* START, STOP followed by START, or a byte with its acknowledge */
+    uint32_t bits = (v & TWSTA_BIT) ? START_BITS + ((v & TWSTO_BIT) ? STOP_BITS : 0) : BYTE_BITS;
     t->busy_until = avr->cycle + (uint64_t)bits * avrh_twi_bit_cycles(avr);
+    retime_state_timer(t, avr);
   }
   if (!(v & TWEN_BIT))
     t->stuck = false; /* the firmware released the bus pins to recover it */
@@ -135,6 +162,11 @@ void avrh_twi_attach(avrh_twi_t *t, avr_t *avr, const avrh_i2c_bus_t *bus, bool 
   t->irq_in = avr_io_getirq(avr, AVR_IOCTL_TWI_GETIRQ(0), TWI_IRQ_INPUT);
   t->irq_out = avr_io_getirq(avr, AVR_IOCTL_TWI_GETIRQ(0), TWI_IRQ_OUTPUT);
   avr_irq_register_notify(t->irq_out, on_twi_output, t);
+  /* The TWI module is the avr_io_t whose IRQ array holds irq_in (its first member). */
+  t->module = NULL;
+  for (avr_io_t *io = avr->io_port; io; io = io->next)
+    if (io->irq == t->irq_in - TWI_IRQ_INPUT)
+      t->module = io;
   if (!workarounds)
     return;
   avr_register_io_read(avr, TWSR_ADDR, on_twsr_read, t);

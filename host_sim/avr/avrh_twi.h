@@ -19,7 +19,9 @@
  * and completes START and SLA+W at once. The same TWCR read handler hides TWINT until the
  * action would have finished at the bit rate TWBR/TWPS select (SCL = F_CPU / (16 + 2 TWBR
  * 4^TWPS)): one bit time for a START, nine for an address or data byte. A polled master then
- * waits as long as on the board; an interrupt-driven one still gets simavr's earlier interrupt.
+ * waits as long as on the board. simavr's own timer that sets the next status and raises the
+ * TWI interrupt is moved to the same end (and dropped on a stuck bus), so an interrupt-driven
+ * master is woken when the board would wake it.
  */
 #ifndef AVRH_TWI_H
 #define AVRH_TWI_H
@@ -54,7 +56,7 @@ typedef struct {
 
 typedef struct {
   uint64_t starts, addr_nacks, bytes_written, bytes_read, stops;
-  uint64_t twsr_fixups, twint_clears, stuck_reads;
+  uint64_t twsr_fixups, twint_clears, stuck_reads, retimed;
 } avrh_twi_stats_t;
 
 typedef struct {
@@ -68,6 +70,7 @@ typedef struct {
   bool stuck;       /* a target holds SDA low: TWINT hidden */
   uint64_t busy_until; /* cycle at which the current bus action ends at the TWBR bit rate */
   bool twint_owed;     /* simavr's TWINT was hidden from a read before busy_until */
+  void *module;        /* simavr's TWI module (avr_twi_t): its state timer is retimed */
   avrh_twi_stats_t stats;
 } avrh_twi_t;
 

@@ -1,11 +1,21 @@
 /*
- * hal/avr, TWI master (polled). Every wait on TWINT is bounded by HAL_I2C_TIMEOUT_US for the
- * whole transaction; each failure has its own code; a stuck bus is freed with nine SCL pulses
- * and a STOP bit-banged on PD0 (SCL) / PD1 (SDA), then the TWI is re-initialised.
- * The wait spins on TWCR against a Timer5 deadline (a 16-bit compare, no call): the next
- * action starts within a few cycles of TWINT, so the bus, not the CPU, sets the pace.
+ * hal/avr, TWI master (interrupt-driven). The TWI vector runs the byte state machine of a list
+ * of transactions (START, SLA+W, data, repeated START, SLA+R, reads with ACK / NACK on the
+ * last byte, STOP, and STOP + START into the next transaction); the caller sleeps in idle mode
+ * while the bus works, so bus time is not CPU time.
+ *
+ * Every transaction is bounded by HAL_I2C_TIMEOUT_US from its own START: the vector notes the
+ * Timer5 count when it starts one and sets Timer5's compare B to the deadline, whose (empty)
+ * interrupt wakes a sleeping caller on a dead bus. The list stops at the first failure (the mux
+ * state is then unknown); a timeout releases the peripheral and the caller recovers the bus
+ * with nine SCL pulses and a STOP bit-banged on PD0 (SCL) / PD1 (SDA).
+ *
+ * Timer5's 16-bit registers are shared with the clock (TEMP register): outside this vector
+ * they are only read with interrupts off (hal_micros, the waits here).
  */
+#include <avr/interrupt.h>
 #include <avr/io.h>
+#include <avr/sleep.h>
 #include <util/delay.h>
 #include <util/twi.h>
 
@@ -13,6 +23,19 @@
 #include "hal/hal.h"
 
 static uint32_t twi_hz = 400000u;
+
+#define TIMEOUT_COUNTS ((uint16_t)(HAL_I2C_TIMEOUT_US * HAL_AVR_COUNTS_PER_US))
+#define GO (_BV(TWINT) | _BV(TWEN) | _BV(TWIE))
+
+static struct {
+  hal_i2c_txn_t *list;
+  uint8_t count;
+  uint8_t index;         /* transaction on the bus */
+  uint8_t pos;           /* bytes of its current phase done */
+  bool reading;          /* in its read phase */
+  uint16_t t0;           /* Timer5 count at its START */
+  volatile bool busy;    /* the vector owns the list */
+} tw;
 
 void hal_i2c_init(uint32_t bus_hz) {
   twi_hz = bus_hz >= 400000u ? 400000u : 100000u;
@@ -22,30 +45,8 @@ void hal_i2c_init(uint32_t bus_hz) {
   TWCR = _BV(TWEN);
 }
 
-#define TIMEOUT_COUNTS ((uint16_t)(HAL_I2C_TIMEOUT_US * HAL_AVR_COUNTS_PER_US))
-
-static inline bool expired(uint16_t t0) {
-  return (uint16_t)(hal_avr_clock_counts() - t0) >= TIMEOUT_COUNTS;
-}
-
-static void send_stop(uint16_t t0) {
-  TWCR = _BV(TWINT) | _BV(TWEN) | _BV(TWSTO);
-  while ((TWCR & _BV(TWSTO)) && !expired(t0)) {
-  }
-}
-
-/* Issues an action (TWCR bits) and returns the resulting status, or 0xFF on timeout. */
-static inline __attribute__((always_inline)) uint8_t step(uint8_t twcr, uint16_t t0) {
-  TWCR = (uint8_t)(twcr | _BV(TWINT) | _BV(TWEN));
-  while (!(TWCR & _BV(TWINT))) {
-    if (expired(t0)) return 0xFF;
-  }
-  return TW_STATUS;
-}
-
-static hal_i2c_status_t status_error(uint8_t tw) {
-  switch (tw) {
-    case 0xFF: return HAL_I2C_TIMEOUT;
+static hal_i2c_status_t status_error(uint8_t tw_status) {
+  switch (tw_status) {
     case TW_MT_SLA_NACK:
     case TW_MR_SLA_NACK: return HAL_I2C_ADDR_NACK;
     case TW_MT_DATA_NACK: return HAL_I2C_DATA_NACK;
@@ -53,53 +54,140 @@ static hal_i2c_status_t status_error(uint8_t tw) {
   }
 }
 
-static hal_i2c_status_t start(uint8_t sla, uint8_t expect, uint16_t t0) {
-  uint8_t tw = step(_BV(TWSTA), t0);
-  if (tw != TW_START && tw != TW_REP_START) return status_error(tw);
-  TWDR = sla;
-  tw = step(0, t0);
-  return tw == expect ? HAL_I2C_OK : status_error(tw);
+/* The deadline of the transaction that starts now (called with interrupts off). */
+static inline void arm_deadline(void) {
+  tw.t0 = TCNT5;
+  OCR5B = (uint16_t)(tw.t0 + TIMEOUT_COUNTS);
+  TIFR5 = _BV(OCF5B);
 }
 
-static hal_i2c_status_t write_bytes(const uint8_t *buf, uint8_t len, uint16_t t0) {
-  for (uint8_t i = 0; i < len; ++i) {
-    TWDR = buf[i];
-    uint8_t tw = step(0, t0);
-    if (tw != TW_MT_DATA_ACK) return status_error(tw);
-  }
-  return HAL_I2C_OK;
+static inline void begin_txn(void) {
+  tw.pos = 0;
+  tw.reading = tw.list[tw.index].wlen == 0;
+  arm_deadline();
 }
 
-static hal_i2c_status_t read_bytes(uint8_t *buf, uint8_t len, uint16_t t0) {
-  for (uint8_t i = 0; i < len; ++i) {
-    bool last = (uint8_t)(i + 1u) == len;
-    uint8_t tw = step(last ? 0 : _BV(TWEA), t0);
-    if (tw != (last ? TW_MR_DATA_NACK : TW_MR_DATA_ACK)) return status_error(tw);
-    buf[i] = TWDR;
+static void list_done(void) {
+  TIMSK5 &= (uint8_t)~_BV(OCIE5B);
+  tw.busy = false;
+}
+
+/* The transaction on the bus ended with `st`: STOP, then the next one (STOP + START) or the
+ * end of the list; a failure ends the list. */
+static void finish(hal_i2c_status_t st) {
+  tw.list[tw.index].status = (uint8_t)st;
+  if (st == HAL_I2C_OK && (uint8_t)(tw.index + 1u) < tw.count) {
+    tw.index++;
+    begin_txn();
+    TWCR = GO | _BV(TWSTO) | _BV(TWSTA);
+    return;
   }
-  return HAL_I2C_OK;
+  TWCR = _BV(TWINT) | _BV(TWEN) | _BV(TWSTO);
+  list_done();
+}
+
+ISR(TWI_vect) {
+  const uint8_t st = TW_STATUS;
+  hal_i2c_txn_t *x = &tw.list[tw.index];
+  switch (st) {
+    case TW_START:
+    case TW_REP_START:
+      TWDR = (uint8_t)((x->addr << 1) | (tw.reading ? TW_READ : TW_WRITE));
+      TWCR = GO;
+      break;
+    case TW_MT_SLA_ACK:
+    case TW_MT_DATA_ACK:
+      if (tw.pos < x->wlen) {
+        TWDR = x->wbuf[tw.pos++];
+        TWCR = GO;
+      } else if (x->rlen > 0) {
+        tw.reading = true;
+        tw.pos = 0;
+        TWCR = GO | _BV(TWSTA);
+      } else {
+        finish(HAL_I2C_OK);
+      }
+      break;
+    case TW_MR_SLA_ACK: TWCR = x->rlen > 1 ? GO | _BV(TWEA) : GO; break;
+    case TW_MR_DATA_ACK:
+      x->rbuf[tw.pos++] = TWDR;
+      TWCR = (uint8_t)(tw.pos + 1u) < x->rlen ? GO | _BV(TWEA) : GO;
+      break;
+    case TW_MR_DATA_NACK:
+      x->rbuf[tw.pos] = TWDR;
+      finish(HAL_I2C_OK);
+      break;
+    default: finish(status_error(st)); break;
+  }
+}
+
+/* Wakes the caller at a transaction's deadline; the wait loop decides. */
+EMPTY_INTERRUPT(TIMER5_COMPB_vect);
+
+static bool valid(const hal_i2c_txn_t *x) {
+  return x->addr <= 0x7Fu && (x->wlen == 0 || x->wbuf) && (x->rlen == 0 || x->rbuf) &&
+         (x->wlen > 0 || x->rlen > 0);
+}
+
+bool hal_i2c_submit(hal_i2c_txn_t *list, uint8_t count) {
+  if (tw.busy || count == 0) return false;
+  for (uint8_t i = 0; i < count; ++i) {
+    if (!valid(&list[i])) return false;
+    list[i].status = HAL_I2C_PENDING;
+  }
+  cli();
+  uint16_t t0 = TCNT5;
+  /* The STOP that ended the last list finishes within a bit time. */
+  while ((TWCR & _BV(TWSTO)) && (uint16_t)(TCNT5 - t0) < TIMEOUT_COUNTS) {
+  }
+  tw.list = list;
+  tw.count = count;
+  tw.index = 0;
+  begin_txn();
+  tw.busy = true;
+  TIMSK5 |= _BV(OCIE5B);
+  TWCR = GO | _BV(TWSTA);
+  sei();
+  return true;
+}
+
+bool hal_i2c_busy(void) { return tw.busy; }
+
+/* The transaction on the bus ran past its deadline: the peripheral is released (the caller
+ * recovers the bus) and the list ends. Interrupts are off. */
+static void abandon(void) {
+  TWCR = 0;
+  TWCR = _BV(TWEN);
+  tw.list[tw.index].status = HAL_I2C_TIMEOUT;
+  list_done();
+}
+
+uint8_t hal_i2c_wait(void) {
+  set_sleep_mode(SLEEP_MODE_IDLE);
+  for (;;) {
+    cli();
+    if (!tw.busy) break;
+    if ((uint16_t)(TCNT5 - tw.t0) >= TIMEOUT_COUNTS) {
+      abandon();
+      break;
+    }
+    sleep_enable();
+    sei(); /* the instruction after sei runs before any interrupt: no lost wake-up */
+    sleep_cpu();
+    sleep_disable();
+  }
+  sei();
+  uint8_t done = 0;
+  while (done < tw.count && tw.list[done].status == HAL_I2C_OK) done++;
+  return done;
 }
 
 hal_i2c_status_t hal_i2c_transfer(uint8_t addr, const uint8_t *wbuf, uint8_t wlen, uint8_t *rbuf,
                                   uint8_t rlen) {
-  if (addr > 0x7Fu || (wlen == 0 && rlen == 0)) return HAL_I2C_BUS_ERROR;
-  uint16_t t0 = hal_avr_clock_counts();
-  hal_i2c_status_t st = HAL_I2C_OK;
-  if (wlen > 0 || rlen == 0) {
-    st = start((uint8_t)(addr << 1) | TW_WRITE, TW_MT_SLA_ACK, t0);
-    if (st == HAL_I2C_OK) st = write_bytes(wbuf, wlen, t0);
-  }
-  if (st == HAL_I2C_OK && rlen > 0) {
-    st = start((uint8_t)(addr << 1) | TW_READ, TW_MR_SLA_ACK, t0);
-    if (st == HAL_I2C_OK) st = read_bytes(rbuf, rlen, t0);
-  }
-  if (st == HAL_I2C_TIMEOUT) {
-    TWCR = 0; /* the peripheral is wedged: release it; the caller recovers the bus */
-    TWCR = _BV(TWEN);
-  } else {
-    send_stop(t0);
-  }
-  return st;
+  hal_i2c_txn_t x = {addr, wbuf, wlen, rbuf, rlen, HAL_I2C_PENDING};
+  if (!hal_i2c_submit(&x, 1)) return HAL_I2C_BUS_ERROR;
+  hal_i2c_wait();
+  return (hal_i2c_status_t)x.status;
 }
 
 void hal_i2c_recover(void) {

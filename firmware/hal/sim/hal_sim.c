@@ -189,6 +189,34 @@ hal_i2c_status_t hal_i2c_transfer(uint8_t addr, const uint8_t *wbuf, uint8_t wle
   return sim.backend->i2c_transfer(sim.backend->ctx, addr, wbuf, wlen, rbuf, rlen);
 }
 
+/* The list runs at once, in order, up to the first failure: the same results as on the AVR,
+ * where it runs from the TWI interrupt while the caller works. */
+static uint8_t i2c_list_done;
+
+bool hal_i2c_submit(hal_i2c_txn_t *list, uint8_t count) {
+  if (count == 0) return false;
+  for (uint8_t i = 0; i < count; ++i) {
+    const hal_i2c_txn_t *x = &list[i];
+    if (x->addr > 0x7Fu || (x->wlen && !x->wbuf) || (x->rlen && !x->rbuf) ||
+        (x->wlen == 0 && x->rlen == 0)) {
+      return false;
+    }
+  }
+  for (uint8_t i = 0; i < count; ++i) list[i].status = HAL_I2C_PENDING;
+  i2c_list_done = 0;
+  while (i2c_list_done < count) {
+    hal_i2c_txn_t *x = &list[i2c_list_done];
+    x->status = (uint8_t)hal_i2c_transfer(x->addr, x->wbuf, x->wlen, x->rbuf, x->rlen);
+    if (x->status != HAL_I2C_OK) break;
+    i2c_list_done++;
+  }
+  return true;
+}
+
+bool hal_i2c_busy(void) { return false; }
+
+uint8_t hal_i2c_wait(void) { return i2c_list_done; }
+
 void hal_i2c_recover(void) {
   if (sim.backend->i2c_recover) sim.backend->i2c_recover(sim.backend->ctx);
 }

@@ -102,6 +102,32 @@ TEST_F(HalSim, I2cTimeoutCostsTheTimeoutAndNoMore) {
   EXPECT_EQ(rig().bus.recoveries, 1u);
 }
 
+TEST_F(HalSim, I2cListRunsInOrderAndStopsAtTheFirstFailure) {
+  const uint8_t sel = 0x01, reg = 0x75;
+  uint8_t who = 0, who2 = 0;
+  hal_i2c_txn_t list[4] = {{0x70, &sel, 1, nullptr, 0, 0},
+                           {0x68, &reg, 1, &who, 1, 0},
+                           {0x50, &reg, 1, nullptr, 0, 0},  // nobody there
+                           {0x68, &reg, 1, &who2, 1, 0}};
+  ASSERT_TRUE(hal_i2c_submit(list, 4));
+  EXPECT_FALSE(hal_i2c_busy());
+  EXPECT_EQ(hal_i2c_wait(), 2u);
+  EXPECT_EQ(list[0].status, HAL_I2C_OK);
+  EXPECT_EQ(who, 0x68);  // the mux select of list[0] took effect before list[1]
+  EXPECT_EQ(list[2].status, HAL_I2C_ADDR_NACK);
+  EXPECT_EQ(list[3].status, HAL_I2C_PENDING);  // not run after the failure
+  EXPECT_EQ(who2, 0);
+}
+
+TEST_F(HalSim, I2cListWithAnInvalidEntryStartsNothing) {
+  const uint8_t sel = 0x01;
+  hal_i2c_txn_t list[2] = {{0x70, &sel, 1, nullptr, 0, 0}, {0x70, nullptr, 0, nullptr, 0, 0}};
+  EXPECT_FALSE(hal_i2c_submit(list, 2));
+  EXPECT_EQ(list[0].status, 0u);  // untouched
+  EXPECT_EQ(rig().bus.transactions, 0u);
+  EXPECT_FALSE(hal_i2c_submit(list, 0));
+}
+
 TEST_F(HalSim, EepromPersistsToTheFileNamedByTheEnvironment) {
   char path[] = "/tmp/exo_eeprom_XXXXXX";
   int fd = mkstemp(path);
