@@ -1,6 +1,7 @@
 #include "drivers/valves.h"
 
 #include <stdbool.h>
+#include <string.h>
 
 static uint16_t current[HAL_PWM_CHANNELS];
 static bool known; /* current[] matches the hardware (false until the first safe state) */
@@ -34,26 +35,65 @@ void valves_init(uint16_t pwm_freq_hz) {
   known = true;
 }
 
-uint16_t valves_duty(float magnitude, const valves_shape_t *shape) {
-  if (!(magnitude >= shape->deadband)) return 0; /* also NaN */
+/* The shape in integers, worked out again only when the settings change it: a duty is then one
+ * float -> Q15 conversion, a 16 x 32-bit multiply and a shift (the float form, with its
+ * division, cost about 1,700 cycles a chamber on the AVR). */
+#define Q15_ONE 32768u
+typedef struct {
+  valves_shape_t from;  /* the shape these were made from */
+  bool valid;
+  uint16_t deadband_q15;
+  uint16_t duty_min;    /* HAL units */
+  uint32_t slope_q16;   /* HAL duty units per Q15 step above the deadband, Q16 */
+} shape_int_t;
+
+static shape_int_t shape_int;
+
+static uint16_t to_duty_units(float fraction) {
+  if (!(fraction > 0.0f)) return 0;
+  if (fraction >= 1.0f) return HAL_PWM_DUTY_FULL;
+  return (uint16_t)(fraction * (float)HAL_PWM_DUTY_FULL + 0.5f);
+}
+
+static const shape_int_t *integer_shape(const valves_shape_t *shape) {
+  shape_int_t *q = &shape_int;
+  if (q->valid && memcmp(&q->from, shape, sizeof *shape) == 0) return q;
+  q->from = *shape;
+  q->valid = true;
+  float db = shape->deadband < 0.0f ? 0.0f : shape->deadband;
+  q->deadband_q15 = db >= 1.0f ? Q15_ONE : (uint16_t)(db * (float)Q15_ONE + 0.5f);
+  q->duty_min = to_duty_units(shape->duty_min);
+  uint16_t duty_max = to_duty_units(shape->duty_max);
+  uint16_t rise = duty_max > q->duty_min ? (uint16_t)(duty_max - q->duty_min) : 0u;
+  uint16_t span = (uint16_t)(Q15_ONE - q->deadband_q15);
+  q->slope_q16 = span ? ((uint32_t)rise << 16) / span : 0u;
+  return q;
+}
+
+/* rise x 2^16 <= 10000 x 2^16 < 2^32: the product below cannot overflow. */
+static uint16_t duty_of(float magnitude, const shape_int_t *q) {
+  if (!(magnitude >= q->from.deadband)) return 0; /* also NaN */
   if (magnitude >= 1.0f) magnitude = 1.0f;
-  float span = 1.0f - shape->deadband;
-  float frac = span > 0.0f ? (magnitude - shape->deadband) / span : 1.0f;
-  float duty = shape->duty_min + (shape->duty_max - shape->duty_min) * frac;
-  if (duty >= 1.0f) return HAL_PWM_DUTY_FULL;
-  if (duty <= 0.0f) return 0;
-  return (uint16_t)(duty * (float)HAL_PWM_DUTY_FULL + 0.5f);
+  uint16_t m = (uint16_t)(magnitude * (float)Q15_ONE);
+  uint16_t above = m > q->deadband_q15 ? (uint16_t)(m - q->deadband_q15) : 0u;
+  uint32_t duty = q->duty_min + (((uint32_t)above * q->slope_q16 + 0x8000u) >> 16);
+  return duty >= HAL_PWM_DUTY_FULL ? HAL_PWM_DUTY_FULL : (uint16_t)duty;
+}
+
+uint16_t valves_duty(float magnitude, const valves_shape_t *shape) {
+  return duty_of(magnitude, integer_shape(shape));
 }
 
 void valves_apply(const float demand[VALVES_CHAMBERS], const valves_shape_t *shape) {
+  const shape_int_t *q = integer_shape(shape);
   for (uint8_t c = 0; c < VALVES_CHAMBERS; ++c) {
     float d = demand[c];
     if (!(d == d) || d > 1e30f || d < -1e30f) { /* non-finite: vent this chamber */
       set_chamber(c, 0, HAL_PWM_DUTY_FULL);
     } else if (d >= 0.0f) {
-      set_chamber(c, valves_duty(d, shape), 0);
+      set_chamber(c, duty_of(d, q), 0);
     } else {
-      set_chamber(c, 0, valves_duty(-d, shape));
+      set_chamber(c, 0, duty_of(-d, q));
     }
   }
 }

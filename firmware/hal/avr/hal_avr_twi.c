@@ -28,13 +28,15 @@ static uint32_t twi_hz = 400000u;
 #define GO (_BV(TWINT) | _BV(TWEN) | _BV(TWIE))
 
 static struct {
-  hal_i2c_txn_t *list;
-  uint8_t count;
-  uint8_t index;         /* transaction on the bus */
-  uint8_t pos;           /* bytes of its current phase done */
+  hal_i2c_txn_t *cur;    /* transaction on the bus */
+  hal_i2c_txn_t *last;   /* the list's last one */
+  uint8_t *p;            /* next byte to send or to store */
+  uint8_t left;          /* bytes of the current phase still to go */
   bool reading;          /* in its read phase */
   uint16_t t0;           /* Timer5 count at its START */
   volatile bool busy;    /* the vector owns the list */
+  hal_i2c_txn_t *list;   /* as submitted, for hal_i2c_wait's count */
+  uint8_t count;
 } tw;
 
 void hal_i2c_init(uint32_t bus_hz) {
@@ -45,7 +47,7 @@ void hal_i2c_init(uint32_t bus_hz) {
   TWCR = _BV(TWEN);
 }
 
-static hal_i2c_status_t status_error(uint8_t tw_status) {
+static inline __attribute__((always_inline)) hal_i2c_status_t status_error(uint8_t tw_status) {
   switch (tw_status) {
     case TW_MT_SLA_NACK:
     case TW_MR_SLA_NACK: return HAL_I2C_ADDR_NACK;
@@ -55,29 +57,31 @@ static hal_i2c_status_t status_error(uint8_t tw_status) {
 }
 
 /* The deadline of the transaction that starts now (called with interrupts off). */
-static inline void arm_deadline(void) {
+static inline __attribute__((always_inline)) void arm_deadline(void) {
   tw.t0 = TCNT5;
   OCR5B = (uint16_t)(tw.t0 + TIMEOUT_COUNTS);
   TIFR5 = _BV(OCF5B);
 }
 
-static inline void begin_txn(void) {
-  tw.pos = 0;
-  tw.reading = tw.list[tw.index].wlen == 0;
+static inline __attribute__((always_inline)) void begin_txn(void) {
+  hal_i2c_txn_t *x = tw.cur;
+  tw.reading = x->wlen == 0;
+  tw.p = tw.reading ? x->rbuf : (uint8_t *)(uintptr_t)x->wbuf; /* only read from, never written */
+  tw.left = tw.reading ? x->rlen : x->wlen;
   arm_deadline();
 }
 
-static void list_done(void) {
+static inline __attribute__((always_inline)) void list_done(void) {
   TIMSK5 &= (uint8_t)~_BV(OCIE5B);
   tw.busy = false;
 }
 
 /* The transaction on the bus ended with `st`: STOP, then the next one (STOP + START) or the
  * end of the list; a failure ends the list. */
-static void finish(hal_i2c_status_t st) {
-  tw.list[tw.index].status = (uint8_t)st;
-  if (st == HAL_I2C_OK && (uint8_t)(tw.index + 1u) < tw.count) {
-    tw.index++;
+static inline __attribute__((always_inline)) void finish(hal_i2c_status_t st) {
+  tw.cur->status = (uint8_t)st;
+  if (st == HAL_I2C_OK && tw.cur != tw.last) {
+    tw.cur++;
     begin_txn();
     TWCR = GO | _BV(TWSTO) | _BV(TWSTA);
     return;
@@ -86,35 +90,38 @@ static void finish(hal_i2c_status_t st) {
   list_done();
 }
 
+/* One bus state per interrupt; the last byte of a read is NACKed. */
 ISR(TWI_vect) {
   const uint8_t st = TW_STATUS;
-  hal_i2c_txn_t *x = &tw.list[tw.index];
   switch (st) {
     case TW_START:
     case TW_REP_START:
-      TWDR = (uint8_t)((x->addr << 1) | (tw.reading ? TW_READ : TW_WRITE));
+      TWDR = (uint8_t)((tw.cur->addr << 1) | (tw.reading ? TW_READ : TW_WRITE));
       TWCR = GO;
       break;
     case TW_MT_SLA_ACK:
     case TW_MT_DATA_ACK:
-      if (tw.pos < x->wlen) {
-        TWDR = x->wbuf[tw.pos++];
+      if (tw.left) {
+        tw.left--;
+        TWDR = *tw.p++;
         TWCR = GO;
-      } else if (x->rlen > 0) {
+      } else if (tw.cur->rlen > 0) {
         tw.reading = true;
-        tw.pos = 0;
+        tw.p = tw.cur->rbuf;
+        tw.left = tw.cur->rlen;
         TWCR = GO | _BV(TWSTA);
       } else {
         finish(HAL_I2C_OK);
       }
       break;
-    case TW_MR_SLA_ACK: TWCR = x->rlen > 1 ? GO | _BV(TWEA) : GO; break;
+    case TW_MR_SLA_ACK: TWCR = tw.left > 1 ? GO | _BV(TWEA) : GO; break;
     case TW_MR_DATA_ACK:
-      x->rbuf[tw.pos++] = TWDR;
-      TWCR = (uint8_t)(tw.pos + 1u) < x->rlen ? GO | _BV(TWEA) : GO;
+      *tw.p++ = TWDR;
+      tw.left--;
+      TWCR = tw.left > 1 ? GO | _BV(TWEA) : GO;
       break;
     case TW_MR_DATA_NACK:
-      x->rbuf[tw.pos] = TWDR;
+      *tw.p = TWDR;
       finish(HAL_I2C_OK);
       break;
     default: finish(status_error(st)); break;
@@ -140,9 +147,9 @@ bool hal_i2c_submit(hal_i2c_txn_t *list, uint8_t count) {
   /* The STOP that ended the last list finishes within a bit time. */
   while ((TWCR & _BV(TWSTO)) && (uint16_t)(TCNT5 - t0) < TIMEOUT_COUNTS) {
   }
-  tw.list = list;
+  tw.list = tw.cur = list;
   tw.count = count;
-  tw.index = 0;
+  tw.last = list + (count - 1u);
   begin_txn();
   tw.busy = true;
   TIMSK5 |= _BV(OCIE5B);
@@ -158,8 +165,14 @@ bool hal_i2c_busy(void) { return tw.busy; }
 static void abandon(void) {
   TWCR = 0;
   TWCR = _BV(TWEN);
-  tw.list[tw.index].status = HAL_I2C_TIMEOUT;
+  tw.cur->status = HAL_I2C_TIMEOUT;
   list_done();
+}
+
+static uint8_t finished_ok(void) {
+  uint8_t done = 0;
+  while (done < tw.count && tw.list[done].status == HAL_I2C_OK) done++;
+  return done;
 }
 
 uint8_t hal_i2c_wait(void) {
@@ -177,9 +190,7 @@ uint8_t hal_i2c_wait(void) {
     sleep_disable();
   }
   sei();
-  uint8_t done = 0;
-  while (done < tw.count && tw.list[done].status == HAL_I2C_OK) done++;
-  return done;
+  return finished_ok();
 }
 
 hal_i2c_status_t hal_i2c_transfer(uint8_t addr, const uint8_t *wbuf, uint8_t wlen, uint8_t *rbuf,

@@ -304,6 +304,20 @@ TEST_F(Drivers, ValveDutyShape) {
   }
 }
 
+// The integer duty maths follow the linear shape (duty_min past the deadband, duty_max at 1)
+// to within a count of 0.01 %, for the settings' shape and after a change of shape.
+TEST_F(Drivers, ValveDutyMatchesTheLinearShapeWithinOneCount) {
+  const valves_shape_t shapes[] = {kShape, {0.1f, 0.2f, 0.8f}, {0.0f, 0.0f, 1.0f}};
+  for (const valves_shape_t& sh : shapes) {
+    for (float m = sh.deadband; m < 1.0f; m += 0.0037f) {
+      float frac = (m - sh.deadband) / (1.0f - sh.deadband);
+      float want = (sh.duty_min + (sh.duty_max - sh.duty_min) * frac) * HAL_PWM_DUTY_FULL;
+      EXPECT_NEAR(valves_duty(m, &sh), want, 1.5f) << "m " << m << " deadband " << sh.deadband;
+    }
+    EXPECT_EQ(valves_duty(sh.deadband * 0.99f, &sh), 0u);
+  }
+}
+
 TEST_F(Drivers, NonFiniteDemandVentsThatChamber) {
   valves_init(25);
   const float demand[3] = {NAN, INFINITY, -INFINITY};
