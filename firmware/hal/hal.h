@@ -102,6 +102,11 @@ void hal_i2c_recover(void);
 void hal_uart_init(uint32_t baud);
 /* Non-blocking: 1 and the byte when one is waiting, else 0. */
 uint8_t hal_uart_getc(uint8_t *byte);
+/* Non-blocking, without a copy: the received bytes waiting in one contiguous run of the
+ * receive buffer (*data: the oldest); 0 when none. They stay there until consumed. */
+uint16_t hal_uart_rx_peek(const uint8_t **data);
+/* Drops the n oldest received bytes (n <= what hal_uart_rx_peek returned). */
+void hal_uart_rx_consume(uint16_t n);
 /* Non-blocking: queues up to len bytes, returns how many were queued. */
 uint16_t hal_uart_write(const uint8_t *data, uint16_t len);
 uint16_t hal_uart_tx_free(void);

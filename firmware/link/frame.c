@@ -114,6 +114,48 @@ static __attribute__((noinline)) frame_result_t stray(frame_decoder_t *d) {
   return FRAME_ERR_STRAY;
 }
 
+/* Four data bytes 0x80..0xBF in a row. */
+static inline bool data_group(const uint8_t *w) {
+  return ((w[0] & 0xC0u) == FRAME_DATA_TAG) && ((w[1] & 0xC0u) == FRAME_DATA_TAG) &&
+         ((w[2] & 0xC0u) == FRAME_DATA_TAG) && ((w[3] & 0xC0u) == FRAME_DATA_TAG);
+}
+
+/* The middle of a frame, four wire bytes at a time: on a group boundary, with the length
+ * known and at least one raw byte of the frame left after the group (so the group cannot
+ * complete it), the three raw bytes are only stored. */
+static uint16_t feed_groups(frame_decoder_t *d, const uint8_t *w, uint16_t n) {
+  uint16_t used = 0;
+  uint8_t nraw = d->nraw;
+  const uint8_t need = d->need;
+  if (!d->active || d->nbits != 0u || need == 0u) return 0;
+  while ((uint16_t)(n - used) >= 4u && (uint8_t)(nraw + 3u) < need && data_group(w)) {
+    d->raw[nraw] = (uint8_t)((w[0] << 2) | ((w[1] & FRAME_DATA_MASK) >> 4));
+    d->raw[nraw + 1u] = (uint8_t)((w[1] << 4) | ((w[2] & FRAME_DATA_MASK) >> 2));
+    d->raw[nraw + 2u] = (uint8_t)((w[2] << 6) | (w[3] & FRAME_DATA_MASK));
+    nraw = (uint8_t)(nraw + 3u);
+    w += 4;
+    used = (uint16_t)(used + 4u);
+  }
+  d->nraw = nraw;
+  return used;
+}
+
+uint16_t frame_decoder_feed(frame_decoder_t *d, const uint8_t *data, uint16_t n,
+                            frame_result_t *result) {
+  uint16_t i = 0;
+  *result = FRAME_PENDING;
+  while (i < n && frame_byte(data[i])) {
+    i = (uint16_t)(i + feed_groups(d, data + i, (uint16_t)(n - i)));
+    if (i == n || !frame_byte(data[i])) break;
+    const frame_result_t r = frame_decoder_push(d, data[i++]);
+    if (r != FRAME_PENDING) {
+      *result = r;
+      break;
+    }
+  }
+  return i;
+}
+
 frame_result_t frame_decoder_push(frame_decoder_t *d, uint8_t byte) {
   if (!frame_byte(byte)) return FRAME_PENDING;
   if (byte > (FRAME_DATA_TAG | FRAME_DATA_MASK)) return control_byte(d, byte);

@@ -64,6 +64,11 @@ typedef struct {
 void frame_decoder_init(frame_decoder_t *d);
 /* Feeds one byte. Bytes 0x00..0x7F are console text: ignored here, FRAME_PENDING. */
 frame_result_t frame_decoder_push(frame_decoder_t *d, uint8_t byte);
+/* Feeds the frame bytes (bit 7 set) at the start of data[0..n): stops after the byte that
+ * gives an outcome other than FRAME_PENDING (stored in *result), at the first console byte, or
+ * at the end. Returns how many bytes it took. The same outcomes as pushing them one by one. */
+uint16_t frame_decoder_feed(frame_decoder_t *d, const uint8_t *data, uint16_t n,
+                            frame_result_t *result);
 
 #ifdef __cplusplus
 }

@@ -25,8 +25,6 @@
 
 static struct {
   frame_decoder_t rx;
-  bool held;             /* a console byte the console could not take yet */
-  uint8_t held_byte;
   bool status_due;       /* '?' waiting for room in the output queue */
   /* references */
   uint16_t next_seq;
@@ -97,8 +95,7 @@ static void reset_refs(void) {
   lk.flow_due = true;
 }
 
-static void frame_byte_in(uint8_t b) {
-  if (frame_decoder_push(&lk.rx, b) != FRAME_OK) return;
+static void frame_in(void) {
   if (lk.rx.type == MSG_REF)
     take_ref(lk.rx.seq, lk.rx.payload, lk.rx.len);
   else if (lk.rx.type == MSG_REF_RESET)
@@ -170,21 +167,37 @@ static bool realtime(uint8_t b) {
 
 /* ---- the tick ----------------------------------------------------------------------------- */
 
-static void read_input(void) {
-  if (lk.held) {
-    if (!console_accept(lk.held_byte)) return;
-    lk.held = false;
-  }
-  for (uint16_t i = 0; i < LINK_RX_PER_POLL; ++i) {
-    uint8_t b;
-    if (!hal_uart_getc(&b)) return;
+/* Sorts the bytes of data[0..n) in order; returns how many were taken: all of them, or up to
+ * a console byte the console cannot take yet (it stays first in the UART's buffer). */
+static uint16_t take_bytes(const uint8_t *data, uint16_t n) {
+  uint16_t i = 0;
+  while (i < n) {
+    const uint8_t b = data[i];
     if (frame_byte(b)) {
-      frame_byte_in(b);
-    } else if (!realtime(b) && !console_accept(b)) {
-      lk.held = true; /* the console is behind: leave the rest in the UART's ring */
-      lk.held_byte = b;
-      return;
+      frame_result_t r;
+      i = (uint16_t)(i + frame_decoder_feed(&lk.rx, data + i, (uint16_t)(n - i), &r));
+      if (r == FRAME_OK) frame_in();
+    } else if (realtime(b) || console_accept(b)) {
+      i++;
+    } else {
+      break; /* the console is behind: this byte and the rest wait in the UART's buffer */
     }
+  }
+  return i;
+}
+
+/* The received bytes where the UART keeps them (no copy), in at most two contiguous runs. */
+static void read_input(void) {
+  uint16_t budget = LINK_RX_PER_POLL;
+  while (budget > 0u) {
+    const uint8_t *data;
+    uint16_t n = hal_uart_rx_peek(&data);
+    if (n == 0u) return;
+    if (n > budget) n = budget;
+    const uint16_t taken = take_bytes(data, n);
+    hal_uart_rx_consume(taken);
+    if (taken < n) return;
+    budget = (uint16_t)(budget - taken);
   }
 }
 

@@ -183,3 +183,44 @@ TEST(Garbage, RandomBytesLeaveSettingsIntactAndTheConsoleResponsive) {
   EXPECT_EQ(fake.settings.p_max_pa, before.p_max_pa);
   EXPECT_EQ(fake.commands[APP_CMD_RUN], 0);
 }
+
+// frame_decoder_feed (whole runs of bytes, four at a time in the middle of a frame) gives the
+// outcomes, payloads and counters of pushing the same bytes one by one, on frames of every
+// length cut at random places, mixed with console text, flipped bits and stray bytes.
+TEST(FrameFeed, SameOutcomesAsBytesOneByOne) {
+  std::mt19937 rng(77);
+  std::vector<uint8_t> stream;
+  for (int f = 0; f < 400; ++f) {
+    uint8_t p[FRAME_MAX_PAYLOAD];
+    const uint8_t len = uint8_t(rng() % (FRAME_MAX_PAYLOAD + 1));
+    for (uint8_t i = 0; i < len; ++i) p[i] = uint8_t(rng());
+    std::vector<uint8_t> w = wire(uint8_t(rng()), uint16_t(f), p, len);
+    if (rng() % 5 == 0) w[1 + rng() % (w.size() - 1)] ^= uint8_t(1u << (rng() % 6));  // corrupt
+    if (rng() % 7 == 0) w.resize(1 + rng() % (w.size() - 1));                        // truncate
+    stream.insert(stream.end(), w.begin(), w.end());
+    if (rng() % 4 == 0) stream.push_back(uint8_t('a' + rng() % 26));  // console text
+    if (rng() % 9 == 0) stream.push_back(uint8_t(0x80 | (rng() % 0x80)));  // stray / bad
+  }
+  frame_decoder_t one, run;
+  frame_decoder_init(&one);
+  frame_decoder_init(&run);
+  std::vector<std::vector<uint8_t>> want, got;
+  for (uint8_t b : stream)
+    if (frame_decoder_push(&one, b) == FRAME_OK)
+      want.emplace_back(one.payload, one.payload + one.len);
+  for (size_t i = 0; i < stream.size();) {
+    if (!frame_byte(stream[i])) {
+      ++i;
+      continue;
+    }
+    const uint16_t n = uint16_t(std::min<size_t>(stream.size() - i, 1 + rng() % 120));
+    frame_result_t r;
+    const uint16_t used = frame_decoder_feed(&run, stream.data() + i, n, &r);
+    ASSERT_GT(used, 0u);
+    if (r == FRAME_OK) got.emplace_back(run.payload, run.payload + run.len);
+    i += used;
+  }
+  EXPECT_GT(want.size(), 200u);
+  EXPECT_EQ(got, want);
+  EXPECT_EQ(memcmp(&run.count, &one.count, sizeof one.count), 0);
+}

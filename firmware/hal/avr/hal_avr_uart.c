@@ -79,6 +79,16 @@ uint8_t hal_uart_getc(uint8_t *byte) {
   return 1;
 }
 
+/* The run from the tail up to the head or the end of the ring. The ISR only writes past the
+ * head, so the bytes handed out stay put until consumed. */
+uint16_t hal_uart_rx_peek(const uint8_t **data) {
+  const uint8_t tail = rx_tail, head = rx_head;
+  *data = (const uint8_t *)&rx_buf[tail];
+  return head >= tail ? (uint8_t)(head - tail) : (uint8_t)(RX_SIZE - tail);
+}
+
+void hal_uart_rx_consume(uint16_t n) { rx_tail = (uint8_t)((rx_tail + n) & (RX_SIZE - 1u)); }
+
 uint16_t hal_uart_tx_free(void) { return (uint16_t)(TX_SIZE - 1u - (uint8_t)(tx_head - tx_tail)); }
 
 /* The room is read once (the ISR only adds to it) and the head published once, after the data. */

@@ -233,6 +233,18 @@ uint8_t hal_uart_getc(uint8_t *byte) {
   return 1;
 }
 
+uint16_t hal_uart_rx_peek(const uint8_t **data) {
+  *data = &sim.rx[sim.rx_head];
+  const uint16_t to_end = (uint16_t)(UART_RX_CAP - sim.rx_head);
+  return sim.rx_len < to_end ? sim.rx_len : to_end;
+}
+
+void hal_uart_rx_consume(uint16_t n) {
+  if (n > sim.rx_len) n = sim.rx_len;
+  sim.rx_head = (uint16_t)((sim.rx_head + n) % UART_RX_CAP);
+  sim.rx_len = (uint16_t)(sim.rx_len - n);
+}
+
 uint16_t hal_uart_write(const uint8_t *data, uint16_t len) {
   uint16_t n = hal_uart_tx_free();
   if (len < n) n = len;

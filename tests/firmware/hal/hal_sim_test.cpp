@@ -59,6 +59,23 @@ TEST_F(HalSim, UartBytesCrossAtTheTick) {
   EXPECT_EQ(hal_uart_getc(&c), 0u);
 }
 
+TEST_F(HalSim, UartPeekShowsTheWaitingBytesUntilConsumed) {
+  bench_backend_send(&bb, "xyz", 3);
+  const uint8_t *data = nullptr;
+  EXPECT_EQ(hal_uart_rx_peek(&data), 0u);
+  hal_tick_wait();
+  ASSERT_EQ(hal_uart_rx_peek(&data), 3u);
+  EXPECT_EQ(data[0], 'x');
+  hal_uart_rx_consume(2);
+  ASSERT_EQ(hal_uart_rx_peek(&data), 1u);
+  EXPECT_EQ(data[0], 'z');
+  uint8_t c = 0;
+  ASSERT_EQ(hal_uart_getc(&c), 1u);  // the same buffer as getc
+  EXPECT_EQ(c, 'z');
+  hal_uart_rx_consume(5);  // more than there is: empties it, no more
+  EXPECT_EQ(hal_uart_rx_peek(&data), 0u);
+}
+
 TEST_F(HalSim, UartWriteNeverQueuesMoreThanFits) {
   uint8_t block[300] = {};
   uint16_t total = 0;

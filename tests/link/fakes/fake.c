@@ -52,6 +52,17 @@ uint8_t hal_uart_getc(uint8_t *byte) {
   return 1;
 }
 
+uint16_t hal_uart_rx_peek(const uint8_t **data) {
+  *data = fake.rx + fake.rx_head;
+  const uint32_t waiting = fake.rx_len - fake.rx_head; /* the fake holds up to 64 KiB */
+  return waiting > 0xFFFFu ? 0xFFFFu : (uint16_t)waiting;
+}
+
+void hal_uart_rx_consume(uint16_t n) {
+  if (n > fake.rx_len - fake.rx_head) n = (uint16_t)(fake.rx_len - fake.rx_head);
+  fake.rx_head += n;
+}
+
 uint16_t hal_uart_write(const uint8_t *data, uint16_t len) {
   if (len > fake.tx_free) len = fake.tx_free;
   if (len > FAKE_TX_SIZE - fake.tx_len) len = (uint16_t)(FAKE_TX_SIZE - fake.tx_len);
