@@ -217,7 +217,11 @@ static void note_sample_time(void) {
 
 static bool step_sensing(void) {
   note_sample_time();
-  uint8_t f = sensors_poll(&app.sensors, fusion_accel_due(&app.fusion));
+  uint8_t f = sensors_start(&app.sensors, fusion_accel_due(&app.fusion));
+  if (!f) {
+    link_prefetch(); /* the serial work that needs no samples, while the IMU reads run */
+    f = sensors_finish(&app.sensors);
+  }
   if (!f) f = supervisor_check_pressure(app.sensors.p_pa, app.settings.p_max_pa);
   if (f) {
     enter_fault(f);

@@ -116,18 +116,75 @@ static uint8_t poll_pressure(sensors_t *s, uint8_t c) {
   return prs_trigger(s, c);
 }
 
-uint8_t sensors_poll(sensors_t *s, uint8_t accel_mask) {
+/* The blame for a failed select, as select() gives it. */
+static uint8_t select_failed(sensors_t *s, sensor_status_t st) {
+  uint8_t blamed = st == SENSOR_TIMEOUT ? device_on_connected_channel(s) : FAULT_DEVICE_MUX;
+  return fail(s, st, blamed);
+}
+
+static void queue_imus(sensors_t *s, uint8_t accel_mask) {
+  sensors_queue_t *q = &s->queue;
+  tca9548a_t ahead = s->mux;
+  uint8_t n = 0;
+  q->full_mask = accel_mask;
+  q->imus = 0;
+  for (uint8_t i = 0; i < SENSORS_IMUS; ++i) {
+    bool verify = s->verify_all || FAULT_DEVICE_IMU(i) == s->verify_device;
+    q->first[i] = n;
+    if (tca9548a_plan_select(&ahead, imu_channel[i], verify, &q->select[i], &q->txn[n]) !=
+        SENSOR_OK) {
+      break; /* reported when the IMUs before it are checked */
+    }
+    n = (uint8_t)(n + q->select[i].txns);
+    mpu6050_read_txn(&s->imu[i], (accel_mask & (1u << i)) != 0, q->raw[i], &q->txn[n++]);
+    q->imus++;
+  }
+  q->pending = n > 0 && hal_i2c_submit(q->txn, n);
+}
+
+uint8_t sensors_start(sensors_t *s, uint8_t accel_mask) {
   if (++s->verify_device >= SENSORS_IMUS + SENSORS_PRS) s->verify_device = 0;
+  s->queue.pending = false;
   for (uint8_t c = 0; c < SENSORS_PRS; ++c) {
     uint8_t f = poll_pressure(s, c);
     if (f) return f;
   }
-  for (uint8_t i = 0; i < SENSORS_IMUS; ++i) {
-    uint8_t f = select(s, imu_channel[i], FAULT_DEVICE_IMU(i));
-    if (f) return f;
-    sensor_status_t st = (accel_mask & (1u << i)) ? mpu6050_read(&s->imu[i], &s->imu_sample[i])
-                                                  : mpu6050_read_gyro_z(&s->imu[i], &s->imu_sample[i]);
+  queue_imus(s, accel_mask);
+  return FAULT_NONE;
+}
+
+/* After a fault found at IMU i the list went on: the mux routes what the later selects wrote. */
+static void note_later_writes(sensors_t *s, uint8_t i) {
+  const sensors_queue_t *q = &s->queue;
+  for (uint8_t k = (uint8_t)(i + 1u); k < q->imus; ++k) {
+    if (q->select[k].txns && q->txn[q->first[k]].status == HAL_I2C_OK)
+      s->mux.written = q->select[k].control;
+  }
+}
+
+uint8_t sensors_finish(sensors_t *s) {
+  sensors_queue_t *q = &s->queue;
+  if (!q->pending) return select_failed(s, SENSOR_BUS_ERROR); /* nothing went on the bus */
+  hal_i2c_wait();
+  q->pending = false;
+  for (uint8_t i = 0; i < q->imus; ++i) {
+    const hal_i2c_txn_t *x = &q->txn[q->first[i]];
+    sensor_status_t st = tca9548a_select_done(&s->mux, &q->select[i], x);
+    if (st != SENSOR_OK) return select_failed(s, st);
+    x += q->select[i].txns;
+    st = (sensor_status_t)x->status;
+    if (st == SENSOR_OK) {
+      st = mpu6050_read_done(&s->imu[i], (q->full_mask & (1u << i)) != 0, q->raw[i],
+                             &s->imu_sample[i]);
+      if (st != SENSOR_OK) note_later_writes(s, i);
+    }
     if (st != SENSOR_OK) return fail(s, st, FAULT_DEVICE_IMU(i));
   }
+  if (q->imus < SENSORS_IMUS) return select_failed(s, SENSOR_BUS_ERROR); /* bad mux channel */
   return FAULT_NONE;
+}
+
+uint8_t sensors_poll(sensors_t *s, uint8_t accel_mask) {
+  uint8_t f = sensors_start(s, accel_mask);
+  return f ? f : sensors_finish(s);
 }

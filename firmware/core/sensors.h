@@ -32,6 +32,18 @@ extern "C" {
   {(uint8_t)EXO_SENSORS_PRS_MUX_CHANNEL_0, (uint8_t)EXO_SENSORS_PRS_MUX_CHANNEL_1,        \
    (uint8_t)EXO_SENSORS_PRS_MUX_CHANNEL_2}
 
+/* The IMU half of a tick as one queued list: per IMU its mux select (0..2 transactions) and
+ * its read, worked through by the bus while the loop does other work. */
+typedef struct {
+  tca9548a_plan_t select[SENSORS_IMUS];
+  hal_i2c_txn_t txn[SENSORS_IMUS * 3u];
+  uint8_t first[SENSORS_IMUS];   /* index of each IMU's first transaction */
+  uint8_t raw[SENSORS_IMUS][MPU6050_BURST_BYTES];
+  uint8_t full_mask;             /* IMUs read with the whole burst */
+  uint8_t imus;                  /* IMUs queued (fewer after a bad mux channel) */
+  bool pending;                  /* submitted, not yet finished */
+} sensors_queue_t;
+
 typedef struct {
   tca9548a_t mux;
   mpu6050_t imu[SENSORS_IMUS];
@@ -45,6 +57,7 @@ typedef struct {
   uint8_t prs_ticks;
   bool verify_all;       /* bring-up: every mux select read back */
   uint8_t verify_device; /* in the loop: the device whose select is read back this tick */
+  sensors_queue_t queue;
 } sensors_t;
 
 /* Probes every device and resets the IMUs; wait the settle time before sensors_configure. */
@@ -54,6 +67,12 @@ uint8_t sensors_configure(sensors_t *s);
 /* One tick: the due MPRLS reads and triggers, then the IMUs: a full 14-byte burst for those in
  * accel_mask (bit i: IMU i), GYRO_ZOUT alone for the others. */
 uint8_t sensors_poll(sensors_t *s, uint8_t accel_mask);
+/* sensors_poll in two halves: the due MPRLS work at once, then the IMU reads queued on the bus
+ * (sensors_start); sensors_finish waits for them and checks them. Work that touches neither the
+ * bus nor the samples may run in between. The faults are those of sensors_poll, the first one
+ * in bus order. */
+uint8_t sensors_start(sensors_t *s, uint8_t accel_mask);
+uint8_t sensors_finish(sensors_t *s);
 
 #ifdef __cplusplus
 }

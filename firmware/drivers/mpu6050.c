@@ -83,24 +83,47 @@ static sensor_status_t frozen_check(const mpu6050_t *dev) {
   return dev->frozen_reads && dev->same_count >= dev->frozen_reads ? SENSOR_FROZEN : SENSOR_OK;
 }
 
-sensor_status_t mpu6050_read_gyro_z(mpu6050_t *dev, mpu6050_sample_t *out) {
-  uint8_t raw[2];
-  sensor_status_t st = read_regs(dev, REG_GYRO_ZOUT_H, raw, sizeof raw);
-  if (st != SENSOR_OK) return st;
-  note_output(dev, raw, REG_GYRO_ZOUT_H - REG_ACCEL_XOUT_H, sizeof raw);
+static const uint8_t burst_reg = REG_ACCEL_XOUT_H, gyro_z_reg = REG_GYRO_ZOUT_H;
+
+void mpu6050_read_txn(const mpu6050_t *dev, bool full, uint8_t *raw, hal_i2c_txn_t *x) {
+  x->addr = dev->addr;
+  x->wbuf = full ? &burst_reg : &gyro_z_reg;
+  x->wlen = 1;
+  x->rbuf = raw;
+  x->rlen = full ? MPU6050_BURST_BYTES : 2u;
+}
+
+static sensor_status_t convert_gyro_z(mpu6050_t *dev, const uint8_t *raw, mpu6050_sample_t *out) {
+  note_output(dev, raw, REG_GYRO_ZOUT_H - REG_ACCEL_XOUT_H, 2);
   out->gyro_rad_s[2] = (float)be16(raw) * dev->gyro_scale;
   return frozen_check(dev);
 }
 
-sensor_status_t mpu6050_read(mpu6050_t *dev, mpu6050_sample_t *out) {
-  uint8_t raw[14];
-  sensor_status_t st = read_regs(dev, REG_ACCEL_XOUT_H, raw, sizeof raw);
-  if (st != SENSOR_OK) return st;
-  note_output(dev, raw, 0, sizeof raw);
+static sensor_status_t convert_burst(mpu6050_t *dev, const uint8_t *raw, mpu6050_sample_t *out) {
+  note_output(dev, raw, 0, MPU6050_BURST_BYTES);
   for (uint8_t i = 0; i < 3; ++i) {
     out->accel_m_s2[i] = (float)be16(raw + 2 * i) * dev->accel_scale;
     out->gyro_rad_s[i] = (float)be16(raw + 8 + 2 * i) * dev->gyro_scale;
   }
   out->temp_c = (float)be16(raw + 6) / 340.0f + 36.53f;
   return frozen_check(dev);
+}
+
+sensor_status_t mpu6050_read_done(mpu6050_t *dev, bool full, const uint8_t *raw,
+                                  mpu6050_sample_t *out) {
+  return full ? convert_burst(dev, raw, out) : convert_gyro_z(dev, raw, out);
+}
+
+sensor_status_t mpu6050_read_gyro_z(mpu6050_t *dev, mpu6050_sample_t *out) {
+  uint8_t raw[2];
+  sensor_status_t st = read_regs(dev, REG_GYRO_ZOUT_H, raw, sizeof raw);
+  if (st != SENSOR_OK) return st;
+  return convert_gyro_z(dev, raw, out);
+}
+
+sensor_status_t mpu6050_read(mpu6050_t *dev, mpu6050_sample_t *out) {
+  uint8_t raw[MPU6050_BURST_BYTES];
+  sensor_status_t st = read_regs(dev, REG_ACCEL_XOUT_H, raw, sizeof raw);
+  if (st != SENSOR_OK) return st;
+  return convert_burst(dev, raw, out);
 }

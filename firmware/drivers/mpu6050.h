@@ -7,6 +7,7 @@
 #ifndef EXO_MPU6050_H
 #define EXO_MPU6050_H
 
+#include <stdbool.h>
 #include <stdint.h>
 
 #include "drivers/sensor_status.h"
@@ -41,6 +42,13 @@ sensor_status_t mpu6050_probe(mpu6050_t *dev, uint8_t addr);
 sensor_status_t mpu6050_reset(mpu6050_t *dev);
 sensor_status_t mpu6050_configure(mpu6050_t *dev, const mpu6050_config_t *cfg);
 sensor_status_t mpu6050_read(mpu6050_t *dev, mpu6050_sample_t *out);
+/* The same two reads in halves, for a queued list (hal_i2c_submit): the transaction that reads
+ * the burst (full) or GYRO_ZOUT alone into raw (MPU6050_BURST_BYTES), and, once it is done,
+ * the scaling and the frozen-data check. */
+#define MPU6050_BURST_BYTES 14u
+void mpu6050_read_txn(const mpu6050_t *dev, bool full, uint8_t *raw, hal_i2c_txn_t *x);
+sensor_status_t mpu6050_read_done(mpu6050_t *dev, bool full, const uint8_t *raw,
+                                  mpu6050_sample_t *out);
 /* Only GYRO_ZOUT (2 bytes instead of 14) into out->gyro_rad_s[2], for the ticks that need no
  * accelerometer; counts towards frozen data like a burst. */
 sensor_status_t mpu6050_read_gyro_z(mpu6050_t *dev, mpu6050_sample_t *out);

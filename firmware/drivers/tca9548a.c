@@ -7,19 +7,55 @@ void tca9548a_init(tca9548a_t *mux, uint8_t addr) {
   mux->written = 0;
 }
 
-static sensor_status_t write_control(tca9548a_t *mux, uint8_t control, bool verify) {
-  if (mux->known && mux->control == control) return SENSOR_OK;
-  if (!mux->known) verify = true;
+static void plan_control(tca9548a_t *ahead, uint8_t control, bool verify, tca9548a_plan_t *plan,
+                         hal_i2c_txn_t x[2]) {
+  plan->control = control;
+  plan->readback = 0;
+  if (ahead->known && ahead->control == control) {
+    plan->txns = 0;
+    return;
+  }
+  plan->verify = verify || !ahead->known;
+  plan->txns = plan->verify ? 2u : 1u;
+  x[0] = (hal_i2c_txn_t){ahead->addr, &plan->control, 1, 0, 0, HAL_I2C_PENDING};
+  x[1] = (hal_i2c_txn_t){ahead->addr, 0, 0, &plan->readback, 1, HAL_I2C_PENDING};
+  ahead->control = control; /* if the list gets there, the mux routes this */
+  ahead->known = true;
+}
+
+sensor_status_t tca9548a_select_done(tca9548a_t *mux, const tca9548a_plan_t *plan,
+                                     const hal_i2c_txn_t x[2]) {
+  if (plan->txns == 0) return SENSOR_OK;
   mux->known = false;
-  uint8_t readback = 0;
-  hal_i2c_status_t st = hal_i2c_transfer(mux->addr, &control, 1, 0, 0);
-  if (st == HAL_I2C_OK) mux->written = control;
-  if (st == HAL_I2C_OK && verify) st = hal_i2c_transfer(mux->addr, 0, 0, &readback, 1);
+  hal_i2c_status_t st = (hal_i2c_status_t)x[0].status;
+  if (st == HAL_I2C_OK) mux->written = plan->control;
+  if (st == HAL_I2C_OK && plan->verify) st = (hal_i2c_status_t)x[1].status;
   if (st != HAL_I2C_OK) return (sensor_status_t)st;
-  if (verify && readback != control) return SENSOR_ID_MISMATCH;
-  mux->control = control;
+  if (plan->verify && plan->readback != plan->control) return SENSOR_ID_MISMATCH;
+  mux->control = plan->control;
   mux->known = true;
   return SENSOR_OK;
+}
+
+sensor_status_t tca9548a_plan_select(tca9548a_t *ahead, uint8_t channel, bool verify,
+                                     tca9548a_plan_t *plan, hal_i2c_txn_t x[2]) {
+  if (channel > 7) return SENSOR_BUS_ERROR;
+  plan_control(ahead, (uint8_t)(1u << channel), verify, plan, x);
+  return SENSOR_OK;
+}
+
+/* One select at once: the plan's transactions run one by one (the read-back only after a
+ * good write), then the same bookkeeping as a queued select. */
+static sensor_status_t write_control(tca9548a_t *mux, uint8_t control, bool verify) {
+  tca9548a_t ahead = *mux;
+  tca9548a_plan_t plan;
+  hal_i2c_txn_t x[2];
+  plan_control(&ahead, control, verify, &plan, x);
+  for (uint8_t i = 0; i < plan.txns; ++i) {
+    x[i].status = (uint8_t)hal_i2c_transfer(x[i].addr, x[i].wbuf, x[i].wlen, x[i].rbuf, x[i].rlen);
+    if (x[i].status != HAL_I2C_OK) break;
+  }
+  return tca9548a_select_done(mux, &plan, x);
 }
 
 sensor_status_t tca9548a_select(tca9548a_t *mux, uint8_t channel, bool verify) {

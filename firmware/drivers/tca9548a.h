@@ -21,4 +21,19 @@ void tca9548a_init(tca9548a_t *mux, uint8_t addr);
 sensor_status_t tca9548a_select(tca9548a_t *mux, uint8_t channel, bool verify);
 sensor_status_t tca9548a_deselect(tca9548a_t *mux);
 
+/* tca9548a_select in halves, for a queued list (hal_i2c_submit). A plan is made against the
+ * state the mux will have when the list reaches it (`ahead`, advanced by the plan, starts as a
+ * copy of the mux): 0, 1 (write) or 2 (write, read-back) transactions into x. Once they ran,
+ * tca9548a_select_done brings the mux up to date with the same outcome as tca9548a_select. */
+typedef struct {
+  uint8_t control;  /* the byte written (the write transaction points at it) */
+  uint8_t readback;
+  uint8_t txns;     /* 0: the mux already routes it */
+  bool verify;
+} tca9548a_plan_t;
+sensor_status_t tca9548a_plan_select(tca9548a_t *ahead, uint8_t channel, bool verify,
+                                     tca9548a_plan_t *plan, hal_i2c_txn_t x[2]);
+sensor_status_t tca9548a_select_done(tca9548a_t *mux, const tca9548a_plan_t *plan,
+                                     const hal_i2c_txn_t x[2]);
+
 #endif /* EXO_TCA9548A_H */

@@ -22,6 +22,15 @@
 #define LINK_RX_PER_POLL 256u   /* bytes read per tick at most: bounds the tick's work */
 #define LINK_FLOW_MIN_TICKS 2u  /* FLOW at most every 2 ticks, unless answering REF_RESET */
 #define STATUS_ROOM 176u
+#define LINK_STAGED_MAX 2u      /* frames link_prefetch decodes ahead of link_poll */
+
+/* A frame decoded ahead of link_poll: what accept_ref / reset_refs need, without side effects. */
+typedef struct {
+  uint8_t type;
+  uint16_t seq;
+  bool valid; /* a REF of the right size with finite numbers */
+  reference_knot_t knot;
+} staged_frame_t;
 
 static struct {
   frame_decoder_t rx;
@@ -35,6 +44,10 @@ static struct {
   /* telemetry */
   uint16_t tick;
   uint16_t seq_telemetry, seq_flow;
+  /* link_prefetch */
+  staged_frame_t staged[LINK_STAGED_MAX];
+  uint8_t staged_count;
+  uint16_t prefetched; /* bytes taken this tick before link_poll */
 } lk;
 
 static uint16_t sat_add(uint16_t a, uint16_t b) {
@@ -68,9 +81,12 @@ static bool send_frame(uint8_t type, uint16_t seq, const uint8_t *payload, uint8
 
 /* ---- received frames ------------------------------------------------------------------ */
 
-static void take_ref(uint16_t seq, const uint8_t *payload, uint8_t len) {
-  reference_knot_t k;
-  if (len != MSG_REF_SIZE || !msg_ref_unpack(payload, &k)) {
+static bool unpack_ref(const uint8_t *payload, uint8_t len, reference_knot_t *k) {
+  return len == MSG_REF_SIZE && msg_ref_unpack(payload, k);
+}
+
+static void accept_ref(uint16_t seq, bool valid, const reference_knot_t *k) {
+  if (!valid) {
     lk.rejected = sat_add(lk.rejected, 1);
     return;
   }
@@ -79,7 +95,7 @@ static void take_ref(uint16_t seq, const uint8_t *payload, uint8_t len) {
     lk.duplicates = sat_add(lk.duplicates, 1);
     return;
   }
-  if (!link_ref_push(&k)) { /* the host ignored the credit: the knot is lost, counted */
+  if (!link_ref_push(k)) { /* the host ignored the credit: the knot is lost, counted */
     lk.overflows = sat_add(lk.overflows, 1);
     return;
   }
@@ -96,11 +112,47 @@ static void reset_refs(void) {
 }
 
 static void frame_in(void) {
+  reference_knot_t k;
   if (lk.rx.type == MSG_REF)
-    take_ref(lk.rx.seq, lk.rx.payload, lk.rx.len);
+    accept_ref(lk.rx.seq, unpack_ref(lk.rx.payload, lk.rx.len, &k), &k);
   else if (lk.rx.type == MSG_REF_RESET)
     reset_refs();
   /* other types are not for the device: ignored */
+}
+
+/* The frames link_prefetch decoded, applied first: they came first in the byte stream. */
+static void apply_staged(void) {
+  for (uint8_t i = 0; i < lk.staged_count; ++i) {
+    const staged_frame_t *f = &lk.staged[i];
+    if (f->type == MSG_REF)
+      accept_ref(f->seq, f->valid, &f->knot);
+    else
+      reset_refs();
+  }
+  lk.staged_count = 0;
+}
+
+/* Frame bytes only, from the head of the buffer: a console byte ends it (console and real-time
+ * bytes act in link_poll, in their order), and so does a REF_RESET (it clears the decoder's
+ * counters, which the frames after it would already have moved). */
+void link_prefetch(void) {
+  while (lk.staged_count < LINK_STAGED_MAX && lk.prefetched < LINK_RX_PER_POLL) {
+    const uint8_t *data;
+    uint16_t n = hal_uart_rx_peek(&data);
+    if (n == 0u || !frame_byte(data[0])) return;
+    if (n > (uint16_t)(LINK_RX_PER_POLL - lk.prefetched))
+      n = (uint16_t)(LINK_RX_PER_POLL - lk.prefetched);
+    frame_result_t r;
+    const uint16_t used = frame_decoder_feed(&lk.rx, data, n, &r);
+    hal_uart_rx_consume(used);
+    lk.prefetched = (uint16_t)(lk.prefetched + used);
+    if (r != FRAME_OK || (lk.rx.type != MSG_REF && lk.rx.type != MSG_REF_RESET)) continue;
+    staged_frame_t *f = &lk.staged[lk.staged_count++];
+    f->type = lk.rx.type;
+    f->seq = lk.rx.seq;
+    if (f->type == MSG_REF_RESET) return;
+    f->valid = unpack_ref(lk.rx.payload, lk.rx.len, &f->knot);
+  }
 }
 
 /* ---- real-time bytes and status -------------------------------------------------------- */
@@ -188,7 +240,9 @@ static uint16_t take_bytes(const uint8_t *data, uint16_t n) {
 
 /* The received bytes where the UART keeps them (no copy), in at most two contiguous runs. */
 static void read_input(void) {
-  uint16_t budget = LINK_RX_PER_POLL;
+  apply_staged();
+  uint16_t budget = (uint16_t)(LINK_RX_PER_POLL - lk.prefetched);
+  lk.prefetched = 0;
   while (budget > 0u) {
     const uint8_t *data;
     uint16_t n = hal_uart_rx_peek(&data);
