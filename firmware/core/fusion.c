@@ -33,12 +33,28 @@ void fusion_calibrate_begin(fusion_t *f, uint16_t samples, float still_rad_s) {
   f->calib_target = samples ? samples : 1;
   f->calib_n = 0;
   f->still_rad_s = still_rad_s;
-  for (uint8_t i = 0; i < FUSION_LINKS; ++i) f->calib_sum[i] = 0.0f;
+  for (uint8_t i = 0; i < FUSION_LINKS; ++i) {
+    f->calib_sum[i] = f->calib_ax[i] = f->calib_ay[i] = 0.0f;
+  }
 }
 
 static void start_from_accel(fusion_t *f, const fusion_imu_t in[FUSION_LINKS]) {
   for (uint8_t i = 0; i < FUSION_LINKS; ++i) f->phi[i] = accel_angle(&in[i]) - f->offset[i];
   f->started = true;
+}
+
+/* The still window's mean specific force: one sample's noise (~0.2 deg at the datasheet's
+ * 400 ug/sqrt(Hz)) would otherwise be the starting angle, and a zero taken right after the
+ * calibration would keep it as a mounting offset. */
+static void start_from_window_mean(fusion_t *f) {
+  fusion_imu_t mean[FUSION_LINKS];
+  const float n = (float)f->calib_n;
+  for (uint8_t i = 0; i < FUSION_LINKS; ++i) {
+    mean[i].gyro_z = 0.0f;
+    mean[i].accel_x = f->calib_ax[i] / n;
+    mean[i].accel_y = f->calib_ay[i] / n;
+  }
+  start_from_accel(f, mean);
 }
 
 fusion_calib_t fusion_calibrate_add(fusion_t *f, const fusion_imu_t in[FUSION_LINKS]) {
@@ -47,6 +63,8 @@ fusion_calib_t fusion_calibrate_add(fusion_t *f, const fusion_imu_t in[FUSION_LI
     if (f->calib_n == 0 || w < f->calib_min[i]) f->calib_min[i] = w;
     if (f->calib_n == 0 || w > f->calib_max[i]) f->calib_max[i] = w;
     f->calib_sum[i] += w;
+    f->calib_ax[i] += in[i].accel_x;
+    f->calib_ay[i] += in[i].accel_y;
   }
   f->calib_n++;
   for (uint8_t i = 0; i < FUSION_LINKS; ++i) {
@@ -54,7 +72,7 @@ fusion_calib_t fusion_calibrate_add(fusion_t *f, const fusion_imu_t in[FUSION_LI
   }
   if (f->calib_n < f->calib_target) return FUSION_CALIB_BUSY;
   for (uint8_t i = 0; i < FUSION_LINKS; ++i) f->bias[i] = f->calib_sum[i] / (float)f->calib_n;
-  start_from_accel(f, in);
+  start_from_window_mean(f);
   return FUSION_CALIB_DONE;
 }
 

@@ -47,6 +47,7 @@ typedef struct {
   bool started;               /* phi initialised from the accelerometer */
   /* calibration */
   float calib_sum[FUSION_LINKS];
+  float calib_ax[FUSION_LINKS], calib_ay[FUSION_LINKS]; /* specific force sums, m/s^2 */
   float calib_min[FUSION_LINKS], calib_max[FUSION_LINKS];
   uint16_t calib_n, calib_target;
   float still_rad_s;
@@ -56,7 +57,8 @@ typedef struct {
  * constant; accel_every: N >= 1. */
 void fusion_init(fusion_t *f, float dt_s, float tau_s, float bias_tau_s, uint8_t accel_every);
 void fusion_calibrate_begin(fusion_t *f, uint16_t samples, float still_rad_s);
-/* Adds one sample; DONE stores the biases and restarts the angles from the accelerometer;
+/* Adds one sample; DONE stores the biases and restarts the angles from the window's mean
+ * accelerometer reading;
  * NOT_STILL means the window moved more than still_rad_s: begin again. */
 fusion_calib_t fusion_calibrate_add(fusion_t *f, const fusion_imu_t in[FUSION_LINKS]);
 void fusion_update(fusion_t *f, const fusion_imu_t in[FUSION_LINKS]);

@@ -223,3 +223,33 @@ TEST(Fusion, AccelerometerDueRotatesOverTheLinks) {
   fusion_update(&f, in);
   EXPECT_EQ(fusion_accel_due(&f), 0x0A);  // N = 2: links 1 and 3 on odd ticks
 }
+
+TEST(Fusion, CalibrationStartsFromTheWindowsMeanAccelerometer) {
+  // Still in a known pose, the accelerometers at datasheet noise: the angles the calibration
+  // starts from (and that a zero right after it would store) are the window's mean, within
+  // 0.05 deg, not the last sample's 0.2-0.3 deg of noise.
+  fusion_t f;
+  fusion_init(&f, (float)kDt, 0.5f, 20.0f, 4);
+  const uint16_t n = 200;
+  fusion_calibrate_begin(&f, n, 0.05f);
+  std::mt19937 rng(7);
+  std::normal_distribution<double> noise(0.0, 400e-6 * kG * std::sqrt(100.0));
+  const double phi[4] = {0.0, 10.0 * kDeg, 45.0 * kDeg, 70.0 * kDeg};
+  double last_sample_err = 0.0;
+  fusion_calib_t c = FUSION_CALIB_BUSY;
+  fusion_imu_t in[4];
+  for (uint16_t k = 0; k < n && c == FUSION_CALIB_BUSY; ++k) {
+    last_sample_err = 0.0;
+    for (int i = 0; i < 4; ++i) {  // specific force of gravity: angle atan2(-f_x, -f_y) = phi
+      in[i].gyro_z = 0.01f;
+      in[i].accel_x = (float)(-kG * std::sin(phi[i]) + noise(rng));
+      in[i].accel_y = (float)(-kG * std::cos(phi[i]) + noise(rng));
+      const double e = std::atan2(-in[i].accel_x, -in[i].accel_y) - phi[i];
+      last_sample_err = std::max(last_sample_err, std::fabs(e));
+    }
+    c = fusion_calibrate_add(&f, in);
+  }
+  ASSERT_EQ(c, FUSION_CALIB_DONE);
+  EXPECT_GT(last_sample_err, 0.1 * kDeg);  // the noise a single sample would have left
+  for (int i = 0; i < 4; ++i) EXPECT_NEAR(f.phi[i], phi[i], 0.05 * kDeg) << i;
+}
