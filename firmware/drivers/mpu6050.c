@@ -109,9 +109,19 @@ static sensor_status_t convert_burst(mpu6050_t *dev, const uint8_t *raw, mpu6050
   return frozen_check(dev);
 }
 
+/* The loop's fusion uses accel x, y and gyro z: the other four values of the burst (about
+ * 1,600 cycles of soft float) are only checked for frozen data. */
+static sensor_status_t convert_planar(mpu6050_t *dev, const uint8_t *raw, mpu6050_sample_t *out) {
+  note_output(dev, raw, 0, MPU6050_BURST_BYTES);
+  out->accel_m_s2[0] = (float)be16(raw) * dev->accel_scale;
+  out->accel_m_s2[1] = (float)be16(raw + 2) * dev->accel_scale;
+  out->gyro_rad_s[2] = (float)be16(raw + 12) * dev->gyro_scale;
+  return frozen_check(dev);
+}
+
 sensor_status_t mpu6050_read_done(mpu6050_t *dev, bool full, const uint8_t *raw,
                                   mpu6050_sample_t *out) {
-  return full ? convert_burst(dev, raw, out) : convert_gyro_z(dev, raw, out);
+  return full ? convert_planar(dev, raw, out) : convert_gyro_z(dev, raw, out);
 }
 
 sensor_status_t mpu6050_read_gyro_z(mpu6050_t *dev, mpu6050_sample_t *out) {

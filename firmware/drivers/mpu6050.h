@@ -42,9 +42,11 @@ sensor_status_t mpu6050_probe(mpu6050_t *dev, uint8_t addr);
 sensor_status_t mpu6050_reset(mpu6050_t *dev);
 sensor_status_t mpu6050_configure(mpu6050_t *dev, const mpu6050_config_t *cfg);
 sensor_status_t mpu6050_read(mpu6050_t *dev, mpu6050_sample_t *out);
-/* The same two reads in halves, for a queued list (hal_i2c_submit): the transaction that reads
+/* The loop's reads in halves, for a queued list (hal_i2c_submit): the transaction that reads
  * the burst (full) or GYRO_ZOUT alone into raw (MPU6050_BURST_BYTES), and, once it is done,
- * the scaling and the frozen-data check. */
+ * the frozen-data check (on every byte read) and the scaling of what the planar fusion uses:
+ * accel x, y and gyro z (full), gyro z (not full); the other fields of out are left as they
+ * were (mpu6050_read scales them all). */
 #define MPU6050_BURST_BYTES 14u
 void mpu6050_read_txn(const mpu6050_t *dev, bool full, uint8_t *raw, hal_i2c_txn_t *x);
 sensor_status_t mpu6050_read_done(mpu6050_t *dev, bool full, const uint8_t *raw,

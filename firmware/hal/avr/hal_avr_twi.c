@@ -35,6 +35,7 @@ static struct {
   bool reading;          /* in its read phase */
   uint16_t t0;           /* Timer5 count at its START */
   volatile bool busy;    /* the vector owns the list */
+  volatile bool expired; /* the transaction on the bus reached its deadline */
   hal_i2c_txn_t *list;   /* as submitted, for hal_i2c_wait's count */
   uint8_t count;
 } tw;
@@ -61,6 +62,7 @@ static inline __attribute__((always_inline)) void arm_deadline(void) {
   tw.t0 = TCNT5;
   OCR5B = (uint16_t)(tw.t0 + TIMEOUT_COUNTS);
   TIFR5 = _BV(OCF5B);
+  tw.expired = false;
 }
 
 static inline __attribute__((always_inline)) void begin_txn(void) {
@@ -128,8 +130,9 @@ ISR(TWI_vect) {
   }
 }
 
-/* Wakes the caller at a transaction's deadline; the wait loop decides. */
-EMPTY_INTERRUPT(TIMER5_COMPB_vect);
+/* A transaction's deadline: wakes the caller, whose wait loop then gives up. Enabled only while
+ * a list runs; every START moves it. */
+ISR(TIMER5_COMPB_vect) { tw.expired = true; }
 
 static bool valid(const hal_i2c_txn_t *x) {
   return x->addr <= 0x7Fu && (x->wlen == 0 || x->wbuf) && (x->rlen == 0 || x->rbuf) &&
@@ -175,21 +178,22 @@ static uint8_t finished_ok(void) {
   return done;
 }
 
+/* Every TWI interrupt wakes the core, so the loop is kept short: two flags, then sleep again. */
 uint8_t hal_i2c_wait(void) {
   set_sleep_mode(SLEEP_MODE_IDLE);
+  sleep_enable();
   for (;;) {
     cli();
     if (!tw.busy) break;
-    if ((uint16_t)(TCNT5 - tw.t0) >= TIMEOUT_COUNTS) {
+    if (tw.expired) {
       abandon();
       break;
     }
-    sleep_enable();
     sei(); /* the instruction after sei runs before any interrupt: no lost wake-up */
     sleep_cpu();
-    sleep_disable();
   }
   sei();
+  sleep_disable();
   return finished_ok();
 }
 

@@ -103,6 +103,32 @@ TEST_F(Drivers, Mpu6050BurstScalesToSi) {
   EXPECT_NEAR(s.temp_c, 30.0, 0.01);
 }
 
+// The queued halves of a burst read give the one-shot read's planar values (accel x, y, gyro
+// z) and leave the fields the fusion does not use as they were.
+TEST_F(Drivers, Mpu6050QueuedBurstGivesThePlanarValues) {
+  mpu6050_t dev;
+  ASSERT_EQ(bring_up_imu(1, &dev), SENSOR_OK);
+  mpu6050_model_t& m = rig().imu[1];
+  m.accel_m_s2[0] = 3.0;
+  m.accel_m_s2[1] = -9.0;
+  m.gyro_rad_s[2] = 2.0;
+  wait_us(200000);
+  uint8_t raw[MPU6050_BURST_BYTES];
+  hal_i2c_txn_t x;
+  mpu6050_read_txn(&dev, true, raw, &x);
+  ASSERT_TRUE(hal_i2c_submit(&x, 1));
+  EXPECT_EQ(hal_i2c_wait(), 1u);
+  mpu6050_sample_t s = {};
+  s.temp_c = -99.0f;
+  ASSERT_EQ(mpu6050_read_done(&dev, true, raw, &s), SENSOR_OK);
+  EXPECT_NEAR(s.accel_m_s2[0], 3.0, 0.002);
+  EXPECT_NEAR(s.accel_m_s2[1], -9.0, 0.002);
+  EXPECT_NEAR(s.gyro_rad_s[2], 2.0, 0.0005);
+  EXPECT_EQ(s.temp_c, -99.0f);
+  mpu6050_read_txn(&dev, false, raw, &x);
+  EXPECT_EQ(x.rlen, 2u);
+}
+
 TEST_F(Drivers, Mpu6050GyroZAloneReadsTwoBytes) {
   mpu6050_t dev;
   ASSERT_EQ(bring_up_imu(3, &dev), SENSOR_OK);
