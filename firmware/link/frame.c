@@ -120,14 +120,15 @@ static inline bool data_group(const uint8_t *w) {
          ((w[2] & 0xC0u) == FRAME_DATA_TAG) && ((w[3] & 0xC0u) == FRAME_DATA_TAG);
 }
 
-/* The middle of a frame, four wire bytes at a time: on a group boundary, with the length
- * known and at least one raw byte of the frame left after the group (so the group cannot
- * complete it), the three raw bytes are only stored. */
+/* Four wire bytes at a time: on a group boundary, with at least one raw byte left after the
+ * group before the length byte (header not yet in) or the frame's end (so the group neither
+ * completes the header nor the frame), the three raw bytes are only stored. */
 static uint16_t feed_groups(frame_decoder_t *d, const uint8_t *w, uint16_t n) {
   uint16_t used = 0;
   uint8_t nraw = d->nraw;
-  const uint8_t need = d->need;
-  if (!d->active || d->nbits != 0u || need == 0u) return 0;
+  /* before the header is in, the group may not reach its length byte */
+  const uint8_t need = d->need ? d->need : FRAME_HEADER_SIZE;
+  if (!d->active || d->nbits != 0u) return 0;
   while ((uint16_t)(n - used) >= 4u && (uint8_t)(nraw + 3u) < need && data_group(w)) {
     d->raw[nraw] = (uint8_t)((w[0] << 2) | ((w[1] & FRAME_DATA_MASK) >> 4));
     d->raw[nraw + 1u] = (uint8_t)((w[1] << 4) | ((w[2] & FRAME_DATA_MASK) >> 2));

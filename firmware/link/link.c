@@ -22,15 +22,6 @@
 #define LINK_RX_PER_POLL 256u   /* bytes read per tick at most: bounds the tick's work */
 #define LINK_FLOW_MIN_TICKS 2u  /* FLOW at most every 2 ticks, unless answering REF_RESET */
 #define STATUS_ROOM 176u
-#define LINK_STAGED_MAX 2u      /* frames link_prefetch decodes ahead of link_poll */
-
-/* A frame decoded ahead of link_poll: what accept_ref / reset_refs need, without side effects. */
-typedef struct {
-  uint8_t type;
-  uint16_t seq;
-  bool valid; /* a REF of the right size with finite numbers */
-  reference_knot_t knot;
-} staged_frame_t;
 
 static struct {
   frame_decoder_t rx;
@@ -45,8 +36,7 @@ static struct {
   uint16_t tick;
   uint16_t seq_telemetry, seq_flow;
   /* link_prefetch */
-  staged_frame_t staged[LINK_STAGED_MAX];
-  uint8_t staged_count;
+  bool frame_waiting;  /* lk.rx holds a whole frame link_poll has not acted on yet */
   uint16_t prefetched; /* bytes taken this tick before link_poll */
 } lk;
 
@@ -120,41 +110,6 @@ static void frame_in(void) {
   /* other types are not for the device: ignored */
 }
 
-/* The frames link_prefetch decoded, applied first: they came first in the byte stream. */
-static void apply_staged(void) {
-  for (uint8_t i = 0; i < lk.staged_count; ++i) {
-    const staged_frame_t *f = &lk.staged[i];
-    if (f->type == MSG_REF)
-      accept_ref(f->seq, f->valid, &f->knot);
-    else
-      reset_refs();
-  }
-  lk.staged_count = 0;
-}
-
-/* Frame bytes only, from the head of the buffer: a console byte ends it (console and real-time
- * bytes act in link_poll, in their order), and so does a REF_RESET (it clears the decoder's
- * counters, which the frames after it would already have moved). */
-void link_prefetch(void) {
-  while (lk.staged_count < LINK_STAGED_MAX && lk.prefetched < LINK_RX_PER_POLL) {
-    const uint8_t *data;
-    uint16_t n = hal_uart_rx_peek(&data);
-    if (n == 0u || !frame_byte(data[0])) return;
-    if (n > (uint16_t)(LINK_RX_PER_POLL - lk.prefetched))
-      n = (uint16_t)(LINK_RX_PER_POLL - lk.prefetched);
-    frame_result_t r;
-    const uint16_t used = frame_decoder_feed(&lk.rx, data, n, &r);
-    hal_uart_rx_consume(used);
-    lk.prefetched = (uint16_t)(lk.prefetched + used);
-    if (r != FRAME_OK || (lk.rx.type != MSG_REF && lk.rx.type != MSG_REF_RESET)) continue;
-    staged_frame_t *f = &lk.staged[lk.staged_count++];
-    f->type = lk.rx.type;
-    f->seq = lk.rx.seq;
-    if (f->type == MSG_REF_RESET) return;
-    f->valid = unpack_ref(lk.rx.payload, lk.rx.len, &f->knot);
-  }
-}
-
 /* ---- real-time bytes and status -------------------------------------------------------- */
 
 static void put(char *buf, uint8_t *n, const char *s) {
@@ -219,6 +174,24 @@ static bool realtime(uint8_t b) {
 
 /* ---- the tick ----------------------------------------------------------------------------- */
 
+/* Frame bytes only, from the head of the buffer, up to one whole frame for the device, which
+ * stays in the decoder for link_poll: a console byte ends it too (console and real-time bytes act
+ * in link_poll, in their order). */
+void link_prefetch(void) {
+  while (!lk.frame_waiting && lk.prefetched < LINK_RX_PER_POLL) {
+    const uint8_t *data;
+    uint16_t n = hal_uart_rx_peek(&data);
+    if (n == 0u || !frame_byte(data[0])) return;
+    if (n > (uint16_t)(LINK_RX_PER_POLL - lk.prefetched))
+      n = (uint16_t)(LINK_RX_PER_POLL - lk.prefetched);
+    frame_result_t r;
+    const uint16_t used = frame_decoder_feed(&lk.rx, data, n, &r);
+    hal_uart_rx_consume(used);
+    lk.prefetched = (uint16_t)(lk.prefetched + used);
+    lk.frame_waiting = r == FRAME_OK && (lk.rx.type == MSG_REF || lk.rx.type == MSG_REF_RESET);
+  }
+}
+
 /* Sorts the bytes of data[0..n) in order; returns how many were taken: all of them, or up to
  * a console byte the console cannot take yet (it stays first in the UART's buffer). */
 static uint16_t take_bytes(const uint8_t *data, uint16_t n) {
@@ -240,7 +213,8 @@ static uint16_t take_bytes(const uint8_t *data, uint16_t n) {
 
 /* The received bytes where the UART keeps them (no copy), in at most two contiguous runs. */
 static void read_input(void) {
-  apply_staged();
+  if (lk.frame_waiting) frame_in(); /* it came first in the byte stream */
+  lk.frame_waiting = false;
   uint16_t budget = (uint16_t)(LINK_RX_PER_POLL - lk.prefetched);
   lk.prefetched = 0;
   while (budget > 0u) {

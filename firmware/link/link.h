@@ -13,9 +13,9 @@ extern "C" {
 void link_init(void);
 void link_poll(void);
 /* Optional, before link_poll in the same tick (the loop calls it while the sensor bus runs):
- * decodes the reference frames waiting at the head of the UART buffer and keeps them for
- * link_poll, which applies them in their place. Nothing the application sees changes here, so
- * link_poll behaves exactly as without it. */
+ * decodes the frame bytes waiting at the head of the UART buffer, up to one whole reference
+ * frame, which link_poll then applies in its place. Nothing the application sees changes here,
+ * so link_poll behaves exactly as without it. */
 void link_prefetch(void);
 
 #ifdef __cplusplus

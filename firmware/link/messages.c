@@ -21,7 +21,18 @@ static uint8_t *put_f32(uint8_t *p, float f) {
   return put_u32(p, v);
 }
 
+/* On a little-endian target (the AVR, x86) the wire order is the memory order: one copy. */
+#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
+#define WIRE_IS_MEMORY_ORDER 1
+#else
+#define WIRE_IS_MEMORY_ORDER 0
+#endif
+
 static uint8_t *put_f32s(uint8_t *p, const float *f, uint8_t n) {
+  if (WIRE_IS_MEMORY_ORDER) {
+    memcpy(p, f, 4u * n);
+    return p + 4u * n;
+  }
   for (uint8_t i = 0; i < n; ++i) p = put_f32(p, f[i]);
   return p;
 }
@@ -40,6 +51,10 @@ static const uint8_t *get_u32(const uint8_t *p, uint32_t *v) {
 }
 
 static const uint8_t *get_f32s(const uint8_t *p, float *f, uint8_t n) {
+  if (WIRE_IS_MEMORY_ORDER) {
+    memcpy(f, p, 4u * n);
+    return p + 4u * n;
+  }
   for (uint8_t i = 0; i < n; ++i) {
     uint32_t v;
     p = get_u32(p, &v);
@@ -61,12 +76,17 @@ void msg_ref_pack(const reference_knot_t *k, uint8_t out[MSG_REF_SIZE]) {
   put_f32s(p, k->tau_ff, 3);
 }
 
+/* A little-endian IEEE-754 single is NaN or infinite when its eight exponent bits (bits 30..23:
+ * the low seven of byte 3 and the top one of byte 2) are all set: checked on the wire bytes,
+ * without a soft-float call per number. */
+static bool wire_f32_finite(const uint8_t *p) { return (p[3] & 0x7Fu) != 0x7Fu || !(p[2] & 0x80u); }
+
 bool msg_ref_unpack(const uint8_t in[MSG_REF_SIZE], reference_knot_t *k) {
+  for (uint8_t i = 0; i < 13u; ++i) {
+    if (!wire_f32_finite(in + 4u * i)) return false;
+  }
   float f[13];
   get_f32s(in, f, 13);
-  for (uint8_t i = 0; i < 13u; ++i) {
-    if (!isfinite(f[i])) return false;
-  }
   k->t_s = f[0];
   for (uint8_t j = 0; j < 3u; ++j) {
     k->q_d[j] = f[1 + j];

@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <cfloat>
 #include <cmath>
 #include <string>
 
@@ -40,6 +41,27 @@ TEST(Messages, RefWithANonFiniteFieldIsRejectedAndLeavesTheKnot) {
     reference_knot_t out = {7.0f, {7, 7, 7}, {7, 7, 7}, {7, 7, 7}, {7, 7, 7}};
     EXPECT_FALSE(msg_ref_unpack(buf, &out)) << field;
     EXPECT_EQ(out.t_s, 7.0f);
+  }
+}
+
+// The finiteness check reads the exponent bits: the extremes of the finite range pass, every
+// non-finite pattern (both infinities, quiet and signalling NaNs of either sign) fails.
+TEST(Messages, RefFinitenessAtTheEdgesOfTheRange) {
+  const float ok[] = {FLT_MAX, -FLT_MAX, FLT_MIN, 1e-45f, -0.0f, 0.0f};
+  const uint32_t bad[] = {0x7F800000u, 0xFF800000u, 0x7FC00000u, 0xFFC00000u, 0x7F800001u,
+                          0xFFFFFFFFu};
+  reference_knot_t k = {1.0f, {0, 0, 0}, {0, 0, 0}, {0, 0, 0}, {0, 0, 0}}, out;
+  uint8_t buf[MSG_REF_SIZE];
+  for (float v : ok) {
+    k.qd_d[1] = v;
+    msg_ref_pack(&k, buf);
+    ASSERT_TRUE(msg_ref_unpack(buf, &out)) << v;
+    EXPECT_EQ(memcmp(&out.qd_d[1], &v, 4), 0);
+  }
+  for (uint32_t bits : bad) {
+    msg_ref_pack(&k, buf);
+    for (int i = 0; i < 4; ++i) buf[4 * 12 + i] = uint8_t(bits >> (8 * i));  // tau_ff[2], LE
+    EXPECT_FALSE(msg_ref_unpack(buf, &out)) << std::hex << bits;
   }
 }
 
