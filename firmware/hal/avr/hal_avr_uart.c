@@ -18,19 +18,54 @@ static volatile uint8_t tx_buf[TX_SIZE];
 static volatile uint8_t tx_head, tx_tail; /* loop writes head, ISR reads tail */
 static volatile uint16_t rx_overruns;
 
-/* The ISRs read their own index once into a register: a volatile is reloaded at every use. */
-ISR(USART0_RX_vect) {
-  const uint8_t byte = UDR0;
-  const uint8_t head = rx_head;
-  const uint8_t next = (uint8_t)((head + 1u) & (RX_SIZE - 1u));
-  if (next == rx_tail) {
-    rx_overruns++;
-    return;
-  }
-  rx_buf[head] = byte;
-  rx_head = next;
+/* The RX vector runs once per received byte (a reference frame is about 80 a tick), so it is
+ * written out: only the four registers and SREG it uses are saved (the compiler's version also
+ * saves r0, r1, RAMPZ and one more, about 15 cycles a byte). It is the C below:
+ *   byte = UDR0; next = (rx_head + 1) & (RX_SIZE - 1);
+ *   if (next == rx_tail) rx_overruns++; else { rx_buf[rx_head] = byte; rx_head = next; }
+ * RAMPZ is not saved: Z is only used with ST, which ignores it on the ATmega2560. */
+ISR(USART0_RX_vect, ISR_NAKED) {
+  __asm__ __volatile__(
+      "push r24\n\t"
+      "in r24, __SREG__\n\t"
+      "push r24\n\t"
+      "push r25\n\t"
+      "push r30\n\t"
+      "push r31\n\t"
+      "lds r25, %[udr]\n\t"
+      "lds r30, %[head]\n\t"
+      "mov r24, r30\n\t"
+      "inc r24\n\t"
+      "andi r24, %[mask]\n\t"
+      "lds r31, %[tail]\n\t"
+      "cp r24, r31\n\t"
+      "breq 1f\n\t"
+      "ldi r31, 0\n\t"
+      "subi r30, lo8(-(%[buf]))\n\t"
+      "sbci r31, hi8(-(%[buf]))\n\t"
+      "st Z, r25\n\t"
+      "sts %[head], r24\n\t"
+      "rjmp 2f\n\t"
+      "1:\n\t"
+      "lds r24, %[ovf]\n\t"
+      "lds r25, %[ovf]+1\n\t"
+      "adiw r24, 1\n\t"
+      "sts %[ovf]+1, r25\n\t"
+      "sts %[ovf], r24\n\t"
+      "2:\n\t"
+      "pop r31\n\t"
+      "pop r30\n\t"
+      "pop r25\n\t"
+      "pop r24\n\t"
+      "out __SREG__, r24\n\t"
+      "pop r24\n\t"
+      "reti\n\t"
+      :
+      : [udr] "n"(_SFR_MEM_ADDR(UDR0)), [head] "i"(&rx_head), [tail] "i"(&rx_tail),
+        [buf] "i"(rx_buf), [ovf] "i"(&rx_overruns), [mask] "M"(RX_SIZE - 1u));
 }
 
+/* The UDRE vector reads its index once into a register: a volatile is reloaded at every use. */
 ISR(USART0_UDRE_vect) {
   const uint8_t tail = tx_tail;
   if (tail == tx_head) {
