@@ -106,6 +106,21 @@ TEST_F(Harness, InterruptDrivenMasterWorksToo) {
   EXPECT_NE(out.find("I00b2b5b8bbbec1\n"), std::string::npos) << out;
 }
 
+// The interrupt-driven read (START, SLA+W, register, repeated START, SLA+R, six bytes: 83 bit
+// times) is woken at the 400 kHz TWBR rate, 207 us as on the board: 52 Timer1 counts of 4 us,
+// plus the vector's own time to the next action in each of its 12 states (about 8 counts).
+// simavr 1.6 alone clocks every bit at 1 us and completes START and SLA+W at once (28 counts).
+TEST_F(Harness, InterruptDrivenMasterIsWokenAtTheTwbrBitRate) {
+  run_s(1.2);
+  std::string out = take_uart();
+  size_t d = out.rfind("\nD");
+  ASSERT_NE(d, std::string::npos) << out;
+  unsigned counts = std::stoul(out.substr(d + 2, 4), nullptr, 16);
+  EXPECT_GE(counts, 48u) << out;
+  EXPECT_LE(counts, 72u) << out;
+  EXPECT_GT(m.twi.stats.retimed, 0u);
+}
+
 TEST_F(Harness, StockSimavrTwiBreaksAPolledMaster) {
   open(true);  // the two simavr 1.6 bugs, unpatched
   run_s(0.3);

@@ -33,6 +33,7 @@ ISR(TIMER1_COMPA_vect) { tick_flag = 1; }
 #define IRQ_FROM_STEP 200
 #define TWCR_IRQ (_BV(TWINT) | _BV(TWEN) | _BV(TWIE))
 static volatile uint8_t irq_bytes[6], irq_index, irq_error, irq_busy;
+static volatile uint16_t irq_t0, irq_counts; /* Timer1 counts (4 us) from START to the STOP */
 ISR(TWI_vect) {
   uint8_t st = TWSR & 0xF8;
   switch (st) {
@@ -48,6 +49,7 @@ ISR(TWI_vect) {
     case 0x58:
       irq_bytes[irq_index++] = TWDR;
       TWCR = _BV(TWINT) | _BV(TWEN) | _BV(TWSTO);
+      irq_counts = TCNT1 - irq_t0;
       irq_busy = 0;
       break;
     default:
@@ -62,6 +64,7 @@ __attribute__((noinline)) void sensor_read_irq_start(void) {
     return;
   irq_index = 0;
   irq_busy = 1;
+  irq_t0 = TCNT1;
   TWCR = TWCR_IRQ | _BV(TWSTA);
 }
 ISR(USART0_RX_vect) {
@@ -181,6 +184,10 @@ __attribute__((noinline)) void link_poll(void) {
     uart_hex(irq_error);
     for (uint8_t i = 0; i < 6; i++)
       uart_hex(irq_bytes[i]);
+    uart_putc('\n');
+    uart_putc('D');
+    uart_hex((uint8_t)(irq_counts >> 8));
+    uart_hex((uint8_t)irq_counts);
     uart_putc('\n');
   }
 }
