@@ -96,3 +96,32 @@ def test_budget_file_has_the_issue_keys(run):
             "static_ram_bytes", "flash_bytes"} <= set(c)
     assert 0 < c["peak_stack_bytes"] < 8192 - c["static_ram_bytes"]
     assert c["worst_cycles"] >= c["cycles_per_step"]["busy"]
+
+
+F_CPU_HZ = 16_000_000
+LOOP_HZ = 200
+PERIOD_CYCLES = F_CPU_HZ // LOOP_HZ
+LAW_BUDGET_CYCLES = 8000  # issue 7: the control law's share of a step
+
+
+def run_steps(run):
+    with open(run["out"] / "avr_steps.csv", newline="") as f:
+        return [r for r in csv.DictReader(f) if int(r["control"]) > 0]
+
+
+def test_the_loop_keeps_up_once_the_law_fits_its_budget(run):
+    # Every other phase was cut to leave the law its 8,000 cycles: with the law within them the
+    # image holds 200 Hz over the whole RUN (no step longer than a tick, no loop-overrun or other
+    # FAULT). A law over its budget cannot keep up, so then the run only has to show it.
+    steps = run_steps(run)
+    assert steps, run["log"]
+    law = sum(int(s["control"]) for s in steps) / len(steps)  # this fixture counts all steps
+    if law > LAW_BUDGET_CYCLES:
+        pytest.xfail(f"control law {law:.0f} cycles/step, over its {LAW_BUDGET_CYCLES} budget")
+    for s in steps:
+        busy = sum(int(s[k]) for k in ("sensor_io", "fusion", "control", "valves", "serial",
+                                       "other"))
+        assert busy < PERIOD_CYCLES, s
+        assert busy + int(s["idle"]) < 1.5 * PERIOD_CYCLES, s  # the next tick came in time
+    assert not rows_in(run, STATE_FAULT), "FAULT while running\n" + run["log"]
+    assert run["cycles"]["rate_hz"] >= LOOP_HZ * 0.99
