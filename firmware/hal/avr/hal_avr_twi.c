@@ -92,8 +92,11 @@ static inline __attribute__((always_inline)) void finish(hal_i2c_status_t st) {
   list_done();
 }
 
-/* One bus state per interrupt; the last byte of a read is NACKed. */
-ISR(TWI_vect) {
+/* One bus state per interrupt; the last byte of a read is NACKed. The TWI vector below takes
+ * the byte-by-byte states itself and passes every other state here (reached by a jump, as if
+ * the vector pointed here; `used`: only that jump refers to it). This handler alone is the
+ * whole state machine. */
+ISR(__vector_twi_slow, __attribute__((used))) {
   const uint8_t st = TW_STATUS;
   switch (st) {
     case TW_START:
@@ -128,6 +131,102 @@ ISR(TWI_vect) {
       break;
     default: finish(status_error(st)); break;
   }
+}
+
+/* The TWI vector, written out for the states that come once per byte (about 70 a tick): START
+ * and repeated START (send SLA+R/W), a write ACKed with bytes left (send the next), SLA+R
+ * ACKed, a byte read with more to come (store it, ACK or NACK the next). It saves SREG and four
+ * registers; the C handler's prologue saves twelve. Every other state (the end of a write
+ * phase, the last byte read, errors) restores them and jumps to __vector_twi_slow, so the C
+ * above stays the reference for what each state does. */
+ISR(TWI_vect, ISR_NAKED) {
+  __asm__ __volatile__(
+      "push r24\n\t"
+      "in r24, __SREG__\n\t"
+      "push r24\n\t"
+      "push r25\n\t"
+      "push r30\n\t"
+      "push r31\n\t"
+      "lds r24, %[twsr]\n\t"
+      "andi r24, 0xF8\n\t"
+      "cpi r24, %[mr_data_ack]\n\t"
+      "breq 4f\n\t"
+      "cpi r24, %[mt_data_ack]\n\t"
+      "breq 2f\n\t"
+      "cpi r24, %[mt_sla_ack]\n\t"
+      "breq 2f\n\t"
+      "cpi r24, %[start]\n\t"
+      "breq 1f\n\t"
+      "cpi r24, %[rep_start]\n\t"
+      "breq 1f\n\t"
+      "cpi r24, %[mr_sla_ack]\n\t"
+      "breq 3f\n\t"
+      "0:\n\t" /* not a byte-by-byte state: the C handler */
+      "pop r31\n\t"
+      "pop r30\n\t"
+      "pop r25\n\t"
+      "pop r24\n\t"
+      "out __SREG__, r24\n\t"
+      "pop r24\n\t"
+      "jmp __vector_twi_slow\n\t"
+      "1:\n\t" /* START: TWDR = cur->addr << 1 | reading */
+      "lds r30, %[cur]\n\t"
+      "lds r31, %[cur]+1\n\t"
+      "ld r24, Z\n\t"
+      "lsl r24\n\t"
+      "lds r25, %[reading]\n\t"
+      "or r24, r25\n\t"
+      "sts %[twdr], r24\n\t"
+      "ldi r24, %[go]\n\t"
+      "rjmp 6f\n\t"
+      "2:\n\t" /* write ACKed: the next byte, if any left */
+      "lds r25, %[left]\n\t"
+      "tst r25\n\t"
+      "breq 0b\n\t"
+      "dec r25\n\t"
+      "sts %[left], r25\n\t"
+      "lds r30, %[p]\n\t"
+      "lds r31, %[p]+1\n\t"
+      "ld r24, Z+\n\t"
+      "sts %[p], r30\n\t"
+      "sts %[p]+1, r31\n\t"
+      "sts %[twdr], r24\n\t"
+      "ldi r24, %[go]\n\t"
+      "rjmp 6f\n\t"
+      "3:\n\t" /* SLA+R ACKed: ACK the first byte unless it is the last */
+      "lds r25, %[left]\n\t"
+      "rjmp 5f\n\t"
+      "4:\n\t" /* a byte read, more to come: store it */
+      "lds r30, %[p]\n\t"
+      "lds r31, %[p]+1\n\t"
+      "lds r24, %[twdr]\n\t"
+      "st Z+, r24\n\t"
+      "sts %[p], r30\n\t"
+      "sts %[p]+1, r31\n\t"
+      "lds r25, %[left]\n\t"
+      "dec r25\n\t"
+      "sts %[left], r25\n\t"
+      "5:\n\t" /* TWCR = left > 1 ? GO | TWEA : GO */
+      "ldi r24, %[go]\n\t"
+      "cpi r25, 2\n\t"
+      "brlo 6f\n\t"
+      "ldi r24, %[go_ack]\n\t"
+      "6:\n\t"
+      "sts %[twcr], r24\n\t"
+      "pop r31\n\t"
+      "pop r30\n\t"
+      "pop r25\n\t"
+      "pop r24\n\t"
+      "out __SREG__, r24\n\t"
+      "pop r24\n\t"
+      "reti\n\t"
+      :
+      : [twsr] "n"(_SFR_MEM_ADDR(TWSR)), [twdr] "n"(_SFR_MEM_ADDR(TWDR)),
+        [twcr] "n"(_SFR_MEM_ADDR(TWCR)), [start] "M"(TW_START), [rep_start] "M"(TW_REP_START),
+        [mt_sla_ack] "M"(TW_MT_SLA_ACK), [mt_data_ack] "M"(TW_MT_DATA_ACK),
+        [mr_sla_ack] "M"(TW_MR_SLA_ACK), [mr_data_ack] "M"(TW_MR_DATA_ACK), [go] "M"(GO),
+        [go_ack] "M"(GO | _BV(TWEA)), [cur] "i"(&tw.cur), [p] "i"(&tw.p), [left] "i"(&tw.left),
+        [reading] "i"(&tw.reading));
 }
 
 /* A transaction's deadline: wakes the caller, whose wait loop then gives up. Enabled only while
