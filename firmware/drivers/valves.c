@@ -35,6 +35,20 @@ void valves_init(uint16_t pwm_freq_hz) {
   known = true;
 }
 
+/* The demand is read from its IEEE-754 bits: for non-negative floats the order of the bit
+ * patterns is the order of the values, and |d| < 1 in Q15 is the 24-bit mantissa shifted, so
+ * no soft-float compare, multiply or conversion runs (the results are those of the float
+ * expressions named in the comments, bit for bit). */
+#define F32_ABS_MASK 0x7FFFFFFFul
+#define F32_SIGN 0x80000000ul
+#define F32_EXP_ONE 127u /* biased exponent of 1.0 */
+
+static uint32_t f32_bits(float f) {
+  uint32_t u;
+  memcpy(&u, &f, sizeof u);
+  return u;
+}
+
 /* The shape in integers, worked out again only when the settings change it: a duty is then one
  * float -> Q15 conversion, a 16 x 32-bit multiply and a shift (the float form, with its
  * division, cost about 1,700 cycles a chamber on the AVR). */
@@ -42,6 +56,7 @@ void valves_init(uint16_t pwm_freq_hz) {
 typedef struct {
   valves_shape_t from;  /* the shape these were made from */
   bool valid;
+  uint32_t deadband_bits; /* of max(deadband, 0) */
   uint16_t deadband_q15;
   uint16_t duty_min;    /* HAL units */
   uint32_t slope_q16;   /* HAL duty units per Q15 step above the deadband, Q16 */
@@ -61,6 +76,7 @@ static const shape_int_t *integer_shape(const valves_shape_t *shape) {
   q->from = *shape;
   q->valid = true;
   float db = shape->deadband < 0.0f ? 0.0f : shape->deadband;
+  q->deadband_bits = f32_bits(db);
   q->deadband_q15 = db >= 1.0f ? Q15_ONE : (uint16_t)(db * (float)Q15_ONE + 0.5f);
   q->duty_min = to_duty_units(shape->duty_min);
   uint16_t duty_max = to_duty_units(shape->duty_max);
@@ -70,30 +86,45 @@ static const shape_int_t *integer_shape(const valves_shape_t *shape) {
   return q;
 }
 
-/* rise x 2^16 <= 10000 x 2^16 < 2^32: the product below cannot overflow. */
-static uint16_t duty_of(float magnitude, const shape_int_t *q) {
-  if (!(magnitude >= q->from.deadband)) return 0; /* also NaN */
-  if (magnitude >= 1.0f) magnitude = 1.0f;
-  uint16_t m = (uint16_t)(magnitude * (float)Q15_ONE);
+/* (uint16_t)(fminf(m, 1) * 32768) for a non-negative, finite m given by its bits. */
+static uint16_t q15_of(uint32_t abs_bits) {
+  const uint8_t exp = (uint8_t)(abs_bits >> 23);
+  if (exp >= F32_EXP_ONE) return Q15_ONE;
+  if (exp < F32_EXP_ONE - 15u) return 0; /* below 2^-15 */
+  const uint32_t mantissa = (abs_bits & 0x7FFFFFul) | 0x800000ul; /* m = mantissa 2^(exp-150) */
+  return (uint16_t)(mantissa >> (uint8_t)(135u - exp));
+}
+
+/* rise x 2^16 <= 10000 x 2^16 < 2^32: the product below cannot overflow. abs_bits: a
+ * non-negative, non-NaN magnitude. */
+static uint16_t duty_of(uint32_t abs_bits, const shape_int_t *q) {
+  if (abs_bits < q->deadband_bits) return 0; /* magnitude < deadband */
+  uint16_t m = q15_of(abs_bits);
   uint16_t above = m > q->deadband_q15 ? (uint16_t)(m - q->deadband_q15) : 0u;
   uint32_t duty = q->duty_min + (((uint32_t)above * q->slope_q16 + 0x8000u) >> 16);
   return duty >= HAL_PWM_DUTY_FULL ? HAL_PWM_DUTY_FULL : (uint16_t)duty;
 }
 
 uint16_t valves_duty(float magnitude, const valves_shape_t *shape) {
-  return duty_of(magnitude, integer_shape(shape));
+  const uint32_t u = f32_bits(magnitude);
+  const uint32_t abs_bits = u & F32_ABS_MASK;
+  if (abs_bits > 0x7F800000ul) return 0;              /* NaN */
+  if ((u & F32_SIGN) && abs_bits != 0u) return 0;      /* negative: below any deadband */
+  return duty_of(abs_bits, integer_shape(shape));
 }
 
 void valves_apply(const float demand[VALVES_CHAMBERS], const valves_shape_t *shape) {
   const shape_int_t *q = integer_shape(shape);
+  const uint32_t huge = f32_bits(1e30f);
   for (uint8_t c = 0; c < VALVES_CHAMBERS; ++c) {
-    float d = demand[c];
-    if (!(d == d) || d > 1e30f || d < -1e30f) { /* non-finite: vent this chamber */
+    const uint32_t u = f32_bits(demand[c]);
+    const uint32_t abs_bits = u & F32_ABS_MASK;
+    if (abs_bits > huge) { /* |d| > 1e30, infinite or NaN: vent this chamber */
       set_chamber(c, 0, HAL_PWM_DUTY_FULL);
-    } else if (d >= 0.0f) {
-      set_chamber(c, duty_of(d, q), 0);
+    } else if (!(u & F32_SIGN) || abs_bits == 0u) { /* d >= 0 (-0 too) */
+      set_chamber(c, duty_of(abs_bits, q), 0);
     } else {
-      set_chamber(c, 0, duty_of(-d, q));
+      set_chamber(c, 0, duty_of(abs_bits, q));
     }
   }
 }

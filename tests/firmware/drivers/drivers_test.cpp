@@ -1,5 +1,8 @@
 // The sensor and valve drivers against the bench device models, fault by fault.
 #include <cmath>
+#include <cstring>
+#include <random>
+#include <vector>
 
 #include "bench_fixture.hpp"
 
@@ -342,6 +345,34 @@ TEST_F(Drivers, ValveDutyMatchesTheLinearShapeWithinOneCount) {
     }
     EXPECT_EQ(valves_duty(sh.deadband * 0.99f, &sh), 0u);
   }
+}
+
+// valves_duty reads the float's bits; the same duty from the float expressions it replaces,
+// over random magnitudes of every exponent, signs, zeros, denormals, infinities and NaN.
+TEST_F(Drivers, ValveDutyFromTheBitsEqualsTheFloatForm) {
+  const valves_shape_t sh = {0.05f, 0.1f, 0.9f};
+  const uint16_t db_q15 = uint16_t(sh.deadband * 32768.0f + 0.5f);
+  const uint16_t dmin = uint16_t(sh.duty_min * 10000 + 0.5f), dmax = uint16_t(sh.duty_max * 10000 + 0.5f);
+  const uint32_t slope = (uint32_t(dmax - dmin) << 16) / uint32_t(32768 - db_q15);
+  auto want = [&](float m) -> uint16_t {
+    if (!(m >= sh.deadband)) return 0;
+    if (m >= 1.0f) m = 1.0f;
+    uint16_t q = uint16_t(m * 32768.0f);
+    uint16_t above = q > db_q15 ? uint16_t(q - db_q15) : 0;
+    uint32_t d = dmin + ((uint32_t(above) * slope + 0x8000u) >> 16);
+    return d >= HAL_PWM_DUTY_FULL ? HAL_PWM_DUTY_FULL : uint16_t(d);
+  };
+  std::mt19937 rng(5);
+  std::vector<float> ms = {0.0f, -0.0f, 1.0f, 0.05f, std::nextafter(0.05f, 0.0f), 1e-45f,
+                           INFINITY, -INFINITY, NAN, 0.99999994f, 2.0f};
+  for (int i = 0; i < 20000; ++i) {
+    uint32_t bits = rng();
+    float f;
+    memcpy(&f, &bits, 4);
+    ms.push_back(f);
+    ms.push_back(std::ldexp(float(rng() % 1000000) / 1e6f, -int(rng() % 8)));
+  }
+  for (float m : ms) EXPECT_EQ(valves_duty(m, &sh), want(m)) << m;
 }
 
 TEST_F(Drivers, NonFiniteDemandVentsThatChamber) {
