@@ -19,7 +19,7 @@ static volatile uint8_t tx_head, tx_tail; /* loop writes head, ISR reads tail */
 static volatile uint16_t rx_overruns;
 
 /* The RX vector runs once per received byte (a reference frame is about 80 a tick), so it is
- * written out: only the four registers and SREG it uses are saved (the compiler's version also
+ * written in assembly: only the four registers and SREG it uses are saved (the compiler's version also
  * saves r0, r1, RAMPZ and one more, about 15 cycles a byte). It is the C below:
  *   byte = UDR0; next = (rx_head + 1) & (RX_SIZE - 1);
  *   if (next == rx_tail) rx_overruns++; else { rx_buf[rx_head] = byte; rx_head = next; }
@@ -65,15 +65,46 @@ ISR(USART0_RX_vect, ISR_NAKED) {
         [buf] "i"(rx_buf), [ovf] "i"(&rx_overruns), [mask] "M"(RX_SIZE - 1u));
 }
 
-/* The UDRE vector reads its index once into a register: a volatile is reloaded at every use. */
-ISR(USART0_UDRE_vect) {
-  const uint8_t tail = tx_tail;
-  if (tail == tx_head) {
-    UCSR0B &= (uint8_t)~_BV(UDRIE0);
-    return;
-  }
-  UDR0 = tx_buf[tail];
-  tx_tail = (uint8_t)(tail + 1u); /* TX_SIZE 256: wraps by itself */
+/* The UDRE vector, once per byte sent, written out the same way:
+ *   tail = tx_tail; if (tail == tx_head) UCSR0B &= ~UDRIE0 (nothing left: stop);
+ *   else { UDR0 = tx_buf[tail]; tx_tail = tail + 1; }   (TX_SIZE 256: wraps by itself) */
+ISR(USART0_UDRE_vect, ISR_NAKED) {
+  __asm__ __volatile__(
+      "push r24\n\t"
+      "in r24, __SREG__\n\t"
+      "push r24\n\t"
+      "push r25\n\t"
+      "push r30\n\t"
+      "push r31\n\t"
+      "lds r30, %[tail]\n\t"
+      "lds r24, %[head]\n\t"
+      "cp r30, r24\n\t"
+      "breq 1f\n\t"
+      "mov r25, r30\n\t"
+      "inc r25\n\t"
+      "ldi r31, 0\n\t"
+      "subi r30, lo8(-(%[buf]))\n\t"
+      "sbci r31, hi8(-(%[buf]))\n\t"
+      "ld r24, Z\n\t"
+      "sts %[udr], r24\n\t"
+      "sts %[tail], r25\n\t"
+      "rjmp 2f\n\t"
+      "1:\n\t"
+      "lds r24, %[ucsrb]\n\t"
+      "andi r24, %[no_udrie]\n\t"
+      "sts %[ucsrb], r24\n\t"
+      "2:\n\t"
+      "pop r31\n\t"
+      "pop r30\n\t"
+      "pop r25\n\t"
+      "pop r24\n\t"
+      "out __SREG__, r24\n\t"
+      "pop r24\n\t"
+      "reti\n\t"
+      :
+      : [udr] "n"(_SFR_MEM_ADDR(UDR0)), [ucsrb] "n"(_SFR_MEM_ADDR(UCSR0B)),
+        [no_udrie] "n"(0xFF & ~_BV(UDRIE0)), [head] "i"(&tx_head), [tail] "i"(&tx_tail),
+        [buf] "i"(tx_buf));
 }
 
 /* |actual - wanted| for a divisor: F_CPU / (div * (ubrr + 1)). */
