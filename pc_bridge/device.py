@@ -299,6 +299,14 @@ class Device:
         with self._cmd_lock:
             if self._port_lost.is_set():
                 self.reconnect()
+            try:
+                return self._command_once(line, timeout or self.timeout)
+            except (LinkError, NoAnswer):
+                # The reader thread may notice a reset only when this command's write or wait
+                # hits the closed port: that is the same board reset, so reconnect once here.
+                if not self._port_lost.is_set():
+                    raise
+            self.reconnect()
             return self._command_once(line, timeout or self.timeout)
 
     def send_raw(self, data: bytes) -> None:

@@ -130,6 +130,15 @@ def test_reconnects_after_a_board_reset(pty_device):
         assert d.get("kv_y").value == KV_DEFAULT[1]
 
 
+def test_a_command_that_meets_the_reset_first_reconnects(pty_device):
+    with Device(pty_device.port, reconnect_s=5.0, timeout=1.0) as d:
+        d.set("kv_y", 0.125)
+        pty_device.restart()
+        time.sleep(0.2)
+        d._port_lost.clear()  # as if the reader thread had not seen the reset yet
+        assert d.get("kv_y").value == KV_DEFAULT[1]
+
+
 def test_realtime_stop_and_status(pty_device):
     with Device(pty_device.port) as d:
         d.command("$run")
