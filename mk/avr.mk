@@ -42,7 +42,8 @@ firmware-size: $(AVR_DIR)/exo.elf
 	 flash=$$(($$1 + $$2)); ram=$$(($$2 + $$3)); \
 	 echo "firmware: flash $$flash / $(AVR_FLASH_LIMIT) B, static RAM $$ram / $(AVR_RAM_LIMIT) B"; \
 	 if [ $$ram -gt $(AVR_RAM_LIMIT) ]; then echo "error: static RAM $$ram B exceeds $(AVR_RAM_LIMIT) B" >&2; exit 1; fi; \
-	 if [ $$flash -gt $(AVR_FLASH_LIMIT) ]; then echo "error: flash $$flash B exceeds $(AVR_FLASH_LIMIT) B" >&2; exit 1; fi
+	 if [ $$flash -gt $(AVR_FLASH_LIMIT) ]; then echo "error: flash $$flash B exceeds $(AVR_FLASH_LIMIT) B; the largest objects:" >&2; \
+	   avr-nm --size-sort -S -t d $< | grep -i " t " | tail -8 >&2; exit 1; fi
 
 PORT ?= /dev/ttyACM0
 flash: $(AVR_DIR)/exo.hex
