@@ -15,6 +15,14 @@ void hal_avr_clock_init(void);    /* Timer5: the microsecond clock */
  * reads TCNT5 and writes OCR5B, so elsewhere Timer5's 16-bit registers (which share one TEMP
  * register) are only accessed with interrupts off. */
 #define HAL_AVR_COUNTS_PER_US 2u
-void hal_avr_pwm_pins_off(void);  /* the six valve pins as outputs, low */
+void hal_avr_pwm_pins_off(void);
+
+/* Entry and exit of the vectors written in assembly (ISR_NAKED): SREG and the four registers
+ * they use (r24, r25 and Z), nothing else. RAMPZ is left alone: Z only serves LD/ST there, which
+ * ignore it on the ATmega2560. */
+#define HAL_AVR_ISR_SAVE \
+  "push r24\n\t" "in r24, __SREG__\n\t" "push r24\n\t" "push r25\n\t" "push r30\n\t" "push r31\n\t"
+#define HAL_AVR_ISR_RESTORE \
+  "pop r31\n\t" "pop r30\n\t" "pop r25\n\t" "pop r24\n\t" "out __SREG__, r24\n\t" "pop r24\n\t"  /* the six valve pins as outputs, low */
 
 #endif /* EXO_HAL_AVR_H */

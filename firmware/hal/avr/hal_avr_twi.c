@@ -141,12 +141,7 @@ ISR(__vector_twi_slow, __attribute__((used))) {
  * above stays the reference for what each state does. */
 ISR(TWI_vect, ISR_NAKED) {
   __asm__ __volatile__(
-      "push r24\n\t"
-      "in r24, __SREG__\n\t"
-      "push r24\n\t"
-      "push r25\n\t"
-      "push r30\n\t"
-      "push r31\n\t"
+      HAL_AVR_ISR_SAVE
       "lds r24, %[twsr]\n\t"
       "andi r24, 0xF8\n\t"
       "cpi r24, %[mr_data_ack]\n\t"
@@ -162,12 +157,7 @@ ISR(TWI_vect, ISR_NAKED) {
       "cpi r24, %[mr_sla_ack]\n\t"
       "breq 3f\n\t"
       "0:\n\t" /* not a byte-by-byte state: the C handler */
-      "pop r31\n\t"
-      "pop r30\n\t"
-      "pop r25\n\t"
-      "pop r24\n\t"
-      "out __SREG__, r24\n\t"
-      "pop r24\n\t"
+      HAL_AVR_ISR_RESTORE
       "jmp __vector_twi_slow\n\t"
       "1:\n\t" /* START: TWDR = cur->addr << 1 | reading */
       "lds r30, %[cur]\n\t"
@@ -213,12 +203,7 @@ ISR(TWI_vect, ISR_NAKED) {
       "ldi r24, %[go_ack]\n\t"
       "6:\n\t"
       "sts %[twcr], r24\n\t"
-      "pop r31\n\t"
-      "pop r30\n\t"
-      "pop r25\n\t"
-      "pop r24\n\t"
-      "out __SREG__, r24\n\t"
-      "pop r24\n\t"
+      HAL_AVR_ISR_RESTORE
       "reti\n\t"
       :
       : [twsr] "n"(_SFR_MEM_ADDR(TWSR)), [twdr] "n"(_SFR_MEM_ADDR(TWDR)),

@@ -22,16 +22,10 @@ static volatile uint16_t rx_overruns;
  * written in assembly: only the four registers and SREG it uses are saved (the compiler's version also
  * saves r0, r1, RAMPZ and one more, about 15 cycles a byte). It is the C below:
  *   byte = UDR0; next = (rx_head + 1) & (RX_SIZE - 1);
- *   if (next == rx_tail) rx_overruns++; else { rx_buf[rx_head] = byte; rx_head = next; }
- * RAMPZ is not saved: Z is only used with ST, which ignores it on the ATmega2560. */
+ *   if (next == rx_tail) rx_overruns++; else { rx_buf[rx_head] = byte; rx_head = next; } */
 ISR(USART0_RX_vect, ISR_NAKED) {
   __asm__ __volatile__(
-      "push r24\n\t"
-      "in r24, __SREG__\n\t"
-      "push r24\n\t"
-      "push r25\n\t"
-      "push r30\n\t"
-      "push r31\n\t"
+      HAL_AVR_ISR_SAVE
       "lds r25, %[udr]\n\t"
       "lds r30, %[head]\n\t"
       "mov r24, r30\n\t"
@@ -53,12 +47,7 @@ ISR(USART0_RX_vect, ISR_NAKED) {
       "sts %[ovf]+1, r25\n\t"
       "sts %[ovf], r24\n\t"
       "2:\n\t"
-      "pop r31\n\t"
-      "pop r30\n\t"
-      "pop r25\n\t"
-      "pop r24\n\t"
-      "out __SREG__, r24\n\t"
-      "pop r24\n\t"
+      HAL_AVR_ISR_RESTORE
       "reti\n\t"
       :
       : [udr] "n"(_SFR_MEM_ADDR(UDR0)), [head] "i"(&rx_head), [tail] "i"(&rx_tail),
@@ -70,12 +59,7 @@ ISR(USART0_RX_vect, ISR_NAKED) {
  *   else { UDR0 = tx_buf[tail]; tx_tail = tail + 1; }   (TX_SIZE 256: wraps by itself) */
 ISR(USART0_UDRE_vect, ISR_NAKED) {
   __asm__ __volatile__(
-      "push r24\n\t"
-      "in r24, __SREG__\n\t"
-      "push r24\n\t"
-      "push r25\n\t"
-      "push r30\n\t"
-      "push r31\n\t"
+      HAL_AVR_ISR_SAVE
       "lds r30, %[tail]\n\t"
       "lds r24, %[head]\n\t"
       "cp r30, r24\n\t"
@@ -94,12 +78,7 @@ ISR(USART0_UDRE_vect, ISR_NAKED) {
       "andi r24, %[no_udrie]\n\t"
       "sts %[ucsrb], r24\n\t"
       "2:\n\t"
-      "pop r31\n\t"
-      "pop r30\n\t"
-      "pop r25\n\t"
-      "pop r24\n\t"
-      "out __SREG__, r24\n\t"
-      "pop r24\n\t"
+      HAL_AVR_ISR_RESTORE
       "reti\n\t"
       :
       : [udr] "n"(_SFR_MEM_ADDR(UDR0)), [ucsrb] "n"(_SFR_MEM_ADDR(UCSR0B)),
