@@ -64,7 +64,7 @@ typedef struct {
 
 static shape_int_t shape_int;
 
-static uint16_t to_duty_units(float fraction) {
+static __attribute__((noinline)) uint16_t to_duty_units(float fraction) {
   if (!(fraction > 0.0f)) return 0;
   if (fraction >= 1.0f) return HAL_PWM_DUTY_FULL;
   return (uint16_t)(fraction * (float)HAL_PWM_DUTY_FULL + 0.5f);

@@ -92,25 +92,16 @@ static inline __attribute__((always_inline)) void finish(hal_i2c_status_t st) {
   list_done();
 }
 
-/* One bus state per interrupt; the last byte of a read is NACKed. The TWI vector below takes
- * the byte-by-byte states itself and passes every other state here (reached by a jump, as if
- * the vector pointed here; `used`: only that jump refers to it). This handler alone is the
- * whole state machine. */
+/* The states of a transaction that come once: the end of its write phase (a repeated START
+ * into the read phase, or the end), its last byte read (NACKed), and every error. Reached by a
+ * jump from the TWI vector below, which handles the once-per-byte states itself, as if the
+ * vector pointed here (`used`: only that jump refers to it). */
 ISR(__vector_twi_slow, __attribute__((used))) {
   const uint8_t st = TW_STATUS;
   switch (st) {
-    case TW_START:
-    case TW_REP_START:
-      TWDR = (uint8_t)((tw.cur->addr << 1) | (tw.reading ? TW_READ : TW_WRITE));
-      TWCR = GO;
-      break;
     case TW_MT_SLA_ACK:
-    case TW_MT_DATA_ACK:
-      if (tw.left) {
-        tw.left--;
-        TWDR = *tw.p++;
-        TWCR = GO;
-      } else if (tw.cur->rlen > 0) {
+    case TW_MT_DATA_ACK: /* nothing left to write: the vector sends the bytes */
+      if (tw.cur->rlen > 0) {
         tw.reading = true;
         tw.p = tw.cur->rbuf;
         tw.left = tw.cur->rlen;
@@ -118,12 +109,6 @@ ISR(__vector_twi_slow, __attribute__((used))) {
       } else {
         finish(HAL_I2C_OK);
       }
-      break;
-    case TW_MR_SLA_ACK: TWCR = tw.left > 1 ? GO | _BV(TWEA) : GO; break;
-    case TW_MR_DATA_ACK:
-      *tw.p++ = TWDR;
-      tw.left--;
-      TWCR = tw.left > 1 ? GO | _BV(TWEA) : GO;
       break;
     case TW_MR_DATA_NACK:
       *tw.p = TWDR;
@@ -136,9 +121,8 @@ ISR(__vector_twi_slow, __attribute__((used))) {
 /* The TWI vector, written out for the states that come once per byte (about 70 a tick): START
  * and repeated START (send SLA+R/W), a write ACKed with bytes left (send the next), SLA+R
  * ACKed, a byte read with more to come (store it, ACK or NACK the next). It saves SREG and four
- * registers; the C handler's prologue saves twelve. Every other state (the end of a write
- * phase, the last byte read, errors) restores them and jumps to __vector_twi_slow, so the C
- * above stays the reference for what each state does. */
+ * registers; a C handler's prologue saves twelve. Every other state (the end of a write
+ * phase, the last byte read, errors) restores them and jumps to __vector_twi_slow. */
 ISR(TWI_vect, ISR_NAKED) {
   __asm__ __volatile__(
       HAL_AVR_ISR_SAVE

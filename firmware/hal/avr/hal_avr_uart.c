@@ -87,7 +87,8 @@ ISR(USART0_UDRE_vect, ISR_NAKED) {
 }
 
 /* |actual - wanted| for a divisor: F_CPU / (div * (ubrr + 1)). */
-static uint32_t baud_error(uint32_t baud, uint32_t div, uint16_t *ubrr) {
+/* noinline: called twice, once per divisor; inlined it costs flash, not time (boot only). */
+static __attribute__((noinline)) uint32_t baud_error(uint32_t baud, uint32_t div, uint16_t *ubrr) {
   uint32_t u = (F_CPU + div * baud / 2u) / (div * baud);
   if (u == 0) u = 1;
   if (u > 4096u) u = 4096u;
