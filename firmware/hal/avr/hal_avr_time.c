@@ -34,7 +34,11 @@ uint32_t hal_micros(void) {
   /* An overflow that happened after cli() but before the read is still pending. */
   if ((TIFR5 & _BV(TOV5)) && count < 0x8000u) ovf++;
   SREG = sreg;
-  return ovf * 32768u + (count >> 1);
+  /* ovf * 32768 + count / 2 (mod 2^32), without the 15-step shift loop gcc makes of it: the
+   * low 16 bits of ovf and the count side by side, halved; ovf's bit 16 lands in bit 31. */
+  uint32_t us = (((uint32_t)(uint16_t)ovf << 16) | count) >> 1;
+  if (ovf & 0x10000ul) us |= 0x80000000ul;
+  return us;
 }
 
 void hal_tick_start(uint16_t rate_hz) {
