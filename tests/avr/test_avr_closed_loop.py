@@ -125,3 +125,31 @@ def test_the_loop_keeps_up_once_the_law_fits_its_budget(run):
         assert busy + int(s["idle"]) < 1.5 * PERIOD_CYCLES, s  # the next tick came in time
     assert not rows_in(run, STATE_FAULT), "FAULT while running\n" + run["log"]
     assert run["cycles"]["rate_hz"] >= LOOP_HZ * 0.99
+
+
+def run_with_fault(out, spec, firmware=None):
+    out.mkdir()
+    env = dict(os.environ, EXO_AVR_ELF=str(ELF), EXO_AVR_CYCLES_JSON=str(out / "avr_cycles.json"))
+    cmd = [str(HIL), "--traj", "paper", "--duration", "1", "--seed", "1", "--quiet",
+           "--out", str(out), "--fault", spec]
+    if firmware:
+        cmd += ["--firmware", str(firmware)]
+    proc = subprocess.run(cmd, cwd=REPO, env=env, capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stderr
+    return json.loads((out / "summary.json").read_text())["faults"][0]
+
+
+@pytest.mark.parametrize("kind", ["bus_low", "unplug", "nack"])
+def test_a_sensor_fault_gives_the_native_code_and_vents(run, tmp_path, kind):
+    # The interrupt-driven TWI's error paths on the image: SDA held low (every transaction's
+    # timeout, then the bus recovery), an IMU gone (address NACK), an IMU refusing data (data
+    # NACK). Injected just after $run (the same boot as the fixture's run), each ends in the
+    # FAULT code the native firmware gives for the same fault, with the valves vented.
+    t_run = float(rows_in(run, STATE_RUN)[0]["t_s"])
+    spec = f"{kind}@{t_run + 0.02:.3f}"
+    avr = run_with_fault(tmp_path / "avr", spec, AVR_EXO)
+    native = run_with_fault(tmp_path / "native", spec)
+    assert avr["fault_code"] == native["fault_code"] != 0, (avr, native)
+    assert 0 <= avr["firmware_fault_s"] - avr["t_s"] <= 1.0, avr
+    assert 0 <= avr["vented_s"] - avr["t_s"] <= 1.0, avr
+    assert not avr["inflate_after_fault"], avr

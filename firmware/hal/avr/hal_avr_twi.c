@@ -213,11 +213,18 @@ bool hal_i2c_submit(hal_i2c_txn_t *list, uint8_t count) {
     if (!valid(&list[i])) return false;
     list[i].status = HAL_I2C_PENDING;
   }
+  /* The STOP that ended the last list finishes within a bit time (interrupts stay on: a bus
+   * held low could make it the whole timeout). */
   cli();
   uint16_t t0 = TCNT5;
-  /* The STOP that ended the last list finishes within a bit time. */
-  while ((TWCR & _BV(TWSTO)) && (uint16_t)(TCNT5 - t0) < TIMEOUT_COUNTS) {
+  sei();
+  while (TWCR & _BV(TWSTO)) {
+    cli();
+    uint16_t waited = (uint16_t)(TCNT5 - t0);
+    sei();
+    if (waited >= TIMEOUT_COUNTS) break;
   }
+  cli();
   tw.list = tw.cur = list;
   tw.count = count;
   tw.last = list + (count - 1u);
