@@ -8,6 +8,8 @@ CTL_BENCH_DIR := $(BUILD)/bench
 CTL_BENCH_ELF := $(CTL_BENCH_DIR)/control_bench.elf
 CTL_BENCH_GEN := $(CTL_BENCH_DIR)/gen
 CTL_SOURCES   := $(wildcard firmware/control/*.c)
+# the settings' defaults (params/exo_digit.toml) for the bench's default configuration
+CTL_BENCH_SOURCES := $(CTL_SOURCES) firmware/core/settings.c
 CTL_HEADERS   := $(wildcard firmware/control/*.h) firmware/core/settings.h
 CTL_AVR_FLAGS := -mmcu=atmega2560 -DF_CPU=16000000UL -Os -std=gnu11 -Wall -Wextra -Werror \
                  -ffunction-sections -fdata-sections -Wl,--gc-sections
@@ -19,10 +21,10 @@ $(CTL_BENCH_GEN)/control_bench_inputs.h: host
 	@mkdir -p $(CTL_BENCH_GEN)
 	$(BUILD)/host/control_maps --bench-header $@
 
-$(CTL_BENCH_ELF): $(CTL_SOURCES) $(CTL_HEADERS) bench/control/control_bench_avr.c bench/control/avr_bench_io.h \
+$(CTL_BENCH_ELF): $(CTL_BENCH_SOURCES) $(CTL_HEADERS) bench/control/control_bench_avr.c bench/control/avr_bench_io.h \
                   $(CTL_BENCH_GEN)/exo_params.h $(CTL_BENCH_GEN)/control_bench_inputs.h
 	avr-gcc $(CTL_AVR_FLAGS) -Ifirmware -I$(CTL_BENCH_GEN) -o $@ \
-	  $(CTL_SOURCES) bench/control/control_bench_avr.c -lm
+	  $(CTL_BENCH_SOURCES) bench/control/control_bench_avr.c -lm
 	avr-size $@
 
 $(CTL_BENCH_DIR)/control_cycles.json: $(CTL_BENCH_ELF) tools/control/bench_report.py

@@ -1,10 +1,14 @@
 /*
- * AVR cycle benchmark of one control step (law + pressure loop), run in simavr:
+ * AVR cycle benchmark of one control step (law + pressure loop + input checks), run in simavr:
  *   simavr -m atmega2560 -f 16000000 control_bench.elf   (USART0 on stderr)
- * It also checks its pressures against the double twin's (bench_p_expected_pa).
+ * It also checks its pressures against the double twin's (bench_p_expected_pa, kv 0.5, and
+ * bench_p_expected_kv1_pa, kv 1, both without the integral action).
  * Timer1 runs at clk/1; its overflows are counted in an ISR, so a step of any length is
- * timed exactly (the empty-call overhead is measured and subtracted). One line per
- * configuration:  "cyc <law> <index> <cycles> <flags> <|p - p_twin| in mPa>", then "done";
+ * timed exactly (the empty-call overhead is measured and subtracted). Configurations, for
+ * each law: 0 = kv 0.5, 1 = kv 1, both integral gain 0 and checked against the twin;
+ * 2 = the settings' defaults (settings_defaults(): kv 1, integral gain 0.01) with the law
+ * forced, not checked (the integral shifts the target). One line per step:
+ *   "cyc <law> <config> <index> <cycles> <flags> <|p - p_twin| in mPa, or -1>", then "done";
  * cli + sleep ends the run.
  * Inputs: build/bench/control_bench_inputs.h (configurations along the paper trajectory,
  * written by host/control_maps --bench-header).
@@ -20,13 +24,20 @@
 #include "avr_bench_io.h"
 #include "control_bench_inputs.h"
 
-static settings_t bench_settings(uint8_t law) {
-  settings_t s = {0};
+#define CONFIGS 3
+
+static settings_t bench_settings(uint8_t law, uint8_t config) {
+  settings_t s;
+  settings_defaults(&s);
   s.law = law;
   s.feedforward = 1;
-  s.kv[0] = s.kv[1] = s.kv[2] = 0.5f;
-  s.pressure_gain_per_pa = 5e-5f;
-  s.p_max_pa = 100000.0f;
+  if (config < 2) {
+    const float kv = config == 0 ? 0.5f : 1.0f;
+    s.kv[0] = s.kv[1] = s.kv[2] = kv;
+    s.integral_gain = 0.0f;
+    s.pressure_gain_per_pa = 5e-5f;
+    s.p_max_pa = 100000.0f;
+  }
   return s;
 }
 
@@ -34,35 +45,40 @@ static volatile float sink; /* keeps the results alive */
 
 int main(void) {
   const uint32_t overhead = bench_io_start();
-  for (uint8_t law = 0; law < 2; ++law) {
-    settings_t s = bench_settings(law);
-    controller_t c;
-    controller_init(&c);
-    for (uint8_t i = 0; i + 1 < BENCH_N; ++i) {
-      ctrl_measurement_t m;
-      reference_knot_t now = {0}, next = {0};
-      for (uint8_t j = 0; j < 3; ++j) {
-        m.q[j] = bench_q[i][j];
-        m.qd[j] = 0.0f;
-        m.p_pa[j] = 20000.0f;
-        now.q_d[j] = bench_qd[i][j];
-        next.q_d[j] = bench_qd[i + 1][j];
-        next.tau_ff[j] = 1e-4f;
+  for (uint8_t law = 0; law < 2; ++law)
+    for (uint8_t config = 0; config < CONFIGS; ++config) {
+      settings_t s = bench_settings(law, config);
+      controller_t c;
+      controller_init(&c);
+      for (uint8_t i = 0; i + 1 < BENCH_N; ++i) {
+        ctrl_measurement_t m;
+        reference_knot_t now = {0}, next = {0};
+        for (uint8_t j = 0; j < 3; ++j) {
+          m.q[j] = bench_q[i][j];
+          m.qd[j] = 0.0f;
+          m.p_pa[j] = 20000.0f;
+          now.q_d[j] = bench_qd[i][j];
+          next.q_d[j] = bench_qd[i + 1][j];
+          next.tau_ff[j] = 1e-4f;
+        }
+        ctrl_output_t out;
+        const uint32_t start = cycles_now();
+        controller_step(&c, &s, &m, &now, &next, &out);
+        const uint32_t cycles = cycles_now() - start - overhead;
+        sink = out.p_cmd_pa[0] + out.valve_demand[2];
+        long dev_mpa = -1; /* against the double twin */
+        if (config < 2) {
+          const float *expected = config == 0 ? bench_p_expected_pa[law][i] : bench_p_expected_kv1_pa[law][i];
+          float dev = 0.0f;
+          for (uint8_t j = 0; j < 3; ++j) {
+            const float d = fabsf(out.p_cmd_pa[j] - expected[j]);
+            if (!(d <= dev)) dev = d; /* NaN propagates as a huge deviation */
+          }
+          dev_mpa = dev < 1e6f ? (long)(dev * 1000.0f) : 999999999L;
+        }
+        printf("cyc %u %u %u %lu %u %ld\n", law, config, i, (unsigned long)cycles, out.flags, dev_mpa);
       }
-      ctrl_output_t out;
-      const uint32_t start = cycles_now();
-      controller_step(&c, &s, &m, &now, &next, &out);
-      const uint32_t cycles = cycles_now() - start - overhead;
-      sink = out.p_cmd_pa[0] + out.valve_demand[2];
-      float dev = 0.0f; /* against the double twin, Pa */
-      for (uint8_t j = 0; j < 3; ++j) {
-        const float d = fabsf(out.p_cmd_pa[j] - bench_p_expected_pa[law][i][j]);
-        if (!(d <= dev)) dev = d; /* NaN propagates as a huge deviation */
-      }
-      printf("cyc %u %u %lu %u %ld\n", law, i, (unsigned long)cycles, out.flags,
-             dev < 1e6f ? (long)(dev * 1000.0f) : 999999999L);
     }
-  }
   printf("done\n");
   while (!(UCSR0A & _BV(TXC0)) && !(UCSR0A & _BV(UDRE0))) {
   }

@@ -13,6 +13,7 @@
 
 #include "control/controller.h"
 #include "control/ctl_math.h"
+#include "control/kinematics.h"
 #include "control/law.h"
 #include "control/model.h"
 #include "control/model_tables.h"
@@ -34,7 +35,7 @@ static uint32_t overhead;
 int main(void) {
   overhead = bench_io_start();
 
-  float a = fa, b = fb, r, s, c, y[3], yn[3], yx[3];
+  float a = fa, b = fb, r, s, c, y[3];
   const float *q = bench_q[1];
   TIME("fmul", r = a * b);
   sink = r;
@@ -46,30 +47,75 @@ int main(void) {
   sink = r;
   ctl_angle_t an;
   TIME("ctl_angle", an = ctl_angle(a));
+  TIME("ctl_fixed", an = ctl_fixed(a, 30));
+  TIME("ctl_float", r = ctl_float(an, 30));
+  sink = r;
   TIME("ctl_sincos_angle", ctl_sincos_angle(an, &s, &c));
   sink = s + c;
+  int16_t s15, c15;
+  TIME("ctl_sincos_q15", ctl_sincos_q15(an, &s15, &c15));
+  int32_t ls, lc;
+  TIME("ctl_link_sincos", ctl_link_sincos(1, an, &ls, &lc));
+  sink = (float)(s15 + c15) + (float)(ls + lc);
   TIME("ctl_atan2", r = ctl_atan2(a, b));
   sink = r;
-  ctl_kin_t k;
-  TIME("ctl_kin_from_q", ctl_kin_from_q(q, &k));
-  TIME("ctl_fk (from a kin)", ctl_fk(&k, y));
-  TIME("ctl_fk_q", ctl_fk_q(q, y));
-  sink = y[0];
-  ctl_joint_terms_t j[3];
-  TIME("ctl_all_joint_terms", ctl_all_joint_terms(k.a, j));
-  sink = j[1].tau;
-  ctl_model_terms_t m;
-  TIME("ctl_model_terms", ctl_model_terms(&k, &m));
-  TIME("ctl_coupling_apply", ctl_coupling_apply(&k, m.jr, q, y));
+  ctl_angle_t qa[3], qn[3], qx[3];
+  for (uint8_t i = 0; i < 3; ++i) {
+    qa[i] = ctl_angle(q[i]);
+    qn[i] = ctl_angle(bench_qd[1][i]);
+    qx[i] = ctl_angle(bench_qd[2][i]);
+  }
+  ctl_pose_fx_t yp, yn;
+  TIME("ctl_fk_fx", ctl_fk_fx(qa, &yp));
+  sink = (float)yp.x;
+  ctl_config_fx_t k;
+  TIME("ctl_config_fx (3 Q15 sin/cos)", ctl_config_fx(qa, &k));
+  ctl_joint_fx_t j[3];
+  TIME("ctl_all_joint_terms_fx", ctl_all_joint_terms_fx(qa, j));
+  sink = (float)j[1].tau;
+  int16_t jr[6];
+  int32_t tau[3];
+  TIME("ctl_model_fx (tables + (J_R*)^T)", ctl_model_fx(&k, jr, tau));
+  TIME("ctl_pressures_fx (model + M x + B_R^-1)", ctl_pressures_fx(&k, qa, 0, y));
   sink = y[0];
 
-  ctl_fk_q(bench_qd[1], yn);
-  ctl_fk_q(bench_qd[2], yx);
-  const float kv[3] = {0.5f, 0.5f, 0.5f}, ff[3] = {1e-4f, 1e-4f, 1e-4f};
-  const ctl_law_in_t in = {q, yn, yx, kv, ff};
+  ctl_fk_fx(qn, &yn);
+  const int32_t ff[3] = {1L << 16, 1L << 16, 1L << 16};
+  ctl_law_in_t in;
+  for (uint8_t i = 0; i < 3; ++i) {
+    in.q[i] = qa[i];
+    in.knot[i] = qx[i];
+    in.keep[i] = ctl_keep_q16(0.5f);
+  }
+  in.y_now = &yn;
+  in.dead_beat = 0;
+  in.tau_ff = ff;
   ctl_law_out_t out;
-  TIME("ctl_law_paper", ctl_law_paper(&in, &out));
-  TIME("ctl_law_exact", ctl_law_exact(&in, &out));
+  TIME("ctl_law_paper (kv 0.5)", ctl_law_paper(&in, &out));
+  TIME("ctl_law_exact (kv 0.5)", ctl_law_exact(&in, &out));
+  printf("ph exact_fallback %u\n", out.ik_fallback);
+  TIME("ctl_ik_analytic", ctl_ik_analytic(&out.y_next, qn));
+  {
+    ctl_fk_terms_t t;
+    ctl_pose_fx_t w = out.y_next;
+    ctl_angle_t xs[3];
+    TIME("ctl_fk_terms", ctl_fk_terms(qx, &t));
+    TIME("ctl_ik_newton (converged start)", ctl_ik_newton(qx, &t, &w, xs));
+    w.x += 1L << 20;
+    TIME("ctl_ik_newton (0.24 mm off)", ctl_ik_newton(qx, &t, &w, xs));
+    w.x += 1L << 23;
+    TIME("ctl_ik_newton (2 mm off)", ctl_ik_newton(qx, &t, &w, xs));
+    ctl_pose_fx_t yq;
+    ctl_fk_pose(&t, &yq);
+    TIME("ctl_paper_target", ctl_paper_target(qx, &t, &yq, &w, xs));
+    TIME("ctl_mul_s32_u16", an = ctl_mul_s32_u16(an, 12345));
+    TIME("ctl_mul_s16_s16", an = ctl_mul_s16_s16((int16_t)an, 12345));
+    sink = (float)an;
+  }
+  for (uint8_t i = 0; i < 3; ++i) in.keep[i] = 0;
+  in.dead_beat = 1;
+  TIME("ctl_law_paper (kv 1)", ctl_law_paper(&in, &out));
+  TIME("ctl_law_exact (kv 1)", ctl_law_exact(&in, &out));
   settings_t st = {0};
   st.pressure_gain_per_pa = 5e-5f;
   st.p_max_pa = 100000.0f;

@@ -2,6 +2,8 @@
  * The controller of controller.h: the IOFL law selected by settings (paper / exact), the
  * RNEA feed-forward, then the inner pressure loop. Every input is checked before use and
  * every output after: a non-finite value anywhere vents all chambers (CTRL_FLAG_NONFINITE).
+ * The floats are converted once on the way in (angles, torques, gains) and once on the way
+ * out (pressures); the law in between is integer arithmetic (docs/control.md).
  */
 #include "control/controller.h"
 
@@ -14,30 +16,31 @@
 #include "control/pressure_loop.h"
 
 void controller_init(controller_t *c) {
-  for (int i = 0; i < 3; ++i) {
-    c->y_d_prev[i] = 0.0f;
-    c->q_d_prev[i] = 0.0f;
-  }
-  c->have_prev = 0;
+  memset(c, 0, sizeof *c);
   ctl_integral_reset(&c->integral);
-}
-
-/* FK of a desired configuration, reusing the previous tick's FK of `next` when it is the
- * same knot (the usual case: the stream advances by one knot per tick). */
-static void desired_pose(controller_t *c, const float q_d[3], float y[3]) {
-  /* bitwise: the same knot is the same bits (finite, checked), without soft-float compares */
-  if (c->have_prev && memcmp(q_d, c->q_d_prev, sizeof c->q_d_prev) == 0) {
-    for (int i = 0; i < 3; ++i) y[i] = c->y_d_prev[i];
-    return;
-  }
-  ctl_fk_q(q_d, y);
 }
 
 static bool inputs_finite(const settings_t *s, const ctrl_measurement_t *m, const reference_knot_t *now,
                           const reference_knot_t *next) {
   return ctl_all_finite(m->q, 3) && ctl_all_finite(m->p_pa, 3) && ctl_all_finite(now->q_d, 3) &&
-         ctl_all_finite(next->q_d, 3) && ctl_all_finite(next->tau_ff, 3) && ctl_all_finite(s->kv, 3) && ctl_all_finite(&s->integral_gain, 1) &&
-         ctl_all_finite(&s->pressure_gain_per_pa, 1) && ctl_all_finite(&s->p_max_pa, 1);
+         ctl_all_finite(next->q_d, 3) && ctl_all_finite(next->tau_ff, 3) && ctl_all_finite(s->kv, 3) &&
+         ctl_all_finite(&s->integral_gain, 1) && ctl_all_finite(&s->pressure_gain_per_pa, 1) &&
+         ctl_all_finite(&s->p_max_pa, 1);
+}
+
+static void angles(const float q[3], ctl_angle_t a[3]) {
+  for (uint8_t i = 0; i < 3; ++i) a[i] = ctl_angle(q[i]);
+}
+
+static int32_t torque_q30(float tau) {
+  const int32_t t = ctl_fixed(tau, 30);
+  return t > CTL_TAU_FF_MAX_Q30 ? CTL_TAU_FF_MAX_Q30 : (t < -CTL_TAU_FF_MAX_Q30 ? -CTL_TAU_FF_MAX_Q30 : t);
+}
+
+/* The knot of this tick: the previous tick's `next` when it is the same (the usual case: the
+ * stream advances by one knot per tick), compared bitwise (finite, checked). */
+static uint8_t knot_is_prev(const controller_t *c, const float q_d[3]) {
+  return c->have_prev && memcmp(q_d, c->q_d_prev, sizeof c->q_d_prev) == 0;
 }
 
 void controller_step(controller_t *c, const settings_t *s, const ctrl_measurement_t *m,
@@ -49,22 +52,48 @@ void controller_step(controller_t *c, const settings_t *s, const ctrl_measuremen
     c->have_prev = 0;
     return;
   }
-  float y_now[3], y_next[3], q_next[3];
-  ctl_integral_step(&c->integral, s->integral_gain, m->q, now->q_d, next->q_d, q_next);
-  desired_pose(c, now->q_d, y_now);
-  desired_pose(c, q_next, y_next);
-  for (int i = 0; i < 3; ++i) {
-    c->q_d_prev[i] = q_next[i];
-    c->y_d_prev[i] = y_next[i];
+  ctl_law_in_t in;
+  ctl_angle_t a_now[3], a_next[3];
+  ctl_pose_fx_t y_now;
+  int32_t tau_ff[3];
+  angles(m->q, in.q);
+  angles(next->q_d, a_next);
+  const uint8_t same = knot_is_prev(c, now->q_d);
+  if (same)
+    memcpy(a_now, c->a_d_prev, sizeof a_now);
+  else
+    angles(now->q_d, a_now);
+  ctl_integral_step(&c->integral, ctl_integral_gain_q16(s->integral_gain), in.q, a_now, a_next, in.knot);
+  in.dead_beat = 1;
+  for (uint8_t i = 0; i < 3; ++i) {
+    in.keep[i] = ctl_keep_q16(s->kv[i]);
+    if (in.keep[i]) in.dead_beat = 0;
+    tau_ff[i] = torque_q30(next->tau_ff[i]);
   }
-  c->have_prev = 1;
+  in.tau_ff = s->feedforward ? tau_ff : 0;
+  /* y_d_k = h(q_d at k): only the paper law and kv < 1 read it */
+  in.y_now = &y_now;
+  if (s->law == LAW_PAPER || !in.dead_beat) {
+    if (same && c->y_valid)
+      y_now = c->y_d_prev;
+    else
+      ctl_fk_fx(a_now, &y_now);
+  }
 
-  const ctl_law_in_t in = {m->q, y_now, y_next, s->kv, s->feedforward ? next->tau_ff : 0};
   ctl_law_out_t law;
   if (s->law == LAW_PAPER)
     ctl_law_paper(&in, &law);
   else
     ctl_law_exact(&in, &law);
+
+  /* next tick's `now`: its angles, and its pose when the law computed it for the same knot
+   * (no integral shift) */
+  memcpy(c->q_d_prev, next->q_d, sizeof c->q_d_prev);
+  memcpy(c->a_d_prev, a_next, sizeof a_next);
+  c->y_valid = law.y_next_valid && memcmp(in.knot, a_next, sizeof a_next) == 0;
+  if (c->y_valid) c->y_d_prev = law.y_next;
+  c->have_prev = 1;
+
   if (!ctl_all_finite(law.p, 3)) {
     ctl_vent(out);
     out->flags = CTRL_FLAG_NONFINITE;

@@ -3,7 +3,8 @@
  * pressure commands and signed valve demands out, once per control tick.
  *
  * Implemented in firmware/control/ (the IOFL law of the exo-digit paper, Eq. 12-21, plus the
- * inner pressure loop of its Section 4). Portable C, float32, no AVR header.
+ * inner pressure loop of its Section 4). Portable C, no AVR header: floats in and out, the
+ * step itself in fixed point (docs/control.md).
  */
 #ifndef EXO_CONTROLLER_H
 #define EXO_CONTROLLER_H
@@ -11,6 +12,7 @@
 #include <stdint.h>
 
 #include "control/integral.h"
+#include "control/kinematics.h"
 #include "core/settings.h"
 
 #ifdef __cplusplus
@@ -42,12 +44,15 @@ typedef struct {
   uint8_t flags;         /* CTRL_FLAG_* */
 } ctrl_output_t;
 
-/* Per-run state of the law: the desired pose of the last `next` knot, reused as `now`. */
+/* Per-run state of the law: the last `next` knot, reused as `now` (its angles, and its pose
+ * once computed), and the integral action. */
 typedef struct {
-  float y_d_prev[3]; /* h(q_d) of the previous tick's next knot */
-  float q_d_prev[3]; /* that knot's q_d, to recognise it */
+  float q_d_prev[3];         /* that knot's q_d, to recognise it (bitwise) */
+  ctl_angle_t a_d_prev[3];   /* its table angles */
+  ctl_pose_fx_t y_d_prev;    /* h(q_d_prev), when y_valid */
   uint8_t have_prev;
-  ctl_integral_t integral; /* joint-error integral (control/integral.h) */
+  uint8_t y_valid;
+  ctl_integral_t integral;   /* joint-error integral (control/integral.h) */
 } controller_t;
 
 void controller_init(controller_t *c);

@@ -4,38 +4,61 @@
 #include <string.h>
 
 #include "control/ctl_rom.h"
+#include "exo_params.h"
 
 /* 257 samples of sin over [0, pi/2] and of atan over [0, 1], folded by the compiler: linear
  * interpolation between them is within h^2/8 |f''| = 4.7e-6 (sin) and 1.2e-6 rad (atan).
- * Both as Q30 samples with their Q22 steps. */
+ * Each sample with its step to the next in 1/256 of its unit (Q30 samples, Q22 steps). The
+ * forward kinematics' tables hold L sin in units of 2^-32 m (steps 2^-24 m) for the three
+ * link lengths L, so a position term costs no product. */
 #define CTL_TAB_N 256
 #define SIN_RAD(k) __builtin_sin((k) * (1.5707963267948966 / CTL_TAB_N))
-#define SIN_AT(k) {(int32_t)(SIN_RAD(k) * 1073741824.0 + 0.5), \
-                   (int16_t)((SIN_RAD((k) + 1) - SIN_RAD(k)) * 4194304.0 + 0.5)}
+#define SCALED_AT(F, k, scale) {(int32_t)((scale) * F(k) + 0.5), \
+                                (int16_t)((scale) / 256.0 * (F((k) + 1) - F(k)) + 0.5)}
+/* sin in Q31 (1 saturates at 2^31 - 1), its steps (positive on [0, pi/2]) unsigned Q23: the top
+ * half of a sample is the Q15 sine, no shift */
+#define SIN_Q31(k) ((k) == CTL_TAB_N ? 2147483647.0 : 2147483648.0 * SIN_RAD(k))
+#define SIN_AT(k) {(uint32_t)(SIN_Q31(k) + 0.5), (uint16_t)(SIN_Q31((k) + 1) / 256.0 - SIN_Q31(k) / 256.0 + 0.5)}
 #define ATAN_RAD(k) __builtin_atan((k) * (1.0 / CTL_TAB_N))
-#define ATAN_AT(k) {(int32_t)(ATAN_RAD(k) * 1073741824.0 + 0.5), \
-                    (int16_t)((ATAN_RAD((k) + 1) - ATAN_RAD(k)) * 4194304.0 + 0.5)}
+#define ATAN_AT(k) SCALED_AT(ATAN_RAD, k, 1073741824.0)
+#define POS_SCALE 4294967296.0 /* 2^CTL_POS_SHIFT */
+#define LINK0_AT(k) SCALED_AT(SIN_RAD, k, 2.0 * EXO_FINGER_LINK_HALF_LENGTH_M_0 * POS_SCALE)
+#define LINK1_AT(k) SCALED_AT(SIN_RAD, k, 2.0 * EXO_FINGER_LINK_HALF_LENGTH_M_1 * POS_SCALE)
+#define LINK2_AT(k) SCALED_AT(SIN_RAD, k, EXO_FINGER_LINK_HALF_LENGTH_M_2 * POS_SCALE)
+_Static_assert((long)(2.0 * EXO_FINGER_LINK_HALF_LENGTH_M_0 * 1024.0) < 128 &&
+                   (long)(2.0 * EXO_FINGER_LINK_HALF_LENGTH_M_1 * 1024.0) < 128,
+               "a finger link of 0.125 m or more: its scaled sine steps no longer fit 16 bits");
 typedef struct {
-  int32_t v; /* sin(k pi/512) or atan(k / 256), Q30 */
-  int16_t d; /* to the next sample, Q22 (below 2^15: pi/512 and 1/256 steps) */
+  int32_t v; /* sample, in the table's unit */
+  int16_t d; /* to the next sample, in 1/256 of that unit */
 } tab_row_t;
+typedef struct {
+  uint32_t v; /* sin, Q31 */
+  uint16_t d; /* to the next sample, Q23 */
+} sin_row_t;
 #define TAB4(F, k) F(k), F(k + 1), F(k + 2), F(k + 3)
 #define TAB16(F, k) TAB4(F, k), TAB4(F, k + 4), TAB4(F, k + 8), TAB4(F, k + 12)
 #define TAB64(F, k) TAB16(F, k), TAB16(F, k + 16), TAB16(F, k + 32), TAB16(F, k + 48)
 #define TAB257(F) TAB64(F, 0), TAB64(F, 64), TAB64(F, 128), TAB64(F, 192), F(256)
 
 #if CTL_TABLES_FOLDED
-static const CTL_ROM tab_row_t sin_tab[CTL_TAB_N + 1] = {TAB257(SIN_AT)};
+static const CTL_ROM sin_row_t sin_tab[CTL_TAB_N + 1] = {TAB257(SIN_AT)};
 static const CTL_ROM tab_row_t atan_tab[CTL_TAB_N + 1] = {TAB257(ATAN_AT)};
+static const CTL_ROM tab_row_t link_tab[3][CTL_TAB_N + 1] = {{TAB257(LINK0_AT)}, {TAB257(LINK1_AT)},
+                                                             {TAB257(LINK2_AT)}};
 #define ENSURE_TABLES() ((void)0)
 #else
-static tab_row_t sin_tab[CTL_TAB_N + 1];
+static sin_row_t sin_tab[CTL_TAB_N + 1];
 static tab_row_t atan_tab[CTL_TAB_N + 1];
+static tab_row_t link_tab[3][CTL_TAB_N + 1];
 static uint8_t tables_ready;
 static void fill_tables(void) {
   for (int k = 0; k <= CTL_TAB_N; ++k) {
-    sin_tab[k] = (tab_row_t)SIN_AT(k);
+    sin_tab[k] = (sin_row_t)SIN_AT(k);
     atan_tab[k] = (tab_row_t)ATAN_AT(k);
+    link_tab[0][k] = (tab_row_t)LINK0_AT(k);
+    link_tab[1][k] = (tab_row_t)LINK1_AT(k);
+    link_tab[2][k] = (tab_row_t)LINK2_AT(k);
   }
   tables_ready = 1;
 }
@@ -63,13 +86,6 @@ static float bits_float(uint32_t b) {
   return f;
 }
 
-/* v / 2^shift as a float, exactly: the power of two comes off the exponent field (v = 0
- * stays 0; |v| >= 1 and shift <= 30 cannot underflow) */
-static float scaled_to_float(int32_t v, uint8_t shift) {
-  const float f = (float)v;
-  return v == 0 ? f : bits_float(float_bits(f) - ((uint32_t)shift << 23));
-}
-
 /* sample k of a table plus frac / 2^16 of its step, Q30: (Q22 step * Q16 frac) / 2^8 */
 static int32_t tab_between(const CTL_ROM tab_row_t *row, uint16_t frac) {
   return row->v + (ctl_mul_s16_u16(row->d, frac) >> 8);
@@ -85,23 +101,68 @@ ctl_angle_t ctl_angle(float x) {
 
 /* A Q30 integer as a float without a multiply: (float)v has an exact power-of-two scale
  * to remove, so the exponent field drops by 30 (v = 0 stays 0; |v| >= 1 cannot underflow). */
-float ctl_q30_to_float(int32_t v) { return scaled_to_float(v, 30); }
+float ctl_q30_to_float(int32_t v) { return ctl_float(v, 30); }
+
+/* The angle a as a table index: the quadrant, the sample within it and the fraction. */
+typedef struct {
+  uint8_t quadrant, k;
+  uint16_t frac;
+} tab_index_t;
+
+static tab_index_t tab_index(ctl_angle_t a) {
+  const int16_t n = (int16_t)(a >> 16); /* table steps, floor: arithmetic shift */
+  tab_index_t i = {(uint8_t)((uint8_t)(n >> 8) & 3), (uint8_t)n, (uint16_t)a};
+  return i;
+}
+
+/* sin and cos within the quadrant from table tab (the cosine is sin(pi/2 - angle), the same
+ * interpolation read backwards) */
+static void link_quarter(const CTL_ROM tab_row_t *tab, tab_index_t i, int32_t *sb, int32_t *cb) {
+  *sb = tab_between(&tab[i.k], i.frac);
+  *cb = tab[CTL_TAB_N - i.k].v - (ctl_mul_s16_u16(tab[CTL_TAB_N - 1 - i.k].d, i.frac) >> 8);
+}
+
+static void sin_quarter(tab_index_t i, uint32_t *sb, uint32_t *cb) {
+  *sb = sin_tab[i.k].v + (ctl_mul_u16_u16(sin_tab[i.k].d, i.frac) >> 8);
+  *cb = sin_tab[CTL_TAB_N - i.k].v - (ctl_mul_u16_u16(sin_tab[CTL_TAB_N - 1 - i.k].d, i.frac) >> 8);
+}
+
+/* (s, c) of the quadrant q from the first quadrant's (sb, cb) */
+#define QUADRANT(q, sb, cb, s, c)          \
+  switch (q) {                             \
+    case 0: *s = sb; *c = cb; break;       \
+    case 1: *s = cb; *c = -(sb); break;    \
+    case 2: *s = -(sb); *c = -(cb); break; \
+    default: *s = -(cb); *c = sb; break;   \
+  }
 
 void ctl_sincos_angle(ctl_angle_t a, float *s, float *c) {
   ENSURE_TABLES();
-  const int16_t n = (int16_t)(a >> 16); /* table steps, floor: arithmetic shift */
-  const uint16_t frac = (uint16_t)(a & 0xffff);
-  const uint16_t k = (uint16_t)n & (CTL_TAB_N - 1);
-  const int32_t base = tab_between(&sin_tab[k], frac); /* sin of the angle within its quadrant */
-  /* its cosine: sin(pi/2 - angle), the same interpolation read backwards */
-  const int32_t comp = sin_tab[CTL_TAB_N - k].v - (ctl_mul_s16_u16(sin_tab[CTL_TAB_N - 1 - k].d, frac) >> 8);
-  const float sb = ctl_q30_to_float(base), cb = ctl_q30_to_float(comp);
-  switch ((n >> 8) & 3) {
-    case 0: *s = sb; *c = cb; break;
-    case 1: *s = cb; *c = -sb; break;
-    case 2: *s = -sb; *c = -cb; break;
-    default: *s = -cb; *c = sb; break;
-  }
+  const tab_index_t i = tab_index(a);
+  uint32_t b, p;
+  sin_quarter(i, &b, &p);
+  const float sb = ctl_float((int32_t)(b >> 1), 30), cb = ctl_float((int32_t)(p >> 1), 30);
+  QUADRANT(i.quadrant, sb, cb, s, c);
+}
+
+/* the top half, rounded; 1 saturates at 32767 */
+static int16_t q31_to_q15(uint32_t v) { return v >= 0x7fff8000UL ? 32767 : (int16_t)((v + 0x8000u) >> 16); }
+
+void ctl_sincos_q15(ctl_angle_t a, int16_t *s, int16_t *c) {
+  ENSURE_TABLES();
+  const tab_index_t i = tab_index(a);
+  uint32_t b, p;
+  sin_quarter(i, &b, &p);
+  const int16_t sb = q31_to_q15(b), cb = q31_to_q15(p);
+  QUADRANT(i.quadrant, sb, cb, s, c);
+}
+
+void ctl_link_sincos(uint8_t link, ctl_angle_t a, int32_t *s, int32_t *c) {
+  ENSURE_TABLES();
+  const tab_index_t i = tab_index(a);
+  int32_t sb, cb;
+  link_quarter(link_tab[link], i, &sb, &cb);
+  QUADRANT(i.quadrant, sb, cb, s, c);
 }
 
 void ctl_sincos(float x, float *s, float *c) { ctl_sincos_angle(ctl_angle(x), s, c); }
@@ -131,7 +192,7 @@ float ctl_atan2(float y, float x) {
   int32_t a = atan_unit_q29(steep ? bits_float(ax) / bits_float(ay) : bits_float(ay) / bits_float(ax));
   if (steep) a = PI_2_Q29 - a;
   if (bx >> 31) a = PI_Q29 - a;
-  return bits_float(float_bits(scaled_to_float(a, 29)) | (by & ~ABS_BITS)); /* the sign of y */
+  return bits_float(float_bits(ctl_float(a, 29)) | (by & ~ABS_BITS)); /* the sign of y */
 }
 
 float ctl_clamp_0_max(float x, float max) {
@@ -149,6 +210,34 @@ float ctl_clamp_unit(float x) {
 
 __attribute__((noinline)) int32_t ctl_mul_s16_u16(int16_t a, uint16_t b) { return (int32_t)a * (int32_t)b; }
 __attribute__((noinline)) uint32_t ctl_mul_u16_u16(uint16_t a, uint16_t b) { return (uint32_t)a * b; }
+__attribute__((noinline)) int32_t ctl_mul_s16_s16(int16_t a, int16_t b) { return (int32_t)a * b; }
+
+int32_t ctl_mul_s32_u16(int32_t a, uint16_t b) {
+  /* a = hi 2^16 + lo: (a b) / 2^16 = hi b + (lo b) / 2^16, floor (the low product is >= 0) */
+  return ctl_mul_s16_u16((int16_t)(a >> 16), b) + (int32_t)(ctl_mul_u16_u16((uint16_t)a, b) >> 16);
+}
+
+int32_t ctl_fixed(float x, uint8_t frac_bits) {
+  const uint32_t b = float_bits(x);
+  /* biased exponent from the top two bytes (a 32-bit shift by 23 is a 23-step loop on the AVR) */
+  const uint8_t e = (uint8_t)((uint8_t)(b >> 24) << 1) | (uint8_t)((uint8_t)(b >> 16) >> 7);
+  const int16_t up = (int16_t)e - 150 + frac_bits;      /* |x| 2^frac = m 2^up, m < 2^24 */
+  if ((b & ABS_BITS) > INF_BITS) return 0;              /* NaN */
+  uint32_t m = (b & 0x7fffffUL) | 0x800000UL;
+  if (up >= 8) {
+    m = 0x7fffffffUL;                                   /* saturated (Inf too) */
+  } else if (up >= 0) {
+    m <<= up;
+  } else {
+    uint8_t down = (uint8_t)-up;
+    if (down >= 24) return 0;
+    if (down >= 16) { m >>= 16; down -= 16; }           /* whole bytes first: no long loops */
+    if (down >= 8) { m >>= 8; down -= 8; }
+    m >>= down;
+  }
+  return (b >> 31) ? -(int32_t)m : (int32_t)m;
+}
+
 
 bool ctl_within_unit(float x) { return (float_bits(x) & ABS_BITS) <= float_bits(1.0f); }
 

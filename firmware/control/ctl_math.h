@@ -1,6 +1,8 @@
 /*
- * Float helpers for the control law, written for a soft-float MCU: one shared sin/cos
- * table look-up per angle, a table atan2, Horner polynomials; libm only for sqrtf.
+ * Numeric helpers for the control law, written for a soft-float MCU: one shared sin/cos
+ * table look-up per angle (as floats, as Q15 integers, or scaled by a finger link's length
+ * for the forward kinematics), a table atan2, 16 x 16-bit products, float <-> fixed-point
+ * conversions by the exponent field; libm only for sqrtf.
  */
 #ifndef EXO_CTL_MATH_H
 #define EXO_CTL_MATH_H
@@ -35,6 +37,34 @@ float ctl_atan2(float y, float x);
  * operands and calls the 32 x 32 multiply (3x slower). */
 int32_t ctl_mul_s16_u16(int16_t a, uint16_t b);
 uint32_t ctl_mul_u16_u16(uint16_t a, uint16_t b);
+
+/* 16 x 16 -> 32 bit signed product, and the top 32 bits of a 32 x 16-bit product, i.e.
+ * (a b) / 2^16 rounded down: two hardware-sized products (the 32 x 32 multiply costs 3x). */
+int32_t ctl_mul_s16_s16(int16_t a, int16_t b);
+int32_t ctl_mul_s32_u16(int32_t a, uint16_t b);
+
+/* x 2^frac_bits as an integer (toward zero), saturated to +-(2^31 - 1), 0 for NaN and
+ * |x 2^frac_bits| < 1: the exponent field does the scaling, no float multiply. */
+int32_t ctl_fixed(float x, uint8_t frac_bits);
+/* v / 2^frac_bits as a float (frac_bits <= 60; v = 0 gives 0): the power of two comes off the
+ * exponent field (inline, so a constant frac_bits folds: one int -> float conversion). */
+static inline float ctl_float(int32_t v, uint8_t frac_bits) {
+  union {
+    float f;
+    uint32_t b;
+  } u;
+  u.f = (float)v;
+  if (v != 0) u.b -= (uint32_t)frac_bits << 23;
+  return u.f;
+}
+
+/* sin and cos of a table angle in Q15 (cos 0 = 32767), |error| < 2e-5. */
+void ctl_sincos_q15(ctl_angle_t a, int16_t *s, int16_t *c);
+/* The forward kinematics' terms: L sin a and L cos a for L = 2 l1 (link 0), 2 l2 (link 1),
+ * l3 (link 2), in units of 2^-32 m, from tables scaled by L (no product at run time);
+ * |error| < 3e-7 m. */
+#define CTL_POS_SHIFT 32
+void ctl_link_sincos(uint8_t link, ctl_angle_t a, int32_t *s, int32_t *c);
 
 /* True when every one of n floats is finite (bit test: no libm, no FPU flags). */
 bool ctl_all_finite(const float *v, uint8_t n);

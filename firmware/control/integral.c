@@ -1,5 +1,5 @@
-/* Integral action on the joint error; see integral.h. Compares on float bit patterns: a
- * soft-float compare is a library call on the AVR, and flash is tight. */
+/* Integral action on the joint error; see integral.h. Integer arithmetic on table angles,
+ * and compares on float bit patterns: a soft-float operation is a library call on the AVR. */
 #include "control/integral.h"
 
 #include <string.h>
@@ -12,23 +12,26 @@ static uint32_t bits(float f) {
 
 void ctl_integral_reset(ctl_integral_t *it) { memset(it, 0, sizeof *it); }
 
-#define SIGN_BIT 0x80000000UL
+uint16_t ctl_integral_gain_q16(float gain) {
+  const int32_t g = ctl_fixed(ctl_clamp_0_max(gain, 0.5f), 17); /* rounded to Q16 below */
+  return (uint16_t)((g + 1) >> 1);
+}
 
-void ctl_integral_step(ctl_integral_t *it, float gain, const float q[3], const float q_d_now[3],
-                       const float q_d_next[3], float q_next[3]) {
-  const uint32_t limit = bits(CTL_INTEGRAL_LIMIT_RAD);
+#define LIMIT ((ctl_angle_t)(CTL_INTEGRAL_LIMIT_RAD * CTL_ANGLE_PER_RAD))
+
+void ctl_integral_step(ctl_integral_t *it, uint16_t gain_q16, const ctl_angle_t q[3],
+                       const ctl_angle_t q_d_now[3], const ctl_angle_t q_d_next[3],
+                       ctl_angle_t q_next[3]) {
   for (uint8_t i = 0; i < 3; ++i) {
-    const float step = gain * (q_d_now[i] - q[i]);
-    const uint32_t b = bits(step);
+    const int32_t step = ctl_mul_s32_u16(ctl_angle_add(q_d_now[i], -q[i]), gain_q16);
     /* more flexion wanted (step > 0) needs more pressure: not while the chamber sits at
      * p_max (sat +1); less flexion not while it sits at 0 (sat -1) */
-    const int8_t dir = (b << 1) == 0 ? 0 : ((b & SIGN_BIT) ? -1 : 1);
+    const int8_t dir = step == 0 ? 0 : (step < 0 ? -1 : 1);
     if (dir != 0 && dir != it->sat[i]) {
-      uint32_t s = bits(it->shift_rad[i] + step);
-      if ((s & ~SIGN_BIT) > limit) s = (s & SIGN_BIT) | limit; /* clamp to +-limit */
-      memcpy(&it->shift_rad[i], &s, sizeof s);
+      const int32_t s = it->shift[i] + step; /* |shift| <= LIMIT, |step| < 2^31 / 2: no overflow */
+      it->shift[i] = s > LIMIT ? LIMIT : (s < -LIMIT ? -LIMIT : s);
     }
-    q_next[i] = q_d_next[i] + it->shift_rad[i];
+    q_next[i] = ctl_angle_add(q_d_next[i], it->shift[i]);
   }
 }
 

@@ -7,11 +7,14 @@
  * Anti-windup: the shift is clamped to +-CTL_INTEGRAL_LIMIT_RAD per joint, and a joint does
  * not integrate towards a chamber whose pressure command sits at 0 or p_max. The state lives
  * in controller_t, reset by controller_init (every entry into RUN, so after IDLE and FAULT).
+ * Angles are table angles (ctl_angle_t), the gain Q16: the step is integer arithmetic.
  */
 #ifndef EXO_CTL_INTEGRAL_H
 #define EXO_CTL_INTEGRAL_H
 
 #include <stdint.h>
+
+#include "control/ctl_math.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -20,16 +23,18 @@ extern "C" {
 #define CTL_INTEGRAL_LIMIT_RAD 0.35f /* 20 deg: far above any model error seen (docs/tuning.md) */
 
 typedef struct {
-  float shift_rad[3]; /* added to q_d of the knots the law sees, rad */
-  int8_t sat[3];      /* +1 / -1: the chamber's command was at p_max / 0 last tick */
+  ctl_angle_t shift[3]; /* added to q_d of the knots the law sees */
+  int8_t sat[3];        /* +1 / -1: the chamber's command was at p_max / 0 last tick */
 } ctl_integral_t;
 
 void ctl_integral_reset(ctl_integral_t *it);
+/* The gain (per tick, [0, 0.5] by the settings) as the step takes it, Q16. */
+uint16_t ctl_integral_gain_q16(float gain);
 /* shift += gain * (q_d_now - q), per joint, unless that pushes into a saturated chamber; then
- * q_next = q_d_next + shift, the knot the law steers to. Gain 0 leaves the shift at 0; inputs
- * must be finite (controller_step checks them first). */
-void ctl_integral_step(ctl_integral_t *it, float gain, const float q[3], const float q_d_now[3],
-                       const float q_d_next[3], float q_next[3]);
+ * q_next = q_d_next + shift, the knot the law steers to. Gain 0 leaves the shift at 0. */
+void ctl_integral_step(ctl_integral_t *it, uint16_t gain_q16, const ctl_angle_t q[3],
+                       const ctl_angle_t q_d_now[3], const ctl_angle_t q_d_next[3],
+                       ctl_angle_t q_next[3]);
 /* Records which chambers the pressure loop left at 0 or p_max (anti-windup of the next tick). */
 void ctl_integral_note_output(ctl_integral_t *it, const float p_cmd_pa[3], float p_max_pa);
 

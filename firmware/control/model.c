@@ -12,6 +12,7 @@
 #define K1 EXO_FINGER_JOINT_STIFFNESS_NM_PER_RAD_0
 #define K2 EXO_FINGER_JOINT_STIFFNESS_NM_PER_RAD_1
 #define K3 EXO_FINGER_JOINT_STIFFNESS_NM_PER_RAD_2
+#define RPAP(i) EXO_ACTUATOR_RP_AP_M3_##i
 
 /* the table angles of q (one conversion each; every angle sum after that is an integer add) */
 static void kin_angles(ctl_kin_t *k) {
@@ -29,31 +30,10 @@ void ctl_kin_from_q(const float q[3], ctl_kin_t *k) {
   ctl_sincos_angle(ctl_angle_add(a12, k->a[2]), &k->s123, &k->c123);
 }
 
-void ctl_kin_from_parts(ctl_kin_t *k, ctl_angle_t theta) {
-  k->a[0] = ctl_angle(k->q[0]);
-  k->a[1] = ctl_angle(k->q[1]);
-  k->a[2] = ctl_angle_add(theta, -ctl_angle_add(k->a[0], k->a[1])); /* q3 = theta - (q1 + q2) */
-  ctl_sincos_angle(k->a[2], &k->s[2], &k->c[2]);
-  ctl_sincos_angle(ctl_angle_add(k->a[1], k->a[2]), &k->s23, &k->c23);
-  /* only the FK reads these, and the FK of a target is its pose: not worth 1.1 k cycles */
-  k->s[0] = k->c[0] = k->s12 = k->c12 = 0.0f;
-}
-
 void ctl_fk(const ctl_kin_t *k, float y[3]) {
   y[0] = 2.0f * L1 * k->c[0] + 2.0f * L2 * k->c12 + L3 * k->c123;
   y[1] = 2.0f * L1 * k->s[0] + 2.0f * L2 * k->s12 + L3 * k->s123;
   y[2] = k->q[0] + k->q[1] + k->q[2];
-}
-
-void ctl_fk_q(const float q[3], float y[3]) {
-  float s1, c1, s12, c12, s123, c123;
-  const ctl_angle_t a1 = ctl_angle(q[0]), a12 = ctl_angle_add(a1, ctl_angle(q[1]));
-  ctl_sincos_angle(a1, &s1, &c1);
-  ctl_sincos_angle(a12, &s12, &c12);
-  ctl_sincos_angle(ctl_angle_add(a12, ctl_angle(q[2])), &s123, &c123);
-  y[0] = 2.0f * L1 * c1 + 2.0f * L2 * c12 + L3 * c123;
-  y[1] = 2.0f * L1 * s1 + 2.0f * L2 * s12 + L3 * s123;
-  y[2] = q[0] + q[1] + q[2];
 }
 
 void ctl_soft_torque(const float q[3], float tau[3]) {
@@ -120,4 +100,99 @@ float ctl_rp_ap_inv(int i) {
   static const float inv[3] = {1.0f / EXO_ACTUATOR_RP_AP_M3_0, 1.0f / EXO_ACTUATOR_RP_AP_M3_1,
                                1.0f / EXO_ACTUATOR_RP_AP_M3_2};
   return inv[i];
+}
+
+/* ---- fixed point ----
+ * Scales (ranges for the default geometry in brackets; the products are 16 x 16 bits except
+ * the six 32 x 16 ones of K_H x and the diagonal of (J_R*)^T; the shifts are whole bytes, or
+ * one or two bits: avr-gcc turns any other constant shift of a 32-bit value into a loop):
+ *   trig Q15; the table's lengths Q19 m [< 0.047 m]; (J_R*)^T: diagonal Q20 [< 0.028 m],
+ *   off-diagonal Q18 [< 0.08 m]; tau_s and torques Q30 N·m [|T| < 1.4 N·m with x within
+ *   +-pi]; x in table angle units [+-2^25], times 16 for K_H x; contact forces as int32
+ *   f3 Q28 [< 1.2 N], f2 Q27 [< 7 N], f1 Q26 [< 28 N], whose top halves (f3 Q12, f2 Q11) meet
+ *   the small off-diagonal terms; the (J_H*)^T row factors Q13 [< 3.93]; pressures 2^-9 Pa. */
+#define C_ANG (33554432.0 / 3.14159265358979323846) /* angle units per rad */
+#define Q(v, bits) ((int16_t)((v) * (double)(1L << (bits)) + ((v) < 0 ? -0.5 : 0.5)))
+/* K_i / L_i: N per rad as f's Q per 16 angle units, times 2^16 (a 32 x 16 product's top half) */
+#define KF_D(k, l, bits) ((double)(k) / (l) * (double)(1LL << ((bits) + 16)) / (16.0 * C_ANG))
+#define KF(k, l, bits) ((uint16_t)(KF_D(k, l, bits) + 0.5))
+/* 1 / (r_p A_p): Pa per N·m as 2^-9 Pa per Q30 N·m, times 2^16 */
+#define P_SHIFT 9
+#define KP(i) ((uint16_t)(1.0 / RPAP(i) / 32.0 + 0.5))
+_Static_assert((long)KF_D(K1, L1, 26) < 65536 && (long)KF_D(K2, L2, 27) < 65536 && (long)KF_D(K3, L3, 28) < 65536,
+               "K_H / l too stiff for the force scales");
+_Static_assert((long)(1.0 / RPAP(0) / 32.0) < 65536 && (long)(1.0 / RPAP(1) / 32.0) < 65536 &&
+                   (long)(1.0 / RPAP(2) / 32.0) < 65536,
+               "an r_p A_p below 0.48 mm^3: change P_SHIFT");
+_Static_assert((long)(((double)L3 / L1 + 2.0 * L2 / L1 + 2.0) * 8192.0) < 32768,
+               "the (J_H*)^T row factor (l3 + 2 l2 + 2 l1) / l1 no longer fits Q13");
+
+_Static_assert((long)((EXO_EXO_SOFT_LENGTH_M_0 / 2.0 + EXO_EXO_CONTACT_OFFSET_M_0) * 32.0) < 1 &&
+                   (long)((EXO_EXO_SOFT_LENGTH_M_1 / 2.0 + EXO_EXO_CONTACT_OFFSET_M_1) * 32.0) < 1 &&
+                   (long)((EXO_EXO_SOFT_LENGTH_M_2 / 2.0 + EXO_EXO_CONTACT_OFFSET_M_2) * 32.0) < 1,
+               "an e_ii of 2^-5 m or more no longer fits Q20");
+
+void ctl_config_fx(const ctl_angle_t a[3], ctl_config_fx_t *k) {
+  for (uint8_t i = 0; i < 3; ++i) k->a[i] = a[i];
+  ctl_sincos_q15(a[1], &k->s2, &k->c2);
+  ctl_sincos_q15(a[2], &k->s3, &k->c3);
+  ctl_sincos_q15(ctl_angle_add(a[1], a[2]), &k->s23, &k->c23);
+}
+
+/* the top half of a 32-bit value, rounded: Q35 -> Q19, Q34 -> Q18 (a byte move) */
+static int16_t top16(int32_t v) { return (int16_t)((v + 0x8000) >> 16); }
+
+void ctl_model_fx(const ctl_config_fx_t *k, int16_t jr[6], int32_t tau[3]) {
+  ctl_joint_fx_t j[3];
+  ctl_all_joint_terms_fx(k->a, j);
+  const int16_t al1 = top16(j[0].alpha), be1 = top16(j[0].beta);
+  const int16_t al2 = top16(j[1].alpha), be2 = top16(j[1].beta);
+  const int16_t ga2 = top16(j[1].gamma), nu2 = top16(j[1].nu), ga3 = top16(j[2].gamma);
+  const int16_t ga2d = top16(j[1].gamma + (int32_t)(D2 * 34359738368.0 + 0.5)); /* + d2, 2^35 */
+  /* the diagonal in Q20 (below 2^-5 m: e_ii < l^_i/2 + d_i = l_i), the off-diagonal entries
+   * (up to 0.08 m) in Q18 */
+  jr[0] = top16(j[0].e << 1);
+  jr[1] = top16(ctl_mul_s16_s16(k->c2, al1) + ctl_mul_s16_s16(k->s2, be1)) + (ga2 >> 1);
+  jr[2] = top16(ctl_mul_s16_s16(k->c23, al1) + ctl_mul_s16_s16(k->s23, be1)) +
+          top16(ctl_mul_s16_s16(k->c3, ga2d) + ctl_mul_s16_s16(k->s3, nu2)) + (ga3 >> 1);
+  jr[3] = top16(j[1].e << 1);
+  jr[4] = top16(ctl_mul_s16_s16(k->c3, al2) + ctl_mul_s16_s16(k->s3, be2)) + (ga3 >> 1);
+  jr[5] = top16(j[2].e << 1);
+  for (uint8_t i = 0; i < 3; ++i) tau[i] = j[i].tau;
+}
+
+#define X_LIMIT (1L << 25) /* pi rad */
+/* x clamped to +-pi, times 16 (the force scales' unit) */
+static int32_t x16(ctl_angle_t x) {
+  const int32_t c = x > X_LIMIT ? X_LIMIT : (x < -X_LIMIT ? -X_LIMIT : x);
+  return c << 4;
+}
+
+void ctl_pressures_fx(const ctl_config_fx_t *k, const ctl_angle_t x[3], const int32_t tau_ff[3], float p[3]) {
+  int16_t r[6];
+  int32_t tau[3];
+  ctl_model_fx(k, r, tau);
+  /* contact forces: (J_H*)^T f = K_H x by back substitution, the rows divided by their
+   * constant diagonal l_i (folded); f1 and f2 stay 32-bit where the diagonal of (J_R*)^T
+   * multiplies them, the off-diagonal terms nearly cancel between the two Jacobians */
+  const int16_t row23 = Q((double)L3 / L2, 13) + (k->c3 >> 1); /* l3/l2 + 2 c3 */
+  const int16_t row12 = Q((double)L2 / L1, 13) + (k->c2 >> 1); /* l2/l1 + 2 c2 */
+  const int16_t row13 = Q((double)L3 / L1, 13) + (int16_t)(ctl_mul_s16_s16(k->c3, Q(2.0 * L2 / L1, 14)) >> 16) +
+                        (k->c23 >> 1); /* l3/l1 + 2 l2/l1 c3 + 2 c23 */
+  const int32_t f3 = ctl_mul_s32_u16(x16(x[2]), KF(K3, L3, 28));
+  const int16_t f3s = (int16_t)(f3 >> 16);
+  const int32_t f2 = ctl_mul_s32_u16(x16(x[1]), KF(K2, L2, 27)) - (ctl_mul_s16_s16(row23, f3s) << 2);
+  const int16_t f2s = (int16_t)(f2 >> 16);
+  const int32_t f1 = ctl_mul_s32_u16(x16(x[0]), KF(K1, L1, 26)) -
+                     ((ctl_mul_s16_s16(row12, f2s) << 2) + (ctl_mul_s16_s16(row13, f3s) << 1));
+  /* M x = (J_R*)^T f, Q30 N·m */
+  int32_t t[3];
+  t[0] = ctl_mul_s32_u16(f1, (uint16_t)r[0]) + (ctl_mul_s16_s16(r[1], f2s) << 1) + ctl_mul_s16_s16(r[2], f3s);
+  t[1] = (ctl_mul_s32_u16(f2, (uint16_t)r[3]) >> 1) + ctl_mul_s16_s16(r[4], f3s);
+  t[2] = ctl_mul_s32_u16(f3, (uint16_t)r[5]) >> 2;
+  static const uint16_t kp[3] = {KP(0), KP(1), KP(2)};
+  for (uint8_t i = 0; i < 3; ++i) {
+    const int32_t ti = t[i] - tau[i] + (tau_ff ? tau_ff[i] : 0);
+    p[i] = ctl_float(ctl_mul_s32_u16(ti, kp[i]), P_SHIFT);
+  }
 }

@@ -28,14 +28,8 @@ typedef struct {
 typedef float ctl_upper_t[6];
 
 void ctl_kin_from_q(const float q[3], ctl_kin_t *k);
-/* Completes k for the model (J_H*, J_R*, tau_s) from q, the sine/cosine of q2 and of
- * theta = q1 + q2 + q3, and the table angle of theta (ctl_angle). The FK's own terms
- * (s[0], c[0], s12, c12) are left 0: ctl_fk must not be called on such a kin. */
-void ctl_kin_from_parts(ctl_kin_t *k, ctl_angle_t theta);
 /* Eq. 1-3: (x, y, theta), m, rad. */
 void ctl_fk(const ctl_kin_t *k, float y[3]);
-/* The same from q alone, with the three absolute angles' sines only (cheaper than a kin). */
-void ctl_fk_q(const float q[3], float y[3]);
 /* tau_s(q) of Eq. 10-11, N·m; q clamped into the fit interval (and the table's). */
 void ctl_soft_torque(const float q[3], float tau[3]);
 void ctl_jh_star_t(const ctl_kin_t *k, ctl_upper_t e);
@@ -52,6 +46,23 @@ void ctl_coupling_apply(const ctl_kin_t *k, const ctl_upper_t jr, const float x[
 float ctl_det_lgh(const ctl_kin_t *k);
 /* B_R^-1 (the reciprocal r_p A_p of each segment), 1/m^3. */
 float ctl_rp_ap_inv(int i);
+
+/* ---- the same model in fixed point, for the control step (docs/control.md) ---- */
+
+/* One configuration: its table angles and the Q15 sines and cosines J_H* and J_R* read. */
+typedef struct {
+  ctl_angle_t a[3];
+  int16_t s2, c2, s3, c3, s23, c23;
+} ctl_config_fx_t;
+
+void ctl_config_fx(const ctl_angle_t a[3], ctl_config_fx_t *k);
+/* (J_R*)^T at k (e11, e12, e13, e22, e23, e33): the diagonal in Q20 m, the rest Q18 m;
+ * tau_s(k) in Q30 N·m. */
+void ctl_model_fx(const ctl_config_fx_t *k, int16_t jr[6], int32_t tau[3]);
+/* p = B_R^-1 (M(k) x - tau_s(k) + tau_ff), Pa, before the pressure loop's clamp: x the target
+ * angles (clamped to +-pi for M x), tau_ff in Q30 N·m (|tau_ff| <= CTL_TAU_FF_MAX_Q30). */
+#define CTL_TAU_FF_MAX_Q30 (1L << 28) /* 0.25 N·m: 50x the segments' RNEA torques */
+void ctl_pressures_fx(const ctl_config_fx_t *k, const ctl_angle_t x[3], const int32_t tau_ff[3], float p[3]);
 
 #ifdef __cplusplus
 }

@@ -40,13 +40,17 @@
                (double)EXO_FINGER_JOINT_MAX_RAD_##i + EXO_ACTUATOR_TAU_FIT_MARGIN_RAD),     \
          N, D)
 
-/* value at the grid point (Q30) and its step to the next (Q22, 16 bits): v(q) = v_k + frac dv_k
- * is then one 16 x 16-bit product. Every term must stay below 2 in SI units (m, N·m) and its
- * step below 2^-7 (a slope under 0.64 per rad); the compiler does not report a wrapped
- * constant, so EveryTableRowMatchesTheTwin checks each row. */
-#define Q30(v) ((int32_t)((v) * 1073741824.0 + ((v) < 0.0 ? -0.5 : 0.5)))
-#define Q22(v) ((int16_t)((v) * 4194304.0 + ((v) < 0.0 ? -0.5 : 0.5)))
-#define PAIR(F, k) Q30(F(QK(k))), Q22(F(QK((k) + 1)) - F(QK(k)))
+/* value at the grid point and its step to the next in 1/256 of the value's unit (16 bits):
+ * v(q) = v_k + frac dv_k is then one 16 x 16-bit product and a byte shift. Lengths are Q35
+ * (m, below 2^-4: the top half of a value is Q19, no shift), steps Q27 (below 2^-12 m per
+ * row, a slope under 0.02 m/rad: the largest is 0.01); tau_s is Q30 N·m, steps Q22 (a slope
+ * under 0.64 N·m/rad). The compiler does not report a wrapped constant, so
+ * EveryTableRowMatchesTheTwin checks each row. */
+#define FIX(v, bits) ((int32_t)((v) * (double)(1LL << (bits)) + ((v) < 0.0 ? -0.5 : 0.5)))
+#define STEP(v, bits) ((int16_t)((v) * (double)(1LL << (bits)) + ((v) < 0.0 ? -0.5 : 0.5)))
+#define PAIR_AT(F, k, bits) FIX(F(QK(k)), bits), STEP(F(QK((k) + 1)) - F(QK(k)), (bits) - 8)
+#define PAIR(F, k) PAIR_AT(F, k, 35)   /* lengths */
+#define PAIR_T(F, k) PAIR_AT(F, k, 30) /* torques */
 
 typedef struct {
   int32_t e;
@@ -102,9 +106,9 @@ typedef struct {
 #define GA3(q) GAMMA_(q, LS3, D3)
 #define TAU3(q) TAU(q, EXO_ACTUATOR_TAU_NUM_DIP, EXO_ACTUATOR_TAU_DEN_DIP, 2)
 
-#define ROW1(k) {PAIR(E1, k), PAIR(AL1, k), PAIR(BE1, k), PAIR(TAU1, k)}
-#define ROW2(k) {PAIR(E2, k), PAIR(AL2, k), PAIR(BE2, k), PAIR(GA2, k), PAIR(NU2, k), PAIR(TAU2, k)}
-#define ROW3(k) {PAIR(E3, k), PAIR(GA3, k), PAIR(TAU3, k)}
+#define ROW1(k) {PAIR(E1, k), PAIR(AL1, k), PAIR(BE1, k), PAIR_T(TAU1, k)}
+#define ROW2(k) {PAIR(E2, k), PAIR(AL2, k), PAIR(BE2, k), PAIR(GA2, k), PAIR(NU2, k), PAIR_T(TAU2, k)}
+#define ROW3(k) {PAIR(E3, k), PAIR(GA3, k), PAIR_T(TAU3, k)}
 
 #if CTL_TABLES_FOLDED
 #define R1(M, k) M(k),
@@ -147,19 +151,19 @@ static uint8_t table_row(ctl_angle_t a, uint16_t *frac) {
   if (u <= 0) return 0;
   const uint32_t hi = (uint32_t)u >> 16; /* whole bytes: no shift loop on the AVR */
   if (hi >= 2 * CTL_TABLE_ROWS) return CTL_TABLE_ROWS;
-  *frac = (uint16_t)((uint32_t)u << (32 - CTL_TABLE_STEP_SHIFT) >> 16); /* the 17 low bits' top 16 */
+  *frac = (uint16_t)((uint32_t)u >> 1); /* the 17 low bits' top 16 (CTL_TABLE_STEP_SHIFT 17) */
   return (uint8_t)(hi >> (CTL_TABLE_STEP_SHIFT - 16));
 }
 
-/* v + d frac / 2^16 with v in Q30 and d in Q22: (d frac) / 2^8 is the Q30 increment */
-static float lerp_q30_q22(int32_t v, int16_t d, uint16_t frac) {
-  return ctl_q30_to_float(v + (ctl_mul_s16_u16(d, frac) >> 8));
+/* v + d frac / 2^16 with d in 1/256 of v's unit: (d frac) / 2^8 is the increment */
+static int32_t lerp(int32_t v, int16_t d, uint16_t frac) {
+  return v + (ctl_mul_s16_u16(d, frac) >> 8);
 }
 
 /* one interpolated field of row r */
-#define LERP(name) (t->name = lerp_q30_q22(r->name, r->d##name, f))
+#define LERP(name) (t->name = lerp(r->name, r->d##name, f))
 
-static void joint1(ctl_angle_t q, ctl_joint_terms_t *t) {
+static void joint1(ctl_angle_t q, ctl_joint_fx_t *t) {
   uint16_t f;
   const CTL_ROM row1_t *r = &table1[table_row(q, &f)];
   LERP(e);
@@ -168,7 +172,7 @@ static void joint1(ctl_angle_t q, ctl_joint_terms_t *t) {
   LERP(tau);
 }
 
-static void joint2(ctl_angle_t q, ctl_joint_terms_t *t) {
+static void joint2(ctl_angle_t q, ctl_joint_fx_t *t) {
   uint16_t f;
   const CTL_ROM row2_t *r = &table2[table_row(q, &f)];
   LERP(e);
@@ -179,7 +183,7 @@ static void joint2(ctl_angle_t q, ctl_joint_terms_t *t) {
   LERP(tau);
 }
 
-static void joint3(ctl_angle_t q, ctl_joint_terms_t *t) {
+static void joint3(ctl_angle_t q, ctl_joint_fx_t *t) {
   uint16_t f;
   const CTL_ROM row3_t *r = &table3[table_row(q, &f)];
   LERP(e);
@@ -187,21 +191,32 @@ static void joint3(ctl_angle_t q, ctl_joint_terms_t *t) {
   LERP(tau);
 }
 
-void ctl_joint_terms(int i, float q, ctl_joint_terms_t *t) {
-  ENSURE_TABLES();
-  t->alpha = t->beta = t->gamma = t->nu = 0.0f; /* the terms a joint does not have */
-  const ctl_angle_t a = ctl_angle(q);
-  if (i == 0)
-    joint1(a, t);
-  else if (i == 1)
-    joint2(a, t);
-  else
-    joint3(a, t);
-}
-
-void ctl_all_joint_terms(const ctl_angle_t a[3], ctl_joint_terms_t t[3]) {
+void ctl_all_joint_terms_fx(const ctl_angle_t a[3], ctl_joint_fx_t t[3]) {
   ENSURE_TABLES();
   joint1(a[0], &t[0]);
   joint2(a[1], &t[1]);
   joint3(a[2], &t[2]);
+}
+
+static void to_float_terms(const ctl_joint_fx_t *q, ctl_joint_terms_t *t) {
+  t->e = ctl_float(q->e, 35);
+  t->alpha = ctl_float(q->alpha, 35);
+  t->beta = ctl_float(q->beta, 35);
+  t->gamma = ctl_float(q->gamma, 35);
+  t->nu = ctl_float(q->nu, 35);
+  t->tau = ctl_float(q->tau, 30);
+}
+
+void ctl_joint_terms(int i, float q, ctl_joint_terms_t *t) {
+  ctl_angle_t a[3] = {0, 0, 0};
+  ctl_joint_fx_t j[3] = {{0, 0, 0, 0, 0, 0}, {0, 0, 0, 0, 0, 0}, {0, 0, 0, 0, 0, 0}};
+  a[i] = ctl_angle(q);
+  ctl_all_joint_terms_fx(a, j);
+  to_float_terms(&j[i], t); /* the terms a joint does not have stay 0 */
+}
+
+void ctl_all_joint_terms(const ctl_angle_t a[3], ctl_joint_terms_t t[3]) {
+  ctl_joint_fx_t j[3] = {{0, 0, 0, 0, 0, 0}, {0, 0, 0, 0, 0, 0}, {0, 0, 0, 0, 0, 0}};
+  ctl_all_joint_terms_fx(a, j);
+  for (uint8_t i = 0; i < 3; ++i) to_float_terms(&j[i], &t[i]);
 }

@@ -27,11 +27,18 @@ typedef struct {
   float tau;   /* tau_s(q), N·m */
 } ctl_joint_terms_t;
 
+/* The same terms as integers, what the fixed-point control step reads: lengths in Q35 m (the
+ * top half is Q19), tau in Q30 N·m. */
+typedef struct {
+  int32_t e, alpha, beta, gamma, nu, tau;
+} ctl_joint_fx_t;
+
 /* The terms of joint i (0..2) at q (clamped into the table); absent terms are 0. */
 void ctl_joint_terms(int i, float q, ctl_joint_terms_t *t);
 /* The terms of the three joints at the angles a (ctl_angle); only the fields a joint has
  * are written. */
 void ctl_all_joint_terms(const ctl_angle_t a[3], ctl_joint_terms_t t[3]);
+void ctl_all_joint_terms_fx(const ctl_angle_t a[3], ctl_joint_fx_t t[3]);
 
 #define CTL_TABLE_STEP_SHIFT 17 /* one row = 2^17 angle units = pi/256 rad */
 #define CTL_TABLE_STEP_RAD (3.14159265358979323846 / 256.0)

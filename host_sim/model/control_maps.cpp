@@ -67,27 +67,33 @@ bool write_bench_header(const ExoModel& m, const std::string& path) {
     qm += line;
   }
   // What the double twin says the controller must command for each bench step (both laws,
-  // kv 0.5, tau_ff 1e-4 N·m, clamped to 0..100 kPa like the pressure loop), so the AVR run
-  // checks its own float results against the twin.
-  std::string pe = "static const float bench_p_expected_pa[2][BENCH_N - 1][3] = {\n";
-  for (Law which : {Law::Paper, Law::Exact}) {
-    pe += "  {\n";
-    for (int i = 0; i + 1 < kKnots; ++i) {
-      Eigen::Vector3d qd0, qd1;
-      ik(m, paper_trajectory_pose(15.0 * i / (kKnots - 1)), qd0);
-      ik(m, paper_trajectory_pose(15.0 * (i + 1) / (kKnots - 1)), qd1);
-      LawInput in;
-      in.q = qd0 + Eigen::Vector3d(0.01, -0.015, 0.02);
-      in.q = in.q.cast<float>().cast<double>();
-      in.y_d_now = fk(m, qd0.cast<float>().cast<double>());
-      in.y_d_next = fk(m, qd1.cast<float>().cast<double>());
-      in.tau_ff = Eigen::Vector3d::Constant(1e-4);
-      const Eigen::Vector3d p = law(m, which, in).p.cwiseMax(0.0).cwiseMin(100e3);
-      char line[160];
-      std::snprintf(line, sizeof line, "    {%.3ff, %.3ff, %.3ff},\n", p[0], p[1], p[2]);
-      pe += line;
+  // tau_ff 1e-4 N·m, clamped to 0..100 kPa like the pressure loop), so the AVR run checks its
+  // own results against the twin: kv 0.5 (bench_p_expected_pa) and kv 1
+  // (bench_p_expected_kv1_pa), both without the integral action.
+  std::string pe;
+  for (double kv : {0.5, 1.0}) {
+    pe += kv == 1.0 ? "};\nstatic const float bench_p_expected_kv1_pa[2][BENCH_N - 1][3] = {\n"
+                    : "static const float bench_p_expected_pa[2][BENCH_N - 1][3] = {\n";
+    for (Law which : {Law::Paper, Law::Exact}) {
+      pe += "  {\n";
+      for (int i = 0; i + 1 < kKnots; ++i) {
+        Eigen::Vector3d qd0, qd1;
+        ik(m, paper_trajectory_pose(15.0 * i / (kKnots - 1)), qd0);
+        ik(m, paper_trajectory_pose(15.0 * (i + 1) / (kKnots - 1)), qd1);
+        LawInput in;
+        in.q = qd0 + Eigen::Vector3d(0.01, -0.015, 0.02);
+        in.q = in.q.cast<float>().cast<double>();
+        in.y_d_now = fk(m, qd0.cast<float>().cast<double>());
+        in.y_d_next = fk(m, qd1.cast<float>().cast<double>());
+        in.kv = Eigen::Vector3d::Constant(kv);
+        in.tau_ff = Eigen::Vector3d::Constant(1e-4);
+        const Eigen::Vector3d p = law(m, which, in).p.cwiseMax(0.0).cwiseMin(100e3);
+        char line[160];
+        std::snprintf(line, sizeof line, "    {%.3ff, %.3ff, %.3ff},\n", p[0], p[1], p[2]);
+        pe += line;
+      }
+      pe += "  },\n";
     }
-    pe += "  },\n";
   }
   out << qd << "};\n" << qm << "};\n" << pe << "};\n";
   return static_cast<bool>(out);

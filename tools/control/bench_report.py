@@ -14,27 +14,36 @@ import tomllib
 from pathlib import Path
 
 LAWS = {0: "paper", 1: "exact"}
+CONFIGS = {0: "kv0.5", 1: "kv1", 2: "defaults"}  # bench/control/control_bench_avr.c
+CONFIG_TEXT = {
+    "kv0.5": "kv 0.5, integral gain 0, pressures checked against the double twin",
+    "kv1": "kv 1, integral gain 0, pressures checked against the double twin",
+    "defaults": "settings_defaults() (kv 1, integral gain 0.01) with the law forced; not checked "
+                "against the twin (the integral shifts the target)",
+}
 ROOT = Path(__file__).resolve().parents[2]
-LINE = re.compile(r"cyc (\d+) (\d+) (\d+) (\d+) (\d+)")
+LINE = re.compile(r"cyc (\d+) (\d+) (\d+) (\d+) (\d+) (-?\d+)")
 MAX_DEVIATION_PA = 50.0  # the float-vs-double bound (0.05 kPa)
 
 
-def parse(log_text: str) -> tuple[dict[str, list[int]], dict[str, float]]:
+def parse(log_text: str) -> tuple[dict, dict]:
     text = re.sub(r"\x1b\[[0-9;]*m", "", log_text)
     if "done" not in text:
         raise SystemExit("bench_report: the AVR run did not finish (no 'done' in the log)")
-    runs: dict[str, list[int]] = {name: [] for name in LAWS.values()}
-    worst: dict[str, float] = {name: 0.0 for name in LAWS.values()}
-    for law, _index, cycles, _flags, dev_mpa in LINE.findall(text):
-        runs[LAWS[int(law)]].append(int(cycles))
-        worst[LAWS[int(law)]] = max(worst[LAWS[int(law)]], int(dev_mpa) / 1000.0)
+    runs: dict = {(law, cfg): [] for law in LAWS.values() for cfg in CONFIGS.values()}
+    worst: dict = {key: None for key in runs}
+    for law, cfg, _index, cycles, _flags, dev_mpa in LINE.findall(text):
+        key = (LAWS[int(law)], CONFIGS[int(cfg)])
+        runs[key].append(int(cycles))
+        if int(dev_mpa) >= 0:
+            worst[key] = max(worst[key] or 0.0, int(dev_mpa) / 1000.0)
     if not all(runs.values()):
-        raise SystemExit("bench_report: a law has no timed step in the log")
+        raise SystemExit("bench_report: a configuration has no timed step in the log")
     return runs, worst
 
 
 def summary(cycles: list[int]) -> dict:
-    steady = cycles[1:] or cycles  # the first step also computes h(q_d) of `now` (no cache yet)
+    steady = cycles[1:] or cycles  # the first step also computes the `now` knot (no cache yet)
     return {"min": min(steady), "max": max(steady), "mean": round(statistics.mean(steady), 1),
             "first_step": cycles[0], "steps": len(cycles), "per_config": cycles}
 
@@ -43,18 +52,32 @@ def report(log: Path, out: Path, elf: str | None) -> None:
     runs, worst = parse(log.read_text(errors="replace"))
     params = tomllib.loads((ROOT / "params" / "exo_digit.toml").read_text())
     default_law = LAWS[int(params["controller"]["law"])]
-    laws = {name: summary(c) for name, c in runs.items()}
-    for name in laws:
-        laws[name]["max_abs_p_error_vs_twin_pa"] = worst[name]
+    laws: dict = {}
+    for name in LAWS.values():
+        configs = {}
+        for cfg in CONFIGS.values():
+            configs[cfg] = summary(runs[(name, cfg)])
+            if worst[(name, cfg)] is not None:
+                configs[cfg]["max_abs_p_error_vs_twin_pa"] = worst[(name, cfg)]
+        checked = [c["max_abs_p_error_vs_twin_pa"] for c in configs.values() if "max_abs_p_error_vs_twin_pa" in c]
+        laws[name] = {"max": max(c["max"] for c in configs.values()),
+                      "max_abs_p_error_vs_twin_pa": max(checked), "configs": configs}
+    worst_key = max(((n, c) for n in laws for c in CONFIGS.values()), key=lambda k: laws[k[0]]["configs"][k[1]]["max"])
+    n = laws[worst_key[0]]["configs"][worst_key[1]]["max"]
     data = {
-        "cycles_per_step": laws[default_law]["max"],
-        "law": default_law,
-        "statistic": "max over the steady steps along the trajectory (law + pressure loop)",
+        "cycles_per_step": n,
+        "cycles_per_step_at": f"{worst_key[0]} law, {worst_key[1]}",
+        "statistic": "max over the steady steps of every law and configuration along the trajectory "
+                     "(law + pressure loop + input checks); first_step (no cached knot) reported apart",
+        "kv_below_1_max": max(laws[name]["configs"]["kv0.5"]["max"] for name in laws),
+        "default_law": default_law,
+        "default_settings_max": laws[default_law]["configs"]["defaults"]["max"],
         "f_cpu_hz": 16000000,
-        "us_per_step": round(laws[default_law]["max"] / 16.0, 1),
+        "us_per_step": round(n / 16.0, 1),
         "target_cycles": 8000,
         "stretch_cycles": 4000,
         "laws": laws,
+        "config_meaning": CONFIG_TEXT,
         "configurations": "paper Section 5.3 trajectory, 16 knots over t = 0..15 s, q off by (0.01, -0.015, 0.02) rad",
         "tool": "simavr -m atmega2560 -f 16000000, avr-gcc -Os, Timer1 clk/1 with overflow count",
         "elf": elf,
@@ -69,13 +92,15 @@ def check(out: Path) -> None:
         raise SystemExit(f"bench_report: bad cycles_per_step {n!r}")
     for name in LAWS.values():
         law = data["laws"][name]
-        if not (0 < law["min"] <= law["mean"] <= law["max"]):
-            raise SystemExit(f"bench_report: inconsistent figures for {name}")
-        if not law["max_abs_p_error_vs_twin_pa"] <= MAX_DEVIATION_PA:
-            raise SystemExit(f"bench_report: the AVR {name} law is {law['max_abs_p_error_vs_twin_pa']} Pa "
-                             f"off the double twin (limit {MAX_DEVIATION_PA} Pa)")
+        for cfg, c in law["configs"].items():
+            if not (0 < c["min"] <= c["mean"] <= c["max"] <= n):
+                raise SystemExit(f"bench_report: inconsistent figures for {name} {cfg}")
+            dev = c.get("max_abs_p_error_vs_twin_pa")
+            if dev is not None and not dev <= MAX_DEVIATION_PA:
+                raise SystemExit(f"bench_report: the AVR {name} law ({cfg}) is {dev} Pa off the double twin "
+                                 f"(limit {MAX_DEVIATION_PA} Pa)")
     devs = ", ".join(f"{k} {v['max_abs_p_error_vs_twin_pa']:.2f} Pa" for k, v in data["laws"].items())
-    print(f"control bench: {n} cycles per step ({data['law']} law, max); AVR vs twin: {devs}; report {out}")
+    print(f"control bench: {n} cycles per step (max, {data['cycles_per_step_at']}); AVR vs twin: {devs}; report {out}")
 
 
 def main(argv: list[str]) -> int:

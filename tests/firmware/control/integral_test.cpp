@@ -10,16 +10,27 @@ extern "C" {
 namespace {
 
 // A static "plant" whose joint sits `bias` away from the angle the law aims at.
+double rad(ctl_angle_t a) { return a / static_cast<double>(CTL_ANGLE_PER_RAD); }
+
 float settle(ctl_integral_t *it, float gain, float q_d, float bias, int ticks) {
-  float q = 0.0f;
+  ctl_angle_t q = 0;
+  const ctl_angle_t d[3] = {ctl_angle(q_d), ctl_angle(q_d), ctl_angle(q_d)};
   for (int k = 0; k < ticks; ++k) {
-    const float d[3] = {q_d, q_d, q_d};
-    const float m[3] = {q, q, q};
-    float aim[3];
-    ctl_integral_step(it, gain, m, d, d, aim);
-    q = aim[0] + bias;
+    const ctl_angle_t m[3] = {q, q, q};
+    ctl_angle_t aim[3];
+    ctl_integral_step(it, ctl_integral_gain_q16(gain), m, d, d, aim);
+    q = aim[0] + ctl_angle(bias);
   }
-  return q;
+  return static_cast<float>(rad(q));
+}
+
+void step(ctl_integral_t *it, float gain, const float q[3], const float q_d[3]) {
+  ctl_angle_t a[3], d[3], aim[3];
+  for (int i = 0; i < 3; ++i) {
+    a[i] = ctl_angle(q[i]);
+    d[i] = ctl_angle(q_d[i]);
+  }
+  ctl_integral_step(it, ctl_integral_gain_q16(gain), a, d, d, aim);
 }
 
 }  // namespace
@@ -29,23 +40,23 @@ TEST(Integral, RemovesASteadyModelError) {
   ctl_integral_reset(&it);
   const float q = settle(&it, 0.05f, 0.5f, -0.1f, 400);
   EXPECT_NEAR(q, 0.5f, 1e-4f);
-  EXPECT_NEAR(it.shift_rad[0], 0.1f, 1e-4f);
+  EXPECT_NEAR(rad(it.shift[0]), 0.1, 1e-4);
 }
 
 TEST(Integral, ZeroGainLeavesTheReferenceAlone) {
   ctl_integral_t it;
   ctl_integral_reset(&it);
   EXPECT_NEAR(settle(&it, 0.0f, 0.5f, -0.1f, 100), 0.4f, 1e-6f);
-  EXPECT_EQ(it.shift_rad[0], 0.0f);
+  EXPECT_EQ(it.shift[0], 0);
 }
 
 TEST(Integral, ShiftIsClampedAndResetClearsIt) {
   ctl_integral_t it;
   ctl_integral_reset(&it);
   settle(&it, 0.1f, 0.5f, -2.0f, 500);  // an error no shift can remove
-  EXPECT_FLOAT_EQ(it.shift_rad[0], CTL_INTEGRAL_LIMIT_RAD);
+  EXPECT_NEAR(rad(it.shift[0]), CTL_INTEGRAL_LIMIT_RAD, 1e-6);
   ctl_integral_reset(&it);
-  EXPECT_EQ(it.shift_rad[0], 0.0f);
+  EXPECT_EQ(it.shift[0], 0);
   EXPECT_EQ(it.sat[0], 0);
 }
 
@@ -56,13 +67,12 @@ TEST(Integral, DoesNotWindIntoASaturatedChamber) {
   ctl_integral_note_output(&it, p_cmd, 100000.0f);
   const float q_d[3] = {0.5f, 0.5f, 0.5f};
   const float below[3] = {0.4f, 0.6f, 0.4f};  // MCP wants more pressure, PIP less, DIP more
-  float aim[3];
-  ctl_integral_step(&it, 0.1f, below, q_d, q_d, aim);
-  EXPECT_EQ(it.shift_rad[0], 0.0f);
-  EXPECT_EQ(it.shift_rad[1], 0.0f);
-  EXPECT_NEAR(it.shift_rad[2], 0.01f, 1e-6f);
+  step(&it, 0.1f, below, q_d);
+  EXPECT_EQ(it.shift[0], 0);
+  EXPECT_EQ(it.shift[1], 0);
+  EXPECT_NEAR(rad(it.shift[2]), 0.01, 1e-6);
   const float above[3] = {0.6f, 0.4f, 0.5f};  // away from the limits: integrates
-  ctl_integral_step(&it, 0.1f, above, q_d, q_d, aim);
-  EXPECT_NEAR(it.shift_rad[0], -0.01f, 1e-6f);
-  EXPECT_NEAR(it.shift_rad[1], 0.01f, 1e-6f);
+  step(&it, 0.1f, above, q_d);
+  EXPECT_NEAR(rad(it.shift[0]), -0.01, 1e-6);
+  EXPECT_NEAR(rad(it.shift[1]), 0.01, 1e-6);
 }

@@ -10,6 +10,7 @@
 
 extern "C" {
 #include "control/controller.h"
+#include "control/kinematics.h"
 #include "control/ctl_math.h"
 #include "control/law.h"
 #include "control/model.h"
@@ -180,17 +181,30 @@ TEST_P(LawAgreement, FloatLawMatchesTheDoubleTwinOverTheWorkspace) {
     if (std::fabs(std::sin(q[1])) < 0.05) continue;  // damped region compared separately
     LawInput in;
     in.q = Vector3d(static_cast<float>(q[0]), static_cast<float>(q[1]), static_cast<float>(q[2]));
-    in.y_d_now = fk(twin(), q + Vector3d(0.01, -0.02, 0.015));
-    in.y_d_next = fk(twin(), q + Vector3d(0.015, -0.01, 0.02));
+    // the knots as the controller gets them (float angles), their poses for the twin
+    float qf[3], kn[3], kx[3], ff[3];
+    to_float(in.q, qf);
+    to_float(q + Vector3d(0.01, -0.02, 0.015), kn);
+    to_float(q + Vector3d(0.015, -0.01, 0.02), kx);
+    in.y_d_now = fk(twin(), to_double(kn));
+    in.y_d_next = fk(twin(), to_double(kx));
     in.kv = Vector3d(0.4, 0.5, 0.6);
     in.tau_ff = Vector3d(1e-3, -2e-3, 5e-4);
-    float qf[3], yn[3], yx[3], kv[3], ff[3];
-    to_float(in.q, qf);
-    to_float(in.y_d_now, yn);
-    to_float(in.y_d_next, yx);
-    to_float(in.kv, kv);
     to_float(in.tau_ff, ff);
-    const ctl_law_in_t fin = {qf, yn, yx, kv, ff};
+    ctl_law_in_t fin;
+    ctl_pose_fx_t y_now;
+    int32_t ff_q30[3];
+    for (int i = 0; i < 3; ++i) {
+      fin.q[i] = ctl_angle(qf[i]);
+      fin.knot[i] = ctl_angle(kx[i]);
+      fin.keep[i] = ctl_keep_q16(static_cast<float>(in.kv[i]));
+      ff_q30[i] = ctl_fixed(ff[i], 30);
+    }
+    ctl_angle_t a_now[3] = {ctl_angle(kn[0]), ctl_angle(kn[1]), ctl_angle(kn[2])};
+    ctl_fk_fx(a_now, &y_now);
+    fin.y_now = &y_now;
+    fin.dead_beat = 0;
+    fin.tau_ff = ff_q30;
     ctl_law_out_t out;
     if (which == Law::Paper)
       ctl_law_paper(&fin, &out);

@@ -1,0 +1,56 @@
+/*
+ * The finger's kinematics in fixed point, for the control step (docs/control.md, "Fixed-point
+ * step"): forward kinematics Eq. 1-3 from the link-scaled sine tables, and the 2 x 2 solve
+ * with the position rows of J = dh/dq (Eq. 7) that both laws need: the paper law's
+ * linearised step and the exact law's inverse kinematics by Newton iterations from the
+ * streamed knot.
+ *
+ * Units: positions in 2^-32 m (CTL_POS_SHIFT), angles as ctl_angle_t (2^26 per turn).
+ */
+#ifndef EXO_CTL_KINEMATICS_H
+#define EXO_CTL_KINEMATICS_H
+
+#include <stdint.h>
+
+#include "control/ctl_math.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* A pose y = h(q) = (x, y, theta). */
+typedef struct {
+  int32_t x, y;   /* 2^-32 m: |x|, |y| < 0.125 m for the finger, far inside int32 */
+  ctl_angle_t th; /* q1 + q2 + q3 as an integer sum */
+} ctl_pose_fx_t;
+
+/* The FK's terms at one configuration (also J's entries): 2 l1 (cos, sin) q1,
+ * 2 l2 (cos, sin)(q1 + q2), l3 (cos, sin)(q1 + q2 + q3), 2^-32 m. */
+typedef struct {
+  int32_t c1, s1, c12, s12, c123, s123;
+  ctl_angle_t a12, a123;
+} ctl_fk_terms_t;
+
+void ctl_fk_terms(const ctl_angle_t q[3], ctl_fk_terms_t *t);
+void ctl_fk_pose(const ctl_fk_terms_t *t, ctl_pose_fx_t *y);
+void ctl_fk_fx(const ctl_angle_t q[3], ctl_pose_fx_t *y);
+
+/* Paper law (Eq. 15, 19): x* = q + J(q)^-1 (w - h(q)), J inverted with the damping of
+ * CTL_PAPER_DAMPING_SIN below |sin q2| = that value; returns 1 in that band (singular). */
+uint8_t ctl_paper_target(const ctl_angle_t q[3], const ctl_fk_terms_t *t, const ctl_pose_fx_t *y,
+                         const ctl_pose_fx_t *w, ctl_angle_t x[3]);
+
+/* Exact law: IK(w) on the branch of the start configuration by Newton iterations on the wrist
+ * (theta is exact: q3 = theta - q1 - q2), at most CTL_IK_NEWTON_MAX of them. t: the FK terms
+ * of `start`. Returns 0 and x when the wrist residual fell below CTL_IK_TOL_POS, 1 when it
+ * did not (near q2 = 0, or w far from the start: the caller uses the analytic IK). */
+#define CTL_IK_NEWTON_MAX 5
+#define CTL_IK_TOL_POS 256 /* 2^-24 m = 0.06 um: about 5e-6 rad at |sin q2| = 0.2 */
+uint8_t ctl_ik_newton(const ctl_angle_t start[3], const ctl_fk_terms_t *t, const ctl_pose_fx_t *w,
+                      ctl_angle_t x[3]);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* EXO_CTL_KINEMATICS_H */
