@@ -87,6 +87,7 @@ int main(void) {
     in.knot[i] = qx[i];
     in.keep[i] = ctl_keep_q16(0.5f);
   }
+  in.knot_now = qn;
   in.y_now = &yn;
   in.dead_beat = 0;
   in.tau_ff = ff;

@@ -43,6 +43,22 @@ static uint8_t knot_is_prev(const controller_t *c, const float q_d[3]) {
   return c->have_prev && memcmp(q_d, c->q_d_prev, sizeof c->q_d_prev) == 0;
 }
 
+/* The gains in fixed point, converted again only when the settings changed (bitwise). */
+static void update_gains(controller_t *c, const settings_t *s) {
+  if (c->gains_valid && memcmp(c->kv, s->kv, sizeof c->kv) == 0 &&
+      memcmp(&c->integral_gain, &s->integral_gain, sizeof c->integral_gain) == 0)
+    return;
+  memcpy(c->kv, s->kv, sizeof c->kv);
+  c->integral_gain = s->integral_gain;
+  c->dead_beat = 1;
+  for (uint8_t i = 0; i < 3; ++i) {
+    c->keep_q16[i] = ctl_keep_q16(s->kv[i]);
+    if (c->keep_q16[i]) c->dead_beat = 0;
+  }
+  c->gain_q16 = ctl_integral_gain_q16(s->integral_gain);
+  c->gains_valid = 1;
+}
+
 void controller_step(controller_t *c, const settings_t *s, const ctrl_measurement_t *m,
                      const reference_knot_t *now, const reference_knot_t *next, ctrl_output_t *out) {
   out->flags = 0;
@@ -63,15 +79,16 @@ void controller_step(controller_t *c, const settings_t *s, const ctrl_measuremen
     memcpy(a_now, c->a_d_prev, sizeof a_now);
   else
     angles(now->q_d, a_now);
-  ctl_integral_step(&c->integral, ctl_integral_gain_q16(s->integral_gain), in.q, a_now, a_next, in.knot);
-  in.dead_beat = 1;
+  update_gains(c, s);
+  ctl_integral_step(&c->integral, c->gain_q16, in.q, a_now, a_next, in.knot);
+  in.dead_beat = c->dead_beat;
   for (uint8_t i = 0; i < 3; ++i) {
-    in.keep[i] = ctl_keep_q16(s->kv[i]);
-    if (in.keep[i]) in.dead_beat = 0;
+    in.keep[i] = c->keep_q16[i];
     tau_ff[i] = torque_q30(next->tau_ff[i]);
   }
   in.tau_ff = s->feedforward ? tau_ff : 0;
   /* y_d_k = h(q_d at k): only the paper law and kv < 1 read it */
+  in.knot_now = a_now;
   in.y_now = &y_now;
   if (s->law == LAW_PAPER || !in.dead_beat) {
     if (same && c->y_valid)

@@ -53,6 +53,12 @@ typedef struct {
   uint8_t have_prev;
   uint8_t y_valid;
   ctl_integral_t integral;   /* joint-error integral (control/integral.h) */
+  /* the gains as the fixed-point step takes them, converted when the settings change */
+  float kv[3], integral_gain; /* the settings they came from (bitwise) */
+  uint16_t keep_q16[3];       /* 1 - kv */
+  uint16_t gain_q16;          /* integral gain */
+  uint8_t dead_beat;          /* every kv is 1 */
+  uint8_t gains_valid;
 } controller_t;
 
 void controller_init(controller_t *c);

@@ -23,12 +23,16 @@ void ctl_integral_step(ctl_integral_t *it, uint16_t gain_q16, const ctl_angle_t 
                        const ctl_angle_t q_d_now[3], const ctl_angle_t q_d_next[3],
                        ctl_angle_t q_next[3]) {
   for (uint8_t i = 0; i < 3; ++i) {
-    const int32_t step = ctl_mul_s32_u16(ctl_angle_add(q_d_now[i], -q[i]), gain_q16);
+    /* the error in 2^-8 angle units (+-0.78 rad, saturated: the shift's clamp is 0.35 rad),
+     * a 16 x 16-bit product, back by a byte shift */
+    const int32_t e = (ctl_angle_add(q_d_now[i], -q[i]) + 128) >> 8;
+    const int16_t e16 = (int16_t)(e > 32767 ? 32767 : (e < -32767 ? -32767 : e));
+    const int32_t step = ctl_mul_s16_u16(e16, gain_q16) >> 8;
     /* more flexion wanted (step > 0) needs more pressure: not while the chamber sits at
      * p_max (sat +1); less flexion not while it sits at 0 (sat -1) */
     const int8_t dir = step == 0 ? 0 : (step < 0 ? -1 : 1);
     if (dir != 0 && dir != it->sat[i]) {
-      const int32_t s = it->shift[i] + step; /* |shift| <= LIMIT, |step| < 2^31 / 2: no overflow */
+      const int32_t s = it->shift[i] + step; /* |shift| <= LIMIT, |step| < 2^23: no overflow */
       it->shift[i] = s > LIMIT ? LIMIT : (s < -LIMIT ? -LIMIT : s);
     }
     q_next[i] = ctl_angle_add(q_d_next[i], it->shift[i]);

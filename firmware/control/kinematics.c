@@ -164,6 +164,12 @@ uint8_t ctl_paper_target(const ctl_angle_t q[3], const ctl_fk_terms_t *t, const 
   return singular;
 }
 
+/* the FK terms of the two-link wrist (c1, s1, c12, s12) */
+static void wrist_terms(ctl_angle_t q1, ctl_angle_t q2, ctl_fk_terms_t *k) {
+  ctl_link_sincos(0, q1, &k->s1, &k->c1);
+  ctl_link_sincos(1, ctl_angle_add(q1, q2), &k->s12, &k->c12);
+}
+
 uint8_t ctl_ik_newton(const ctl_angle_t start[3], const ctl_fk_terms_t *t, const ctl_pose_fx_t *w,
                       ctl_angle_t x[3]) {
   /* the wrist target: theta is reached exactly by q3 = theta - q1 - q2 */
@@ -171,7 +177,11 @@ uint8_t ctl_ik_newton(const ctl_angle_t start[3], const ctl_fk_terms_t *t, const
   ctl_link_sincos(2, w->th, &l3s, &l3c);
   const int32_t xw = w->x - l3c, yw = w->y - l3s;
   ctl_angle_t q1 = start[0], q2 = start[1];
-  ctl_fk_terms_t k = *t;
+  ctl_fk_terms_t k;
+  if (t)
+    k = *t;
+  else
+    wrist_terms(q1, q2, &k);
   for (uint8_t it = 0; it < CTL_IK_NEWTON_MAX; ++it) {
     const int32_t r1 = xw - (k.c1 + k.c12), r2 = yw - (k.s1 + k.s12);
     if (abs32(r1) < CTL_IK_TOL_POS && abs32(r2) < CTL_IK_TOL_POS) {
@@ -186,8 +196,7 @@ uint8_t ctl_ik_newton(const ctl_angle_t start[3], const ctl_fk_terms_t *t, const
     wrist_step(&j, r1, r2, &a, &b);
     q1 = ctl_angle_add(q1, a);
     q2 = ctl_angle_add(q2, b - a);
-    ctl_link_sincos(0, q1, &k.s1, &k.c1);
-    ctl_link_sincos(1, ctl_angle_add(q1, q2), &k.s12, &k.c12);
+    wrist_terms(q1, q2, &k);
   }
   return 1;
 }

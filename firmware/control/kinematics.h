@@ -42,7 +42,7 @@ uint8_t ctl_paper_target(const ctl_angle_t q[3], const ctl_fk_terms_t *t, const 
 
 /* Exact law: IK(w) on the branch of the start configuration by Newton iterations on the wrist
  * (theta is exact: q3 = theta - q1 - q2), at most CTL_IK_NEWTON_MAX of them. t: the FK terms
- * of `start`. Returns 0 and x when the wrist residual fell below CTL_IK_TOL_POS, 1 when it
+ * of `start`, or NULL (computed here). Returns 0 and x when the wrist residual fell below CTL_IK_TOL_POS, 1 when it
  * did not (near q2 = 0, or w far from the start: the caller uses the analytic IK). */
 #define CTL_IK_NEWTON_MAX 5
 #define CTL_IK_TOL_POS 256 /* 2^-24 m = 0.06 um: about 5e-6 rad at |sin q2| = 0.2 */

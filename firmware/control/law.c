@@ -65,7 +65,19 @@ void ctl_law_exact(const ctl_law_in_t *in, ctl_law_out_t *out) {
       ctl_fk_fx(in->q, &y);
       wanted_pose(in, &y, &out->y_next, &w);
     }
-    if (!on_branch(in->knot) || ctl_ik_newton(in->knot, &t, &w, out->q_target)) {
+    /* Newton from the first-order solution knot + keep (q - knot_now) (exact for equal
+     * keeps and a linear h): its residual is second order in the tracking error, one step
+     * usually reaches the tolerance */
+    ctl_angle_t start[3];
+    const ctl_fk_terms_t *start_terms = &t;
+    if (in->dead_beat) {
+      for (uint8_t i = 0; i < 3; ++i) start[i] = in->knot[i];
+    } else {
+      for (uint8_t i = 0; i < 3; ++i)
+        start[i] = ctl_angle_add(in->knot[i], ctl_mul_s32_u16(ctl_angle_add(in->q[i], -in->knot_now[i]), in->keep[2]));
+      start_terms = 0;
+    }
+    if (!on_branch(start) || ctl_ik_newton(start, start_terms, &w, out->q_target)) {
       out->ik_fallback = 1;
       out->singular = ctl_ik_analytic(&w, out->q_target);
     }

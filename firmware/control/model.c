@@ -109,8 +109,8 @@ float ctl_rp_ap_inv(int i) {
  *   trig Q15; the table's lengths Q19 m [< 0.047 m]; (J_R*)^T: diagonal Q20 [< 0.028 m],
  *   off-diagonal Q18 [< 0.08 m]; tau_s and torques Q30 N·m [|T| < 1.4 N·m with x within
  *   +-pi]; x in table angle units [+-2^25], times 16 for K_H x; contact forces as int32
- *   f3 Q28 [< 1.2 N], f2 Q27 [< 7 N], f1 Q26 [< 28 N], whose top halves (f3 Q12, f2 Q11) meet
- *   the small off-diagonal terms; the (J_H*)^T row factors Q13 [< 3.93]; pressures 2^-9 Pa. */
+ *   f3 Q28 [< 1.2 N], f2 Q27 [< 7 N], f1 Q26 [< 28 N], rounded to 16 bits (f3 Q14, f2 Q12)
+ *   where they meet the small off-diagonal terms; the (J_H*)^T row factors Q13 [< 3.93]; pressures 2^-9 Pa. */
 #define C_ANG (33554432.0 / 3.14159265358979323846) /* angle units per rad */
 #define Q(v, bits) ((int16_t)((v) * (double)(1L << (bits)) + ((v) < 0 ? -0.5 : 0.5)))
 /* K_i / L_i: N per rad as f's Q per 16 angle units, times 2^16 (a 32 x 16 product's top half) */
@@ -180,15 +180,15 @@ void ctl_pressures_fx(const ctl_config_fx_t *k, const ctl_angle_t x[3], const in
   const int16_t row13 = Q((double)L3 / L1, 13) + (int16_t)(ctl_mul_s16_s16(k->c3, Q(2.0 * L2 / L1, 14)) >> 16) +
                         (k->c23 >> 1); /* l3/l1 + 2 l2/l1 c3 + 2 c23 */
   const int32_t f3 = ctl_mul_s32_u16(x16(x[2]), KF(K3, L3, 28));
-  const int16_t f3s = (int16_t)(f3 >> 16);
-  const int32_t f2 = ctl_mul_s32_u16(x16(x[1]), KF(K2, L2, 27)) - (ctl_mul_s16_s16(row23, f3s) << 2);
-  const int16_t f2s = (int16_t)(f2 >> 16);
+  const int16_t f3s = top16(f3 << 2); /* Q14 */
+  const int32_t f2 = ctl_mul_s32_u16(x16(x[1]), KF(K2, L2, 27)) - ctl_mul_s16_s16(row23, f3s);
+  const int16_t f2s = top16(f2 << 1); /* Q12 */
   const int32_t f1 = ctl_mul_s32_u16(x16(x[0]), KF(K1, L1, 26)) -
-                     ((ctl_mul_s16_s16(row12, f2s) << 2) + (ctl_mul_s16_s16(row13, f3s) << 1));
+                     ((ctl_mul_s16_s16(row12, f2s) << 1) + (ctl_mul_s16_s16(row13, f3s) >> 1));
   /* M x = (J_R*)^T f, Q30 N·m */
   int32_t t[3];
-  t[0] = ctl_mul_s32_u16(f1, (uint16_t)r[0]) + (ctl_mul_s16_s16(r[1], f2s) << 1) + ctl_mul_s16_s16(r[2], f3s);
-  t[1] = (ctl_mul_s32_u16(f2, (uint16_t)r[3]) >> 1) + ctl_mul_s16_s16(r[4], f3s);
+  t[0] = ctl_mul_s32_u16(f1, (uint16_t)r[0]) + ctl_mul_s16_s16(r[1], f2s) + (ctl_mul_s16_s16(r[2], f3s) >> 2);
+  t[1] = (ctl_mul_s32_u16(f2, (uint16_t)r[3]) >> 1) + (ctl_mul_s16_s16(r[4], f3s) >> 2);
   t[2] = ctl_mul_s32_u16(f3, (uint16_t)r[5]) >> 2;
   static const uint16_t kp[3] = {KP(0), KP(1), KP(2)};
   for (uint8_t i = 0; i < 3; ++i) {

@@ -6,8 +6,14 @@
 #include "control/ctl_math.h"
 
 float ctl_p_max(const settings_t *s) {
-  const float p = s->p_max_pa;
-  return (p > 0.0f && p <= SETTINGS_P_MAX_CEILING_PA) ? p : (p > 0.0f ? SETTINGS_P_MAX_CEILING_PA : 0.0f);
+  /* on the bit patterns (a non-negative float orders like its bits; NaN above Inf): no
+   * soft-float compare */
+  uint32_t b, ceiling;
+  const float c = SETTINGS_P_MAX_CEILING_PA;
+  memcpy(&b, &s->p_max_pa, sizeof b);
+  memcpy(&ceiling, &c, sizeof ceiling);
+  if ((b >> 31) || b == 0 || b > 0x7f800000UL) return 0.0f; /* <= 0 (and -0), NaN */
+  return b > ceiling ? SETTINGS_P_MAX_CEILING_PA : s->p_max_pa;
 }
 
 void ctl_pressure_loop(const settings_t *s, const float p_law[3], const float p_meas[3],

@@ -202,6 +202,7 @@ TEST_P(LawAgreement, FloatLawMatchesTheDoubleTwinOverTheWorkspace) {
     }
     ctl_angle_t a_now[3] = {ctl_angle(kn[0]), ctl_angle(kn[1]), ctl_angle(kn[2])};
     ctl_fk_fx(a_now, &y_now);
+    fin.knot_now = a_now;
     fin.y_now = &y_now;
     fin.dead_beat = 0;
     fin.tau_ff = ff_q30;
