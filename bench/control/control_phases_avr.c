@@ -35,7 +35,7 @@ static uint32_t overhead;
 int main(void) {
   overhead = bench_io_start();
 
-  float a = fa, b = fb, r, s, c, y[3];
+  float a = fa, b = fb, r, s, c;
   const float *q = bench_q[1];
   TIME("fmul", r = a * b);
   sink = r;
@@ -76,8 +76,9 @@ int main(void) {
   int16_t jr[6];
   int32_t tau[3];
   TIME("ctl_model_fx (tables + (J_R*)^T)", ctl_model_fx(&k, jr, tau));
-  TIME("ctl_pressures_fx (model + M x + B_R^-1)", ctl_pressures_fx(&k, qa, 0, y));
-  sink = y[0];
+  int32_t pq[3];
+  TIME("ctl_pressures_fx (model + M x + B_R^-1)", ctl_pressures_fx(&k, qa, 0, pq));
+  sink = (float)pq[0];
 
   ctl_fk_fx(qn, &yn);
   const int32_t ff[3] = {1L << 16, 1L << 16, 1L << 16};
@@ -122,7 +123,9 @@ int main(void) {
   st.p_max_pa = 100000.0f;
   const float pm[3] = {20000.0f, 20000.0f, 20000.0f};
   ctrl_output_t o;
-  TIME("ctl_pressure_loop", ctl_pressure_loop(&st, out.p, pm, &o));
+  ctl_loop_gains_t lg;
+  TIME("ctl_loop_gains (on a settings change)", ctl_loop_gains(&st, &lg));
+  TIME("ctl_pressure_loop_q9", ctl_pressure_loop_q9(&lg, out.p_q9, pm, &o));
   sink = o.valve_demand[0];
   printf("done\n");
   while (!(UCSR0A & _BV(TXC0)) && !(UCSR0A & _BV(UDRE0))) {

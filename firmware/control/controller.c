@@ -46,10 +46,15 @@ static uint8_t knot_is_prev(const controller_t *c, const float q_d[3]) {
 /* The gains in fixed point, converted again only when the settings changed (bitwise). */
 static void update_gains(controller_t *c, const settings_t *s) {
   if (c->gains_valid && memcmp(c->kv, s->kv, sizeof c->kv) == 0 &&
-      memcmp(&c->integral_gain, &s->integral_gain, sizeof c->integral_gain) == 0)
+      memcmp(&c->integral_gain, &s->integral_gain, sizeof c->integral_gain) == 0 &&
+      memcmp(&c->p_max_pa, &s->p_max_pa, sizeof c->p_max_pa) == 0 &&
+      memcmp(&c->pressure_gain_per_pa, &s->pressure_gain_per_pa, sizeof c->pressure_gain_per_pa) == 0)
     return;
   memcpy(c->kv, s->kv, sizeof c->kv);
   c->integral_gain = s->integral_gain;
+  c->p_max_pa = s->p_max_pa;
+  c->pressure_gain_per_pa = s->pressure_gain_per_pa;
+  ctl_loop_gains(s, &c->loop);
   c->dead_beat = 1;
   for (uint8_t i = 0; i < 3; ++i) {
     c->keep_q16[i] = ctl_keep_q16(s->kv[i]);
@@ -111,12 +116,9 @@ void controller_step(controller_t *c, const settings_t *s, const ctrl_measuremen
   if (c->y_valid) c->y_d_prev = law.y_next;
   c->have_prev = 1;
 
-  if (!ctl_all_finite(law.p, 3)) {
-    ctl_vent(out);
-    out->flags = CTRL_FLAG_NONFINITE;
-    return;
-  }
   if (law.singular) out->flags |= CTRL_FLAG_SINGULAR;
-  ctl_pressure_loop(s, law.p, m->p_pa, out);
-  ctl_integral_note_output(&c->integral, out->p_cmd_pa, ctl_p_max(s) * CTL_P_CMD_SHARE);
+  /* the law's pressures are integers (finite by construction); the loop's outputs are
+   * clamped floats of finite inputs */
+  ctl_pressure_loop_q9(&c->loop, law.p_q9, m->p_pa, out);
+  ctl_integral_note_output(&c->integral, out->p_cmd_pa, c->loop.p_cmd_max_pa);
 }

@@ -44,6 +44,14 @@ typedef struct {
   uint8_t flags;         /* CTRL_FLAG_* */
 } ctrl_output_t;
 
+/* The pressure loop's settings as the control step takes them (control/pressure_loop.h),
+ * converted when the settings change. */
+typedef struct {
+  float p_cmd_max_pa;   /* CTL_P_CMD_SHARE p_max */
+  int32_t p_cmd_max_q9; /* the same in 2^-9 Pa */
+  float gain_per_pa;    /* the pressure gain, >= 0 */
+} ctl_loop_gains_t;
+
 /* Per-run state of the law: the last `next` knot, reused as `now` (its angles, and its pose
  * once computed), and the integral action. */
 typedef struct {
@@ -58,6 +66,8 @@ typedef struct {
   uint16_t keep_q16[3];       /* 1 - kv */
   uint16_t gain_q16;          /* integral gain */
   uint8_t dead_beat;          /* every kv is 1 */
+  float p_max_pa, pressure_gain_per_pa; /* the settings the loop's gains came from */
+  ctl_loop_gains_t loop;      /* control/pressure_loop.h */
   uint8_t gains_valid;
 } controller_t;
 

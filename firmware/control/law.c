@@ -36,7 +36,7 @@ void ctl_law_paper(const ctl_law_in_t *in, ctl_law_out_t *out) {
   out->ik_fallback = 0;
   ctl_config_fx_t k;
   ctl_config_fx(in->q, &k); /* f and G at x_k */
-  ctl_pressures_fx(&k, out->q_target, in->tau_ff, out->p);
+  ctl_pressures_fx(&k, out->q_target, in->tau_ff, out->p_q9);
 }
 
 /* A knot the law may take as its own IK: on the finger's branch, q2 in [0, pi), q1 in
@@ -84,7 +84,7 @@ void ctl_law_exact(const ctl_law_in_t *in, ctl_law_out_t *out) {
   }
   ctl_config_fx_t k;
   ctl_config_fx(out->q_target, &k);
-  ctl_pressures_fx(&k, out->q_target, in->tau_ff, out->p);
+  ctl_pressures_fx(&k, out->q_target, in->tau_ff, out->p_q9);
 }
 
 uint8_t ctl_ik_analytic(const ctl_pose_fx_t *w, ctl_angle_t q[3]) {

@@ -28,7 +28,7 @@ typedef struct {
 } ctl_law_in_t;
 
 typedef struct {
-  float p[3];                 /* pressures before the pressure loop's clamp, Pa */
+  int32_t p_q9[3];            /* pressures before the pressure loop's clamp, 2^-9 Pa */
   ctl_angle_t q_target[3];    /* x*_{k+1} */
   ctl_pose_fx_t y_next;       /* h(knot), when y_next_valid */
   uint8_t y_next_valid;

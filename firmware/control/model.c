@@ -117,13 +117,12 @@ float ctl_rp_ap_inv(int i) {
 #define KF_D(k, l, bits) ((double)(k) / (l) * (double)(1LL << ((bits) + 16)) / (16.0 * C_ANG))
 #define KF(k, l, bits) ((uint16_t)(KF_D(k, l, bits) + 0.5))
 /* 1 / (r_p A_p): Pa per N·m as 2^-9 Pa per Q30 N·m, times 2^16 */
-#define P_SHIFT 9
 #define KP(i) ((uint16_t)(1.0 / RPAP(i) / 32.0 + 0.5))
 _Static_assert((long)KF_D(K1, L1, 26) < 65536 && (long)KF_D(K2, L2, 27) < 65536 && (long)KF_D(K3, L3, 28) < 65536,
                "K_H / l too stiff for the force scales");
 _Static_assert((long)(1.0 / RPAP(0) / 32.0) < 65536 && (long)(1.0 / RPAP(1) / 32.0) < 65536 &&
                    (long)(1.0 / RPAP(2) / 32.0) < 65536,
-               "an r_p A_p below 0.48 mm^3: change P_SHIFT");
+               "an r_p A_p below 0.48 mm^3: change CTL_P_SHIFT");
 _Static_assert((long)(((double)L3 / L1 + 2.0 * L2 / L1 + 2.0) * 8192.0) < 32768,
                "the (J_H*)^T row factor (l3 + 2 l2 + 2 l1) / l1 no longer fits Q13");
 
@@ -168,7 +167,7 @@ static int32_t x16(ctl_angle_t x) {
   return c << 4;
 }
 
-void ctl_pressures_fx(const ctl_config_fx_t *k, const ctl_angle_t x[3], const int32_t tau_ff[3], float p[3]) {
+void ctl_pressures_fx(const ctl_config_fx_t *k, const ctl_angle_t x[3], const int32_t tau_ff[3], int32_t p[3]) {
   int16_t r[6];
   int32_t tau[3];
   ctl_model_fx(k, r, tau);
@@ -193,6 +192,6 @@ void ctl_pressures_fx(const ctl_config_fx_t *k, const ctl_angle_t x[3], const in
   static const uint16_t kp[3] = {KP(0), KP(1), KP(2)};
   for (uint8_t i = 0; i < 3; ++i) {
     const int32_t ti = t[i] - tau[i] + (tau_ff ? tau_ff[i] : 0);
-    p[i] = ctl_float(ctl_mul_s32_u16(ti, kp[i]), P_SHIFT);
+    p[i] = ctl_mul_s32_u16(ti, kp[i]);
   }
 }

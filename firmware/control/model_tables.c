@@ -40,49 +40,34 @@
                (double)EXO_FINGER_JOINT_MAX_RAD_##i + EXO_ACTUATOR_TAU_FIT_MARGIN_RAD),     \
          N, D)
 
-/* value at the grid point and its step to the next in 1/256 of the value's unit (16 bits):
- * v(q) = v_k + frac dv_k is then one 16 x 16-bit product and a byte shift. Lengths are Q35
- * (m, below 2^-4: the top half of a value is Q19, no shift), steps Q27 (below 2^-12 m per
- * row, a slope under 0.02 m/rad: the largest is 0.01); tau_s is Q30 N·m, steps Q22 (a slope
- * under 0.64 N·m/rad). The compiler does not report a wrapped constant, so
- * EveryTableRowMatchesTheTwin checks each row. */
+/* the value at each grid point; between two points v(q) = v_k + frac (v_k+1 - v_k), the step
+ * taken in 1/256 of the value's unit (16 bits): one 16 x 16-bit product and byte shifts, and
+ * no step column in flash. Lengths are Q35 (m, below 2^-4: the top half of a value is Q19),
+ * their steps below 2^-12 m per row (a slope under 0.02 m/rad: the largest is 0.01); tau_s is
+ * Q30 N·m, its steps below 2^-7 (a slope under 0.64 N·m/rad). The compiler does not report a
+ * wrapped constant, so EveryTableRowMatchesTheTwin checks each row. */
 #define FIX(v, bits) ((int32_t)((v) * (double)(1LL << (bits)) + ((v) < 0.0 ? -0.5 : 0.5)))
-#define STEP(v, bits) ((int16_t)((v) * (double)(1LL << (bits)) + ((v) < 0.0 ? -0.5 : 0.5)))
-#define PAIR_AT(F, k, bits) FIX(F(QK(k)), bits), STEP(F(QK((k) + 1)) - F(QK(k)), (bits) - 8)
-#define PAIR(F, k) PAIR_AT(F, k, 35)   /* lengths */
-#define PAIR_T(F, k) PAIR_AT(F, k, 30) /* torques */
+#define PAIR(F, k) FIX(F(QK(k)), 35)   /* lengths */
+#define PAIR_T(F, k) FIX(F(QK(k)), 30) /* torques */
 
 typedef struct {
   int32_t e;
-  int16_t de;
   int32_t alpha;
-  int16_t dalpha;
   int32_t beta;
-  int16_t dbeta;
   int32_t tau;
-  int16_t dtau;
 } row1_t;
 typedef struct {
   int32_t e;
-  int16_t de;
   int32_t alpha;
-  int16_t dalpha;
   int32_t beta;
-  int16_t dbeta;
   int32_t gamma;
-  int16_t dgamma;
   int32_t nu;
-  int16_t dnu;
   int32_t tau;
-  int16_t dtau;
 } row2_t;
 typedef struct {
   int32_t e;
-  int16_t de;
   int32_t gamma;
-  int16_t dgamma;
   int32_t tau;
-  int16_t dtau;
 } row3_t;
 
 #define LS1 EXO_EXO_SOFT_LENGTH_M_0
@@ -144,24 +129,28 @@ static void fill_tables(void) {
 #define ENSURE_TABLES() (tables_ready ? (void)0 : fill_tables())
 #endif
 
-/* Row and 16-bit fraction of the angle a in the table (clamped into it): a shift and a mask. */
+/* Row and 16-bit fraction of the angle a in the table (clamped into it): a shift and a mask.
+ * The top clamps to the end of the last interval (within 2^-16 of a step of the end point). */
 static uint8_t table_row(ctl_angle_t a, uint16_t *frac) {
   const int32_t u = a + ((int32_t)-CTL_TABLE_Q0_STEPS << CTL_TABLE_STEP_SHIFT); /* from row 0 */
   *frac = 0;
   if (u <= 0) return 0;
   const uint32_t hi = (uint32_t)u >> 16; /* whole bytes: no shift loop on the AVR */
-  if (hi >= 2 * CTL_TABLE_ROWS) return CTL_TABLE_ROWS;
+  if (hi >= 2 * CTL_TABLE_ROWS) {
+    *frac = 0xffff;
+    return CTL_TABLE_ROWS - 1;
+  }
   *frac = (uint16_t)((uint32_t)u >> 1); /* the 17 low bits' top 16 (CTL_TABLE_STEP_SHIFT 17) */
   return (uint8_t)(hi >> (CTL_TABLE_STEP_SHIFT - 16));
 }
 
-/* v + d frac / 2^16 with d in 1/256 of v's unit: (d frac) / 2^8 is the increment */
-static int32_t lerp(int32_t v, int16_t d, uint16_t frac) {
-  return v + (ctl_mul_s16_u16(d, frac) >> 8);
+/* v0 + (v1 - v0) frac / 2^16, the step in 1/256 of v's unit: (d frac) / 2^8 is the increment */
+static int32_t lerp(int32_t v0, int32_t v1, uint16_t frac) {
+  return v0 + (ctl_mul_s16_u16((int16_t)((v1 - v0) >> 8), frac) >> 8);
 }
 
-/* one interpolated field of row r */
-#define LERP(name) (t->name = lerp(r->name, r->d##name, f))
+/* one interpolated field between row r and the next */
+#define LERP(name) (t->name = lerp(r[0].name, r[1].name, f))
 
 static void joint1(ctl_angle_t q, ctl_joint_fx_t *t) {
   uint16_t f;

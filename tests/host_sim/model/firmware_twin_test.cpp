@@ -213,9 +213,10 @@ TEST_P(LawAgreement, FloatLawMatchesTheDoubleTwinOverTheWorkspace) {
       ctl_law_exact(&fin, &out);
     const LawOutput ref = law(twin(), which, in);
     if (ref.singular) continue;
-    expect_pressures_close(to_double(out.p), ref.p, "q " + std::to_string(q[0]) + "," +
+    const Vector3d p_fw = Vector3d(out.p_q9[0], out.p_q9[1], out.p_q9[2]) / double(1 << CTL_P_SHIFT);
+    expect_pressures_close(p_fw, ref.p, "q " + std::to_string(q[0]) + "," +
                                                         std::to_string(q[1]) + "," + std::to_string(q[2]));
-    worst_pa = std::max(worst_pa, (to_double(out.p) - ref.p).cwiseAbs().maxCoeff());
+    worst_pa = std::max(worst_pa, (p_fw - ref.p).cwiseAbs().maxCoeff());
     ++checked;
   }
   EXPECT_GT(checked, 300);
