@@ -25,8 +25,6 @@
 
 static struct {
   frame_decoder_t rx;
-  bool held;             /* a console byte the console could not take yet */
-  uint8_t held_byte;
   bool status_due;       /* '?' waiting for room in the output queue */
   /* references */
   uint16_t next_seq;
@@ -37,6 +35,9 @@ static struct {
   /* telemetry */
   uint16_t tick;
   uint16_t seq_telemetry, seq_flow;
+  /* link_prefetch */
+  bool frame_waiting;  /* lk.rx holds a whole frame link_poll has not acted on yet */
+  uint16_t prefetched; /* bytes taken this tick before link_poll */
 } lk;
 
 static uint16_t sat_add(uint16_t a, uint16_t b) {
@@ -70,9 +71,12 @@ static bool send_frame(uint8_t type, uint16_t seq, const uint8_t *payload, uint8
 
 /* ---- received frames ------------------------------------------------------------------ */
 
-static void take_ref(uint16_t seq, const uint8_t *payload, uint8_t len) {
-  reference_knot_t k;
-  if (len != MSG_REF_SIZE || !msg_ref_unpack(payload, &k)) {
+static bool unpack_ref(const uint8_t *payload, uint8_t len, reference_knot_t *k) {
+  return len == MSG_REF_SIZE && msg_ref_unpack(payload, k);
+}
+
+static void accept_ref(uint16_t seq, bool valid, const reference_knot_t *k) {
+  if (!valid) {
     lk.rejected = sat_add(lk.rejected, 1);
     return;
   }
@@ -81,7 +85,7 @@ static void take_ref(uint16_t seq, const uint8_t *payload, uint8_t len) {
     lk.duplicates = sat_add(lk.duplicates, 1);
     return;
   }
-  if (!link_ref_push(&k)) { /* the host ignored the credit: the knot is lost, counted */
+  if (!link_ref_push(k)) { /* the host ignored the credit: the knot is lost, counted */
     lk.overflows = sat_add(lk.overflows, 1);
     return;
   }
@@ -97,10 +101,10 @@ static void reset_refs(void) {
   lk.flow_due = true;
 }
 
-static void frame_byte_in(uint8_t b) {
-  if (frame_decoder_push(&lk.rx, b) != FRAME_OK) return;
+static void frame_in(void) {
+  reference_knot_t k;
   if (lk.rx.type == MSG_REF)
-    take_ref(lk.rx.seq, lk.rx.payload, lk.rx.len);
+    accept_ref(lk.rx.seq, unpack_ref(lk.rx.payload, lk.rx.len, &k), &k);
   else if (lk.rx.type == MSG_REF_RESET)
     reset_refs();
   /* other types are not for the device: ignored */
@@ -170,21 +174,58 @@ static bool realtime(uint8_t b) {
 
 /* ---- the tick ----------------------------------------------------------------------------- */
 
-static void read_input(void) {
-  if (lk.held) {
-    if (!console_accept(lk.held_byte)) return;
-    lk.held = false;
+/* Frame bytes only, from the head of the buffer, up to one whole frame for the device, which
+ * stays in the decoder for link_poll: a console byte ends it too (console and real-time bytes act
+ * in link_poll, in their order). */
+void link_prefetch(void) {
+  while (!lk.frame_waiting && lk.prefetched < LINK_RX_PER_POLL) {
+    const uint8_t *data;
+    uint16_t n = hal_uart_rx_peek(&data);
+    if (n == 0u || !frame_byte(data[0])) return;
+    if (n > (uint16_t)(LINK_RX_PER_POLL - lk.prefetched))
+      n = (uint16_t)(LINK_RX_PER_POLL - lk.prefetched);
+    frame_result_t r;
+    const uint16_t used = frame_decoder_feed(&lk.rx, data, n, &r);
+    hal_uart_rx_consume(used);
+    lk.prefetched = (uint16_t)(lk.prefetched + used);
+    lk.frame_waiting = r == FRAME_OK && (lk.rx.type == MSG_REF || lk.rx.type == MSG_REF_RESET);
   }
-  for (uint16_t i = 0; i < LINK_RX_PER_POLL; ++i) {
-    uint8_t b;
-    if (!hal_uart_getc(&b)) return;
+}
+
+/* Sorts the bytes of data[0..n) in order; returns how many were taken: all of them, or up to
+ * a console byte the console cannot take yet (it stays first in the UART's buffer). */
+static uint16_t take_bytes(const uint8_t *data, uint16_t n) {
+  uint16_t i = 0;
+  while (i < n) {
+    const uint8_t b = data[i];
     if (frame_byte(b)) {
-      frame_byte_in(b);
-    } else if (!realtime(b) && !console_accept(b)) {
-      lk.held = true; /* the console is behind: leave the rest in the UART's ring */
-      lk.held_byte = b;
-      return;
+      frame_result_t r;
+      i = (uint16_t)(i + frame_decoder_feed(&lk.rx, data + i, (uint16_t)(n - i), &r));
+      if (r == FRAME_OK) frame_in();
+    } else if (realtime(b) || console_accept(b)) {
+      i++;
+    } else {
+      break; /* the console is behind: this byte and the rest wait in the UART's buffer */
     }
+  }
+  return i;
+}
+
+/* The received bytes where the UART keeps them (no copy), in at most two contiguous runs. */
+static void read_input(void) {
+  if (lk.frame_waiting) frame_in(); /* it came first in the byte stream */
+  lk.frame_waiting = false;
+  uint16_t budget = (uint16_t)(LINK_RX_PER_POLL - lk.prefetched);
+  lk.prefetched = 0;
+  while (budget > 0u) {
+    const uint8_t *data;
+    uint16_t n = hal_uart_rx_peek(&data);
+    if (n == 0u) return;
+    if (n > budget) n = budget;
+    const uint16_t taken = take_bytes(data, n);
+    hal_uart_rx_consume(taken);
+    if (taken < n) return;
+    budget = (uint16_t)(budget - taken);
   }
 }
 
