@@ -8,6 +8,7 @@
 #define L1 EXO_FINGER_LINK_HALF_LENGTH_M_0
 #define L2 EXO_FINGER_LINK_HALF_LENGTH_M_1
 #define L3 EXO_FINGER_LINK_HALF_LENGTH_M_2
+#define D1 EXO_EXO_CONTACT_OFFSET_M_0
 #define D2 EXO_EXO_CONTACT_OFFSET_M_1
 #define K1 EXO_FINGER_JOINT_STIFFNESS_NM_PER_RAD_0
 #define K2 EXO_FINGER_JOINT_STIFFNESS_NM_PER_RAD_1
@@ -106,7 +107,7 @@ float ctl_rp_ap_inv(int i) {
  * Scales (ranges for the default geometry in brackets; the products are 16 x 16 bits except
  * the six 32 x 16 ones of K_H x and the diagonal of (J_R*)^T; the shifts are whole bytes, or
  * one or two bits: avr-gcc turns any other constant shift of a 32-bit value into a loop):
- *   trig Q15; the table's lengths Q19 m [< 0.047 m]; (J_R*)^T: diagonal Q20 [< 0.028 m],
+ *   trig Q15; the table's lengths Q20 / Q21 m (model_tables.h); (J_R*)^T: diagonal Q20 [< 0.028 m],
  *   off-diagonal Q18 [< 0.08 m]; tau_s and torques Q30 N·m [|T| < 1.4 N·m with x within
  *   +-pi]; x in table angle units [+-2^25], times 16 for K_H x; contact forces as int32
  *   f3 Q28 [< 1.2 N], f2 Q27 [< 7 N], f1 Q26 [< 28 N], rounded to 16 bits (f3 Q14, f2 Q12)
@@ -144,19 +145,22 @@ static int16_t top16(int32_t v) { return (int16_t)((v + 0x8000) >> 16); }
 void ctl_model_fx(const ctl_config_fx_t *k, int16_t jr[6], int32_t tau[3]) {
   ctl_joint_fx_t j[3];
   ctl_all_joint_terms_fx(k->a, j);
-  const int16_t al1 = top16(j[0].alpha), be1 = top16(j[0].beta);
-  const int16_t al2 = top16(j[1].alpha), be2 = top16(j[1].beta);
-  const int16_t ga2 = top16(j[1].gamma), nu2 = top16(j[1].nu), ga3 = top16(j[2].gamma);
-  const int16_t ga2d = top16(j[1].gamma + (int32_t)(D2 * 34359738368.0 + 0.5)); /* + d2, 2^35 */
-  /* the diagonal in Q20 (below 2^-5 m: e_ii < l^_i/2 + d_i = l_i), the off-diagonal entries
-   * (up to 0.08 m) in Q18 */
-  jr[0] = top16(j[0].e << 1);
-  jr[1] = top16(ctl_mul_s16_s16(k->c2, al1) + ctl_mul_s16_s16(k->s2, be1)) + (ga2 >> 1);
-  jr[2] = top16(ctl_mul_s16_s16(k->c23, al1) + ctl_mul_s16_s16(k->s23, be1)) +
-          top16(ctl_mul_s16_s16(k->c3, ga2d) + ctl_mul_s16_s16(k->s3, nu2)) + (ga3 >> 1);
-  jr[3] = top16(j[1].e << 1);
-  jr[4] = top16(ctl_mul_s16_s16(k->c3, al2) + ctl_mul_s16_s16(k->s3, be2)) + (ga3 >> 1);
-  jr[5] = top16(j[2].e << 1);
+  /* alpha = alpha' + 2 d: the table holds alpha' (Q21), the constant part is one product */
+  const int16_t two_d1 = Q(2.0 * D1, 19), two_d2 = Q(2.0 * D2, 19);
+  const int16_t ga2d = (int16_t)((j[1].gamma >> 1) + Q(D2, 19)); /* gamma2 + d2, Q19 */
+  const int16_t ga3 = (int16_t)(j[2].gamma >> 2);               /* Q18 */
+  /* the diagonal in Q20, the off-diagonal entries (up to 0.08 m) in Q18: Q15 x Q21 products
+   * are Q36 (their top half Q20, >> 2), Q15 x Q19 ones Q34 (top half Q18) */
+  jr[0] = j[0].e;
+  jr[1] = (int16_t)(((top16(ctl_mul_s16_s16(k->c2, j[0].alpha) + ctl_mul_s16_s16(k->s2, j[0].beta)) + 2) >> 2) +
+                    top16(ctl_mul_s16_s16(k->c2, two_d1)) + (j[1].gamma >> 2));
+  jr[2] = (int16_t)(((top16(ctl_mul_s16_s16(k->c23, j[0].alpha) + ctl_mul_s16_s16(k->s23, j[0].beta)) + 2) >> 2) +
+                    top16(ctl_mul_s16_s16(k->c23, two_d1)) + top16(ctl_mul_s16_s16(k->c3, ga2d)) +
+                    ((top16(ctl_mul_s16_s16(k->s3, j[1].nu)) + 1) >> 1) + ga3);
+  jr[3] = j[1].e;
+  jr[4] = (int16_t)(((top16(ctl_mul_s16_s16(k->c3, j[1].alpha) + ctl_mul_s16_s16(k->s3, j[1].beta)) + 2) >> 2) +
+                    top16(ctl_mul_s16_s16(k->c3, two_d2)) + ga3);
+  jr[5] = j[2].e;
   for (uint8_t i = 0; i < 3; ++i) tau[i] = j[i].tau;
 }
 

@@ -40,33 +40,25 @@
                (double)EXO_FINGER_JOINT_MAX_RAD_##i + EXO_ACTUATOR_TAU_FIT_MARGIN_RAD),     \
          N, D)
 
-/* the value at each grid point; between two points v(q) = v_k + frac (v_k+1 - v_k), the step
- * taken in 1/256 of the value's unit (16 bits): one 16 x 16-bit product and byte shifts, and
- * no step column in flash. Lengths are Q35 (m, below 2^-4: the top half of a value is Q19),
- * their steps below 2^-12 m per row (a slope under 0.02 m/rad: the largest is 0.01); tau_s is
- * Q30 N·m, its steps below 2^-7 (a slope under 0.64 N·m/rad). The compiler does not report a
- * wrapped constant, so EveryTableRowMatchesTheTwin checks each row. */
-#define FIX(v, bits) ((int32_t)((v) * (double)(1LL << (bits)) + ((v) < 0.0 ? -0.5 : 0.5)))
-#define PAIR(F, k) FIX(F(QK(k)), 35)   /* lengths */
-#define PAIR_T(F, k) FIX(F(QK(k)), 30) /* torques */
+/* the value at grid point k and its step: Q(bits) and Q(bits + 8), rounded; tau_s Q30 only.
+ * The ranges (m): e < 2^-5, gamma < 0.027, |nu| < 0.012 (Q20); alpha - 2 d < 0.011, |beta| <
+ * 0.0062 (Q21); steps below 2^-13 m (Q28) and 2^-14 m (Q29) per row (the largest: nu2
+ * 1.0e-4, beta1 4.1e-5). The compiler does not report a wrapped constant, so
+ * EveryTableRowMatchesTheTwin checks each row. */
+#define FIX(v, bits) ((v) * (double)(1LL << (bits)) + ((v) < 0.0 ? -0.5 : 0.5))
+#define PAIR(F, k, bits) (int16_t)FIX(F(QK(k)), bits), (int16_t)FIX(F(QK((k) + 1)) - F(QK(k)), (bits) + 8)
+#define TORQUE(F, k) (int32_t)FIX(F(QK(k)), 30)
 
 typedef struct {
-  int32_t e;
-  int32_t alpha;
-  int32_t beta;
+  int16_t e, de, alpha, dalpha, beta, dbeta;
   int32_t tau;
 } row1_t;
 typedef struct {
-  int32_t e;
-  int32_t alpha;
-  int32_t beta;
-  int32_t gamma;
-  int32_t nu;
+  int16_t e, de, alpha, dalpha, beta, dbeta, gamma, dgamma, nu, dnu;
   int32_t tau;
 } row2_t;
 typedef struct {
-  int32_t e;
-  int32_t gamma;
+  int16_t e, de, gamma, dgamma;
   int32_t tau;
 } row3_t;
 
@@ -91,9 +83,11 @@ typedef struct {
 #define GA3(q) GAMMA_(q, LS3, D3)
 #define TAU3(q) TAU(q, EXO_ACTUATOR_TAU_NUM_DIP, EXO_ACTUATOR_TAU_DEN_DIP, 2)
 
-#define ROW1(k) {PAIR(E1, k), PAIR(AL1, k), PAIR(BE1, k), PAIR_T(TAU1, k)}
-#define ROW2(k) {PAIR(E2, k), PAIR(AL2, k), PAIR(BE2, k), PAIR(GA2, k), PAIR(NU2, k), PAIR_T(TAU2, k)}
-#define ROW3(k) {PAIR(E3, k), PAIR(GA3, k), PAIR_T(TAU3, k)}
+#define AL1D(q) (AL1(q) - 2.0 * D1)
+#define AL2D(q) (AL2(q) - 2.0 * D2)
+#define ROW1(k) {PAIR(E1, k, 20), PAIR(AL1D, k, 21), PAIR(BE1, k, 21), TORQUE(TAU1, k)}
+#define ROW2(k) {PAIR(E2, k, 20), PAIR(AL2D, k, 21), PAIR(BE2, k, 21), PAIR(GA2, k, 20), PAIR(NU2, k, 20), TORQUE(TAU2, k)}
+#define ROW3(k) {PAIR(E3, k, 20), PAIR(GA3, k, 20), TORQUE(TAU3, k)}
 
 #if CTL_TABLES_FOLDED
 #define R1(M, k) M(k),
@@ -144,13 +138,18 @@ static uint8_t table_row(ctl_angle_t a, uint16_t *frac) {
   return (uint8_t)(hi >> (CTL_TABLE_STEP_SHIFT - 16));
 }
 
-/* v0 + (v1 - v0) frac / 2^16, the step in 1/256 of v's unit: (d frac) / 2^8 is the increment */
-static int32_t lerp(int32_t v0, int32_t v1, uint16_t frac) {
+/* v + d frac / 2^16 with d in 1/256 of v's unit, rounded: the top byte of d frac + 2^23 */
+static int16_t lerp16(int16_t v, int16_t d, uint16_t frac) {
+  return (int16_t)(v + (int16_t)((ctl_mul_s16_u16(d, frac) + 0x800000L) >> 24));
+}
+/* tau: v0 + (v1 - v0) frac / 2^16, its step from the next row in 1/256 of a Q30 unit */
+static int32_t lerp_tau(int32_t v0, int32_t v1, uint16_t frac) {
   return v0 + (ctl_mul_s16_u16((int16_t)((v1 - v0) >> 8), frac) >> 8);
 }
 
-/* one interpolated field between row r and the next */
-#define LERP(name) (t->name = lerp(r[0].name, r[1].name, f))
+/* one interpolated field of row r */
+#define LERP(name) (t->name = lerp16(r->name, r->d##name, f))
+#define LERP_TAU() (t->tau = lerp_tau(r[0].tau, r[1].tau, f))
 
 static void joint1(ctl_angle_t q, ctl_joint_fx_t *t) {
   uint16_t f;
@@ -158,7 +157,7 @@ static void joint1(ctl_angle_t q, ctl_joint_fx_t *t) {
   LERP(e);
   LERP(alpha);
   LERP(beta);
-  LERP(tau);
+  LERP_TAU();
 }
 
 static void joint2(ctl_angle_t q, ctl_joint_fx_t *t) {
@@ -169,7 +168,7 @@ static void joint2(ctl_angle_t q, ctl_joint_fx_t *t) {
   LERP(beta);
   LERP(gamma);
   LERP(nu);
-  LERP(tau);
+  LERP_TAU();
 }
 
 static void joint3(ctl_angle_t q, ctl_joint_fx_t *t) {
@@ -177,7 +176,7 @@ static void joint3(ctl_angle_t q, ctl_joint_fx_t *t) {
   const CTL_ROM row3_t *r = &table3[table_row(q, &f)];
   LERP(e);
   LERP(gamma);
-  LERP(tau);
+  LERP_TAU();
 }
 
 void ctl_all_joint_terms_fx(const ctl_angle_t a[3], ctl_joint_fx_t t[3]) {
@@ -188,13 +187,16 @@ void ctl_all_joint_terms_fx(const ctl_angle_t a[3], ctl_joint_fx_t t[3]) {
 }
 
 static void to_float_terms(const ctl_joint_fx_t *q, ctl_joint_terms_t *t) {
-  t->e = ctl_float(q->e, 35);
-  t->alpha = ctl_float(q->alpha, 35);
-  t->beta = ctl_float(q->beta, 35);
-  t->gamma = ctl_float(q->gamma, 35);
-  t->nu = ctl_float(q->nu, 35);
+  t->e = ctl_float(q->e, 20);
+  t->alpha = ctl_float(q->alpha, 21);
+  t->beta = ctl_float(q->beta, 21);
+  t->gamma = ctl_float(q->gamma, 20);
+  t->nu = ctl_float(q->nu, 20);
   t->tau = ctl_float(q->tau, 30);
 }
+
+/* alpha's constant 2 d of each joint (joints 1, 2; joint 3 has no alpha) */
+static const float alpha_offset[3] = {2.0f * D1, 2.0f * D2, 0.0f};
 
 void ctl_joint_terms(int i, float q, ctl_joint_terms_t *t) {
   ctl_angle_t a[3] = {0, 0, 0};
@@ -202,10 +204,14 @@ void ctl_joint_terms(int i, float q, ctl_joint_terms_t *t) {
   a[i] = ctl_angle(q);
   ctl_all_joint_terms_fx(a, j);
   to_float_terms(&j[i], t); /* the terms a joint does not have stay 0 */
+  t->alpha += alpha_offset[i];
 }
 
 void ctl_all_joint_terms(const ctl_angle_t a[3], ctl_joint_terms_t t[3]) {
   ctl_joint_fx_t j[3] = {{0, 0, 0, 0, 0, 0}, {0, 0, 0, 0, 0, 0}, {0, 0, 0, 0, 0, 0}};
   ctl_all_joint_terms_fx(a, j);
-  for (uint8_t i = 0; i < 3; ++i) to_float_terms(&j[i], &t[i]);
+  for (uint8_t i = 0; i < 3; ++i) {
+    to_float_terms(&j[i], &t[i]);
+    t[i].alpha += alpha_offset[i];
+  }
 }

@@ -27,10 +27,11 @@ typedef struct {
   float tau;   /* tau_s(q), N·m */
 } ctl_joint_terms_t;
 
-/* The same terms as integers, what the fixed-point control step reads: lengths in Q35 m (the
- * top half is Q19), tau in Q30 N·m. */
+/* The same terms as integers, what the fixed-point control step reads: e, gamma, nu in Q20 m,
+ * alpha minus its constant 2 d_i and beta in Q21 m, tau in Q30 N·m. */
 typedef struct {
-  int32_t e, alpha, beta, gamma, nu, tau;
+  int16_t e, alpha, beta, gamma, nu;
+  int32_t tau;
 } ctl_joint_fx_t;
 
 /* The terms of joint i (0..2) at q (clamped into the table); absent terms are 0. */
