@@ -40,45 +40,26 @@
                (double)EXO_FINGER_JOINT_MAX_RAD_##i + EXO_ACTUATOR_TAU_FIT_MARGIN_RAD),     \
          N, D)
 
-/* value at the grid point (Q30) and its step to the next (Q22, 16 bits): v(q) = v_k + frac dv_k
- * is then one 16 x 16-bit product. Every term must stay below 2 in SI units (m, N·m) and its
- * step below 2^-7 (a slope under 0.64 per rad); the compiler does not report a wrapped
- * constant, so EveryTableRowMatchesTheTwin checks each row. */
-#define Q30(v) ((int32_t)((v) * 1073741824.0 + ((v) < 0.0 ? -0.5 : 0.5)))
-#define Q22(v) ((int16_t)((v) * 4194304.0 + ((v) < 0.0 ? -0.5 : 0.5)))
-#define PAIR(F, k) Q30(F(QK(k))), Q22(F(QK((k) + 1)) - F(QK(k)))
+/* the value at grid point k and its step: Q(bits) and Q(bits + 8), rounded; tau_s Q30 only.
+ * The ranges (m): e < 2^-5, gamma < 0.027, |nu| < 0.012 (Q20); alpha - 2 d < 0.011, |beta| <
+ * 0.0062 (Q21); steps below 2^-13 m (Q28) and 2^-14 m (Q29) per row (the largest: nu2
+ * 1.0e-4, beta1 4.1e-5). The compiler does not report a wrapped constant, so
+ * EveryTableRowMatchesTheTwin checks each row. */
+#define FIX(v, bits) ((v) * (double)(1LL << (bits)) + ((v) < 0.0 ? -0.5 : 0.5))
+#define PAIR(F, k, bits) (int16_t)FIX(F(QK(k)), bits), (int16_t)FIX(F(QK((k) + 1)) - F(QK(k)), (bits) + 8)
+#define TORQUE(F, k) (int32_t)FIX(F(QK(k)), 30)
 
 typedef struct {
-  int32_t e;
-  int16_t de;
-  int32_t alpha;
-  int16_t dalpha;
-  int32_t beta;
-  int16_t dbeta;
+  int16_t e, de, alpha, dalpha, beta, dbeta;
   int32_t tau;
-  int16_t dtau;
 } row1_t;
 typedef struct {
-  int32_t e;
-  int16_t de;
-  int32_t alpha;
-  int16_t dalpha;
-  int32_t beta;
-  int16_t dbeta;
-  int32_t gamma;
-  int16_t dgamma;
-  int32_t nu;
-  int16_t dnu;
+  int16_t e, de, alpha, dalpha, beta, dbeta, gamma, dgamma, nu, dnu;
   int32_t tau;
-  int16_t dtau;
 } row2_t;
 typedef struct {
-  int32_t e;
-  int16_t de;
-  int32_t gamma;
-  int16_t dgamma;
+  int16_t e, de, gamma, dgamma;
   int32_t tau;
-  int16_t dtau;
 } row3_t;
 
 #define LS1 EXO_EXO_SOFT_LENGTH_M_0
@@ -102,9 +83,11 @@ typedef struct {
 #define GA3(q) GAMMA_(q, LS3, D3)
 #define TAU3(q) TAU(q, EXO_ACTUATOR_TAU_NUM_DIP, EXO_ACTUATOR_TAU_DEN_DIP, 2)
 
-#define ROW1(k) {PAIR(E1, k), PAIR(AL1, k), PAIR(BE1, k), PAIR(TAU1, k)}
-#define ROW2(k) {PAIR(E2, k), PAIR(AL2, k), PAIR(BE2, k), PAIR(GA2, k), PAIR(NU2, k), PAIR(TAU2, k)}
-#define ROW3(k) {PAIR(E3, k), PAIR(GA3, k), PAIR(TAU3, k)}
+#define AL1D(q) (AL1(q) - 2.0 * D1)
+#define AL2D(q) (AL2(q) - 2.0 * D2)
+#define ROW1(k) {PAIR(E1, k, 20), PAIR(AL1D, k, 21), PAIR(BE1, k, 21), TORQUE(TAU1, k)}
+#define ROW2(k) {PAIR(E2, k, 20), PAIR(AL2D, k, 21), PAIR(BE2, k, 21), PAIR(GA2, k, 20), PAIR(NU2, k, 20), TORQUE(TAU2, k)}
+#define ROW3(k) {PAIR(E3, k, 20), PAIR(GA3, k, 20), TORQUE(TAU3, k)}
 
 #if CTL_TABLES_FOLDED
 #define R1(M, k) M(k),
@@ -140,35 +123,44 @@ static void fill_tables(void) {
 #define ENSURE_TABLES() (tables_ready ? (void)0 : fill_tables())
 #endif
 
-/* Row and 16-bit fraction of the angle a in the table (clamped into it): a shift and a mask. */
+/* Row and 16-bit fraction of the angle a in the table (clamped into it): a shift and a mask.
+ * The top clamps to the end of the last interval (within 2^-16 of a step of the end point). */
 static uint8_t table_row(ctl_angle_t a, uint16_t *frac) {
   const int32_t u = a + ((int32_t)-CTL_TABLE_Q0_STEPS << CTL_TABLE_STEP_SHIFT); /* from row 0 */
   *frac = 0;
   if (u <= 0) return 0;
   const uint32_t hi = (uint32_t)u >> 16; /* whole bytes: no shift loop on the AVR */
-  if (hi >= 2 * CTL_TABLE_ROWS) return CTL_TABLE_ROWS;
-  *frac = (uint16_t)((uint32_t)u << (32 - CTL_TABLE_STEP_SHIFT) >> 16); /* the 17 low bits' top 16 */
+  if (hi >= 2 * CTL_TABLE_ROWS) {
+    *frac = 0xffff;
+    return CTL_TABLE_ROWS - 1;
+  }
+  *frac = (uint16_t)((uint32_t)u >> 1); /* the 17 low bits' top 16 (CTL_TABLE_STEP_SHIFT 17) */
   return (uint8_t)(hi >> (CTL_TABLE_STEP_SHIFT - 16));
 }
 
-/* v + d frac / 2^16 with v in Q30 and d in Q22: (d frac) / 2^8 is the Q30 increment */
-static float lerp_q30_q22(int32_t v, int16_t d, uint16_t frac) {
-  return ctl_q30_to_float(v + (ctl_mul_s16_u16(d, frac) >> 8));
+/* v + d frac / 2^16 with d in 1/256 of v's unit, rounded: the top byte of d frac + 2^23 */
+static int16_t lerp16(int16_t v, int16_t d, uint16_t frac) {
+  return (int16_t)(v + (int16_t)((ctl_mul_s16_u16(d, frac) + 0x800000L) >> 24));
+}
+/* tau: v0 + (v1 - v0) frac / 2^16, its step from the next row in 1/256 of a Q30 unit */
+static int32_t lerp_tau(int32_t v0, int32_t v1, uint16_t frac) {
+  return v0 + (ctl_mul_s16_u16((int16_t)((v1 - v0) >> 8), frac) >> 8);
 }
 
 /* one interpolated field of row r */
-#define LERP(name) (t->name = lerp_q30_q22(r->name, r->d##name, f))
+#define LERP(name) (t->name = lerp16(r->name, r->d##name, f))
+#define LERP_TAU() (t->tau = lerp_tau(r[0].tau, r[1].tau, f))
 
-static void joint1(ctl_angle_t q, ctl_joint_terms_t *t) {
+static void joint1(ctl_angle_t q, ctl_joint_fx_t *t) {
   uint16_t f;
   const CTL_ROM row1_t *r = &table1[table_row(q, &f)];
   LERP(e);
   LERP(alpha);
   LERP(beta);
-  LERP(tau);
+  LERP_TAU();
 }
 
-static void joint2(ctl_angle_t q, ctl_joint_terms_t *t) {
+static void joint2(ctl_angle_t q, ctl_joint_fx_t *t) {
   uint16_t f;
   const CTL_ROM row2_t *r = &table2[table_row(q, &f)];
   LERP(e);
@@ -176,32 +168,50 @@ static void joint2(ctl_angle_t q, ctl_joint_terms_t *t) {
   LERP(beta);
   LERP(gamma);
   LERP(nu);
-  LERP(tau);
+  LERP_TAU();
 }
 
-static void joint3(ctl_angle_t q, ctl_joint_terms_t *t) {
+static void joint3(ctl_angle_t q, ctl_joint_fx_t *t) {
   uint16_t f;
   const CTL_ROM row3_t *r = &table3[table_row(q, &f)];
   LERP(e);
   LERP(gamma);
-  LERP(tau);
+  LERP_TAU();
 }
 
-void ctl_joint_terms(int i, float q, ctl_joint_terms_t *t) {
-  ENSURE_TABLES();
-  t->alpha = t->beta = t->gamma = t->nu = 0.0f; /* the terms a joint does not have */
-  const ctl_angle_t a = ctl_angle(q);
-  if (i == 0)
-    joint1(a, t);
-  else if (i == 1)
-    joint2(a, t);
-  else
-    joint3(a, t);
-}
-
-void ctl_all_joint_terms(const ctl_angle_t a[3], ctl_joint_terms_t t[3]) {
+void ctl_all_joint_terms_fx(const ctl_angle_t a[3], ctl_joint_fx_t t[3]) {
   ENSURE_TABLES();
   joint1(a[0], &t[0]);
   joint2(a[1], &t[1]);
   joint3(a[2], &t[2]);
+}
+
+static void to_float_terms(const ctl_joint_fx_t *q, ctl_joint_terms_t *t) {
+  t->e = ctl_float(q->e, 20);
+  t->alpha = ctl_float(q->alpha, 21);
+  t->beta = ctl_float(q->beta, 21);
+  t->gamma = ctl_float(q->gamma, 20);
+  t->nu = ctl_float(q->nu, 20);
+  t->tau = ctl_float(q->tau, 30);
+}
+
+/* alpha's constant 2 d of each joint (joints 1, 2; joint 3 has no alpha) */
+static const float alpha_offset[3] = {2.0f * D1, 2.0f * D2, 0.0f};
+
+void ctl_joint_terms(int i, float q, ctl_joint_terms_t *t) {
+  ctl_angle_t a[3] = {0, 0, 0};
+  ctl_joint_fx_t j[3] = {{0, 0, 0, 0, 0, 0}, {0, 0, 0, 0, 0, 0}, {0, 0, 0, 0, 0, 0}};
+  a[i] = ctl_angle(q);
+  ctl_all_joint_terms_fx(a, j);
+  to_float_terms(&j[i], t); /* the terms a joint does not have stay 0 */
+  t->alpha += alpha_offset[i];
+}
+
+void ctl_all_joint_terms(const ctl_angle_t a[3], ctl_joint_terms_t t[3]) {
+  ctl_joint_fx_t j[3] = {{0, 0, 0, 0, 0, 0}, {0, 0, 0, 0, 0, 0}, {0, 0, 0, 0, 0, 0}};
+  ctl_all_joint_terms_fx(a, j);
+  for (uint8_t i = 0; i < 3; ++i) {
+    to_float_terms(&j[i], &t[i]);
+    t[i].alpha += alpha_offset[i];
+  }
 }
