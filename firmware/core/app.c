@@ -12,6 +12,7 @@
 
 #include <string.h>
 
+#include "core/accel_cal.h"
 #include "core/app_boot.h"
 #include "core/fusion.h"
 #include "core/pneumatic_watch.h"
@@ -30,6 +31,7 @@ static struct {
   boot_t boot;
   sensors_t sensors;
   fusion_t fusion;
+  accel_cal_t accel_cal; /* the $acal sweep */
   controller_t controller;
   pneumatic_watch_t pneu; /* leak / supply loss in RUN */
   reference_knot_t knot; /* the knot of this tick (held when the buffer runs dry) */
@@ -69,8 +71,8 @@ static void fusion_from_samples(fusion_imu_t in[FUSION_LINKS]) {
   for (uint8_t i = 0; i < FUSION_LINKS; ++i) {
     const mpu6050_sample_t *m = &app.sensors.imu_sample[i];
     in[i].gyro_z = m->gyro_rad_s[2];
-    in[i].accel_x = m->accel_m_s2[0];
-    in[i].accel_y = m->accel_m_s2[1];
+    in[i].accel_x = m->accel_m_s2[0] - app.settings.imu_accel_offset[i][0];
+    in[i].accel_y = m->accel_m_s2[1] - app.settings.imu_accel_offset[i][1];
   }
 }
 
@@ -217,7 +219,8 @@ static void note_sample_time(void) {
 
 static bool step_sensing(void) {
   note_sample_time();
-  uint8_t f = sensors_poll(&app.sensors, fusion_accel_due(&app.fusion));
+  const uint8_t accel_due = fusion_accel_due(&app.fusion), cal_due = accel_cal_due(&app.accel_cal);
+  uint8_t f = sensors_poll(&app.sensors, (uint8_t)(accel_due | cal_due));
   if (!f) f = supervisor_check_pressure(app.sensors.p_pa, app.settings.p_max_pa);
   if (f) {
     enter_fault(f);
@@ -225,7 +228,9 @@ static bool step_sensing(void) {
   }
   fusion_imu_t in[FUSION_LINKS];
   fusion_from_samples(in);
+  fusion_remove_link_accel(&app.fusion, in, (uint8_t)(accel_due | cal_due));
   fusion_update(&app.fusion, in);
+  accel_cal_add(&app.accel_cal, in, app.fusion.dt_s, cal_due);
   fusion_joint_angles(&app.fusion, app.q);
   fusion_joint_rates(&app.fusion, app.qd);
   return true;
@@ -312,6 +317,11 @@ bool app_command(app_cmd_t cmd) {
       fusion_zero(&app.fusion);
       fusion_joint_angles(&app.fusion, app.q);
       return true;
+    case APP_CMD_ACCEL_CAL:
+      if (app.state != APP_IDLE && app.state != APP_RUN) return false;
+      accel_cal_begin(&app.accel_cal, app.fusion.bias);
+      return true;
+    case APP_CMD_ACCEL_CAL_END: return accel_cal_finish(&app.accel_cal, &app.settings);
     case APP_CMD_CALIBRATE:
       if (app.state != APP_IDLE) return false;
       valves_safe();

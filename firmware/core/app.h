@@ -28,6 +28,8 @@ typedef enum {
   APP_CMD_RESUME,    /* real-time '~' */
   APP_CMD_ZERO,      /* mounting offsets from the current (extended) pose */
   APP_CMD_CALIBRATE, /* gyro bias while still */
+  APP_CMD_ACCEL_CAL, /* IDLE or RUN: start the accelerometer sweep (core/accel_cal.h) */
+  APP_CMD_ACCEL_CAL_END, /* end it: the fitted offsets of IMUs 1-3 into the settings */
 } app_cmd_t;
 
 /* A snapshot for telemetry and the '?' status. SI units. */

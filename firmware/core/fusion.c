@@ -2,6 +2,8 @@
 
 #include <math.h>
 
+#include "exo_params.h"
+
 #define PI_F 3.14159265f
 
 static float wrap_pi(float a) {
@@ -106,6 +108,49 @@ uint8_t fusion_accel_due(const fusion_t *f) {
     mask |= (uint8_t)(1u << i);
   }
   return mask;
+}
+
+/* sin and cos by their Taylor series to x^9 / x^10, for the joint angles (|x| <= 2.5 rad, clamped):
+ * error below 1e-3, plenty for a correction of a few mg, and no libm sinf/cosf (~3.5 kB of
+ * AVR flash). */
+static void sin_cos_joint(float x, float *s, float *c) {
+  if (x > 2.5f) x = 2.5f;
+  if (x < -2.5f) x = -2.5f;
+  const float x2 = x * x;
+  *s = x * (1.0f - x2 * (1.0f / 6.0f) * (1.0f - x2 * (1.0f / 20.0f) * (1.0f - x2 * (1.0f / 42.0f) *
+                                                                        (1.0f - x2 * (1.0f / 72.0f)))));
+  *c = 1.0f - x2 * 0.5f * (1.0f - x2 * (1.0f / 12.0f) * (1.0f - x2 * (1.0f / 30.0f) *
+                                                        (1.0f - x2 * (1.0f / 56.0f) * (1.0f - x2 * (1.0f / 90.0f)))));
+}
+
+/* v := R(-q) v, a vector of the frame of link j seen from link j + 1 (turned q further). */
+static void to_next_link(float v[2], float q) {
+  float s, c;
+  sin_cos_joint(q, &s, &c);
+  const float x = c * v[0] + s * v[1];
+  v[1] = -s * v[0] + c * v[1];
+  v[0] = x;
+}
+
+void fusion_remove_link_accel(const fusion_t *f, fusion_imu_t in[FUSION_LINKS], uint8_t mask) {
+  static const float half[FUSION_LINKS - 1] = EXO_FINGER_LINK_HALF_LENGTH_M_INIT;
+  if (!f->started || (mask & 0x0Eu) == 0u) return;
+  uint8_t last = 0;
+  for (uint8_t i = 1; i < FUSION_LINKS; ++i)
+    if (mask & (1u << i)) last = i;
+  float joint[2] = {0.0f, 0.0f}; /* acceleration of the joint at the link's proximal end */
+  for (uint8_t i = 1; i <= last; ++i) {
+    if (i > 1) to_next_link(joint, f->phi[i] - f->phi[i - 1]);
+    const float w = in[i].gyro_z - f->bias[i];
+    const float alpha = (w - f->rate[i]) / f->dt_s;
+    const float per_m[2] = {-w * w, alpha}; /* centripetal along -x, tangential along y */
+    if (mask & (1u << i)) {
+      in[i].accel_x -= joint[0] + half[i - 1] * per_m[0];
+      in[i].accel_y -= joint[1] + half[i - 1] * per_m[1];
+    }
+    joint[0] += 2.0f * half[i - 1] * per_m[0];
+    joint[1] += 2.0f * half[i - 1] * per_m[1];
+  }
 }
 
 void fusion_zero(fusion_t *f) {

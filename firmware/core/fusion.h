@@ -68,6 +68,15 @@ void fusion_set_dt(fusion_t *f, float dt_s);
 /* Links whose accelerometer the next fusion_update() reads (bit i: link i); the others need
  * only gyro_z, so the sensor bank can skip their accelerometer bytes. */
 uint8_t fusion_accel_due(const fusion_t *f);
+/* Removes from the accelerometer readings of the links in mask (bit i: link i) the
+ * acceleration of the IMU's place, the centre of its link (finger.link_half_length_m): the
+ * centripetal and tangential terms of every link from the hand out, from the bias-corrected
+ * gyro rates, their change since the last update and the current joint angles. The hand
+ * (link 0) is taken as still. Without it the slow sweep of the accelerometer calibration reads
+ * its links' centripetal and tangential accelerations (~5-20 mg, most on the distal link) as
+ * offsets; in the running fusion it halves the DIP estimate's error on the paper's trajectory
+ * (docs/tuning.md). Cost: at most two sin/cos polynomials and a few multiply-adds a link. */
+void fusion_remove_link_accel(const fusion_t *f, fusion_imu_t in[FUSION_LINKS], uint8_t mask);
 /* Mounting offsets := the current angles (call in the extended pose). */
 void fusion_zero(fusion_t *f);
 void fusion_joint_angles(const fusion_t *f, float q[FUSION_JOINTS]);

@@ -22,6 +22,7 @@ void settings_defaults(settings_t *s) {
   s->integral_gain = EXO_CONTROLLER_INTEGRAL_GAIN;
   s->fusion_tau_s = EXO_SENSORS_FUSION_TAU_S;
   s->joint_margin_rad = EXO_LOOP_JOINT_MARGIN_RAD;
+  for (uint8_t i = 0; i < SETTINGS_IMUS; ++i) s->imu_accel_offset[i][0] = s->imu_accel_offset[i][1] = 0.0f;
 }
 
 /* lo <= x <= hi, and false for NaN. */
@@ -63,6 +64,14 @@ static settings_field_t check_control(const settings_t *s) {
   if (!in_range(s->integral_gain, 0.0f, 0.5f)) return SETTINGS_FIELD_INTEGRAL_GAIN;
   if (!in_range(s->fusion_tau_s, 0.02f, 20.0f)) return SETTINGS_FIELD_FUSION_TAU_S;
   if (!in_range(s->joint_margin_rad, 0.0f, 0.5f)) return SETTINGS_FIELD_JOINT_MARGIN_RAD;
+  for (uint8_t i = 0; i < SETTINGS_IMUS; ++i) {
+    for (uint8_t a = 0; a < 2; ++a) {
+      const float d = s->imu_accel_offset[i][a];
+      if (!in_range(d, -SETTINGS_ACCEL_OFFSET_MAX_M_S2, SETTINGS_ACCEL_OFFSET_MAX_M_S2)) {
+        return SETTINGS_FIELD_IMU_ACCEL_OFFSET;
+      }
+    }
+  }
   return SETTINGS_FIELD_NONE;
 }
 
@@ -79,7 +88,7 @@ const char *settings_field_name(settings_field_t field) {
       "baud",          "i2c_hz",         "pwm_freq_hz",     "valve_deadband",
       "valve_duty_min", "valve_duty_max", "p_max_pa",        "pressure_gain_per_pa",
       "law",           "feedforward",    "kv",              "integral_gain",
-      "fusion_tau_s",  "joint_margin_rad",
+      "fusion_tau_s",  "joint_margin_rad", "imu_accel_offset",
   };
   return (unsigned)field < sizeof names / sizeof names[0] ? names[field] : "?";
 }

@@ -15,6 +15,8 @@ extern "C" {
 #endif
 
 #define SETTINGS_P_MAX_CEILING_PA 150000.0f /* hard ceiling on any chamber pressure */
+#define SETTINGS_IMUS 4                     /* base (hand), proximal, middle, distal link */
+#define SETTINGS_ACCEL_OFFSET_MAX_M_S2 1.5f /* 150 mg: three times the datasheet's zero-g tolerance */
 
 typedef enum { LAW_PAPER = 0, LAW_EXACT = 1 } control_law_t;
 
@@ -40,6 +42,8 @@ typedef struct {
   float integral_gain;        /* joint-error integral per tick, 0 off (control/integral.h) */
   /* fusion */
   float fusion_tau_s;         /* complementary filter time constant, s */
+  float imu_accel_offset[SETTINGS_IMUS][2]; /* zero-g offset per IMU, its x and y, m/s^2:
+                                             * subtracted before the fusion ($acal fits 1-3) */
   /* supervisor */
   float joint_margin_rad;     /* tolerance beyond the anatomical range before FAULT, rad */
 } settings_t;
@@ -67,6 +71,7 @@ typedef enum {
   SETTINGS_FIELD_INTEGRAL_GAIN,
   SETTINGS_FIELD_FUSION_TAU_S,
   SETTINGS_FIELD_JOINT_MARGIN_RAD,
+  SETTINGS_FIELD_IMU_ACCEL_OFFSET,
 } settings_field_t;
 
 /* Checks every range (and that the I2C traffic of one tick fits the tick); returns the first

@@ -173,7 +173,8 @@ static void run_dollar(const char *w, uint8_t len) {
     const char *name;
     app_cmd_t cmd;
   } app_cmds[] = {{"run", APP_CMD_RUN},   {"idle", APP_CMD_IDLE}, {"clear", APP_CMD_CLEAR},
-                  {"zero", APP_CMD_ZERO}, {"cal", APP_CMD_CALIBRATE}};
+                  {"zero", APP_CMD_ZERO}, {"cal", APP_CMD_CALIBRATE}, {"acal", APP_CMD_ACCEL_CAL},
+                  {"acal_end", APP_CMD_ACCEL_CAL_END}};
   for (uint8_t i = 0; i < sizeof app_cmds / sizeof app_cmds[0]; ++i) {
     if (word_is(w, len, app_cmds[i].name)) {
       app_request(app_cmds[i].cmd);
@@ -181,7 +182,7 @@ static void run_dollar(const char *w, uint8_t len) {
     }
   }
   if (len == 0u) {
-    send_text("[HLP:$$ $name $name=value $save $defaults $run $idle $clear $zero $cal $info ? ! ~]");
+    send_text("[HLP:$$ $name $name=value $save $defaults $run $idle $clear $zero $cal $acal $acal_end $info ? ! ~]");
     reply_ok();
   } else if (len == 1u && w[0] == '$') {
     con.job = JOB_LIST;

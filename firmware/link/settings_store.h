@@ -16,7 +16,7 @@ extern "C" {
 #endif
 
 #define SETTINGS_STORE_ADDR 0u
-#define SETTINGS_STORE_VERSION 1u
+#define SETTINGS_STORE_VERSION 2u /* 2: the accelerometer offsets */
 #define SETTINGS_STORE_MAX 128u /* bytes of the largest image */
 
 typedef enum {

@@ -9,6 +9,13 @@
 #define RAD_TO_DEG 57.29578f
 #define OFF(field) ((uint8_t)offsetof(settings_t, field))
 #define OFF_KV(i) ((uint8_t)(offsetof(settings_t, kv) + (i) * sizeof(float)))
+#define OFF_ACCEL(imu, axis) ((uint8_t)(offsetof(settings_t, imu_accel_offset) + (2 * (imu) + (axis)) * sizeof(float)))
+#define MG_PER_M_S2 101.971621f /* 1000 / 9.80665 */
+static const ROM char accel_offset_unit[] = "mg";
+static const ROM char accel_offset_help[] = "accelerometer zero-g offset, from $acal";
+#define ACCEL_OFFSET_ENTRY(name, imu, axis)                                                           \
+  {ROM_STR(name), accel_offset_unit, accel_offset_help, OFF_ACCEL(imu, axis), SETTING_F32, 0, MG_PER_M_S2, \
+   -SETTINGS_ACCEL_OFFSET_MAX_M_S2, SETTINGS_ACCEL_OFFSET_MAX_M_S2}
 
 /* Ranges: what the hardware and the control law can take, never wider than settings_validate()
  * (core/settings.c) accepts; not tuning advice. */
@@ -46,6 +53,10 @@ static const ROM setting_entry_t table[] = {
      0.02f, 20.0f},
     {ROM_STR("joint_margin_deg"), ROM_STR("deg"), ROM_STR("tolerance beyond the joint range before fault"), OFF(joint_margin_rad),
      SETTING_F32, 0, RAD_TO_DEG, 0.0f, 0.5f},
+    /* The base IMU (on the hand) does not turn in the sweep: its offset is the mounting zero's. */
+    ACCEL_OFFSET_ENTRY("imu1_offset_x_mg", 1, 0), ACCEL_OFFSET_ENTRY("imu1_offset_y_mg", 1, 1),
+    ACCEL_OFFSET_ENTRY("imu2_offset_x_mg", 2, 0), ACCEL_OFFSET_ENTRY("imu2_offset_y_mg", 2, 1),
+    ACCEL_OFFSET_ENTRY("imu3_offset_x_mg", 3, 0), ACCEL_OFFSET_ENTRY("imu3_offset_y_mg", 3, 1),
 };
 
 #define TABLE_COUNT ((uint8_t)(sizeof table / sizeof table[0]))

@@ -87,6 +87,10 @@ Eigen::Vector2d com_position(const FingerBody& b, const Vec3& q, int link) {
   return p;
 }
 
+Eigen::Vector2d com_velocity(const FingerBody& b, const Vec3& q, const Vec3& qd, int link) {
+  return com_jacobian(b, q, link) * qd;
+}
+
 Eigen::Vector2d com_acceleration(const FingerBody& b, const Vec3& q, const Vec3& qd, const Vec3& qdd,
                                  int link) {
   return com_jacobian(b, q, link) * qdd + com_bias_acceleration(b, q, qd, link);

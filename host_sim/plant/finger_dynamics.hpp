@@ -27,6 +27,8 @@ Vec3 gravity_torque(const FingerBody& b, const Vec3& q);
 
 // Kinematics of the centres of mass (base frame), for the sensor models.
 Eigen::Vector2d com_position(const FingerBody& b, const Vec3& q, int link);
+// Velocity of the centre of `link` (base frame).
+Eigen::Vector2d com_velocity(const FingerBody& b, const Vec3& q, const Vec3& qd, int link);
 Eigen::Vector2d com_acceleration(const FingerBody& b, const Vec3& q, const Vec3& qd, const Vec3& qdd,
                                  int link);
 

@@ -28,6 +28,7 @@ const char* kUsage =
     "                          unplug nack bus_low freeze mprls_integrity leak supply_loss\n"
     "  --realtime X            pace virtual time at X times real time (default: flat out)\n"
     "  --lead-in S             rest -> start pose before the trajectory (default 2)\n"
+    "  --accel-cal on|off      the accelerometer calibration sweep before the run (default on)\n"
     "  --pty-link PATH         expose the firmware's UART as a pty, symlinked at PATH\n"
     "  --firmware PATH         native firmware (default: build/native/exo beside this binary)\n"
     "  --out DIR               output directory (default build/hil/run)\n"
@@ -95,6 +96,7 @@ int main(int argc, char** argv) {
       }
     } else if (a == "--realtime") opt.realtime = number(a, value());
     else if (a == "--lead-in") opt.lead_in_s = number(a, value());
+    else if (a == "--accel-cal") opt.accel_cal = on_off(a, value(), "off", "on") == 1;
     else if (a == "--pty-link") opt.pty_link = value();
     else if (a == "--firmware") opt.firmware = value();
     else if (a == "--out") opt.out_dir = value();

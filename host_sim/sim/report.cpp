@@ -91,6 +91,7 @@ void write_summary_json(const RunResult& r, const Rmse& e, const std::string& pa
   f << "  \"feedforward\": \"" << (r.feedforward ? "on" : "off") << "\",\n";
   f << "  \"duration_s\": " << num(r.duration_s, 3) << ",\n";
   f << "  \"lead_in_s\": " << num(r.lead_in_s, 3) << ",\n";
+  f << "  \"accel_cal\": \"" << r.accel_cal << "\",\n";
   f << "  \"rmse_samples\": " << e.samples << ",\n";
   f << "  \"rmse_deg\": {\"mcp\": " << num(e.joint_deg[0]) << ", \"pip\": " << num(e.joint_deg[1])
     << ", \"dip\": " << num(e.joint_deg[2]) << "},\n";

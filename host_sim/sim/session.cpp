@@ -7,8 +7,10 @@
 #include <memory>
 #include <thread>
 
+#include "accel_cal_routine.hpp"
 #include "exo_model.hpp"
 #include "feedforward.hpp"
+#include "param_vec3.hpp"
 #include "pc_link.hpp"
 #include "pty_link.hpp"
 #include "twin_statics.hpp"
@@ -16,6 +18,8 @@
 
 namespace exo::sim {
 namespace {
+
+using plant::param_vec3;
 
 constexpr int kStateIdle = 1, kStateRun = 2, kStateFault = 3;
 constexpr double kBootTimeoutS = 10.0;
@@ -27,6 +31,51 @@ struct Knot {
   double traj_t;  // time on the trajectory, < 0 in the lead-in
 };
 
+// Min-jerk in joint space from q_from to q_to over t_move (held after it).
+traj::Knot min_jerk(const traj::FingerGeometry& geo, const Eigen::Vector3d& q_from, const Eigen::Vector3d& q_to,
+                    double t, double t_move) {
+  const double tau = t_move > 0.0 ? std::min(1.0, t / t_move) : 1.0;
+  const double b = tau * tau * tau * (10 - 15 * tau + 6 * tau * tau);
+  const double bd = t_move > 0.0 && tau < 1.0 ? 30 * tau * tau * (1 - tau) * (1 - tau) / t_move : 0.0;
+  const double bdd = t_move > 0.0 && tau < 1.0 ? 60 * tau * (1 - tau) * (1 - 2 * tau) / (t_move * t_move) : 0.0;
+  const Eigen::Vector3d dq = q_to - q_from;
+  traj::Knot k;
+  k.q = q_from + b * dq;
+  k.qd = bd * dq;
+  k.qdd = bdd * dq;
+  k.pose = traj::pose_of(geo, k.q);
+  return k;
+}
+
+reference_knot_t to_ref(const traj::Knot& k, FeedForward& ff, double t) {
+  reference_knot_t r{};
+  r.t_s = float(t);
+  const Eigen::Vector3d tau_ff = ff.segment_torques(k.q, k.qd, k.qdd);
+  for (int i = 0; i < 3; ++i) {
+    r.q_d[i] = float(k.q[i]);
+    r.qd_d[i] = float(k.qd[i]);
+    r.qdd_d[i] = float(k.qdd[i]);
+    r.tau_ff[i] = float(tau_ff[i]);  // the firmware adds it only with $feedforward=1
+  }
+  return r;
+}
+
+// The accelerometer calibration's sweep: rest -> pose -> rest (min-jerk, move_s each way), a
+// hold at the pose and at the end.
+std::vector<reference_knot_t> make_sweep(const traj::FingerGeometry& geo, FeedForward& ff, const Eigen::Vector3d& rest,
+                                         const Eigen::Vector3d& pose, double move_s, double dt) {
+  const double hold_s = 0.5 * move_s;
+  const int n = int(std::llround((2.0 * move_s + 2.0 * hold_s) / dt));
+  std::vector<reference_knot_t> out(n + 1);
+  for (int s = 0; s <= n; ++s) {
+    const double t = s * dt;
+    const traj::Knot k = t < move_s + hold_s ? min_jerk(geo, rest, pose, t, move_s)
+                                             : min_jerk(geo, pose, rest, t - move_s - hold_s, move_s);
+    out[s] = to_ref(k, ff, t);
+  }
+  return out;
+}
+
 // Rest -> start in 3/4 of the lead-in (min-jerk in joint space), then hold.
 std::vector<Knot> make_knots(const traj::Trajectory& tr, FeedForward& ff, const Eigen::Vector3d& q_from,
                              double lead_s, double duration_s, double dt) {
@@ -36,33 +85,12 @@ std::vector<Knot> make_knots(const traj::Trajectory& tr, FeedForward& ff, const 
   std::vector<Knot> knots(n + 1);
   for (int s = 0; s <= n; ++s) {
     const double t = s * dt;
-    traj::Knot k;
-    if (t < lead_s) {
-      const double tau = t_move > 0.0 ? std::min(1.0, t / t_move) : 1.0;
-      const double b = tau * tau * tau * (10 - 15 * tau + 6 * tau * tau);
-      const double bd = t_move > 0.0 && tau < 1.0 ? 30 * tau * tau * (1 - tau) * (1 - tau) / t_move : 0.0;
-      const double bdd =
-          t_move > 0.0 && tau < 1.0 ? 60 * tau * (1 - tau) * (1 - 2 * tau) / (t_move * t_move) : 0.0;
-      const Eigen::Vector3d dq = start.q - q_from;
-      k.q = q_from + b * dq;
-      k.qd = bd * dq;
-      k.qdd = bdd * dq;
-      k.pose = traj::pose_of(tr.geometry(), k.q);
-    } else {
-      k = tr.at(t - lead_s);
-    }
+    const traj::Knot k = t < lead_s ? min_jerk(tr.geometry(), q_from, start.q, t, t_move) : tr.at(t - lead_s);
     Knot& out = knots[s];
     out.q = k.q;
     out.pose = k.pose;
     out.traj_t = t - lead_s;
-    out.ref.t_s = float(t);
-    const Eigen::Vector3d tau_ff = ff.segment_torques(k.q, k.qd, k.qdd);
-    for (int i = 0; i < 3; ++i) {
-      out.ref.q_d[i] = float(k.q[i]);
-      out.ref.qd_d[i] = float(k.qd[i]);
-      out.ref.qdd_d[i] = float(k.qdd[i]);
-      out.ref.tau_ff[i] = float(tau_ff[i]);  // the firmware adds it only with $feedforward=1
-    }
+    out.ref = to_ref(k, ff, t);
   }
   return knots;
 }
@@ -83,7 +111,7 @@ int match_knot(const std::vector<Knot>& knots, const Eigen::Vector3d& q_d, int e
   return best_err < 1e-8 ? best : -1;  // float rounding of q_d only
 }
 
-enum class Phase { Boot, Configure, ResetRefs, Start, Run };
+enum class Phase { Boot, Configure, Calibrate, ResetRefs, Start, Run, Drain };
 
 }  // namespace
 
@@ -121,6 +149,10 @@ RunResult run_session(const RunOptions& opt, const Params& params_in) {
                                      "$feedforward=" + std::to_string(res.feedforward)};
   config.insert(config.end(), opt.console.begin(), opt.console.end());
   size_t config_next = 0;
+  std::unique_ptr<AccelCalRoutine> accel_cal;
+  int fw_state = 0;
+  Eigen::Vector3d q_fw = Eigen::Vector3d::Zero();
+  res.accel_cal = opt.accel_cal ? "failed" : "off";
   std::vector<Knot> knots;
   int next_send = 0, run_ticks = 0;
   double run_start_s = -1.0, end_s = 0.0;
@@ -164,8 +196,9 @@ RunResult run_session(const RunOptions& opt, const Params& params_in) {
           r.pose_d = knots[s].pose;
         }
       }
-      res.final_state = t.state;
-      if (t.state == kStateRun) res.max_p_pa = res.max_p_pa.cwiseMax(r.p_pa);
+      res.final_state = fw_state = t.state;
+      q_fw = r.q_fw;
+      if (t.state == kStateRun && phase == Phase::Run) res.max_p_pa = res.max_p_pa.cwiseMax(r.p_pa);
       if (t.state == kStateFault && !fw_fault_seen) {
         for (FaultOutcome& f : res.faults)
           if (f.firmware_fault_s < 0.0 && now >= f.spec.t_s) {
@@ -175,7 +208,13 @@ RunResult run_session(const RunOptions& opt, const Params& params_in) {
         fw_fault_seen = true;
       }
       if (phase == Phase::Boot && t.state == kStateIdle) {
-        knots = make_knots(tr, ff, r.q_fw, opt.lead_in_s, res.duration_s, dt);
+        if (opt.accel_cal)
+          accel_cal = std::make_unique<AccelCalRoutine>(
+              make_sweep(tr.geometry(), ff, r.q_fw, param_vec3(params, "sensors.accel_cal_pose_rad"),
+                         params.scalar("sensors.accel_cal_move_s"), dt),
+              dt);
+        else
+          knots = make_knots(tr, ff, r.q_fw, opt.lead_in_s, res.duration_s, dt);
         phase = Phase::Configure;
       }
       res.rows.push_back(r);
@@ -198,11 +237,32 @@ RunResult run_session(const RunOptions& opt, const Params& params_in) {
         if (link.awaiting_reply()) break;
         if (config_next < config.size()) {
           link.send_line(config[config_next++]);
+        } else if (accel_cal) {
+          phase = Phase::Calibrate;
         } else {
           link.send_ref_reset();
           phase = Phase::ResetRefs;
         }
         break;
+      case Phase::Calibrate:
+        switch (accel_cal->step(link, now, fw_state)) {
+          case AccelCalRoutine::Status::Busy: break;
+          case AccelCalRoutine::Status::Done:
+            res.accel_cal = accel_cal->fitted() ? "fitted" : "refused";
+            knots = make_knots(tr, ff, q_fw, opt.lead_in_s, res.duration_s, dt);
+            link.send_ref_reset();
+            phase = Phase::ResetRefs;
+            break;
+          case AccelCalRoutine::Status::Failed:
+            if (fw_state != kStateFault) throw SessionError(accel_cal->why());
+            // A fault during the calibration: the run's time still passes (as a run that faulted
+            // goes on to its end), then the session ends.
+            phase = Phase::Drain;
+            end_s = now + opt.lead_in_s + res.duration_s + opt.tail_s;
+            break;
+        }
+        break;
+      case Phase::Drain: break;
       case Phase::ResetRefs:
         if (link.have_flow() && link.flow().next_seq == 0) {
           link.send_line("$run");
@@ -227,7 +287,7 @@ RunResult run_session(const RunOptions& opt, const Params& params_in) {
 
     world.apply(tick);
     world.advance(dt);
-    if (phase == Phase::Run && world.now_s() >= end_s) break;
+    if ((phase == Phase::Run || phase == Phase::Drain) && world.now_s() >= end_s) break;
     if (opt.realtime > 0.0)
       std::this_thread::sleep_until(wall0 + std::chrono::duration<double>(world.now_s() / opt.realtime));
     server.send_world(world.message(link.transmit(tick.uart_rx_cap)));

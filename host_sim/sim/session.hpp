@@ -27,6 +27,7 @@ struct RunOptions {
   std::string out_dir;
   std::string firmware;
   std::string pty_link;     // symlink to a pseudo-terminal on the firmware's UART
+  bool accel_cal = true;    // the accelerometer calibration sweep before the run ($acal)
 };
 
 struct Row {
@@ -57,6 +58,7 @@ struct RunResult {
   std::string trajectory_name;
   int law = 0, feedforward = 0;
   double lead_in_s = 0.0, duration_s = 0.0, tick_s = 0.0;
+  std::string accel_cal;  // off, fitted, refused (old offsets kept), failed (a fault stopped it)
 };
 
 class SessionError : public std::runtime_error {

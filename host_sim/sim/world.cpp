@@ -48,7 +48,7 @@ void World::reset() {
       gyro_offset_(i, a) = noise_.gyro_offset_max * u(rng_);
       accel_offset_(i, a) = noise_.accel_offset_max[a] * u(rng_);
     }
-  set_sensor_inputs(0.0, plant_.state().q);
+  set_sensor_inputs(0.0, plant_.state().q, plant_.state().qd);
   bench_rig_advance(&rig_, 0);
 }
 
@@ -67,7 +67,7 @@ void World::apply(const TickMsg& tick) {
   }
 }
 
-void World::set_sensor_inputs(double dt_s, const Eigen::Vector3d& q_before) {
+void World::set_sensor_inputs(double dt_s, const Eigen::Vector3d& q_before, const Eigen::Vector3d& qd_before) {
   std::normal_distribution<double> n(0.0, 1.0);
   // white noise band-limited to the rate the inputs are refreshed at (the control tick)
   const double band = dt_s > 0.0 ? std::sqrt(0.5 / dt_s) : 0.0;
@@ -83,7 +83,12 @@ void World::set_sensor_inputs(double dt_s, const Eigen::Vector3d& q_before) {
       const int link = i - 1;
       phi = s.q.head(i).sum();
       rate = rate_mean.head(i).sum();
-      a = plant::com_acceleration(plant_.body(), s.q, s.qd, s.qdd, link);
+      // The mean over the tick, as for the gyros: the plant's end-of-step acceleration rings
+      // with every valve pulse, and one sample of it a tick, in step with the PWM, aliases.
+      a = dt_s > 0.0 ? Eigen::Vector2d((plant::com_velocity(plant_.body(), s.q, s.qd, link) -
+                                        plant::com_velocity(plant_.body(), q_before, qd_before, link)) /
+                                       dt_s)
+                     : plant::com_acceleration(plant_.body(), s.q, s.qd, s.qdd, link);
     }
     const Eigen::Vector2d f = a - g;  // specific force, base frame
     const double c = std::cos(phi), sn = std::sin(phi);
@@ -102,11 +107,11 @@ void World::set_sensor_inputs(double dt_s, const Eigen::Vector3d& q_before) {
 }
 
 void World::advance(double dt_s) {
-  const Eigen::Vector3d q_before = plant_.state().q;
+  const Eigen::Vector3d q_before = plant_.state().q, qd_before = plant_.state().qd;
   plant_.advance(dt_s, drive_);
   now_us_ += uint64_t(std::llround(dt_s * 1e6));
   fire_due_faults();
-  set_sensor_inputs(dt_s, q_before);
+  set_sensor_inputs(dt_s, q_before, qd_before);
   bench_rig_advance(&rig_, now_us_);
 }
 

@@ -5,7 +5,8 @@
 //
 // IMU frames: on every link x points along the link (distal), y towards flexion, z along the
 // flexion axis; the base IMU is fixed to the hand. Gyro z = the link's absolute angular rate;
-// the accelerometer reads the specific force (a - g) of the link's centre in that frame.
+// the accelerometer reads the specific force (a - g) of the link's centre in that frame; both
+// are the means over the control tick the inputs hold for.
 #pragma once
 
 #include <memory>
@@ -61,7 +62,7 @@ class World {
   void fire_due_faults();
   void fire(const FaultSpec& f);
   bench_faults_t* device_faults(const std::string& name);
-  void set_sensor_inputs(double dt_s, const Eigen::Vector3d& q_before);
+  void set_sensor_inputs(double dt_s, const Eigen::Vector3d& q_before, const Eigen::Vector3d& qd_before);
 
   plant::Plant plant_;
   SensorNoise noise_;

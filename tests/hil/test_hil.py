@@ -2,7 +2,9 @@
 (build/native/exo) in lock-step on the simulated finger, through its summary.json and
 telemetry.csv. A full paper run is ~22 s of virtual time and well under a second of wall time.
 """
+import csv
 import json
+import math
 import subprocess
 from pathlib import Path
 
@@ -15,7 +17,8 @@ FIRMWARE = BUILD / "native" / "exo"
 
 # Alam et al. 2023, experiment 1 (REFERENCE.md): MCP, PIP, DIP deg; tip x, y mm.
 PAPER_EXP1 = {"mcp": 1.32, "pip": 1.46, "dip": 0.86, "x": 1.98, "y": 2.79}
-FAULT_AT_S = 5.0  # 3 s into the trajectory (2 s lead-in)
+FAULT_AT_S = 5.0  # 3 s into the trajectory (2 s lead-in) when the run skips the calibration sweep
+NO_CAL = ("--accel-cal", "off")  # the session's accelerometer sweep takes the first ~9 s otherwise
 
 pytestmark = pytest.mark.skipif(not (HIL.exists() and FIRMWARE.exists()),
                                 reason="build/host/hil or build/native/exo not built (make host)")
@@ -80,7 +83,7 @@ PNEUMATIC_FAULTS = ["leak", "supply_loss"]
 
 @pytest.mark.parametrize("kind", SENSOR_FAULTS + PNEUMATIC_FAULTS)
 def test_each_fault_faults_and_vents_within_a_second(tmp_path, kind):
-    run_hil(tmp_path, "--duration", "5", "--fault", f"{kind}@{FAULT_AT_S}")
+    run_hil(tmp_path, *NO_CAL, "--duration", "5", "--fault", f"{kind}@{FAULT_AT_S}")
     s = summary(tmp_path)
     f = s["faults"][0]
     assert f["kind"] == kind and f["t_s"] == FAULT_AT_S
@@ -88,6 +91,35 @@ def test_each_fault_faults_and_vents_within_a_second(tmp_path, kind):
     assert 0 <= f["firmware_fault_s"] - FAULT_AT_S <= 1.0, f
     assert 0 <= f["vented_s"] - FAULT_AT_S <= 1.0, f  # every chamber below 5 kPa
     assert not f["inflate_after_fault"], "an inflate valve opened after the FAULT"
+
+
+@pytest.mark.parametrize("kind", ["unplug", "leak"])
+def test_a_fault_during_the_calibration_sweep_ends_the_session_vented(tmp_path, kind):
+    # 4 s: the exo-digit holds the finger flexed for the accelerometer sweep (RUN)
+    run_hil(tmp_path, "--duration", "5", "--fault", f"{kind}@4")
+    s = summary(tmp_path)
+    f = s["faults"][0]
+    assert s["accel_cal"] == "failed" and s["final_state"] == "FAULT"
+    assert 0 <= f["firmware_fault_s"] - 4 <= 1.0 and 0 <= f["vented_s"] - 4 <= 1.0, f
+    assert not f["inflate_after_fault"]
+
+
+def test_the_session_calibrates_the_accelerometers_before_the_run(tmp_path):
+    # The world's zero-g offsets at the datasheet's raw tolerance (50/50/80 mg): the firmware's
+    # sweep fit ($acal) finds them; listed by $$ and kept in the settings (EEPROM with $save).
+    raw = ("--set", "plant.accel_offset_max_m_per_s2=*10", "--duration", "3")
+    run_hil(tmp_path / "on", *raw)
+    run_hil(tmp_path / "off", *raw, *NO_CAL)
+    on, off = summary(tmp_path / "on"), summary(tmp_path / "off")
+    assert (on["accel_cal"], off["accel_cal"]) == ("fitted", "off")
+    console = (tmp_path / "on" / "console.log").read_text()
+    assert "> $acal" in console and "> $acal_end" in console and "$imu3_offset_y_mg=" in console
+    est = {}  # the firmware's joint estimate against the truth, deg RMS per joint
+    for name in ("on", "off"):
+        rows = [r for r in csv.DictReader(open(tmp_path / name / "telemetry.csv")) if float(r["knot_t_s"]) >= 0]
+        est[name] = [math.sqrt(sum((float(r[f"q{j}_fw_deg"]) - float(r[f"q{j}_deg"])) ** 2 for r in rows)
+                               / len(rows)) for j in (1, 2, 3)]
+    assert max(est["on"]) < 0.4 and sum(est["on"]) < 0.5 * sum(est["off"]), est
 
 
 def test_same_seed_same_telemetry_other_seed_other(tmp_path):

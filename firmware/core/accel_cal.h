@@ -1,0 +1,72 @@
+/*
+ * Accelerometer offset calibration from a slow flexion sweep (no known poses needed).
+ *
+ * On a link turning about its z axis the accelerometer reads, in its own frame,
+ *     f = R(-psi) w + d          (slow motion: gravity only)
+ * with psi the angle the link has turned since the sweep began (the gyro, its bias from the
+ * still calibration held for the sweep, integrated here: not the fused angle, which the
+ * offsets themselves pull; 1 mrad of psi is 10 mg of offset), w the gravity
+ * reading at the start and d the zero-g offset in x and y. Both enter linearly, so the least
+ * squares fit over the sweep closes in a few running means per link:
+ *     (1 - |m_G|^2) w = mean(R(-psi)^T f) - m_G^T mean(f),   d = mean(f) - m_G w,
+ * m_G = mean R(-psi). 1 - |m_G|^2 (the circular variance of psi) says whether the link turned
+ * enough for d to be observable; a link that did not (the base IMU on the still hand) keeps
+ * its offset. No sample is stored: 8 floats per link.
+ */
+#ifndef EXO_ACCEL_CAL_H
+#define EXO_ACCEL_CAL_H
+
+#include <stdbool.h>
+#include <stdint.h>
+
+#include "core/fusion.h"
+#include "core/settings.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* The smallest circular variance that counts as a sweep: about 28 deg of evenly spread
+ * motion (a uniform sweep of width a has 1 - (sin(a/2) / (a/2))^2). */
+#define ACCEL_CAL_MIN_SPREAD 0.02f
+#define ACCEL_CAL_MIN_SAMPLES 50u
+
+typedef struct {
+  float cos_psi, sin_psi;       /* the link's turn since the sweep began */
+  float m_c, m_s;               /* running means of cos psi, sin psi */
+  float m_fx, m_fy;             /* of f */
+  float m_rx, m_ry;             /* of R(-psi)^T f */
+  uint16_t n;                   /* accelerometer samples taken */
+} accel_cal_link_t;
+
+typedef struct {
+  accel_cal_link_t link[FUSION_LINKS];
+  float gyro_bias[FUSION_LINKS]; /* held for the sweep: the fusion's own bias estimate moves */
+  bool active;
+} accel_cal_t;
+
+/* gyro_bias: the still calibration's gyro biases (rad/s). */
+void accel_cal_begin(accel_cal_t *c, const float gyro_bias[FUSION_LINKS]);
+/* The accelerometers the sweep wants read this tick (bit i: link i; 0 when no sweep runs):
+ * every moving link, every tick. The fusion's own one-link-in-4 pattern samples each link at
+ * only two phases of the valves' 8-tick PWM period, and the finger's ringing at those phases
+ * reads as an offset (one link in turn every 3 ticks, which sees every phase, left 2.0 mg RMS
+ * of fit error against 1.5 mg: fewer samples). Two bursts a tick more than the running loop. */
+uint8_t accel_cal_due(const accel_cal_t *c);
+/* One tick: every moving link's gyro (its bias removed) over dt_s turns its psi; the links in
+ * accel_mask (bit i: link i; pass accel_cal_due()) add their accelerometer reading. */
+void accel_cal_add(accel_cal_t *c, const fusion_imu_t in[FUSION_LINKS], float dt_s, uint8_t accel_mask);
+/* The fitted offset of one link (m/s^2, sensor x and y); false (d untouched) when the link
+ * did not turn enough or has too few samples. */
+bool accel_cal_offset(const accel_cal_t *c, uint8_t link, float d[2]);
+
+/* Ends the sweep: adds the offsets fitted for IMUs 1..3 (the samples had the settings' offsets
+ * removed already) to s. All or nothing: false, s untouched, when one of them did not turn
+ * enough, the result is out of range, or no sweep was running. */
+bool accel_cal_finish(accel_cal_t *c, settings_t *s);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* EXO_ACCEL_CAL_H */
