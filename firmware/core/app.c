@@ -220,7 +220,11 @@ static void note_sample_time(void) {
 static bool step_sensing(void) {
   note_sample_time();
   const uint8_t accel_due = fusion_accel_due(&app.fusion), cal_due = accel_cal_due(&app.accel_cal);
-  uint8_t f = sensors_poll(&app.sensors, (uint8_t)(accel_due | cal_due));
+  uint8_t f = sensors_start(&app.sensors, (uint8_t)(accel_due | cal_due));
+  if (!f) {
+    link_prefetch(); /* the serial work that needs no samples, while the IMU reads run */
+    f = sensors_finish(&app.sensors);
+  }
   if (!f) f = supervisor_check_pressure(app.sensors.p_pa, app.settings.p_max_pa);
   if (f) {
     enter_fault(f);

@@ -12,6 +12,11 @@ extern "C" {
 
 void link_init(void);
 void link_poll(void);
+/* Optional, before link_poll in the same tick (the loop calls it while the sensor bus runs):
+ * decodes the frame bytes waiting at the head of the UART buffer, up to one whole reference
+ * frame, which link_poll then applies in its place. Nothing the application sees changes here,
+ * so link_poll behaves exactly as without it. */
+void link_prefetch(void);
 
 #ifdef __cplusplus
 }
