@@ -22,20 +22,14 @@ static void turn(accel_cal_link_t *l, float a) {
   l->sin_psi = k * s;
 }
 
-static void mean_in(float *m, float x, float w) { *m += (x - *m) * w; }
-
 static void add_sample(accel_cal_link_t *l, float fx, float fy) {
   if (l->n == 0xFFFFu) return;
   l->n++;
   const float w = 1.0f / (float)l->n;
   const float c = l->cos_psi, s = l->sin_psi;
-  mean_in(&l->m_c, c, w);
-  mean_in(&l->m_s, s, w);
-  mean_in(&l->m_fx, fx, w);
-  mean_in(&l->m_fy, fy, w);
   /* R(-psi) = [c s; -s c], so R(-psi)^T f = (c fx - s fy, s fx + c fy) */
-  mean_in(&l->m_rx, c * fx - s * fy, w);
-  mean_in(&l->m_ry, s * fx + c * fy, w);
+  const float x[ACAL_MEANS] = {c, s, fx, fy, c * fx - s * fy, s * fx + c * fy};
+  for (uint8_t k = 0; k < ACAL_MEANS; ++k) l->m[k] += (x[k] - l->m[k]) * w;
 }
 
 uint8_t accel_cal_due(const accel_cal_t *c) {
@@ -54,14 +48,14 @@ void accel_cal_add(accel_cal_t *c, const fusion_imu_t in[FUSION_LINKS], float dt
 bool accel_cal_offset(const accel_cal_t *c, uint8_t link, float d[2]) {
   if (link >= FUSION_LINKS) return false;
   const accel_cal_link_t *l = &c->link[link];
-  const float spread = 1.0f - l->m_c * l->m_c - l->m_s * l->m_s;
+  const float mc = l->m[ACAL_C], ms = l->m[ACAL_S], fx = l->m[ACAL_FX], fy = l->m[ACAL_FY];
+  const float spread = 1.0f - mc * mc - ms * ms;
   if (l->n < ACCEL_CAL_MIN_SAMPLES || !(spread >= ACCEL_CAL_MIN_SPREAD)) return false;
-  /* m_G^T mean(f) with m_G = [m_c m_s; -m_s m_c] */
-  const float gx = l->m_c * l->m_fx - l->m_s * l->m_fy;
-  const float gy = l->m_s * l->m_fx + l->m_c * l->m_fy;
-  const float wx = (l->m_rx - gx) / spread, wy = (l->m_ry - gy) / spread;
-  const float dx = l->m_fx - (l->m_c * wx + l->m_s * wy);
-  const float dy = l->m_fy - (-l->m_s * wx + l->m_c * wy);
+  /* m_G^T mean(f) with m_G = [mc ms; -ms mc] */
+  const float gx = mc * fx - ms * fy, gy = ms * fx + mc * fy;
+  const float wx = (l->m[ACAL_RX] - gx) / spread, wy = (l->m[ACAL_RY] - gy) / spread;
+  const float dx = fx - (mc * wx + ms * wy);
+  const float dy = fy - (-ms * wx + mc * wy);
   if (!isfinite(dx) || !isfinite(dy)) return false;
   d[0] = dx;
   d[1] = dy;

@@ -31,12 +31,13 @@ extern "C" {
 #define ACCEL_CAL_MIN_SPREAD 0.02f
 #define ACCEL_CAL_MIN_SAMPLES 50u
 
+/* The running means of one link, in this order. */
+enum { ACAL_C = 0, ACAL_S, ACAL_FX, ACAL_FY, ACAL_RX, ACAL_RY, ACAL_MEANS };
+
 typedef struct {
-  float cos_psi, sin_psi;       /* the link's turn since the sweep began */
-  float m_c, m_s;               /* running means of cos psi, sin psi */
-  float m_fx, m_fy;             /* of f */
-  float m_rx, m_ry;             /* of R(-psi)^T f */
-  uint16_t n;                   /* accelerometer samples taken */
+  float cos_psi, sin_psi; /* the link's turn since the sweep began */
+  float m[ACAL_MEANS];    /* means of cos psi, sin psi, f (x, y), R(-psi)^T f (x, y) */
+  uint16_t n;             /* accelerometer samples taken */
 } accel_cal_link_t;
 
 typedef struct {
