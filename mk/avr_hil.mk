@@ -29,11 +29,13 @@ hil-avr: host firmware deps-venv
 	$(PYTHON) tools/hil_plots.py $(HIL_AVR_OUT)
 	$(PYTHON) tools/avr/hil_report.py --native $(HIL_AVR_OUT)/native --avr $(HIL_AVR_OUT) --plots
 
-# The budget of the control steps (RUN) of a short closed loop; measured, never asserted.
+# The budget of the control steps (RUN) of a short closed loop on the paper trajectory;
+# measured, never asserted. Without the world's accelerometer sweep (--accel-cal off): it would
+# fill the first 9 s of RUN, so these steps are the trajectory's (docs/avr_hil.md).
 $(BUILD)/bench/avr_cycles.json: host firmware
 	@mkdir -p $(BUILD)/bench/avr-hil
 	$(call avr_exo_env,$(BUILD)/bench/avr-hil) $(AVR_HIL_RUNNER) --firmware $(AVR_EXO) \
-	  --traj paper --duration 4 --seed 1 --quiet --out $(BUILD)/bench/avr-hil
+	  --traj paper --duration 4 --seed 1 --accel-cal off --quiet --out $(BUILD)/bench/avr-hil
 	cp $(BUILD)/bench/avr-hil/avr_cycles.json $@
 	@sed -n '/^AVR cycle budget/,/^static RAM/p' $(BUILD)/bench/avr-hil/firmware.log
 
