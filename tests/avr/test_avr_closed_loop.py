@@ -1,7 +1,9 @@
 """The real AVR image in closed loop: build/host/hil with build/host/avr_exo as its firmware.
 
-A short run (2 s of the paper trajectory after the boot and the 2 s lead-in: about 6 s of
-virtual time, some 30 s of wall time). Runs from `make test` through its target test-avr-hil,
+A short run (`--duration 2` of the paper trajectory as `make hil` runs it: boot, then RUN with
+the world's accelerometer sweep first, so the image's RUN steps here are the sweep's; a few
+seconds of wall time), and three short runs with a sensor fault injected just after `$run`,
+each beside the native firmware's. Runs from `make test` through its target test-avr-hil,
 which builds the image first and sets EXO_AVR_HIL=1; the plain pytest pass leaves it to that
 target (once is enough).
 Asserts the loop, not the budget: the budget is measured by `make bench`.
