@@ -57,6 +57,7 @@ PneumaticParams PneumaticParams::from_params(const Params& p) {
             p.scalar("pneumatics.leak_critical_ratio")};
   q.delay_on_s = p.scalar("pneumatics.valve_delay_on_s");
   q.delay_off_s = p.scalar("pneumatics.valve_delay_off_s");
+  q.pwm_compare_buffered = p.scalar_or("pneumatics.pwm_compare_buffered", 0.0) != 0.0;
   q.laminar_band = p.scalar("pneumatics.laminar_ratio_band");
   if (!(q.laminar_band > 0.0 && q.laminar_band < 0.5))
     throw std::invalid_argument("pneumatics.laminar_ratio_band must be in (0, 0.5)");
@@ -80,12 +81,27 @@ bool pwm_high(uint16_t duty, uint16_t freq_hz, double t_s) {
   return phase < period * duty / kDutyFull;
 }
 
+bool PwmOutput::high(uint16_t duty, uint16_t freq_hz, double t_s) {
+  if (freq_hz == 0) return false;
+  const double period = 1.0 / freq_hz;
+  const int64_t k = int64_t(std::floor(t_s / period));
+  if (k != period_index) {  // BOTTOM: the buffered compare value takes over
+    period_index = k;
+    active = written;
+  }
+  if (duty == 0) return false;
+  if (duty >= kDutyFull) return true;
+  written = duty;
+  return pwm_high(active, freq_hz, t_s);
+}
+
 Pneumatics::Pneumatics(const PneumaticParams& p) : p_(p) { reset(); }
 
 void Pneumatics::reset(const Vec3& q) {
   for (int i = 0; i < 3; ++i)
     mass_kg_[i] = p_.atmosphere_pa * volume(i, q[i]) / (p_.gas_constant * p_.temperature_k);
   valves_ = {};
+  pwm_ = {};
 }
 
 double Pneumatics::volume(int chamber, double q) const {
@@ -113,7 +129,10 @@ double Pneumatics::net_inflow(int i, double p_abs) const {
 
 void Pneumatics::step(double t_s, double dt_s, const ValveDrive& drive, const Vec3& q) {
   for (int ch = 0; ch < 6; ++ch)
-    valves_[ch].update(t_s, pwm_high(drive.duty[ch], drive.freq_hz, t_s), p_.delay_on_s, p_.delay_off_s);
+    valves_[ch].update(t_s,
+                       p_.pwm_compare_buffered ? pwm_[ch].high(drive.duty[ch], drive.freq_hz, t_s)
+                                               : pwm_high(drive.duty[ch], drive.freq_hz, t_s),
+                       p_.delay_on_s, p_.delay_off_s);
   for (int i = 0; i < 3; ++i)
     mass_kg_[i] = std::max(1e-12, mass_kg_[i] + dt_s * net_inflow(i, chamber_abs_pa(i, q[i])));
 }

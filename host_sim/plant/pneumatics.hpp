@@ -30,6 +30,7 @@ struct PneumaticParams {
   std::array<OrificeParams, 3> inflate, exhaust;
   OrificeParams leak;
   double delay_on_s, delay_off_s, laminar_band;
+  bool pwm_compare_buffered = false;  // the board's double-buffered compare (PwmOutput)
   static PneumaticParams from_params(const Params& p);
 };
 
@@ -44,6 +45,15 @@ struct Solenoid {
   bool commanded = false, open = false;
   double switch_at_s = 0.0;
   void update(double t_s, bool command, double delay_on_s, double delay_off_s);
+};
+
+// One timer output as the board's hal/avr drives it (fast PWM, TOP in ICRn): the compare value
+// is double-buffered, so a duty written during a period takes effect at the next one (BOTTOM);
+// 0 % and 100 % take the pin off the timer and act at once.
+struct PwmOutput {
+  uint16_t written = 0, active = 0;  // last in-between duty written; the one in force
+  int64_t period_index = -1;
+  bool high(uint16_t duty, uint16_t freq_hz, double t_s);
 };
 
 class Pneumatics {
@@ -68,6 +78,7 @@ class Pneumatics {
   PneumaticParams p_;
   Vec3 mass_kg_ = Vec3::Zero();
   std::array<Solenoid, 6> valves_{};
+  std::array<PwmOutput, 6> pwm_{};
   bool leak_ = false, supply_lost_ = false;
 };
 

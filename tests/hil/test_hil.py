@@ -23,8 +23,8 @@ NO_CAL = ("--accel-cal", "off")  # the session's accelerometer sweep takes the f
 pytestmark = pytest.mark.skipif(not (HIL.exists() and FIRMWARE.exists()),
                                 reason="build/host/hil or build/native/exo not built (make host)")
 
-CLOSED_LOOP_GAP = ("the firmware's closed loop does not reach the paper's experiment 1 on this plant "
-                   "yet (docs/hil.md, 'Where the loop stands')")
+CLOSED_LOOP_GAP = ("DIP misses the paper's experiment 1 (0.87-1.14 vs 0.86 deg): the valves' smallest pulse, "
+                   "not the sensing (docs/tuning.md, third round, error budget)")
 
 
 def run_hil(out, *args, check=True):

@@ -61,6 +61,19 @@ TEST(Pwm, HighForTheDutyFractionOfEachPeriod) {
   EXPECT_TRUE(pwm_high(10000, 50, 0.0199));
 }
 
+TEST(Pwm, TheBoardsBufferedCompareActsFromTheNextPeriod) {
+  PwmOutput out;  // 50 Hz: 20 ms periods
+  EXPECT_FALSE(out.high(5000, 50, 0.001));  // written in period 0: period 0 keeps the old 0 %
+  EXPECT_FALSE(out.high(5000, 50, 0.002));
+  EXPECT_TRUE(out.high(5000, 50, 0.0201));  // period 1: 50 %, high for its first 10 ms
+  EXPECT_TRUE(out.high(2500, 50, 0.0290));  // written mid-period: still 50 % here
+  EXPECT_FALSE(out.high(2500, 50, 0.0310));
+  EXPECT_TRUE(out.high(2500, 50, 0.0440));  // period 2: 25 %
+  EXPECT_FALSE(out.high(2500, 50, 0.0460));
+  EXPECT_FALSE(out.high(0, 50, 0.0401 + 0.02));       // 0 % acts at once
+  EXPECT_TRUE(out.high(10000, 50, 0.0701));           // and 100 %
+}
+
 TEST(Solenoid, OpensAfterTheDelayAndSwallowsShortPulses) {
   Solenoid s;
   s.update(0.0, true, 0.006, 0.004);
