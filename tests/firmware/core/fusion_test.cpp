@@ -253,3 +253,61 @@ TEST(Fusion, CalibrationStartsFromTheWindowsMeanAccelerometer) {
   EXPECT_GT(last_sample_err, 0.1 * kDeg);  // the noise a single sample would have left
   for (int i = 0; i < 4; ++i) EXPECT_NEAR(f.phi[i], phi[i], 0.05 * kDeg) << i;
 }
+
+TEST(Fusion, LinkAccelerationRemovalLeavesGravity) {
+  // A planar chain (hand still, IMUs at the link centres of finger.link_half_length_m) moving
+  // with joint rates and accelerations of a fast flexion: the readings carry each centre's
+  // centripetal and tangential acceleration; once removed, every link's accelerometer angle is
+  // its true angle again.
+  const double half[3] = {EXO_FINGER_LINK_HALF_LENGTH_M_0, EXO_FINGER_LINK_HALF_LENGTH_M_1,
+                          EXO_FINGER_LINK_HALF_LENGTH_M_2};
+  const double q0[3] = {0.5, 0.8, 0.6}, qd[3] = {2.0, -1.5, 3.0}, qdd[3] = {15.0, -20.0, 30.0};
+  const double h = 1e-4, dt = kDt;
+  // Absolute link angles and centre positions (base frame: x along the straight finger,
+  // y towards flexion) at time t around 0.
+  auto state = [&](double t, double phi[4], double px[4], double py[4]) {
+    phi[0] = px[0] = py[0] = 0.0;
+    double a = 0.0, jx = 0.0, jy = 0.0;
+    for (int i = 0; i < 3; ++i) {
+      a += q0[i] + qd[i] * t + 0.5 * qdd[i] * t * t;
+      phi[i + 1] = a;
+      px[i + 1] = jx + half[i] * std::cos(a);
+      py[i + 1] = jy + half[i] * std::sin(a);
+      jx += 2.0 * half[i] * std::cos(a);
+      jy += 2.0 * half[i] * std::sin(a);
+    }
+  };
+  double phi[4], px[4], py[4], pa[4], pxa[4], pya[4], pb[4], pxb[4], pyb[4];
+  state(0.0, phi, px, py);
+  state(-h, pa, pxa, pya);
+  state(h, pb, pxb, pyb);
+  fusion_t f;
+  fusion_init(&f, (float)dt, 0.5f, 20.0f, 1);
+  f.started = true;
+  f.dt_s = (float)dt;
+  fusion_imu_t in[4];
+  double removed_err = 0.0, raw_err = 0.0;
+  // atan2(-f_x, -f_y) is phi + 90 deg in this frame (gravity along the straight finger)
+  auto angle_err = [&](const fusion_imu_t& m, double truth) {
+    return std::fabs(std::remainder(std::atan2(-m.accel_x, -m.accel_y) - truth - kPi / 2, 2 * kPi));
+  };
+  for (int i = 0; i < 4; ++i) {
+    f.phi[i] = (float)phi[i];
+    f.bias[i] = 0.01f;
+    const double w = (pb[i] - pa[i]) / (2 * h);
+    double alpha = 0.0;
+    for (int k = 0; k < i; ++k) alpha += qdd[k];
+    f.rate[i] = (float)(w - alpha * dt);  // the previous update's rate
+    in[i].gyro_z = (float)(w + 0.01);
+    const double ax = (pxb[i] - 2 * px[i] + pxa[i]) / (h * h), ay = (pyb[i] - 2 * py[i] + pya[i]) / (h * h);
+    const double fx = ax - kG, fy = ay;  // specific force a - g, gravity along +x (hand hanging)
+    const double c = std::cos(phi[i]), s = std::sin(phi[i]);
+    in[i].accel_x = (float)(c * fx + s * fy);
+    in[i].accel_y = (float)(-s * fx + c * fy);
+    raw_err = std::max(raw_err, angle_err(in[i], phi[i]));
+  }
+  fusion_remove_link_accel(&f, in, 0x0E);
+  for (int i = 1; i < 4; ++i) removed_err = std::max(removed_err, angle_err(in[i], phi[i]));
+  EXPECT_GT(raw_err, 1.0 * kDeg);        // the motion's accelerations: degrees of error
+  EXPECT_LT(removed_err, 0.05 * kDeg);   // removed to the polynomial's and the difference's error
+}
