@@ -21,6 +21,7 @@ struct StaticWorld {
   double gyro_bias[4] = {0.35, -0.26, 0.2, -0.35};  // up to +-20 deg/s zero-rate offsets
   double pressure_pa[3] = {2000.0, 2000.0, 2000.0};
   double gyro_wobble = 0.0;                    // rad/s amplitude of motion (0: still)
+  double accel_offset[4][2] = {};              // zero-g offsets, sensor x and y (m/s^2)
   std::mt19937 rng{12345};
   std::normal_distribution<double> unit{0.0, 1.0};
 
@@ -66,8 +67,8 @@ struct StaticWorld {
       m.gyro_rad_s[0] = kGyroSigma * unit(rng);
       m.gyro_rad_s[1] = kGyroSigma * unit(rng);
       m.gyro_rad_s[2] = gyro_bias[i] + rate[i] + wobble + kGyroSigma * unit(rng);
-      m.accel_m_s2[0] = -kG * std::sin(phi[i]) + kAccelSigma * unit(rng);
-      m.accel_m_s2[1] = -kG * std::cos(phi[i]) + kAccelSigma * unit(rng);
+      m.accel_m_s2[0] = -kG * std::sin(phi[i]) + accel_offset[i][0] + kAccelSigma * unit(rng);
+      m.accel_m_s2[1] = -kG * std::cos(phi[i]) + accel_offset[i][1] + kAccelSigma * unit(rng);
       m.accel_m_s2[2] = kAccelSigma * unit(rng);
     }
     for (int c = 0; c < 3; ++c) rig->prs[c].pressure_pa = pressure_pa[c] + 20.0 * unit(rng);

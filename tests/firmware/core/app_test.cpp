@@ -147,3 +147,24 @@ TEST_F(AppTest, SavedSettingsThatActOnPeripheralsApplyAtBoot) {
   check_valves();
   std::memset(hal_sim_eeprom_image(), 0xFF, HAL_EEPROM_SIZE);  // erased again for other tests
 }
+
+TEST_F(AppTest, AccelerometerSweepStoresTheOffsetsInTheSettings) {
+  // $acal ... $acal_end around a slow flexion and back (slow: this world has no link
+  // accelerations), the IMUs off by up to 50 mg: the settings then hold the offsets.
+  EXPECT_FALSE(app_command(APP_CMD_ACCEL_CAL));  // not while booting
+  const double off[4][2] = {{0.2, -0.3}, {0.45, -0.25}, {-0.4, 0.3}, {0.15, 0.49}};
+  std::memcpy(world.accel_offset, off, sizeof off);
+  boot_to_idle();
+  EXPECT_FALSE(app_command(APP_CMD_ACCEL_CAL_END));  // no sweep running
+  ASSERT_TRUE(app_command(APP_CMD_ACCEL_CAL));
+  world.move({0.05, 1.05, 1.85, 2.35}, 8.0);
+  run(1700);
+  world.move({0.05, 0.05, 0.05, 0.05}, 8.0);
+  run(1700);
+  ASSERT_TRUE(app_command(APP_CMD_ACCEL_CAL_END));
+  const settings_t* s = app_settings();
+  for (int i = 1; i < 4; ++i)
+    for (int a = 0; a < 2; ++a) EXPECT_NEAR(s->imu_accel_offset[i][a], off[i][a], 0.03) << i << a;
+  EXPECT_EQ(s->imu_accel_offset[0][0], 0.0f);  // the still hand's IMU: not observable, kept
+  EXPECT_FALSE(app_command(APP_CMD_ACCEL_CAL_END));  // the sweep is over
+}
