@@ -18,7 +18,7 @@ FIRMWARE = BUILD / "native" / "exo"
 # Alam et al. 2023, experiment 1 (REFERENCE.md): MCP, PIP, DIP deg; tip x, y mm.
 PAPER_EXP1 = {"mcp": 1.32, "pip": 1.46, "dip": 0.86, "x": 1.98, "y": 2.79}
 FAULT_AT_S = 5.0  # 3 s into the trajectory (2 s lead-in) when the run skips the calibration sweep
-NO_CAL = ("--accel-cal", "off")  # the session's accelerometer sweep takes the first ~9 s otherwise
+NO_CAL = ("--accel-cal", "off")  # the session's accelerometer sweep takes the first ~13 s otherwise
 
 pytestmark = pytest.mark.skipif(not (HIL.exists() and FIRMWARE.exists()),
                                 reason="build/host/hil or build/native/exo not built (make host)")
