@@ -147,10 +147,24 @@ def test_paper_trajectory_at_the_full_control_rate_loses_no_knot(tmp_path):
         knots = reffile.load(ref)
         assert len(knots) == 20 * rate + 1
         telemetry = []
+        ks = np.array([k.q_d for k in knots], dtype=np.float32)
+
+        def nearest_knot(q) -> int:
+            return int(np.argmin(np.abs(ks - q).sum(axis=1)))
+
+        def reported_last_knot() -> bool:
+            run = [t for t in telemetry if t.state == 2]
+            return bool(run) and nearest_knot(run[-1].q_d) == len(knots) - 1
+
         with fw.device(on_telemetry=lambda seq, t: telemetry.append(t)) as d:
             wait_state(d, "Idle")
             flow = d.stream(knots, start=lambda: d.command("$run"), timeout=5.0)
             st = d.status()
+            # a loaded host may stop before the next telemetry frame (every telemetry_div
+            # ticks) shows the knot the firmware now holds: wait for it, briefly
+            deadline = time.monotonic() + 2.0
+            while not reported_last_knot() and time.monotonic() < deadline:
+                time.sleep(0.02)
             d.command("$idle")
         assert (flow.gaps, flow.duplicates, flow.overflows, flow.frame_errors) == (0, 0, 0, 0)
         assert flow.next_seq == len(knots) & 0xFFFF
@@ -162,9 +176,7 @@ def test_paper_trajectory_at_the_full_control_rate_loses_no_knot(tmp_path):
         last = np.degrees(np.float32(knots[-1].q_d))
         assert st["q_d_deg"] == pytest.approx(last, abs=0.06)  # it holds the last knot
         # the desired angles the firmware reported walk through the knots in order
-        qd = np.array([t.q_d for t in telemetry if t.state == 2])
-        ks = np.array([k.q_d for k in knots], dtype=np.float32)
-        idx = [int(np.argmin(np.abs(ks - q).sum(axis=1))) for q in qd]
+        idx = [nearest_knot(t.q_d) for t in telemetry if t.state == 2]
         assert len(idx) > 100 and all(b >= a for a, b in zip(idx, idx[1:]))
         assert idx[-1] == len(knots) - 1
     finally:
