@@ -35,10 +35,10 @@ control-bench: $(CTL_BENCH_DIR)/control_cycles.json
 	@cat $<
 
 CTL_PHASES_ELF := $(CTL_BENCH_DIR)/control_phases.elf
-$(CTL_PHASES_ELF): $(CTL_SOURCES) $(CTL_HEADERS) bench/control/control_phases_avr.c bench/control/avr_bench_io.h \
+$(CTL_PHASES_ELF): $(CTL_BENCH_SOURCES) $(CTL_HEADERS) bench/control/control_phases_avr.c bench/control/avr_bench_io.h \
                    $(CTL_BENCH_GEN)/exo_params.h $(CTL_BENCH_GEN)/control_bench_inputs.h
 	avr-gcc $(CTL_AVR_FLAGS) -Ifirmware -I$(CTL_BENCH_GEN) -o $@ \
-	  $(CTL_SOURCES) bench/control/control_phases_avr.c -lm
+	  $(CTL_BENCH_SOURCES) bench/control/control_phases_avr.c -lm
 
 control-phases: $(CTL_PHASES_ELF)
 	timeout 120 simavr -m atmega2560 -f 16000000 $< 2>&1 | sed 's/\x1b\[[0-9;]*m//g' | \

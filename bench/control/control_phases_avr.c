@@ -18,6 +18,7 @@
 #include "control/model.h"
 #include "control/model_tables.h"
 #include "control/pressure_loop.h"
+#include "core/settings.h"
 #include "avr_bench_io.h"
 #include "control_bench_inputs.h"
 
@@ -127,6 +128,39 @@ int main(void) {
   TIME("ctl_loop_gains (on a settings change)", ctl_loop_gains(&st, &lg));
   TIME("ctl_pressure_loop_q9", ctl_pressure_loop_q9(&lg, out.p_q9, pm, &o));
   sink = o.valve_demand[0];
+  {
+    /* the controller around the law: the steady step of the bench's defaults */
+    settings_t sd;
+    settings_defaults(&sd);
+    controller_t c;
+    controller_init(&c);
+    ctrl_measurement_t m;
+    reference_knot_t now = {0}, next = {0};
+    for (uint8_t i = 0; i < 3; ++i) {
+      m.q[i] = bench_q[1][i];
+      m.p_pa[i] = 20000.0f;
+      now.q_d[i] = bench_qd[1][i];
+      next.q_d[i] = bench_qd[2][i];
+      next.tau_ff[i] = 1e-4f;
+    }
+    ctrl_output_t o2;
+    controller_step(&c, &sd, &m, &now, &next, &o2);
+    for (uint8_t i = 0; i < 3; ++i) {
+      now.q_d[i] = bench_qd[2][i];
+      next.q_d[i] = bench_qd[3][i];
+    }
+    TIME("controller_step (defaults, exact, steady)", controller_step(&c, &sd, &m, &now, &next, &o2));
+    bool fin;
+    TIME("ctl_all_finite (3 floats)", fin = ctl_all_finite(m.q, 3));
+    sink = fin;
+    ctl_angle_t a3[3];
+    TIME("3 x ctl_angle", for (uint8_t i = 0; i < 3; ++i) a3[i] = ctl_angle(m.q[i]));
+    sink = (float)a3[0];
+    ctl_integral_t it;
+    ctl_integral_reset(&it);
+    TIME("ctl_integral_step", ctl_integral_step(&it, 655, a3, qn, qx, qa));
+    sink = (float)qa[0];
+  }
   printf("done\n");
   while (!(UCSR0A & _BV(TXC0)) && !(UCSR0A & _BV(UDRE0))) {
   }

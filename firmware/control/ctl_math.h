@@ -24,6 +24,9 @@ ctl_angle_t ctl_angle(float x);
 static inline ctl_angle_t ctl_angle_add(ctl_angle_t a, ctl_angle_t b) {
   return (ctl_angle_t)((uint32_t)a + (uint32_t)b); /* wraps by whole turns */
 }
+static inline ctl_angle_t ctl_angle_sub(ctl_angle_t a, ctl_angle_t b) {
+  return (ctl_angle_t)((uint32_t)a - (uint32_t)b);
+}
 void ctl_sincos_angle(ctl_angle_t a, float *s, float *c);
 /* v / 2^30 as a float, exactly (the power of two comes off the exponent: no multiply). */
 float ctl_q30_to_float(int32_t v);

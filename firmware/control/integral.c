@@ -25,7 +25,7 @@ void ctl_integral_step(ctl_integral_t *it, uint16_t gain_q16, const ctl_angle_t 
   for (uint8_t i = 0; i < 3; ++i) {
     /* the error in 2^-8 angle units (+-0.78 rad, saturated: the shift's clamp is 0.35 rad),
      * a 16 x 16-bit product, back by a byte shift */
-    const int32_t e = (ctl_angle_add(q_d_now[i], -q[i]) + 128) >> 8;
+    const int32_t e = ctl_angle_add(ctl_angle_sub(q_d_now[i], q[i]), 128) >> 8; /* rounded */
     const int16_t e16 = (int16_t)(e > 32767 ? 32767 : (e < -32767 ? -32767 : e));
     const int32_t step = ctl_mul_s16_u16(e16, gain_q16) >> 8;
     /* more flexion wanted (step > 0) needs more pressure: not while the chamber sits at

@@ -144,14 +144,14 @@ static int32_t link3_times(int32_t l3trig, int32_t r3) {
   const int32_t r = r3 >> 8;
   const int16_t rs = (int16_t)(r > 32767 ? 32767 : (r < -32767 ? -32767 : r));
   /* Q16 m * angle / 256 in 2^-32 m: prod 2^24 / C_ANG = prod pi/2 */
-  return ctl_mul_s32_u16(ctl_mul_s16_s16(top16(l3trig), rs), (uint16_t)(3.14159265358979323846 / 4.0 * 65536.0 + 0.5)) << 1;
+  return ctl_mul_s32_u16(ctl_mul_s16_s16(top16(l3trig), rs), (uint16_t)(3.14159265358979323846 / 4.0 * 65536.0 + 0.5)) * 2;
 }
 
 uint8_t ctl_paper_target(const ctl_angle_t q[3], const ctl_fk_terms_t *t, const ctl_pose_fx_t *y,
                          const ctl_pose_fx_t *w, ctl_angle_t x[3]) {
   /* J dq = w - y; with a = dq1, b = dq1 + dq2 and dq1 + dq2 + dq3 = r3 the position rows
    * are the wrist's 2 x 2 system */
-  const int32_t r3 = w->th - y->th;
+  const int32_t r3 = ctl_angle_sub(w->th, y->th);
   const int32_t r1 = (w->x - y->x) + link3_times(t->s123, r3);
   const int32_t r2 = (w->y - y->y) - link3_times(t->c123, r3);
   wrist_inv_t j;
@@ -159,8 +159,8 @@ uint8_t ctl_paper_target(const ctl_angle_t q[3], const ctl_fk_terms_t *t, const 
   int32_t a, b;
   wrist_step(&j, r1, r2, &a, &b);
   x[0] = ctl_angle_add(q[0], a);
-  x[1] = ctl_angle_add(q[1], b - a);
-  x[2] = ctl_angle_add(q[2], r3 - b);
+  x[1] = ctl_angle_add(q[1], ctl_angle_sub(b, a));
+  x[2] = ctl_angle_add(q[2], ctl_angle_sub(r3, b));
   return singular;
 }
 
@@ -187,7 +187,7 @@ uint8_t ctl_ik_newton(const ctl_angle_t start[3], const ctl_fk_terms_t *t, const
     if (abs32(r1) < CTL_IK_TOL_POS && abs32(r2) < CTL_IK_TOL_POS) {
       x[0] = q1;
       x[1] = q2;
-      x[2] = ctl_angle_add(w->th, -ctl_angle_add(q1, q2));
+      x[2] = ctl_angle_sub(w->th, ctl_angle_add(q1, q2));
       return 0;
     }
     wrist_inv_t j;
@@ -195,7 +195,7 @@ uint8_t ctl_ik_newton(const ctl_angle_t start[3], const ctl_fk_terms_t *t, const
     int32_t a, b;
     wrist_step(&j, r1, r2, &a, &b);
     q1 = ctl_angle_add(q1, a);
-    q2 = ctl_angle_add(q2, b - a);
+    q2 = ctl_angle_add(q2, ctl_angle_sub(b, a));
     wrist_terms(q1, q2, &k);
   }
   return 1;

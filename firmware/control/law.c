@@ -21,7 +21,7 @@ static void wanted_pose(const ctl_law_in_t *in, const ctl_pose_fx_t *y, const ct
                         ctl_pose_fx_t *w) {
   w->x = next->x + ctl_mul_s32_u16(y->x - in->y_now->x, in->keep[0]);
   w->y = next->y + ctl_mul_s32_u16(y->y - in->y_now->y, in->keep[1]);
-  w->th = ctl_angle_add(next->th, ctl_mul_s32_u16(y->th - in->y_now->th, in->keep[2]));
+  w->th = ctl_angle_add(next->th, ctl_mul_s32_u16(ctl_angle_sub(y->th, in->y_now->th), in->keep[2]));
 }
 
 void ctl_law_paper(const ctl_law_in_t *in, ctl_law_out_t *out) {
@@ -74,7 +74,7 @@ void ctl_law_exact(const ctl_law_in_t *in, ctl_law_out_t *out) {
       for (uint8_t i = 0; i < 3; ++i) start[i] = in->knot[i];
     } else {
       for (uint8_t i = 0; i < 3; ++i)
-        start[i] = ctl_angle_add(in->knot[i], ctl_mul_s32_u16(ctl_angle_add(in->q[i], -in->knot_now[i]), in->keep[2]));
+        start[i] = ctl_angle_add(in->knot[i], ctl_mul_s32_u16(ctl_angle_sub(in->q[i], in->knot_now[i]), in->keep[2]));
       start_terms = 0;
     }
     if (!on_branch(start) || ctl_ik_newton(start, start_terms, &w, out->q_target)) {
@@ -103,6 +103,6 @@ uint8_t ctl_ik_analytic(const ctl_pose_fx_t *w, ctl_angle_t q[3]) {
   /* q1 = atan2(yw, xw) - atan2(k2, k1) as one atan2 of the rotated vector */
   q[0] = ctl_angle(ctl_atan2(yw * k1 - xw * k2, xw * k1 + yw * k2));
   q[1] = ctl_angle(ctl_atan2(s2, c2));
-  q[2] = ctl_angle_add(w->th, -ctl_angle_add(q[0], q[1]));
+  q[2] = ctl_angle_sub(w->th, ctl_angle_add(q[0], q[1]));
   return projected;
 }

@@ -142,24 +142,27 @@ void ctl_config_fx(const ctl_angle_t a[3], ctl_config_fx_t *k) {
 /* the top half of a 32-bit value, rounded: Q35 -> Q19, Q34 -> Q18 (a byte move) */
 static int16_t top16(int32_t v) { return (int16_t)((v + 0x8000) >> 16); }
 
+/* Q15 x Q21 products (Q36) and Q20 lengths in Q34 */
+static uint32_t q36_to_q34(int32_t v) { return (uint32_t)(v >> 2); }
+static uint32_t q20_to_q34(int16_t v) { return (uint32_t)(((int32_t)v * 65536) >> 2); }
+
 void ctl_model_fx(const ctl_config_fx_t *k, int16_t jr[6], int32_t tau[3]) {
   ctl_joint_fx_t j[3];
   ctl_all_joint_terms_fx(k->a, j);
   /* alpha = alpha' + 2 d: the table holds alpha' (Q21), the constant part is one product */
   const int16_t two_d1 = Q(2.0 * D1, 19), two_d2 = Q(2.0 * D2, 19);
   const int16_t ga2d = (int16_t)((j[1].gamma >> 1) + Q(D2, 19)); /* gamma2 + d2, Q19 */
-  const int16_t ga3 = (int16_t)(j[2].gamma >> 2);               /* Q18 */
-  /* the diagonal in Q20, the off-diagonal entries (up to 0.08 m) in Q18: Q15 x Q21 products
-   * are Q36 (their top half Q20, >> 2), Q15 x Q19 ones Q34 (top half Q18) */
+  /* the diagonal in Q20; the off-diagonal entries (up to 0.11 m) summed in Q34 (modulo 2^32:
+   * the partial sums may pass 2^31, the entry does not) and rounded once to Q18 */
   jr[0] = j[0].e;
-  jr[1] = (int16_t)(((top16(ctl_mul_s16_s16(k->c2, j[0].alpha) + ctl_mul_s16_s16(k->s2, j[0].beta)) + 2) >> 2) +
-                    top16(ctl_mul_s16_s16(k->c2, two_d1)) + (j[1].gamma >> 2));
-  jr[2] = (int16_t)(((top16(ctl_mul_s16_s16(k->c23, j[0].alpha) + ctl_mul_s16_s16(k->s23, j[0].beta)) + 2) >> 2) +
-                    top16(ctl_mul_s16_s16(k->c23, two_d1)) + top16(ctl_mul_s16_s16(k->c3, ga2d)) +
-                    ((top16(ctl_mul_s16_s16(k->s3, j[1].nu)) + 1) >> 1) + ga3);
+  jr[1] = top16((int32_t)(q36_to_q34(ctl_mul_s16_s16(k->c2, j[0].alpha) + ctl_mul_s16_s16(k->s2, j[0].beta)) +
+                          (uint32_t)ctl_mul_s16_s16(k->c2, two_d1) + q20_to_q34(j[1].gamma)));
+  jr[2] = top16((int32_t)(q36_to_q34(ctl_mul_s16_s16(k->c23, j[0].alpha) + ctl_mul_s16_s16(k->s23, j[0].beta)) +
+                          (uint32_t)ctl_mul_s16_s16(k->c23, two_d1) + (uint32_t)ctl_mul_s16_s16(k->c3, ga2d) +
+                          (uint32_t)(ctl_mul_s16_s16(k->s3, j[1].nu) >> 1) + q20_to_q34(j[2].gamma)));
   jr[3] = j[1].e;
-  jr[4] = (int16_t)(((top16(ctl_mul_s16_s16(k->c3, j[1].alpha) + ctl_mul_s16_s16(k->s3, j[1].beta)) + 2) >> 2) +
-                    top16(ctl_mul_s16_s16(k->c3, two_d2)) + ga3);
+  jr[4] = top16((int32_t)(q36_to_q34(ctl_mul_s16_s16(k->c3, j[1].alpha) + ctl_mul_s16_s16(k->s3, j[1].beta)) +
+                          (uint32_t)ctl_mul_s16_s16(k->c3, two_d2) + q20_to_q34(j[2].gamma)));
   jr[5] = j[2].e;
   for (uint8_t i = 0; i < 3; ++i) tau[i] = j[i].tau;
 }
@@ -168,7 +171,7 @@ void ctl_model_fx(const ctl_config_fx_t *k, int16_t jr[6], int32_t tau[3]) {
 /* x clamped to +-pi, times 16 (the force scales' unit) */
 static int32_t x16(ctl_angle_t x) {
   const int32_t c = x > X_LIMIT ? X_LIMIT : (x < -X_LIMIT ? -X_LIMIT : x);
-  return c << 4;
+  return c * 16; /* (a multiply by a power of two: a shift, defined for negative values) */
 }
 
 void ctl_pressures_fx(const ctl_config_fx_t *k, const ctl_angle_t x[3], const int32_t tau_ff[3], int32_t p[3]) {
@@ -183,11 +186,11 @@ void ctl_pressures_fx(const ctl_config_fx_t *k, const ctl_angle_t x[3], const in
   const int16_t row13 = Q((double)L3 / L1, 13) + (int16_t)(ctl_mul_s16_s16(k->c3, Q(2.0 * L2 / L1, 14)) >> 16) +
                         (k->c23 >> 1); /* l3/l1 + 2 l2/l1 c3 + 2 c23 */
   const int32_t f3 = ctl_mul_s32_u16(x16(x[2]), KF(K3, L3, 28));
-  const int16_t f3s = top16(f3 << 2); /* Q14 */
+  const int16_t f3s = top16(f3 * 4); /* Q14 */
   const int32_t f2 = ctl_mul_s32_u16(x16(x[1]), KF(K2, L2, 27)) - ctl_mul_s16_s16(row23, f3s);
-  const int16_t f2s = top16(f2 << 1); /* Q12 */
+  const int16_t f2s = top16(f2 * 2); /* Q12 */
   const int32_t f1 = ctl_mul_s32_u16(x16(x[0]), KF(K1, L1, 26)) -
-                     ((ctl_mul_s16_s16(row12, f2s) << 1) + (ctl_mul_s16_s16(row13, f3s) >> 1));
+                     (ctl_mul_s16_s16(row12, f2s) * 2 + (ctl_mul_s16_s16(row13, f3s) >> 1));
   /* M x = (J_R*)^T f, Q30 N·m */
   int32_t t[3];
   t[0] = ctl_mul_s32_u16(f1, (uint16_t)r[0]) + ctl_mul_s16_s16(r[1], f2s) + (ctl_mul_s16_s16(r[2], f3s) >> 2);

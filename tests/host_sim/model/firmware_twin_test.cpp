@@ -171,6 +171,110 @@ TEST(FirmwareModel, SeriesLimitsAtZeroAndAroundTheThreshold) {
   }
 }
 
+// The fixed-point step's building blocks (control/kinematics.h, ctl_model_fx) against the twin.
+ctl_angle_t angle_of(double q) { return ctl_angle(static_cast<float>(q)); }
+double rad_of(ctl_angle_t a) { return a / static_cast<double>(CTL_ANGLE_PER_RAD); }
+
+TEST(FirmwareFixedPoint, ConversionsScaleByTheExponentAndSaturate) {
+  EXPECT_EQ(ctl_fixed(1.5f, 4), 24);
+  EXPECT_EQ(ctl_fixed(-0.75f, 8), -192);
+  EXPECT_EQ(ctl_fixed(3e-9f, 8), 0);                    // below one unit
+  EXPECT_EQ(ctl_fixed(1e20f, 16), 0x7fffffff);          // saturated
+  EXPECT_EQ(ctl_fixed(-std::numeric_limits<float>::infinity(), 0), -0x7fffffff);
+  EXPECT_EQ(ctl_fixed(std::numeric_limits<float>::quiet_NaN(), 9), 0);
+  EXPECT_EQ(ctl_float(24, 4), 1.5f);
+  EXPECT_EQ(ctl_float(-192, 8), -0.75f);
+  EXPECT_EQ(ctl_float(0, 30), 0.0f);
+  for (double x = -20.0; x <= 20.0; x += 0.0173) {  // Q15 trig from the same table
+    int16_t s, c;
+    ctl_sincos_q15(angle_of(x), &s, &c);
+    const double xf = static_cast<float>(x);
+    EXPECT_NEAR(s / 32768.0, std::sin(xf), 4e-5) << x;
+    EXPECT_NEAR(c / 32768.0, std::cos(xf), 4e-5) << x;
+  }
+}
+
+TEST(FirmwareFixedPoint, KinematicsAndModelMatchTheTwin) {
+  double worst_pos = 0.0, worst_jr = 0.0;
+  for (const Vector3d& q : grid(6)) {
+    const ctl_angle_t a[3] = {angle_of(q[0]), angle_of(q[1]), angle_of(q[2])};
+    const Vector3d qa(rad_of(a[0]), rad_of(a[1]), rad_of(a[2]));
+    ctl_pose_fx_t y;
+    ctl_fk_fx(a, &y);
+    const Vector3d ref = fk(twin(), qa);
+    const double pos = std::max(std::fabs(y.x / 4294967296.0 - ref[0]), std::fabs(y.y / 4294967296.0 - ref[1]));
+    EXPECT_LT(pos, 5e-7) << q.transpose();  // the link tables: 3e-7 m each
+    EXPECT_NEAR(rad_of(y.th), ref[2], 1e-7);
+    worst_pos = std::max(worst_pos, pos);
+    ctl_config_fx_t k;
+    ctl_config_fx(a, &k);
+    int16_t jr[6];
+    int32_t tau[3];
+    ctl_model_fx(&k, jr, tau);
+    const Eigen::Matrix3d r = jr_star_t(twin(), qa);
+    const double ref_jr[6] = {r(0, 0), r(0, 1), r(0, 2), r(1, 1), r(1, 2), r(2, 2)};
+    const double scale[6] = {1 << 20, 1 << 18, 1 << 18, 1 << 20, 1 << 18, 1 << 20};  // Q20 diagonal, Q18 rest
+    for (int i = 0; i < 6; ++i) {
+      EXPECT_NEAR(jr[i] / scale[i], ref_jr[i], 6e-6) << q.transpose() << " entry " << i;
+      worst_jr = std::max(worst_jr, std::fabs(jr[i] / scale[i] - ref_jr[i]));
+    }
+    const Vector3d ts = soft_torque(twin(), qa);
+    for (int i = 0; i < 3; ++i) EXPECT_NEAR(tau[i] / 1073741824.0, ts[i], 2e-6);
+  }
+  std::cout << "fixed point: largest |FK - twin| = " << worst_pos << " m, |(J_R*)^T - twin| = " << worst_jr << " m\n";
+}
+
+TEST(FirmwareFixedPoint, NewtonIkConvergesOnTheBranchOrDeclines) {
+  int converged = 0;
+  for (const Vector3d& q : grid(6)) {
+    if (std::sin(q[1]) < 0.1) continue;
+    const ctl_angle_t a[3] = {angle_of(q[0]), angle_of(q[1]), angle_of(q[2])};
+    ctl_pose_fx_t w;
+    ctl_fk_fx(a, &w);
+    const ctl_angle_t start[3] = {angle_of(q[0] + 0.05), angle_of(q[1] - 0.04), angle_of(q[2] + 0.03)};
+    ctl_angle_t x[3];
+    ASSERT_EQ(ctl_ik_newton(start, nullptr, &w, x), 0) << q.transpose();
+    for (int i = 0; i < 3; ++i) EXPECT_NEAR(rad_of(x[i]), rad_of(a[i]), 2e-5) << q.transpose() << " joint " << i;
+    ++converged;
+  }
+  EXPECT_GT(converged, 150);
+  // started across q2 = 0 (the other branch) or at it: declined, the caller uses the analytic IK
+  const ctl_angle_t q[3] = {angle_of(0.3), angle_of(0.6), angle_of(0.2)};
+  ctl_pose_fx_t w;
+  ctl_fk_fx(q, &w);
+  const ctl_angle_t mirrored[3] = {angle_of(0.9), angle_of(-0.6), angle_of(0.2)}, straight[3] = {q[0], 0, q[2]};
+  ctl_angle_t x[3];
+  EXPECT_EQ(ctl_ik_newton(mirrored, nullptr, &w, x), 1);
+  EXPECT_EQ(ctl_ik_newton(straight, nullptr, &w, x), 1);
+  ASSERT_EQ(ctl_ik_analytic(&w, x), 0);
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(rad_of(x[i]), rad_of(q[i]), 2e-5) << "joint " << i;
+}
+
+TEST(FirmwareFixedPoint, DeadBeatShortcutIsTheGeneralPathWithKvOne) {
+  // kv = 1: the exact law takes the knot as its own IK; the general path (FK, Newton) agrees
+  for (const Vector3d& q : grid(5)) {
+    if (std::sin(q[1]) < 0.1) continue;
+    ctl_law_in_t in{};
+    for (int i = 0; i < 3; ++i) {
+      in.q[i] = angle_of(q[i] + 0.02);
+      in.knot[i] = angle_of(q[i]);
+      in.keep[i] = 0;
+    }
+    ctl_pose_fx_t y_now;
+    ctl_fk_fx(in.knot, &y_now);
+    in.knot_now = in.knot;
+    in.y_now = &y_now;
+    ctl_law_out_t fast, general;
+    in.dead_beat = 1;
+    ctl_law_exact(&in, &fast);
+    in.dead_beat = 0;
+    ctl_law_exact(&in, &general);
+    EXPECT_EQ(general.ik_fallback, 0);
+    for (int i = 0; i < 3; ++i)
+      EXPECT_NEAR(fast.p_q9[i] / 512.0, general.p_q9[i] / 512.0, 1.0) << q.transpose() << " joint " << i;
+  }
+}
+
 class LawAgreement : public ::testing::TestWithParam<int> {};
 
 TEST_P(LawAgreement, FloatLawMatchesTheDoubleTwinOverTheWorkspace) {
