@@ -60,9 +60,9 @@ void ctl_config_fx(const ctl_angle_t a[3], ctl_config_fx_t *k);
  * tau_s(k) in Q30 N·m. */
 void ctl_model_fx(const ctl_config_fx_t *k, int16_t jr[6], int32_t tau[3]);
 /* p = B_R^-1 (M(k) x - tau_s(k) + tau_ff) in 2^-9 Pa (CTL_P_SHIFT), before the pressure loop's
- * clamp: x the target
- * angles (clamped to +-pi for M x), tau_ff in Q30 N·m (|tau_ff| <= CTL_TAU_FF_MAX_Q30). */
-#define CTL_TAU_FF_MAX_Q30 (1L << 28) /* 0.25 N·m: 50x the segments' RNEA torques */
+ * clamp: x the target angles (clamped to +-pi for M x), tau_ff in Q30 N·m
+ * (|tau_ff| <= CTL_TAU_FF_MAX_Q30). */
+#define CTL_TAU_FF_MAX_Q30 (1L << 28) /* 0.25 N·m: B_R^-1 of it is 210-510 kPa, beyond any p_max */
 #define CTL_P_SHIFT 9
 void ctl_pressures_fx(const ctl_config_fx_t *k, const ctl_angle_t x[3], const int32_t tau_ff[3], int32_t p[3]);
 
