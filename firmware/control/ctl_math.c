@@ -22,9 +22,11 @@
 #define ATAN_RAD(k) __builtin_atan((k) * (1.0 / CTL_TAB_N))
 #define ATAN_AT(k) SCALED_AT(ATAN_RAD, k, 1073741824.0)
 #define POS_SCALE 4294967296.0 /* 2^CTL_POS_SHIFT */
-#define LINK0_AT(k) SCALED_AT(SIN_RAD, k, 2.0 * EXO_FINGER_LINK_HALF_LENGTH_M_0 * POS_SCALE)
-#define LINK1_AT(k) SCALED_AT(SIN_RAD, k, 2.0 * EXO_FINGER_LINK_HALF_LENGTH_M_1 * POS_SCALE)
-#define LINK2_AT(k) SCALED_AT(SIN_RAD, k, EXO_FINGER_LINK_HALF_LENGTH_M_2 * POS_SCALE)
+/* the link tables hold the samples only: a step is the difference to the next sample (flash) */
+#define LINK_AT(k, l) ((int32_t)((l) * POS_SCALE * SIN_RAD(k) + 0.5))
+#define LINK0_AT(k) LINK_AT(k, 2.0 * EXO_FINGER_LINK_HALF_LENGTH_M_0)
+#define LINK1_AT(k) LINK_AT(k, 2.0 * EXO_FINGER_LINK_HALF_LENGTH_M_1)
+#define LINK2_AT(k) LINK_AT(k, EXO_FINGER_LINK_HALF_LENGTH_M_2)
 _Static_assert((long)(2.0 * EXO_FINGER_LINK_HALF_LENGTH_M_0 * 1024.0) < 128 &&
                    (long)(2.0 * EXO_FINGER_LINK_HALF_LENGTH_M_1 * 1024.0) < 128,
                "a finger link of 0.125 m or more: its scaled sine steps no longer fit 16 bits");
@@ -44,21 +46,21 @@ typedef struct {
 #if CTL_TABLES_FOLDED
 static const CTL_ROM sin_row_t sin_tab[CTL_TAB_N + 1] = {TAB257(SIN_AT)};
 static const CTL_ROM tab_row_t atan_tab[CTL_TAB_N + 1] = {TAB257(ATAN_AT)};
-static const CTL_ROM tab_row_t link_tab[3][CTL_TAB_N + 1] = {{TAB257(LINK0_AT)}, {TAB257(LINK1_AT)},
+static const CTL_ROM int32_t link_tab[3][CTL_TAB_N + 1] = {{TAB257(LINK0_AT)}, {TAB257(LINK1_AT)},
                                                              {TAB257(LINK2_AT)}};
 #define ENSURE_TABLES() ((void)0)
 #else
 static sin_row_t sin_tab[CTL_TAB_N + 1];
 static tab_row_t atan_tab[CTL_TAB_N + 1];
-static tab_row_t link_tab[3][CTL_TAB_N + 1];
+static int32_t link_tab[3][CTL_TAB_N + 1];
 static uint8_t tables_ready;
 static void fill_tables(void) {
   for (int k = 0; k <= CTL_TAB_N; ++k) {
     sin_tab[k] = (sin_row_t)SIN_AT(k);
     atan_tab[k] = (tab_row_t)ATAN_AT(k);
-    link_tab[0][k] = (tab_row_t)LINK0_AT(k);
-    link_tab[1][k] = (tab_row_t)LINK1_AT(k);
-    link_tab[2][k] = (tab_row_t)LINK2_AT(k);
+    link_tab[0][k] = LINK0_AT(k);
+    link_tab[1][k] = LINK1_AT(k);
+    link_tab[2][k] = LINK2_AT(k);
   }
   tables_ready = 1;
 }
@@ -117,9 +119,11 @@ static tab_index_t tab_index(ctl_angle_t a) {
 
 /* sin and cos within the quadrant from table tab (the cosine is sin(pi/2 - angle), the same
  * interpolation read backwards) */
-static void link_quarter(const CTL_ROM tab_row_t *tab, tab_index_t i, int32_t *sb, int32_t *cb) {
-  *sb = tab_between(&tab[i.k], i.frac);
-  *cb = tab[CTL_TAB_N - i.k].v - (ctl_mul_s16_u16(tab[CTL_TAB_N - 1 - i.k].d, i.frac) >> 8);
+static void link_quarter(const CTL_ROM int32_t *tab, tab_index_t i, int32_t *sb, int32_t *cb) {
+  /* steps below 2^15 of 1/256 units (L < 0.125 m, asserted): a byte shift of the difference */
+  const int32_t v = tab[i.k], up = tab[CTL_TAB_N - i.k], down = tab[CTL_TAB_N - 1 - i.k];
+  *sb = v + (ctl_mul_s16_u16((int16_t)((tab[i.k + 1] - v) >> 8), i.frac) >> 8);
+  *cb = up - (ctl_mul_s16_u16((int16_t)((up - down) >> 8), i.frac) >> 8);
 }
 
 static void sin_quarter(tab_index_t i, uint32_t *sb, uint32_t *cb) {

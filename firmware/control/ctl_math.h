@@ -65,7 +65,7 @@ static inline float ctl_float(int32_t v, uint8_t frac_bits) {
 void ctl_sincos_q15(ctl_angle_t a, int16_t *s, int16_t *c);
 /* The forward kinematics' terms: L sin a and L cos a for L = 2 l1 (link 0), 2 l2 (link 1),
  * l3 (link 2), in units of 2^-32 m, from tables scaled by L (no product at run time);
- * |error| < 3e-7 m. */
+ * |error| < L 4.7e-6 + 2^-24 m (3.3e-7 m for 2 l1). */
 #define CTL_POS_SHIFT 32
 void ctl_link_sincos(uint8_t link, ctl_angle_t a, int32_t *s, int32_t *c);
 

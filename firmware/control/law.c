@@ -46,6 +46,22 @@ static uint8_t on_branch(const ctl_angle_t q[3]) {
   return q[1] >= 0 && q[1] < HALF_TURN && q[0] > -HALF_TURN && q[0] <= HALF_TURN;
 }
 
+/* The same wrist on the finger's branch for a knot with q2 in (-pi, 0) (a straight finger's
+ * noise, the hold pose on entering RUN): the elbow mirrored about the line to the wrist,
+ * q2' = -q2, q1' = q1 + 2 atan2(A2 sin q2, A1 + A2 cos q2), theta kept; 0 when that is not on
+ * the branch either. */
+static uint8_t mirrored_knot(const ctl_angle_t q[3], ctl_angle_t x[3]) {
+  if (q[1] >= 0 || q[1] <= -HALF_TURN) return 0;
+  int16_t s2, c2;
+  ctl_sincos_q15(q[1], &s2, &c2);
+  const float s = ctl_float(s2, 15), c = ctl_float(c2, 15);
+  const ctl_angle_t twice_delta = 2 * ctl_angle(ctl_atan2(A2 * s, A1 + A2 * c));
+  x[0] = ctl_angle_add(q[0], twice_delta);
+  x[1] = -q[1];
+  x[2] = ctl_angle_sub(ctl_angle_add(q[2], q[1]), ctl_angle_add(twice_delta, x[1])); /* theta kept */
+  return on_branch(x);
+}
+
 void ctl_law_exact(const ctl_law_in_t *in, ctl_law_out_t *out) {
   out->singular = 0;
   out->ik_fallback = 0;
@@ -53,6 +69,8 @@ void ctl_law_exact(const ctl_law_in_t *in, ctl_law_out_t *out) {
   if (in->dead_beat && on_branch(in->knot)) {
     /* w = h(knot): the knot is its own inverse kinematics */
     for (uint8_t i = 0; i < 3; ++i) out->q_target[i] = in->knot[i];
+  } else if (in->dead_beat && mirrored_knot(in->knot, out->q_target)) {
+    /* the analytic IK's answer for h(knot), without the FK and the IK */
   } else {
     ctl_fk_terms_t t;
     ctl_pose_fx_t y, w;

@@ -203,7 +203,7 @@ TEST(FirmwareFixedPoint, KinematicsAndModelMatchTheTwin) {
     ctl_fk_fx(a, &y);
     const Vector3d ref = fk(twin(), qa);
     const double pos = std::max(std::fabs(y.x / 4294967296.0 - ref[0]), std::fabs(y.y / 4294967296.0 - ref[1]));
-    EXPECT_LT(pos, 5e-7) << q.transpose();  // the link tables: 3e-7 m each
+    EXPECT_LT(pos, 7.5e-7) << q.transpose();  // the three link tables: 0.11 m x 4.7e-6 + steps
     EXPECT_NEAR(rad_of(y.th), ref[2], 1e-7);
     worst_pos = std::max(worst_pos, pos);
     ctl_config_fx_t k;
@@ -272,6 +272,29 @@ TEST(FirmwareFixedPoint, DeadBeatShortcutIsTheGeneralPathWithKvOne) {
     EXPECT_EQ(general.ik_fallback, 0);
     for (int i = 0; i < 3; ++i)
       EXPECT_NEAR(fast.p_q9[i] / 512.0, general.p_q9[i] / 512.0, 1.0) << q.transpose() << " joint " << i;
+  }
+  // a knot with q2 < 0 (a straight finger's noise): the shortcut's mirrored elbow is the twin's
+  // IK of the knot's pose (the float analytic IK of the general path is itself off by up to
+  // 2e-3 rad this close to q2 = 0: c2 within 1e-5 of 1)
+  for (double q2 : {-0.004, -0.05, -0.4}) {
+    ctl_law_in_t in{};
+    const double qk[3] = {0.3, q2, 0.2};
+    for (int i = 0; i < 3; ++i) {
+      in.q[i] = angle_of(qk[i]);
+      in.knot[i] = angle_of(qk[i]);
+    }
+    ctl_pose_fx_t y_now;
+    ctl_fk_fx(in.knot, &y_now);
+    in.knot_now = in.knot;
+    in.y_now = &y_now;
+    ctl_law_out_t fast;
+    in.dead_beat = 1;
+    ctl_law_exact(&in, &fast);
+    EXPECT_EQ(fast.y_next_valid, 0);  // the shortcut: no FK
+    Vector3d q_ref;
+    ASSERT_TRUE(ik(twin(), fk(twin(), Vector3d(rad_of(in.knot[0]), rad_of(in.knot[1]), rad_of(in.knot[2]))), q_ref));
+    for (int i = 0; i < 3; ++i) EXPECT_NEAR(rad_of(fast.q_target[i]), q_ref[i], 2e-5) << q2 << " joint " << i;
+    EXPECT_GT(rad_of(fast.q_target[1]), 0.0);
   }
 }
 
