@@ -24,6 +24,9 @@ ctl_angle_t ctl_angle(float x);
 static inline ctl_angle_t ctl_angle_add(ctl_angle_t a, ctl_angle_t b) {
   return (ctl_angle_t)((uint32_t)a + (uint32_t)b); /* wraps by whole turns */
 }
+static inline ctl_angle_t ctl_angle_sub(ctl_angle_t a, ctl_angle_t b) {
+  return (ctl_angle_t)((uint32_t)a - (uint32_t)b);
+}
 void ctl_sincos_angle(ctl_angle_t a, float *s, float *c);
 /* v / 2^30 as a float, exactly (the power of two comes off the exponent: no multiply). */
 float ctl_q30_to_float(int32_t v);
@@ -62,7 +65,7 @@ static inline float ctl_float(int32_t v, uint8_t frac_bits) {
 void ctl_sincos_q15(ctl_angle_t a, int16_t *s, int16_t *c);
 /* The forward kinematics' terms: L sin a and L cos a for L = 2 l1 (link 0), 2 l2 (link 1),
  * l3 (link 2), in units of 2^-32 m, from tables scaled by L (no product at run time);
- * |error| < 3e-7 m. */
+ * |error| < L 4.7e-6 + 2^-24 m (3.3e-7 m for 2 l1). */
 #define CTL_POS_SHIFT 32
 void ctl_link_sincos(uint8_t link, ctl_angle_t a, int32_t *s, int32_t *c);
 
