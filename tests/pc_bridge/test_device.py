@@ -113,8 +113,11 @@ def test_log_then_plot(pty_device, tmp_path):
     comments, cols = telemetry_csv.read(csv)
     assert f"# $kv_x={KV_DEFAULT[0]:g}" in comments
     assert any(c.startswith("# params: ") for c in comments)
-    assert 15 <= len(cols["t_s"]) <= 40  # 200 Hz / 4 for 0.6 s, give or take the start
+    # 200 Hz / 4 for 0.6 s of the host's clock: about 30 rows, more or fewer on a loaded host;
+    # the device's own time stamps are the exact measure of --div 4 (one row every 4 ticks)
+    assert len(cols["t_s"]) >= 15
     assert all(b > a for a, b in zip(cols["t_s"], cols["t_s"][1:]))
+    assert np.median(np.diff(cols["t_s"])) == pytest.approx(4 / 200, rel=0.05)
     png = tmp_path / "log.png"
     assert main(["plot", str(csv), "--out", str(png)]) == 0
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
