@@ -4,10 +4,20 @@
 #include <avr_ioport.h>
 #include <sim_io.h>
 
+/* Each pin with the timer control register (data-space address) and COMnx1 bit that connect
+ * it to its output compare unit (ATmega2560: TCCR3A 0x90, TCCR4A 0xA0; COMnA1/B1/C1 = 7/5/3). */
 static const struct {
   char port;
   uint8_t bit;
-} valve_pins[AVRH_PWM_CHANNELS] = {{'E', 3}, {'E', 4}, {'E', 5}, {'H', 3}, {'H', 4}, {'H', 5}};
+  uint16_t tccra;
+  uint8_t com1;
+} valve_pins[AVRH_PWM_CHANNELS] = {{'E', 3, 0x90, 7}, {'E', 4, 0x90, 5}, {'E', 5, 0x90, 3},
+                                   {'H', 3, 0xA0, 7}, {'H', 4, 0xA0, 5}, {'H', 5, 0xA0, 3}};
+
+/* A pin its timer does not drive is a port pin: held at its level from that instant. */
+static int left_the_timer(const avrh_pwm_pin_t *pin, unsigned ch) {
+  return !(pin->avr->data[valve_pins[ch].tccra] & (1u << valve_pins[ch].com1));
+}
 
 static void on_pin(avr_irq_t *irq, uint32_t value, void *param) {
   (void)irq;
@@ -47,8 +57,12 @@ static int held(const avrh_pwm_t *p, const avrh_pwm_pin_t *pin, uint64_t now) {
 }
 
 uint16_t avrh_pwm_duty(const avrh_pwm_t *p, unsigned ch, uint64_t now) {
-  const avrh_pwm_pin_t *pin = &p->pins[ch % AVRH_PWM_CHANNELS];
-  if (held(p, pin, now))
+  ch %= AVRH_PWM_CHANNELS;
+  const avrh_pwm_pin_t *pin = &p->pins[ch];
+  /* 0 % and 100 % take the pin off the timer at once (hal_avr_pwm.c): without this the last
+   * period's duty would be reported for two more periods, and the plant would see an inflate
+   * valve open after the firmware closed it. */
+  if (left_the_timer(pin, ch) || held(p, pin, now))
     return pin->level ? AVRH_PWM_FULL : 0;
   return (uint16_t)((pin->high * AVRH_PWM_FULL + pin->period / 2) / pin->period);
 }

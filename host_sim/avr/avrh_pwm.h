@@ -2,7 +2,8 @@
  * Valve duties from the six output-compare pin waveforms (OC3A/B/C = PE3/PE4/PE5 inflate,
  * OC4A/B/C = PH3/PH4/PH5 exhaust). Each pin's edges are timed in core cycles; the duty of a
  * channel is the high time of its last complete period (rising edge to rising edge) over
- * that period. A pin without an edge for longer than the hold time is held: duty 0 or full.
+ * that period. A pin without an edge for longer than the hold time is held: duty 0 or full;
+ * so is a pin whose COMnx bits have taken it off the timer (read from TCCRnA), at once.
  */
 #ifndef AVRH_PWM_H
 #define AVRH_PWM_H
