@@ -204,7 +204,7 @@ static void step_run(void) {
     return;
   }
   valves_shape_t shape = valve_shape();
-  valves_apply(app.out.valve_demand, &shape);
+  valves_modulate(app.out.valve_demand, &shape, app.settings.loop_rate_hz);
 }
 
 /* IDLE and RUN: read, fuse, supervise. */

@@ -3,8 +3,14 @@
 #include <stdbool.h>
 #include <string.h>
 
+#include "drivers/valve_modulator.h"
+#include "exo_params.h"
+
 static uint16_t current[HAL_PWM_CHANNELS];
 static bool known; /* current[] matches the hardware (false until the first safe state) */
+static valve_mod_t modulator;      /* valves_modulate's pulses */
+static uint16_t modulator_tick_hz; /* the tick it is set up for; 0: set it up at the next call */
+static uint16_t pwm_hz;
 
 /* Writes only changes: a PWM update costs a 32-bit division on the AVR. */
 static void set(uint8_t channel, uint16_t duty) {
@@ -25,11 +31,14 @@ static void set_chamber(uint8_t c, uint16_t inflate, uint16_t exhaust) {
 }
 
 void valves_safe(void) {
+  valve_mod_reset(&modulator); /* what was owed before the safe state is not delivered after */
   for (uint8_t c = 0; c < VALVES_CHAMBERS; ++c) set_chamber(c, 0, HAL_PWM_DUTY_FULL);
 }
 
 void valves_init(uint16_t pwm_freq_hz) {
   hal_pwm_init(pwm_freq_hz);
+  pwm_hz = pwm_freq_hz < 10u ? 10u : pwm_freq_hz > 100u ? 100u : pwm_freq_hz; /* as the HAL clamps */
+  modulator_tick_hz = 0;
   known = false; /* every channel is written once */
   valves_safe();
   known = true;
@@ -59,6 +68,7 @@ typedef struct {
   uint32_t deadband_bits; /* of max(deadband, 0) */
   uint16_t deadband_q15;
   uint16_t duty_min;    /* HAL units */
+  uint16_t duty_max;    /* HAL units */
   uint32_t slope_q16;   /* HAL duty units per Q15 step above the deadband, Q16 */
 } shape_int_t;
 
@@ -79,7 +89,8 @@ static const shape_int_t *integer_shape(const valves_shape_t *shape) {
   q->deadband_bits = f32_bits(db);
   q->deadband_q15 = db >= 1.0f ? Q15_ONE : (uint16_t)(db * (float)Q15_ONE + 0.5f);
   q->duty_min = to_duty_units(shape->duty_min);
-  uint16_t duty_max = to_duty_units(shape->duty_max);
+  const uint16_t duty_max = to_duty_units(shape->duty_max);
+  q->duty_max = duty_max;
   uint16_t rise = duty_max > q->duty_min ? (uint16_t)(duty_max - q->duty_min) : 0u;
   uint16_t span = (uint16_t)(Q15_ONE - q->deadband_q15);
   q->slope_q16 = span ? ((uint32_t)rise << 16) / span : 0u;
@@ -126,6 +137,52 @@ void valves_apply(const float demand[VALVES_CHAMBERS], const valves_shape_t *sha
     } else {
       set_chamber(c, 0, duty_of(abs_bits, q));
     }
+  }
+}
+
+/* ---- modulated drive (drivers/valve_modulator.h) ------------------------------------------- */
+
+#define UNITS_OF(seconds) ((uint16_t)((seconds) * (float)VALVE_MOD_UNITS_PER_S + 0.5f))
+
+static void configure_modulator(uint16_t tick_hz) {
+  const valve_mod_config_t cfg = {
+      .period = (uint16_t)(VALVE_MOD_UNITS_PER_S / pwm_hz),
+      .tick = (uint16_t)(VALVE_MOD_UNITS_PER_S / tick_hz),
+      .pull_in = UNITS_OF(EXO_VALVES_PULL_IN_S),
+      .drop_out = UNITS_OF(EXO_VALVES_DROP_OUT_S),
+      .min_open = UNITS_OF(EXO_VALVES_MIN_OPEN_S),
+      .fire_at = UNITS_OF(EXO_VALVES_FIRE_AT_S),
+  };
+  valve_mod_init(&modulator, &cfg);
+  modulator_tick_hz = tick_hz;
+}
+
+/* The demand in Q15 (+-32767 at most, 0 inside the deadband); a non-finite or huge one
+ * (|d| > 1e30) as a full exhaust duty instead: that chamber vents at once. */
+static int16_t demand_q15(float demand, const shape_int_t *q, bool *vent) {
+  const uint32_t u = f32_bits(demand);
+  const uint32_t abs_bits = u & F32_ABS_MASK;
+  *vent = abs_bits > f32_bits(1e30f);
+  if (*vent || abs_bits < q->deadband_bits) return 0;
+  uint16_t m = q15_of(abs_bits);
+  if (m > 32767u) m = 32767u;
+  return (u & F32_SIGN) ? -(int16_t)m : (int16_t)m;
+}
+
+void valves_modulate(const float demand[VALVES_CHAMBERS], const valves_shape_t *shape,
+                     uint16_t tick_hz) {
+  if (tick_hz == 0 || pwm_hz == 0) return;
+  if (tick_hz != modulator_tick_hz) configure_modulator(tick_hz);
+  const shape_int_t *q = integer_shape(shape);
+  int16_t d[VALVES_CHAMBERS];
+  bool vent[VALVES_CHAMBERS];
+  for (uint8_t c = 0; c < VALVES_CHAMBERS; ++c) d[c] = demand_q15(demand[c], q, &vent[c]);
+  int16_t duty[VALVES_CHAMBERS];
+  valve_mod_step(&modulator, d, hal_pwm_phase_us(), q->duty_max, duty);
+  for (uint8_t c = 0; c < VALVES_CHAMBERS; ++c) {
+    if (vent[c]) duty[c] = -(int16_t)HAL_PWM_DUTY_FULL;
+    else if (duty[c] == VALVE_MOD_KEEP) continue;
+    set_chamber(c, duty[c] > 0 ? (uint16_t)duty[c] : 0u, duty[c] < 0 ? (uint16_t)-duty[c] : 0u);
   }
 }
 

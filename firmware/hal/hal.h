@@ -117,8 +117,14 @@ uint16_t hal_uart_tx_free(void);
 #define HAL_PWM_DUTY_FULL 10000u /* duty unit: 0.01 % */
 
 void hal_pwm_init(uint16_t freq_hz); /* 10..100 Hz */
-/* duty 0..HAL_PWM_DUTY_FULL; 0 and FULL are exact (pin held low / high). */
+/* duty 0..HAL_PWM_DUTY_FULL; 0 and FULL are exact (pin held low / high) and act at once; any
+ * other duty takes effect at the next PWM period on the board (double-buffered compare). */
 void hal_pwm_set(uint8_t channel, uint16_t duty);
+/* Where in the PWM period (µs since it began, the same phase on every channel) a duty written
+ * now takes effect: on the board the timer's count now; on the sim the tick's start (host_sim
+ * applies a tick's duties from there). The valve modulator decides a period's pulses at the last
+ * tick before it starts. */
+uint32_t hal_pwm_phase_us(void);
 
 /* ---- EEPROM ------------------------------------------------------------------------------- */
 

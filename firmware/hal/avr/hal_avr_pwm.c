@@ -12,6 +12,11 @@
 #include "hal/hal.h"
 
 static uint16_t top;
+/* The PWM period's phase from hal_micros(): both timers count the same crystal, and Timer3/4
+ * start from BOTTOM when hal_pwm_init writes their clock select. (Reading TCNT3 would do on the
+ * board; the simavr harness does not model it, the micros clock it does.) */
+static uint32_t period_us;
+static uint32_t bottom_us; /* hal_micros() at a BOTTOM of Timer3/4 */
 /* OCR counts per duty unit in Q16, (TOP + 1) * 65536 / HAL_PWM_DUTY_FULL rounded down: a duty
  * update is then a multiply and a byte shift instead of a 32-bit division (~600 cycles). The
  * floor loses less than one count; duty < FULL and TOP + 1 <= 64516 (31 Hz at /8) keep the
@@ -36,13 +41,17 @@ void hal_pwm_init(uint16_t freq_hz) {
   cli();
   hal_avr_pwm_pins_off();
   top = (uint16_t)(counts - 1u);
+  period_us = fast ? counts / 2u : counts * 4u;
   ocr_per_duty_q16 = (counts << 16) / HAL_PWM_DUTY_FULL;
+  TCNT3 = 0;
+  TCNT4 = 0;
   TCCR3A = _BV(WGM31); /* mode 14: fast PWM, TOP = ICR3; outputs disconnected */
   TCCR3B = _BV(WGM33) | _BV(WGM32) | cs;
   ICR3 = top;
   TCCR4A = _BV(WGM41);
   TCCR4B = _BV(WGM43) | _BV(WGM42) | cs;
   ICR4 = top;
+  bottom_us = hal_micros(); /* both timers run from here, from BOTTOM */
   OCR3A = OCR3B = OCR3C = 0;
   OCR4A = OCR4B = OCR4C = 0;
   SREG = sreg;
@@ -79,4 +88,18 @@ void hal_pwm_set(uint8_t channel, uint16_t duty) {
     *c->tccra |= _BV(c->com_bit); /* non-inverting: high from BOTTOM to the compare match */
   }
   SREG = sreg;
+}
+
+uint32_t hal_pwm_phase_us(void) {
+  const uint32_t now = hal_micros();
+  uint32_t since = now - bottom_us;
+  if (since >= 4u * period_us) { /* after a long stall (boot, EEPROM): one division */
+    bottom_us = now - since % period_us;
+    since = now - bottom_us;
+  }
+  while (since >= period_us) { /* at most three times */
+    bottom_us += period_us;
+    since -= period_us;
+  }
+  return since;
 }

@@ -264,6 +264,14 @@ void hal_pwm_init(uint16_t freq_hz) {
   memset(sim.pwm_duty, 0, sizeof sim.pwm_duty);
 }
 
+/* host_sim counts PWM periods from virtual time 0 (plant/pneumatics.cpp, pwm_high) and applies
+ * the duties of a tick from the tick's start, not from the bus time spent inside it: the phase
+ * where a duty written now acts is the tick's. */
+uint32_t hal_pwm_phase_us(void) {
+  if (sim.pwm_freq_hz == 0) return 0;
+  return (uint32_t)(sim.tick_us % (1000000u / sim.pwm_freq_hz));
+}
+
 void hal_pwm_set(uint8_t channel, uint16_t duty) {
   if (channel >= HAL_PWM_CHANNELS) return;
   sim.pwm_duty[channel] = duty > HAL_PWM_DUTY_FULL ? HAL_PWM_DUTY_FULL : duty;

@@ -5,13 +5,17 @@
 #include "app_fixture.hpp"
 #include "link/settings_store.h"
 
+extern "C" {
+#include "exo_params.h"
+}
+
 TEST_F(AppTest, BootsToIdleWithTheValvesSafeThroughout) {
   EXPECT_EQ(status().state, APP_BOOT);
   check_valves();
   boot_to_idle();
   EXPECT_EQ(status().fault, FAULT_NONE);
   EXPECT_GT(hal_sim_watchdog_kicks(), 100u);
-  EXPECT_EQ(hal_sim_pwm_freq_hz(), 25u);
+  EXPECT_EQ(hal_sim_pwm_freq_hz(), EXO_VALVES_PWM_FREQ_HZ);
 }
 
 TEST_F(AppTest, CalibrationRemovesTheGyroOffsetsAndFusesThePose) {
@@ -136,13 +140,14 @@ TEST_F(AppTest, FusionKeepsTimeThroughOverruns) {
 TEST_F(AppTest, SavedSettingsThatActOnPeripheralsApplyAtBoot) {
   settings_t saved;
   settings_defaults(&saved);
-  saved.pwm_freq_hz = 50;  // the default is 25 Hz
+  saved.pwm_freq_hz = 40;  // not the default (EXO_VALVES_PWM_FREQ_HZ, 50 Hz)
+  static_assert(EXO_VALVES_PWM_FREQ_HZ != 40, "the saved value must differ from the default");
   uint8_t image[SETTINGS_STORE_MAX];
   const uint16_t n = settings_store_image(&saved, image);
   std::memcpy(hal_sim_eeprom_image() + SETTINGS_STORE_ADDR, image, n);
   boot(HAL_RESET_POWER_ON);  // a power cycle with that image in EEPROM
-  EXPECT_EQ(app_settings()->pwm_freq_hz, 50u);
-  EXPECT_EQ(hal_sim_pwm_freq_hz(), 50u);
+  EXPECT_EQ(app_settings()->pwm_freq_hz, 40u);
+  EXPECT_EQ(hal_sim_pwm_freq_hz(), 40u);
   boot_to_idle();
   check_valves();
   std::memset(hal_sim_eeprom_image(), 0xFF, HAL_EEPROM_SIZE);  // erased again for other tests
