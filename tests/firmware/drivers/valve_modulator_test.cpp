@@ -180,3 +180,17 @@ TEST_F(ValveDrive, NeverInflateAndExhaustTogetherAndSafeStateAtOnce) {
   }
   EXPECT_GT(hal_sim_pwm_duty(0), 0u);
 }
+
+// hal/sim's phase is the tick's start within the period (host_sim applies a tick's duties from
+// there), not the bus time spent since: it stays put while a transaction runs.
+TEST_F(ValveDrive, SimPhaseIsTheTicksStartInThePeriod) {
+  valves_init(50);  // 20 ms
+  for (int k = 0; k < 12; ++k) {
+    hal_tick_wait();
+    const uint32_t at_tick = hal_pwm_phase_us();
+    EXPECT_EQ(at_tick % 5000u, 0u) << "tick " << k;
+    EXPECT_LT(at_tick, 20000u);
+    wait_us(1700);  // as a sensor read would
+    EXPECT_EQ(hal_pwm_phase_us(), at_tick);
+  }
+}
