@@ -1,10 +1,127 @@
 #include "core/fusion.h"
 
-#include <math.h>
+#include <string.h>
 
+#include "control/ctl_rom.h"
 #include "exo_params.h"
 
 #define PI_F 3.14159265f
+
+/* ---- Table trigonometry: no libm atan2f (~3k cycles on the AVR) nor a long polynomial -------
+ * Two small tables in flash, folded by the compiler (control/ctl_rom.h says where they live):
+ * sin over [0, pi/2] in 64 steps (Q15; linear interpolation within h^2/8 = 7.5e-5) for the
+ * joint rotations of the link acceleration, atan over [0, 1] in 128 steps (Q16; within
+ * 1.2e-5 rad with the rounding) for the accelerometer angle. */
+#define SIN_N 64
+#define ATAN_N 128
+#define SIN_Q15_AT(k) ((int16_t)((k) == SIN_N ? 32767 : 32768.0 * __builtin_sin((k) * (1.5707963267948966 / SIN_N)) + 0.5))
+#define ATAN_Q16_AT(k) ((uint16_t)(65536.0 * __builtin_atan((k) * (1.0 / ATAN_N)) + 0.5))
+#define TAB4(F, k) F(k), F(k + 1), F(k + 2), F(k + 3)
+#define TAB16(F, k) TAB4(F, k), TAB4(F, k + 4), TAB4(F, k + 8), TAB4(F, k + 12)
+#define TAB64(F, k) TAB16(F, k), TAB16(F, k + 16), TAB16(F, k + 32), TAB16(F, k + 48)
+
+#if CTL_TABLES_FOLDED
+static const CTL_ROM int16_t sin_q15[SIN_N + 1] = {TAB64(SIN_Q15_AT, 0), SIN_Q15_AT(SIN_N)};
+static const CTL_ROM uint16_t atan_q16[ATAN_N + 1] = {TAB64(ATAN_Q16_AT, 0), TAB64(ATAN_Q16_AT, 64),
+                                                      ATAN_Q16_AT(ATAN_N)};
+#define ENSURE_TABLES() ((void)0)
+#else /* a compiler that cannot fold __builtin_sin (host builds only): filled on first use */
+static int16_t sin_q15[SIN_N + 1];
+static uint16_t atan_q16[ATAN_N + 1];
+static uint8_t tables_ready;
+static void fill_tables(void) {
+  for (int k = 0; k <= SIN_N; ++k) sin_q15[k] = SIN_Q15_AT(k);
+  for (int k = 0; k <= ATAN_N; ++k) atan_q16[k] = ATAN_Q16_AT(k);
+  tables_ready = 1;
+}
+#define ENSURE_TABLES() (tables_ready ? (void)0 : fill_tables())
+#endif
+
+/* IEEE single bit patterns: |x| orders like its bits, so range tests need no soft-float call */
+#define ABS_BITS 0x7fffffffUL
+#define SIGN_BIT 0x80000000UL
+#define BITS_100 0x42c80000UL /* 100.0f */
+
+static uint32_t float_bits(float f) {
+  uint32_t b;
+  memcpy(&b, &f, sizeof b);
+  return b;
+}
+
+static float bits_float(uint32_t b) {
+  float f;
+  memcpy(&f, &b, sizeof f);
+  return f;
+}
+
+/* v / 2^frac_bits: the power of two comes off the exponent field, no multiply (v = 0 stays 0). */
+static float scaled_float(int32_t v, uint8_t frac_bits) {
+  if (v == 0) return 0.0f;
+  return bits_float(float_bits((float)v) - ((uint32_t)frac_bits << 23));
+}
+
+/* r in [0, 1] as Q23 (0 .. 2^23), from the mantissa and exponent: no multiply. */
+static uint32_t unit_q23(float r) {
+  const uint32_t b = float_bits(r);
+  const uint8_t e = (uint8_t)(b >> 23); /* r >= 0 */
+  if (e < 104u) return 0u;              /* below 2^-23 */
+  if (e >= 127u) return 0x800000UL;     /* 1 (and NaN: no shift out of range) */
+  return ((b & 0x7fffffUL) | 0x800000UL) >> (127u - e);
+}
+
+/* atan2(y, x) in (-pi, pi], |error| < 1.5e-5 rad: octant reduction, one division, the table;
+ * the octant's offsets in Q26 integers. 0 for (0, 0). */
+static float table_atan2(float y, float x) {
+  ENSURE_TABLES();
+  const uint32_t by = float_bits(y), bx = float_bits(x);
+  const float ay = bits_float(by & ABS_BITS), ax = bits_float(bx & ABS_BITS);
+  const bool steep = (by & ABS_BITS) > (bx & ABS_BITS);
+  if (!steep && (bx & ABS_BITS) == 0u) return 0.0f;
+  const uint32_t r = unit_q23(steep ? ax / ay : ay / ax);
+  int32_t a; /* atan of the ratio, Q26 */
+  if (r >= 0x800000UL) {
+    a = (int32_t)atan_q16[ATAN_N] << 10;
+  } else {
+    const uint8_t k = (uint8_t)(r >> 16); /* 2^23 / ATAN_N */
+    const uint16_t frac = (uint16_t)r;
+    const int16_t step = (int16_t)(atan_q16[k + 1] - atan_q16[k]);
+    a = ((int32_t)atan_q16[k] << 10) + (((int32_t)step * frac) >> 6); /* Q16 << 10, Q32 >> 6 */
+  }
+  const int32_t half_pi = 105414357L, pi = 210828714L; /* Q26 */
+  if (steep) a = half_pi - a;
+  if (bx & SIGN_BIT) a = pi - a;
+  if (by & SIGN_BIT) a = -a;
+  return scaled_float(a, 26);
+}
+
+/* sin and cos of x from the table, |error| < 1.3e-4; x wraps by whole turns (0 for |x| >= 100
+ * rad and NaN). The angle in 2^-24 turns: the quadrant, the sample and a 16-bit fraction. */
+static int16_t sin_between(uint8_t k, int8_t dir, uint16_t frac) {
+  const int16_t step = (int16_t)(sin_q15[k + dir] - sin_q15[k]);
+  return (int16_t)(sin_q15[k] + (int16_t)(((int32_t)step * frac) >> 16));
+}
+
+static void table_sincos(float x, float *s, float *c) {
+  ENSURE_TABLES();
+  const uint32_t turn = (float_bits(x) & ABS_BITS) >= BITS_100
+                            ? 0u
+                            : (uint32_t)(int32_t)(x * (float)(16777216.0 / 6.283185307179586));
+  const uint8_t k = (uint8_t)((turn >> 16) & (SIN_N - 1));
+  const uint16_t frac = (uint16_t)turn;
+  /* within the quadrant: sin forwards from sample k, cos = sin(pi/2 - angle) backwards */
+  const int16_t sq = sin_between(k, 1, frac), cq = sin_between((uint8_t)(SIN_N - k), -1, frac);
+  int16_t sv, cv;
+  switch ((uint8_t)(turn >> 22) & 3u) {
+    case 0: sv = sq, cv = cq; break;
+    case 1: sv = cq, cv = (int16_t)-sq; break;
+    case 2: sv = (int16_t)-sq, cv = (int16_t)-cq; break;
+    default: sv = (int16_t)-cq, cv = sq; break;
+  }
+  *s = scaled_float(sv, 15);
+  *c = scaled_float(cv, 15);
+}
+
+/* ---- The filter --------------------------------------------------------------------------- */
 
 static float wrap_pi(float a) {
   if (a > PI_F) a -= 2.0f * PI_F;
@@ -12,7 +129,7 @@ static float wrap_pi(float a) {
   return a;
 }
 
-static float accel_angle(const fusion_imu_t *in) { return atan2f(-in->accel_x, -in->accel_y); }
+static float accel_angle(const fusion_imu_t *in) { return table_atan2(-in->accel_x, -in->accel_y); }
 
 void fusion_init(fusion_t *f, float dt_s, float tau_s, float bias_tau_s, uint8_t accel_every) {
   if (accel_every == 0) accel_every = 1;
@@ -21,6 +138,9 @@ void fusion_init(fusion_t *f, float dt_s, float tau_s, float bias_tau_s, uint8_t
     f->phi[i] = f->bias[i] = f->offset[i] = f->rate[i] = 0.0f;
   }
   f->dt_s = f->dt_nominal_s = dt_s;
+  f->inv_dt_s = 1.0f / dt_s;
+  f->dt_min_s = 0.25f * dt_s;
+  f->dt_max_s = 4.0f * dt_s;
   f->accel_every = accel_every;
   f->k_phi = dt_corr / tau_s;
   if (f->k_phi > 1.0f) f->k_phi = 1.0f;
@@ -84,7 +204,7 @@ void fusion_update(fusion_t *f, const fusion_imu_t in[FUSION_LINKS]) {
     f->rate[i] = in[i].gyro_z - f->bias[i];
     f->phi[i] += f->rate[i] * f->dt_s;
   }
-  /* Link i takes its accelerometer correction when phase == i (mod N): at most one atan2f a
+  /* Link i takes its accelerometer correction when phase == i (mod N): at most one atan2 a
    * tick when N >= FUSION_LINKS, every link corrected once every N ticks. */
   for (uint8_t i = f->phase; i < FUSION_LINKS; i = (uint8_t)(i + f->accel_every)) {
     float e = wrap_pi(accel_angle(&in[i]) - f->offset[i] - f->phi[i]);
@@ -96,9 +216,11 @@ void fusion_update(fusion_t *f, const fusion_imu_t in[FUSION_LINKS]) {
 }
 
 void fusion_set_dt(fusion_t *f, float dt_s) {
-  float lo = 0.25f * f->dt_nominal_s, hi = 4.0f * f->dt_nominal_s;
   if (!(dt_s == dt_s)) dt_s = f->dt_nominal_s; /* NaN */
-  f->dt_s = dt_s < lo ? lo : (dt_s > hi ? hi : dt_s);
+  dt_s = dt_s < f->dt_min_s ? f->dt_min_s : (dt_s > f->dt_max_s ? f->dt_max_s : dt_s);
+  if (float_bits(dt_s) == float_bits(f->dt_s)) return; /* the division only when dt changes */
+  f->dt_s = dt_s;
+  f->inv_dt_s = 1.0f / dt_s;
 }
 
 uint8_t fusion_accel_due(const fusion_t *f) {
@@ -110,23 +232,10 @@ uint8_t fusion_accel_due(const fusion_t *f) {
   return mask;
 }
 
-/* sin and cos by their Taylor series to x^9 / x^10, for the joint angles (|x| <= 2.5 rad, clamped):
- * error below 1e-3, plenty for a correction of a few mg, and no libm sinf/cosf (~3.5 kB of
- * AVR flash). */
-static void sin_cos_joint(float x, float *s, float *c) {
-  if (x > 2.5f) x = 2.5f;
-  if (x < -2.5f) x = -2.5f;
-  const float x2 = x * x;
-  *s = x * (1.0f - x2 * (1.0f / 6.0f) * (1.0f - x2 * (1.0f / 20.0f) * (1.0f - x2 * (1.0f / 42.0f) *
-                                                                        (1.0f - x2 * (1.0f / 72.0f)))));
-  *c = 1.0f - x2 * 0.5f * (1.0f - x2 * (1.0f / 12.0f) * (1.0f - x2 * (1.0f / 30.0f) *
-                                                        (1.0f - x2 * (1.0f / 56.0f) * (1.0f - x2 * (1.0f / 90.0f)))));
-}
-
 /* v := R(-q) v, a vector of the frame of link j seen from link j + 1 (turned q further). */
 static void to_next_link(float v[2], float q) {
   float s, c;
-  sin_cos_joint(q, &s, &c);
+  table_sincos(q, &s, &c);
   const float x = c * v[0] + s * v[1];
   v[1] = -s * v[0] + c * v[1];
   v[0] = x;
@@ -141,15 +250,18 @@ void fusion_remove_link_accel(const fusion_t *f, fusion_imu_t in[FUSION_LINKS], 
   float joint[2] = {0.0f, 0.0f}; /* acceleration of the joint at the link's proximal end */
   for (uint8_t i = 1; i <= last; ++i) {
     if (i > 1) to_next_link(joint, f->phi[i] - f->phi[i - 1]);
-    const float w = in[i].gyro_z - f->bias[i];
-    const float alpha = (w - f->rate[i]) / f->dt_s;
-    const float per_m[2] = {-w * w, alpha}; /* centripetal along -x, tangential along y */
+    const float w = in[i].gyro_z - f->bias[i], h = half[i - 1];
+    /* the centre's own part: centripetal along -x, tangential along y */
+    const float own[2] = {-h * (w * w), h * ((w - f->rate[i]) * f->inv_dt_s)};
+    joint[0] += own[0]; /* now the centre's acceleration */
+    joint[1] += own[1];
     if (mask & (1u << i)) {
-      in[i].accel_x -= joint[0] + half[i - 1] * per_m[0];
-      in[i].accel_y -= joint[1] + half[i - 1] * per_m[1];
+      in[i].accel_x -= joint[0];
+      in[i].accel_y -= joint[1];
     }
-    joint[0] += 2.0f * half[i - 1] * per_m[0];
-    joint[1] += 2.0f * half[i - 1] * per_m[1];
+    if (i == last) break;
+    joint[0] += own[0]; /* on to the distal joint */
+    joint[1] += own[1];
   }
 }
 

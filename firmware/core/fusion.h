@@ -10,8 +10,8 @@
  * zeroing stores each link's angle in the extended pose as its mounting offset. Joint angles:
  * MCP = phi1 - phi0, PIP = phi2 - phi1, DIP = phi3 - phi2.
  *
- * Cost per tick on the AVR: 4 x (fsub, fmul, fadd) plus at most one atan2f and a few
- * multiply-adds (docs/firmware.md, "Cycle counts").
+ * Cost per tick on the AVR: 4 x (fsub, fmul, fadd) plus at most one table atan2 (one fdiv)
+ * and a few multiply-adds (docs/firmware.md, "Cycle counts").
  */
 #ifndef EXO_FUSION_H
 #define EXO_FUSION_H
@@ -40,7 +40,9 @@ typedef struct {
   float offset[FUSION_LINKS]; /* mounting offsets, rad */
   float rate[FUSION_LINKS];   /* bias-corrected rate of the last update, rad/s */
   float dt_s;                 /* of the next update */
+  float inv_dt_s;             /* 1 / dt_s, kept with it by fusion_init() and fusion_set_dt() */
   float dt_nominal_s;         /* the tick period */
+  float dt_min_s, dt_max_s;   /* fusion_set_dt()'s clamp */
   float k_phi, k_bias;        /* gains per correction */
   uint8_t accel_every;        /* N */
   uint8_t phase;              /* tick counter mod N */
@@ -75,7 +77,7 @@ uint8_t fusion_accel_due(const fusion_t *f);
  * (link 0) is taken as still. Without it the slow sweep of the accelerometer calibration reads
  * its links' centripetal and tangential accelerations (~5-20 mg, most on the distal link) as
  * offsets; in the running fusion it halves the DIP estimate's error on the paper's trajectory
- * (docs/tuning.md). Cost: at most two sin/cos polynomials and a few multiply-adds a link. */
+ * (docs/tuning.md). Cost: at most two table sin/cos and a few multiply-adds a link. */
 void fusion_remove_link_accel(const fusion_t *f, fusion_imu_t in[FUSION_LINKS], uint8_t mask);
 /* Mounting offsets := the current angles (call in the extended pose). */
 void fusion_zero(fusion_t *f);
