@@ -67,10 +67,15 @@ static void enter_idle(void) {
   app.state = APP_IDLE;
 }
 
-static void fusion_from_samples(fusion_imu_t in[FUSION_LINKS]) {
+/* The accelerometers of the links in accel_mask (bit i: link i), offsets removed; the others
+ * are not read this tick (0: the sensor bank skipped their bytes, and their two soft-float
+ * subtractions would be wasted). */
+static void fusion_from_samples(fusion_imu_t in[FUSION_LINKS], uint8_t accel_mask) {
   for (uint8_t i = 0; i < FUSION_LINKS; ++i) {
     const mpu6050_sample_t *m = &app.sensors.imu_sample[i];
     in[i].gyro_z = m->gyro_rad_s[2];
+    in[i].accel_x = in[i].accel_y = 0.0f;
+    if (!(accel_mask & (1u << i))) continue;
     in[i].accel_x = m->accel_m_s2[0] - app.settings.imu_accel_offset[i][0];
     in[i].accel_y = m->accel_m_s2[1] - app.settings.imu_accel_offset[i][1];
   }
@@ -142,7 +147,7 @@ static void step_boot(void) {
     enter_fault(f);
     return;
   }
-  fusion_from_samples(in);
+  fusion_from_samples(in, (uint8_t)((1u << FUSION_LINKS) - 1u)); /* the calibration sums all four */
   fusion_calib_t c = fusion_calibrate_add(&app.fusion, in);
   if (c == FUSION_CALIB_DONE) {
     enter_idle();
@@ -231,7 +236,7 @@ static bool step_sensing(void) {
     return false;
   }
   fusion_imu_t in[FUSION_LINKS];
-  fusion_from_samples(in);
+  fusion_from_samples(in, (uint8_t)(accel_due | cal_due));
   fusion_remove_link_accel(&app.fusion, in, (uint8_t)(accel_due | cal_due));
   fusion_update(&app.fusion, in);
   accel_cal_add(&app.accel_cal, in, app.fusion.dt_s, cal_due);

@@ -40,6 +40,8 @@ static void fill_tables(void) {
 /* IEEE single bit patterns: |x| orders like its bits, so range tests need no soft-float call */
 #define ABS_BITS 0x7fffffffUL
 #define SIGN_BIT 0x80000000UL
+#define INF_BITS 0x7f800000UL
+#define PI_BITS 0x40490fdbUL  /* PI_F */
 #define BITS_100 0x42c80000UL /* 100.0f */
 
 static uint32_t float_bits(float f) {
@@ -123,10 +125,11 @@ static void table_sincos(float x, float *s, float *c) {
 
 /* ---- The filter --------------------------------------------------------------------------- */
 
+/* a in (-3 pi, 3 pi) into [-pi, pi]: the range test on the bits (|a| orders like them). */
 static float wrap_pi(float a) {
-  if (a > PI_F) a -= 2.0f * PI_F;
-  if (a < -PI_F) a += 2.0f * PI_F;
-  return a;
+  const uint32_t b = float_bits(a);
+  if ((b & ABS_BITS) <= PI_BITS) return a;
+  return (b & SIGN_BIT) ? a + 2.0f * PI_F : a - 2.0f * PI_F;
 }
 
 static float accel_angle(const fusion_imu_t *in) { return table_atan2(-in->accel_x, -in->accel_y); }
@@ -216,8 +219,12 @@ void fusion_update(fusion_t *f, const fusion_imu_t in[FUSION_LINKS]) {
 }
 
 void fusion_set_dt(fusion_t *f, float dt_s) {
-  if (!(dt_s == dt_s)) dt_s = f->dt_nominal_s; /* NaN */
-  dt_s = dt_s < f->dt_min_s ? f->dt_min_s : (dt_s > f->dt_max_s ? f->dt_max_s : dt_s);
+  /* the clamp on the bits: a float >= 0 orders like its bits as an int32, one < 0 is below
+   * every positive one; NaN takes the period */
+  const uint32_t b = float_bits(dt_s);
+  if ((b & ABS_BITS) > INF_BITS) dt_s = f->dt_nominal_s;
+  else if ((int32_t)b < (int32_t)float_bits(f->dt_min_s)) dt_s = f->dt_min_s;
+  else if ((int32_t)b > (int32_t)float_bits(f->dt_max_s)) dt_s = f->dt_max_s;
   if (float_bits(dt_s) == float_bits(f->dt_s)) return; /* the division only when dt changes */
   f->dt_s = dt_s;
   f->inv_dt_s = 1.0f / dt_s;
@@ -241,8 +248,13 @@ static void to_next_link(float v[2], float q) {
   v[0] = x;
 }
 
+_Static_assert(EXO_FINGER_LINK_HALF_LENGTH_M_LEN == FUSION_LINKS - 1, "one half length per moving link");
+
 void fusion_remove_link_accel(const fusion_t *f, fusion_imu_t in[FUSION_LINKS], uint8_t mask) {
-  static const float half[FUSION_LINKS - 1] = EXO_FINGER_LINK_HALF_LENGTH_M_INIT;
+  static const CTL_ROM float half[FUSION_LINKS - 1] = EXO_FINGER_LINK_HALF_LENGTH_M_INIT;
+  static const CTL_ROM float length[FUSION_LINKS - 1] = {2.0f * EXO_FINGER_LINK_HALF_LENGTH_M_0,
+                                                 2.0f * EXO_FINGER_LINK_HALF_LENGTH_M_1,
+                                                 2.0f * EXO_FINGER_LINK_HALF_LENGTH_M_2};
   if (!f->started || (mask & 0x0Eu) == 0u) return;
   uint8_t last = 0;
   for (uint8_t i = 1; i < FUSION_LINKS; ++i)
@@ -250,18 +262,16 @@ void fusion_remove_link_accel(const fusion_t *f, fusion_imu_t in[FUSION_LINKS], 
   float joint[2] = {0.0f, 0.0f}; /* acceleration of the joint at the link's proximal end */
   for (uint8_t i = 1; i <= last; ++i) {
     if (i > 1) to_next_link(joint, f->phi[i] - f->phi[i - 1]);
-    const float w = in[i].gyro_z - f->bias[i], h = half[i - 1];
-    /* the centre's own part: centripetal along -x, tangential along y */
-    const float own[2] = {-h * (w * w), h * ((w - f->rate[i]) * f->inv_dt_s)};
-    joint[0] += own[0]; /* now the centre's acceleration */
-    joint[1] += own[1];
-    if (mask & (1u << i)) {
-      in[i].accel_x -= joint[0];
-      in[i].accel_y -= joint[1];
+    const float w = in[i].gyro_z - f->bias[i];
+    /* per metre along the link: centripetal along -x, tangential along y */
+    const float per_m[2] = {-(w * w), (w - f->rate[i]) * f->inv_dt_s};
+    if (mask & (1u << i)) { /* the centre's acceleration, half a link out */
+      in[i].accel_x -= joint[0] + half[i - 1] * per_m[0];
+      in[i].accel_y -= joint[1] + half[i - 1] * per_m[1];
     }
     if (i == last) break;
-    joint[0] += own[0]; /* on to the distal joint */
-    joint[1] += own[1];
+    joint[0] += length[i - 1] * per_m[0]; /* on to the distal joint */
+    joint[1] += length[i - 1] * per_m[1];
   }
 }
 
