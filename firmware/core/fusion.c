@@ -141,7 +141,6 @@ void fusion_init(fusion_t *f, float dt_s, float tau_s, float bias_tau_s, uint8_t
     f->phi[i] = f->bias[i] = f->offset[i] = f->rate[i] = 0.0f;
   }
   f->dt_s = f->dt_nominal_s = dt_s;
-  f->inv_dt_s = 1.0f / dt_s;
   f->dt_min_s = 0.25f * dt_s;
   f->dt_max_s = 4.0f * dt_s;
   f->accel_every = accel_every;
@@ -225,9 +224,7 @@ void fusion_set_dt(fusion_t *f, float dt_s) {
   if ((b & ABS_BITS) > INF_BITS) dt_s = f->dt_nominal_s;
   else if ((int32_t)b < (int32_t)float_bits(f->dt_min_s)) dt_s = f->dt_min_s;
   else if ((int32_t)b > (int32_t)float_bits(f->dt_max_s)) dt_s = f->dt_max_s;
-  if (float_bits(dt_s) == float_bits(f->dt_s)) return; /* the division only when dt changes */
   f->dt_s = dt_s;
-  f->inv_dt_s = 1.0f / dt_s;
 }
 
 uint8_t fusion_accel_due(const fusion_t *f) {
@@ -259,12 +256,13 @@ void fusion_remove_link_accel(const fusion_t *f, fusion_imu_t in[FUSION_LINKS], 
   uint8_t last = 0;
   for (uint8_t i = 1; i < FUSION_LINKS; ++i)
     if (mask & (1u << i)) last = i;
-  float joint[2] = {0.0f, 0.0f}; /* acceleration of the joint at the link's proximal end */
+  const float inv_dt = 1.0f / f->dt_s; /* one division for the chain, not one a link */
+  float joint[2] = {0.0f, 0.0f};       /* acceleration of the joint at the link's proximal end */
   for (uint8_t i = 1; i <= last; ++i) {
     if (i > 1) to_next_link(joint, f->phi[i] - f->phi[i - 1]);
     const float w = in[i].gyro_z - f->bias[i];
     /* per metre along the link: centripetal along -x, tangential along y */
-    const float per_m[2] = {-(w * w), (w - f->rate[i]) * f->inv_dt_s};
+    const float per_m[2] = {-(w * w), (w - f->rate[i]) * inv_dt};
     if (mask & (1u << i)) { /* the centre's acceleration, half a link out */
       in[i].accel_x -= joint[0] + half[i - 1] * per_m[0];
       in[i].accel_y -= joint[1] + half[i - 1] * per_m[1];

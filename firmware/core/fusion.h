@@ -40,7 +40,6 @@ typedef struct {
   float offset[FUSION_LINKS]; /* mounting offsets, rad */
   float rate[FUSION_LINKS];   /* bias-corrected rate of the last update, rad/s */
   float dt_s;                 /* of the next update */
-  float inv_dt_s;             /* 1 / dt_s, kept with it by fusion_init() and fusion_set_dt() */
   float dt_nominal_s;         /* the tick period */
   float dt_min_s, dt_max_s;   /* fusion_set_dt()'s clamp */
   float k_phi, k_bias;        /* gains per correction */
