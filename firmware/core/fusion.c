@@ -1,8 +1,8 @@
 #include "core/fusion.h"
 
-#include <string.h>
-
+#include "control/ctl_math.h" /* ctl_float */
 #include "control/ctl_rom.h"
+#include "core/float_bits.h"
 #include "exo_params.h"
 
 #define PI_F 3.14159265f
@@ -37,30 +37,9 @@ static void fill_tables(void) {
 #define ENSURE_TABLES() (tables_ready ? (void)0 : fill_tables())
 #endif
 
-/* IEEE single bit patterns: |x| orders like its bits, so range tests need no soft-float call */
-#define ABS_BITS 0x7fffffffUL
-#define SIGN_BIT 0x80000000UL
-#define INF_BITS 0x7f800000UL
+/* range tests on the bits (core/float_bits.h) */
 #define PI_BITS 0x40490fdbUL  /* PI_F */
 #define BITS_100 0x42c80000UL /* 100.0f */
-
-static uint32_t float_bits(float f) {
-  uint32_t b;
-  memcpy(&b, &f, sizeof b);
-  return b;
-}
-
-static float bits_float(uint32_t b) {
-  float f;
-  memcpy(&f, &b, sizeof f);
-  return f;
-}
-
-/* v / 2^frac_bits: the power of two comes off the exponent field, no multiply (v = 0 stays 0). */
-static float scaled_float(int32_t v, uint8_t frac_bits) {
-  if (v == 0) return 0.0f;
-  return bits_float(float_bits((float)v) - ((uint32_t)frac_bits << 23));
-}
 
 /* r in [0, 1] as Q23 (0 .. 2^23), from the mantissa and exponent: no multiply. */
 static uint32_t unit_q23(float r) {
@@ -76,9 +55,9 @@ static uint32_t unit_q23(float r) {
 static float table_atan2(float y, float x) {
   ENSURE_TABLES();
   const uint32_t by = float_bits(y), bx = float_bits(x);
-  const float ay = bits_float(by & ABS_BITS), ax = bits_float(bx & ABS_BITS);
-  const bool steep = (by & ABS_BITS) > (bx & ABS_BITS);
-  if (!steep && (bx & ABS_BITS) == 0u) return 0.0f;
+  const float ay = bits_float(by & FLOAT_ABS_BITS), ax = bits_float(bx & FLOAT_ABS_BITS);
+  const bool steep = (by & FLOAT_ABS_BITS) > (bx & FLOAT_ABS_BITS);
+  if (!steep && (bx & FLOAT_ABS_BITS) == 0u) return 0.0f;
   const uint32_t r = unit_q23(steep ? ax / ay : ay / ax);
   int32_t a; /* atan of the ratio, Q26 */
   if (r >= 0x800000UL) {
@@ -91,9 +70,9 @@ static float table_atan2(float y, float x) {
   }
   const int32_t half_pi = 105414357L, pi = 210828714L; /* Q26 */
   if (steep) a = half_pi - a;
-  if (bx & SIGN_BIT) a = pi - a;
-  if (by & SIGN_BIT) a = -a;
-  return scaled_float(a, 26);
+  if (bx & FLOAT_SIGN_BIT) a = pi - a;
+  if (by & FLOAT_SIGN_BIT) a = -a;
+  return ctl_float(a, 26);
 }
 
 /* sin and cos of x from the table, |error| < 1.3e-4; x wraps by whole turns (0 for |x| >= 100
@@ -105,7 +84,7 @@ static int16_t sin_between(uint8_t k, int8_t dir, uint16_t frac) {
 
 static void table_sincos(float x, float *s, float *c) {
   ENSURE_TABLES();
-  const uint32_t turn = (float_bits(x) & ABS_BITS) >= BITS_100
+  const uint32_t turn = (float_bits(x) & FLOAT_ABS_BITS) >= BITS_100
                             ? 0u
                             : (uint32_t)(int32_t)(x * (float)(16777216.0 / 6.283185307179586));
   const uint8_t k = (uint8_t)((turn >> 16) & (SIN_N - 1));
@@ -119,8 +98,8 @@ static void table_sincos(float x, float *s, float *c) {
     case 2: sv = (int16_t)-sq, cv = (int16_t)-cq; break;
     default: sv = (int16_t)-cq, cv = sq; break;
   }
-  *s = scaled_float(sv, 15);
-  *c = scaled_float(cv, 15);
+  *s = ctl_float(sv, 15);
+  *c = ctl_float(cv, 15);
 }
 
 /* ---- The filter --------------------------------------------------------------------------- */
@@ -128,8 +107,8 @@ static void table_sincos(float x, float *s, float *c) {
 /* a in (-3 pi, 3 pi) into [-pi, pi]: the range test on the bits (|a| orders like them). */
 static float wrap_pi(float a) {
   const uint32_t b = float_bits(a);
-  if ((b & ABS_BITS) <= PI_BITS) return a;
-  return (b & SIGN_BIT) ? a + 2.0f * PI_F : a - 2.0f * PI_F;
+  if ((b & FLOAT_ABS_BITS) <= PI_BITS) return a;
+  return (b & FLOAT_SIGN_BIT) ? a + 2.0f * PI_F : a - 2.0f * PI_F;
 }
 
 static float accel_angle(const fusion_imu_t *in) { return table_atan2(-in->accel_x, -in->accel_y); }
@@ -221,7 +200,7 @@ void fusion_set_dt(fusion_t *f, float dt_s) {
   /* the clamp on the bits: a float >= 0 orders like its bits as an int32, one < 0 is below
    * every positive one; NaN takes the period */
   const uint32_t b = float_bits(dt_s);
-  if ((b & ABS_BITS) > INF_BITS) dt_s = f->dt_nominal_s;
+  if ((b & FLOAT_ABS_BITS) > FLOAT_INF_BITS) dt_s = f->dt_nominal_s;
   else if ((int32_t)b < (int32_t)float_bits(f->dt_min_s)) dt_s = f->dt_min_s;
   else if ((int32_t)b > (int32_t)float_bits(f->dt_max_s)) dt_s = f->dt_max_s;
   f->dt_s = dt_s;

@@ -311,3 +311,29 @@ TEST(Fusion, LinkAccelerationRemovalLeavesGravity) {
   EXPECT_GT(raw_err, 1.0 * kDeg);        // the motion's accelerations: degrees of error
   EXPECT_LT(removed_err, 0.05 * kDeg);   // removed to the polynomial's and the difference's error
 }
+
+TEST(Fusion, AccelerometerAngleAllRoundWithin2e5Rad) {
+  // The start from the accelerometer is the table atan2 itself: every octant, its edges and
+  // both signs of zero, for readings of a few m/s^2 (a dropped octant fix-up is degrees off).
+  double worst = 0.0;
+  for (int k = -1440; k <= 1440; ++k) {
+    const double phi = k * (kPi / 1440.0) + (k % 7) * 1e-4;
+    const double g = 3.0 + std::abs(k % 5);
+    fusion_t f;
+    fusion_init(&f, (float)kDt, 0.5f, 20.0f, 4);
+    fusion_imu_t in[4] = {};
+    for (auto& s : in) {
+      s.accel_x = (float)(-g * std::sin(phi));
+      s.accel_y = (float)(-g * std::cos(phi));
+    }
+    fusion_update(&f, in);
+    const double truth = std::atan2(-(double)in[1].accel_x, -(double)in[1].accel_y);
+    worst = std::max(worst, std::fabs(std::remainder(f.phi[1] - truth, 2 * kPi)));
+  }
+  EXPECT_LT(worst, 2e-5);
+  fusion_t f;
+  fusion_init(&f, (float)kDt, 0.5f, 20.0f, 4);
+  fusion_imu_t still[4] = {};  // no reading at all: angle 0, not NaN
+  fusion_update(&f, still);
+  EXPECT_EQ(f.phi[1], 0.0f);
+}

@@ -1,0 +1,28 @@
+/*
+ * A float's IEEE-754 single bit pattern and back (memcpy: no aliasing rule broken, a register
+ * move once compiled). A non-negative float orders like its bits and the sign is the top bit,
+ * so range tests and clamps on the bits need no soft-float compare (~80 cycles on the AVR).
+ */
+#ifndef EXO_FLOAT_BITS_H
+#define EXO_FLOAT_BITS_H
+
+#include <stdint.h>
+#include <string.h>
+
+#define FLOAT_ABS_BITS 0x7fffffffUL
+#define FLOAT_SIGN_BIT 0x80000000UL
+#define FLOAT_INF_BITS 0x7f800000UL
+
+static inline uint32_t float_bits(float f) {
+  uint32_t b;
+  memcpy(&b, &f, sizeof b);
+  return b;
+}
+
+static inline float bits_float(uint32_t b) {
+  float f;
+  memcpy(&f, &b, sizeof f);
+  return f;
+}
+
+#endif /* EXO_FLOAT_BITS_H */
