@@ -3,6 +3,7 @@
 // and the safe state.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <vector>
 
@@ -192,5 +193,25 @@ TEST_F(ValveDrive, SimPhaseIsTheTicksStartInThePeriod) {
     EXPECT_LT(at_tick, 20000u);
     wait_us(1700);  // as a sensor read would
     EXPECT_EQ(hal_pwm_phase_us(), at_tick);
+  }
+}
+
+// A non-finite or huge demand vents its chamber at the tick it arrives, whatever the phase;
+// the other chambers keep to the period's plan.
+TEST_F(ValveDrive, NonFiniteDemandVentsAtOnce) {
+  valves_init(25);
+  const valves_shape_t shape = {0.02f, 0.05f, 1.0f};
+  const float inflate[3] = {0.5f, 0.5f, 0.5f};
+  for (int k = 0; k < 9; ++k) {  // a pulse decided and running on every chamber
+    valves_modulate(inflate, &shape, 200);
+    hal_tick_wait();
+  }
+  ASSERT_GT(hal_sim_pwm_duty(1), 0u);
+  const float bad[3] = {0.5f, NAN, -INFINITY};
+  valves_modulate(bad, &shape, 200);
+  EXPECT_GT(hal_sim_pwm_duty(0), 0u);
+  for (uint8_t c = 1; c < 3; ++c) {
+    EXPECT_EQ(hal_sim_pwm_duty(c), 0u);
+    EXPECT_EQ(hal_sim_pwm_duty(3 + c), HAL_PWM_DUTY_FULL);
   }
 }
