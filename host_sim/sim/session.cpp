@@ -111,7 +111,10 @@ int match_knot(const std::vector<Knot>& knots, const Eigen::Vector3d& q_d, int e
   return best_err < 1e-8 ? best : -1;  // float rounding of q_d only
 }
 
-enum class Phase { Boot, Configure, Calibrate, ResetRefs, Start, Run, Drain };
+enum class Phase { Boot, Configure, Calibrate, CalibrateRefused, ResetRefs, Start, Run, Drain };
+// A command refused during the calibration because the firmware had just faulted: its
+// telemetry shows the FAULT within a few telemetry periods.
+constexpr double kFaultReportGraceS = 0.5;
 
 }  // namespace
 
@@ -155,7 +158,7 @@ RunResult run_session(const RunOptions& opt, const Params& params_in) {
   res.accel_cal = opt.accel_cal ? "failed" : "off";
   std::vector<Knot> knots;
   int next_send = 0, run_ticks = 0;
-  double run_start_s = -1.0, end_s = 0.0;
+  double run_start_s = -1.0, end_s = 0.0, refused_s = 0.0;
   bool fw_fault_seen = false;
   const double default_tick = 1.0 / params.scalar_or("loop.rate_hz", 200.0);
   const auto wall0 = std::chrono::steady_clock::now();
@@ -254,12 +257,20 @@ RunResult run_session(const RunOptions& opt, const Params& params_in) {
             phase = Phase::ResetRefs;
             break;
           case AccelCalRoutine::Status::Failed:
-            if (fw_state != kStateFault) throw SessionError(accel_cal->why());
-            // A fault during the calibration: the run's time still passes (as a run that faulted
-            // goes on to its end), then the session ends.
-            phase = Phase::Drain;
-            end_s = now + opt.lead_in_s + res.duration_s + opt.tail_s;
+            refused_s = now;
+            phase = Phase::CalibrateRefused;
             break;
+        }
+        if (phase != Phase::CalibrateRefused) break;
+        [[fallthrough]];
+      case Phase::CalibrateRefused:
+        if (fw_state == kStateFault) {
+          // A fault during the calibration: the run's time still passes (as a run that faulted
+          // goes on to its end), then the session ends.
+          phase = Phase::Drain;
+          end_s = now + opt.lead_in_s + res.duration_s + opt.tail_s;
+        } else if (now - refused_s > kFaultReportGraceS) {
+          throw SessionError(accel_cal->why());
         }
         break;
       case Phase::Drain: break;
