@@ -98,10 +98,13 @@ std::vector<Knot> make_knots(const traj::Trajectory& tr, FeedForward& ff, const 
 Eigen::Vector3d vec(const float* f) { return Eigen::Vector3d(f[0], f[1], f[2]); }
 
 // The knot whose q_d the firmware reported, searched near the expected index.
-int match_knot(const std::vector<Knot>& knots, const Eigen::Vector3d& q_d, int expect) {
+// The knot the firmware reports holding: the firmware takes one knot a control step and never
+// goes back, so it lies between the last one matched and a few past the ticks run (a firmware
+// that overran lags the tick count: an image that cannot keep 200 Hz is still matched).
+int match_knot(const std::vector<Knot>& knots, const Eigen::Vector3d& q_d, int last, int ticks) {
   int best = -1;
   double best_err = 1e9;
-  for (int s = std::max(0, expect - 8); s <= std::min<int>(knots.size() - 1, expect + 8); ++s) {
+  for (int s = std::max(0, last); s <= std::min<int>(knots.size() - 1, ticks + 8); ++s) {
     const double e = (knots[s].q - q_d).squaredNorm();
     if (e < best_err) {
       best_err = e;
@@ -157,7 +160,7 @@ RunResult run_session(const RunOptions& opt, const Params& params_in) {
   Eigen::Vector3d q_fw = Eigen::Vector3d::Zero();
   res.accel_cal = opt.accel_cal ? "failed" : "off";
   std::vector<Knot> knots;
-  int next_send = 0, run_ticks = 0;
+  int next_send = 0, run_ticks = 0, last_knot = 0;
   double run_start_s = -1.0, end_s = 0.0, refused_s = 0.0;
   bool fw_fault_seen = false;
   const double default_tick = 1.0 / params.scalar_or("loop.rate_hz", 200.0);
@@ -192,8 +195,9 @@ RunResult run_session(const RunOptions& opt, const Params& params_in) {
       r.loop_us = t.loop_us;
       r.ref_free = t.ref_free;
       if (!knots.empty() && t.state == kStateRun) {
-        const int s = match_knot(knots, r.q_d, run_ticks);
+        const int s = match_knot(knots, r.q_d, last_knot, run_ticks);
         if (s >= 0) {
+          last_knot = s;
           r.knot_t_s = knots[s].traj_t;
           r.q_d = knots[s].q;
           r.pose_d = knots[s].pose;
