@@ -98,10 +98,13 @@ std::vector<Knot> make_knots(const traj::Trajectory& tr, FeedForward& ff, const 
 Eigen::Vector3d vec(const float* f) { return Eigen::Vector3d(f[0], f[1], f[2]); }
 
 // The knot whose q_d the firmware reported, searched near the expected index.
-int match_knot(const std::vector<Knot>& knots, const Eigen::Vector3d& q_d, int expect) {
+// The knot the firmware reports holding: the firmware takes one knot a control step and never
+// goes back, so it lies between the last one matched and a few past the ticks run (a firmware
+// that overran lags the tick count: an image that cannot keep 200 Hz is still matched).
+int match_knot(const std::vector<Knot>& knots, const Eigen::Vector3d& q_d, int last, int ticks) {
   int best = -1;
   double best_err = 1e9;
-  for (int s = std::max(0, expect - 8); s <= std::min<int>(knots.size() - 1, expect + 8); ++s) {
+  for (int s = std::max(0, last); s <= std::min<int>(knots.size() - 1, ticks + 8); ++s) {
     const double e = (knots[s].q - q_d).squaredNorm();
     if (e < best_err) {
       best_err = e;
@@ -111,7 +114,10 @@ int match_knot(const std::vector<Knot>& knots, const Eigen::Vector3d& q_d, int e
   return best_err < 1e-8 ? best : -1;  // float rounding of q_d only
 }
 
-enum class Phase { Boot, Configure, Calibrate, ResetRefs, Start, Run, Drain };
+enum class Phase { Boot, Configure, Calibrate, CalibrateRefused, ResetRefs, Start, Run, Drain };
+// A command refused during the calibration because the firmware had just faulted: its
+// telemetry shows the FAULT within a few telemetry periods.
+constexpr double kFaultReportGraceS = 0.5;
 
 }  // namespace
 
@@ -154,8 +160,8 @@ RunResult run_session(const RunOptions& opt, const Params& params_in) {
   Eigen::Vector3d q_fw = Eigen::Vector3d::Zero();
   res.accel_cal = opt.accel_cal ? "failed" : "off";
   std::vector<Knot> knots;
-  int next_send = 0, run_ticks = 0;
-  double run_start_s = -1.0, end_s = 0.0;
+  int next_send = 0, run_ticks = 0, last_knot = 0;
+  double run_start_s = -1.0, end_s = 0.0, refused_s = 0.0;
   bool fw_fault_seen = false;
   const double default_tick = 1.0 / params.scalar_or("loop.rate_hz", 200.0);
   const auto wall0 = std::chrono::steady_clock::now();
@@ -189,8 +195,9 @@ RunResult run_session(const RunOptions& opt, const Params& params_in) {
       r.loop_us = t.loop_us;
       r.ref_free = t.ref_free;
       if (!knots.empty() && t.state == kStateRun) {
-        const int s = match_knot(knots, r.q_d, run_ticks);
+        const int s = match_knot(knots, r.q_d, last_knot, run_ticks);
         if (s >= 0) {
+          last_knot = s;
           r.knot_t_s = knots[s].traj_t;
           r.q_d = knots[s].q;
           r.pose_d = knots[s].pose;
@@ -254,12 +261,20 @@ RunResult run_session(const RunOptions& opt, const Params& params_in) {
             phase = Phase::ResetRefs;
             break;
           case AccelCalRoutine::Status::Failed:
-            if (fw_state != kStateFault) throw SessionError(accel_cal->why());
-            // A fault during the calibration: the run's time still passes (as a run that faulted
-            // goes on to its end), then the session ends.
-            phase = Phase::Drain;
-            end_s = now + opt.lead_in_s + res.duration_s + opt.tail_s;
+            refused_s = now;
+            phase = Phase::CalibrateRefused;
             break;
+        }
+        if (phase != Phase::CalibrateRefused) break;
+        [[fallthrough]];
+      case Phase::CalibrateRefused:
+        if (fw_state == kStateFault) {
+          // A fault during the calibration: the run's time still passes (as a run that faulted
+          // goes on to its end), then the session ends.
+          phase = Phase::Drain;
+          end_s = now + opt.lead_in_s + res.duration_s + opt.tail_s;
+        } else if (now - refused_s > kFaultReportGraceS) {
+          throw SessionError(accel_cal->why());
         }
         break;
       case Phase::Drain: break;
