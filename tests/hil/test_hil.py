@@ -23,7 +23,7 @@ NO_CAL = ("--accel-cal", "off")  # the session's accelerometer sweep takes the f
 pytestmark = pytest.mark.skipif(not (HIL.exists() and FIRMWARE.exists()),
                                 reason="build/host/hil or build/native/exo not built (make host)")
 
-CLOSED_LOOP_GAP = ("DIP misses the paper's experiment 1 (1.18-1.32 vs 0.86 deg over seeds 1-6 and stiffness x0.8-1.2, "
+CLOSED_LOOP_GAP = ("DIP misses the paper's experiment 1 (1.19-1.34 vs 0.86 deg over seeds 1-6 and stiffness x0.8-1.2, "
                    "MCP, PIP and the tip beat it): the valves' smallest pulse (~4.5 ms open, ~6 kPa, several "
                    "degrees of DIP) even with the modulator (docs/tuning.md, fourth round)")
 
