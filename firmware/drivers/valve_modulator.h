@@ -5,8 +5,9 @@
  *     drop_out after it is released, so a coil time t gives an opening t - pull_in + drop_out
  *     (none at all when t < pull_in). The modulator plans openings and drives coil times.
  *   - Carry-over (sigma-delta): the demanded opening accumulates tick by tick; a pulse fires
- *     only when at least the smallest effective opening is owed, and what it delivers is taken
- *     off, so demands below one quantum are delivered later instead of being lost.
+ *     once fire_at is owed (rounded up to the smallest opening, min_open), and what it delivers
+ *     is taken off (the owed may go negative), so demands below one quantum are delivered later
+ *     instead of being lost.
  *   - Once per PWM period: the pulse for the next period is decided at the last tick before
  *     that period starts (the board's compare value is double-buffered and takes effect at the
  *     next period), and the channels are written to 0 once the running pulse is over, so a
