@@ -4,6 +4,7 @@
 #include <string.h>
 
 #include "control/ctl_rom.h"
+#include "core/float_bits.h"
 #include "exo_params.h"
 
 /* 257 samples of sin over [0, pi/2] and of atan over [0, 1], folded by the compiler: linear
@@ -72,21 +73,9 @@ static void fill_tables(void) {
 
 /* IEEE single bit patterns: a non-negative float orders like its bits, the sign is the top
  * bit, so compares and clamps need no soft-float call */
-#define ABS_BITS 0x7fffffffUL
-#define INF_BITS 0x7f800000UL
+#define ABS_BITS FLOAT_ABS_BITS
+#define INF_BITS FLOAT_INF_BITS
 #define BITS_100 0x42c80000UL /* 100.0f */
-
-static uint32_t float_bits(float f) {
-  uint32_t b;
-  memcpy(&b, &f, sizeof b);
-  return b;
-}
-
-static float bits_float(uint32_t b) {
-  float f;
-  memcpy(&f, &b, sizeof f);
-  return f;
-}
 
 /* sample k of a table plus frac / 2^16 of its step, Q30: (Q22 step * Q16 frac) / 2^8 */
 static int32_t tab_between(const CTL_ROM tab_row_t *row, uint16_t frac) {

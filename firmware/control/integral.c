@@ -4,11 +4,8 @@
 
 #include <string.h>
 
-static uint32_t bits(float f) {
-  uint32_t b;
-  memcpy(&b, &f, sizeof b);
-  return b;
-}
+#include "core/float_bits.h"
+
 
 void ctl_integral_reset(ctl_integral_t *it) { memset(it, 0, sizeof *it); }
 
@@ -41,7 +38,7 @@ void ctl_integral_step(ctl_integral_t *it, uint16_t gain_q16, const ctl_angle_t 
 
 void ctl_integral_note_output(ctl_integral_t *it, const float p_cmd_pa[3], float p_max_pa) {
   for (uint8_t i = 0; i < 3; ++i) {
-    const uint32_t b = bits(p_cmd_pa[i]); /* the pressure loop's clamp returns exactly 0 or p_max */
-    it->sat[i] = (int8_t)(b == bits(p_max_pa) ? 1 : ((b << 1) == 0 ? -1 : 0));
+    const uint32_t b = float_bits(p_cmd_pa[i]); /* the pressure loop's clamp returns exactly 0 or p_max */
+    it->sat[i] = (int8_t)(b == float_bits(p_max_pa) ? 1 : ((b << 1) == 0 ? -1 : 0));
   }
 }

@@ -3,6 +3,7 @@
 #include <stdbool.h>
 #include <string.h>
 
+#include "core/float_bits.h"
 #include "drivers/valve_modulator.h"
 #include "exo_params.h"
 
@@ -48,15 +49,8 @@ void valves_init(uint16_t pwm_freq_hz) {
  * patterns is the order of the values, and |d| < 1 in Q15 is the 24-bit mantissa shifted, so
  * no soft-float compare, multiply or conversion runs (the results are those of the float
  * expressions named in the comments, bit for bit). */
-#define F32_ABS_MASK 0x7FFFFFFFul
-#define F32_SIGN 0x80000000ul
 #define F32_EXP_ONE 127u /* biased exponent of 1.0 */
 
-static uint32_t f32_bits(float f) {
-  uint32_t u;
-  memcpy(&u, &f, sizeof u);
-  return u;
-}
 
 /* The shape in integers, worked out again only when the settings change it: a duty is then one
  * float -> Q15 conversion, a 16 x 32-bit multiply and a shift (the float form, with its
@@ -86,7 +80,7 @@ static const shape_int_t *integer_shape(const valves_shape_t *shape) {
   q->from = *shape;
   q->valid = true;
   float db = shape->deadband < 0.0f ? 0.0f : shape->deadband;
-  q->deadband_bits = f32_bits(db);
+  q->deadband_bits = float_bits(db);
   q->deadband_q15 = db >= 1.0f ? Q15_ONE : (uint16_t)(db * (float)Q15_ONE + 0.5f);
   q->duty_min = to_duty_units(shape->duty_min);
   const uint16_t duty_max = to_duty_units(shape->duty_max);
@@ -117,22 +111,22 @@ static uint16_t duty_of(uint32_t abs_bits, const shape_int_t *q) {
 }
 
 uint16_t valves_duty(float magnitude, const valves_shape_t *shape) {
-  const uint32_t u = f32_bits(magnitude);
-  const uint32_t abs_bits = u & F32_ABS_MASK;
+  const uint32_t u = float_bits(magnitude);
+  const uint32_t abs_bits = u & FLOAT_ABS_BITS;
   if (abs_bits > 0x7F800000ul) return 0;              /* NaN */
-  if ((u & F32_SIGN) && abs_bits != 0u) return 0;      /* negative: below any deadband */
+  if ((u & FLOAT_SIGN_BIT) && abs_bits != 0u) return 0;      /* negative: below any deadband */
   return duty_of(abs_bits, integer_shape(shape));
 }
 
 void valves_apply(const float demand[VALVES_CHAMBERS], const valves_shape_t *shape) {
   const shape_int_t *q = integer_shape(shape);
-  const uint32_t huge = f32_bits(1e30f);
+  const uint32_t huge = float_bits(1e30f);
   for (uint8_t c = 0; c < VALVES_CHAMBERS; ++c) {
-    const uint32_t u = f32_bits(demand[c]);
-    const uint32_t abs_bits = u & F32_ABS_MASK;
+    const uint32_t u = float_bits(demand[c]);
+    const uint32_t abs_bits = u & FLOAT_ABS_BITS;
     if (abs_bits > huge) { /* |d| > 1e30, infinite or NaN: vent this chamber */
       set_chamber(c, 0, HAL_PWM_DUTY_FULL);
-    } else if (!(u & F32_SIGN) || abs_bits == 0u) { /* d >= 0 (-0 too) */
+    } else if (!(u & FLOAT_SIGN_BIT) || abs_bits == 0u) { /* d >= 0 (-0 too) */
       set_chamber(c, duty_of(abs_bits, q), 0);
     } else {
       set_chamber(c, 0, duty_of(abs_bits, q));
@@ -160,13 +154,13 @@ static void configure_modulator(uint16_t tick_hz) {
 /* The demand in Q15 (+-32767 at most, 0 inside the deadband); a non-finite or huge one
  * (|d| > 1e30) as a full exhaust duty instead: that chamber vents at once. */
 static int16_t demand_q15(float demand, const shape_int_t *q, bool *vent) {
-  const uint32_t u = f32_bits(demand);
-  const uint32_t abs_bits = u & F32_ABS_MASK;
-  *vent = abs_bits > f32_bits(1e30f);
+  const uint32_t u = float_bits(demand);
+  const uint32_t abs_bits = u & FLOAT_ABS_BITS;
+  *vent = abs_bits > float_bits(1e30f);
   if (*vent || abs_bits < q->deadband_bits) return 0;
   uint16_t m = q15_of(abs_bits);
   if (m > 32767u) m = 32767u;
-  return (u & F32_SIGN) ? -(int16_t)m : (int16_t)m;
+  return (u & FLOAT_SIGN_BIT) ? -(int16_t)m : (int16_t)m;
 }
 
 void valves_modulate(const float demand[VALVES_CHAMBERS], const valves_shape_t *shape,
