@@ -84,12 +84,14 @@ static bool report(const avrh_machine_t *m, const options_t *o) {
   return true;
 }
 
-/* The valve PWM frequency as the pins show it (the firmware's setting when none switches). */
+/* The valve PWM frequency as the pins show it (the firmware's setting when none switches).
+ * Only a period within hal_pwm_init's 10..100 Hz counts: the first rise after a pin was held
+ * spans the whole hold, and its "period" rounded to 0 Hz would stop the plant's PWM. */
 static uint16_t pwm_freq_hz(const avrh_machine_t *m) {
   uint64_t now = avrh_machine_cycle(m);
   for (unsigned ch = 0; ch < AVRH_PWM_CHANNELS; ch++) {
     double f = avrh_pwm_freq_hz(&m->pwm, ch, now, AVRH_F_CPU);
-    if (f > 0.0)
+    if (f >= 9.5 && f <= 100.5)
       return (uint16_t)(f + 0.5);
   }
   return (uint16_t)EXO_VALVES_PWM_FREQ_HZ;

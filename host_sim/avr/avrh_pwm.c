@@ -4,19 +4,27 @@
 #include <avr_ioport.h>
 #include <sim_io.h>
 
-/* Each pin with the timer control register (data-space address) and COMnx1 bit that connect
- * it to its output compare unit (ATmega2560: TCCR3A 0x90, TCCR4A 0xA0; COMnA1/B1/C1 = 7/5/3). */
+/* Each pin with its PORT register and the timer control register and COMnx1 bit that connect
+ * it to its output compare unit (ATmega2560 data-space addresses: PORTE 0x2E, PORTH 0x102,
+ * TCCR3A 0x90, TCCR4A 0xA0; COMnA1/B1/C1 = bits 7/5/3). */
 static const struct {
   char port;
   uint8_t bit;
-  uint16_t tccra;
+  uint16_t port_reg, tccra;
   uint8_t com1;
-} valve_pins[AVRH_PWM_CHANNELS] = {{'E', 3, 0x90, 7}, {'E', 4, 0x90, 5}, {'E', 5, 0x90, 3},
-                                   {'H', 3, 0xA0, 7}, {'H', 4, 0xA0, 5}, {'H', 5, 0xA0, 3}};
+} valve_pins[AVRH_PWM_CHANNELS] = {
+    {'E', 3, 0x2E, 0x90, 7},  {'E', 4, 0x2E, 0x90, 5},  {'E', 5, 0x2E, 0x90, 3},
+    {'H', 3, 0x102, 0xA0, 7}, {'H', 4, 0x102, 0xA0, 5}, {'H', 5, 0x102, 0xA0, 3}};
 
-/* A pin its timer does not drive is a port pin: held at its level from that instant. */
+/* A pin its timer does not drive is a port pin: held at its PORT bit from that instant. (The
+ * bit, not the last edge seen: a PORT bit already set while the timer drove the pin low makes
+ * no edge when the timer lets go.) */
 static int left_the_timer(const avrh_pwm_pin_t *pin, unsigned ch) {
   return !(pin->avr->data[valve_pins[ch].tccra] & (1u << valve_pins[ch].com1));
+}
+
+static int port_bit(const avrh_pwm_pin_t *pin, unsigned ch) {
+  return (pin->avr->data[valve_pins[ch].port_reg] >> valve_pins[ch].bit) & 1u;
 }
 
 static void on_pin(avr_irq_t *irq, uint32_t value, void *param) {
@@ -62,7 +70,9 @@ uint16_t avrh_pwm_duty(const avrh_pwm_t *p, unsigned ch, uint64_t now) {
   /* 0 % and 100 % take the pin off the timer at once (hal_avr_pwm.c): without this the last
    * period's duty would be reported for two more periods, and the plant would see an inflate
    * valve open after the firmware closed it. */
-  if (left_the_timer(pin, ch) || held(p, pin, now))
+  if (left_the_timer(pin, ch))
+    return port_bit(pin, ch) ? AVRH_PWM_FULL : 0;
+  if (held(p, pin, now))
     return pin->level ? AVRH_PWM_FULL : 0;
   return (uint16_t)((pin->high * AVRH_PWM_FULL + pin->period / 2) / pin->period);
 }

@@ -74,14 +74,15 @@ void Solenoid::update(double t_s, bool command, double delay_on_s, double delay_
 }
 
 bool pwm_high(uint16_t duty, uint16_t freq_hz, double t_s) {
+  if (duty >= kDutyFull) return true;  // a pin held high needs no period
   if (duty == 0 || freq_hz == 0) return false;
-  if (duty >= kDutyFull) return true;
   const double period = 1.0 / freq_hz;
   const double phase = std::fmod(t_s, period);
   return phase < period * duty / kDutyFull;
 }
 
 bool PwmOutput::high(uint16_t duty, uint16_t freq_hz, double t_s) {
+  if (duty >= kDutyFull) return true;  // 0 % and 100 % take the pin off the timer at once
   if (freq_hz == 0) return false;
   const double period = 1.0 / freq_hz;
   const int64_t k = int64_t(std::floor(t_s / period));
