@@ -190,7 +190,7 @@ static void step_run(void) {
   }
   uint16_t duty[HAL_PWM_CHANNELS];
   valves_get(duty); /* as applied during the tick that led to these pressures */
-  f = pneumatic_watch_step(&app.pneu, app.sensors.p_pa, &duty[VALVES_CHAMBERS]);
+  f = pneumatic_watch_step(&app.pneu, app.sensors.p_pa, app.q, &duty[VALVES_CHAMBERS]);
   if (f) {
     enter_fault(f);
     return;

@@ -1,11 +1,29 @@
 /* Leak and supply-loss detection; see pneumatic_watch.h. */
 #include "core/pneumatic_watch.h"
 
+#include "exo_params.h"
+
+/* The chamber volume model of the parameter file, V(q) = V0 + V' q (at least 0.2 V0, as the
+ * plant has it), relative to V0: a constant expression per chamber. */
+static const float growth_per_rad[3] = {
+    EXO_PNEUMATICS_CHAMBER_VOLUME_PER_RAD_M3_0 / EXO_PNEUMATICS_CHAMBER_VOLUME_M3_0,
+    EXO_PNEUMATICS_CHAMBER_VOLUME_PER_RAD_M3_1 / EXO_PNEUMATICS_CHAMBER_VOLUME_M3_1,
+    EXO_PNEUMATICS_CHAMBER_VOLUME_PER_RAD_M3_2 / EXO_PNEUMATICS_CHAMBER_VOLUME_M3_2};
+
+/* The chamber's air in pascals at its rest volume, p_abs V(q) / V0 - p_atm (isothermal): it
+ * stays put while the joint bends with the valves closed and falls only when air leaves. */
+static float content_pa(uint8_t c, float p_pa, float q) {
+  float v = 1.0f + growth_per_rad[c] * q;
+  if (v < 0.2f) v = 0.2f;
+  return (p_pa + EXO_PNEUMATICS_ATMOSPHERE_PA) * v - EXO_PNEUMATICS_ATMOSPHERE_PA;
+}
+
 void pneumatic_watch_reset(pneumatic_watch_t *w) {
   for (uint8_t c = 0; c < 3; ++c) w->closed_ticks[c] = 0;
 }
 
-uint8_t pneumatic_watch_step(pneumatic_watch_t *w, const float p_pa[3], const uint16_t exhaust_duty[3]) {
+uint8_t pneumatic_watch_step(pneumatic_watch_t *w, const float p_pa[3], const float q[3],
+                             const uint16_t exhaust_duty[3]) {
   for (uint8_t c = 0; c < 3; ++c) {
     if (exhaust_duty[c] != 0) {
       w->closed_ticks[c] = 0;
@@ -13,10 +31,11 @@ uint8_t pneumatic_watch_step(pneumatic_watch_t *w, const float p_pa[3], const ui
     }
     const uint8_t n = ++w->closed_ticks[c];
     if (n == PNEU_SETTLE_TICKS) {
-      w->p_start_pa[c] = p_pa[c];
+      w->content_start_pa[c] = content_pa(c, p_pa[c], q[c]);
     } else if (n == PNEU_SETTLE_TICKS + PNEU_WINDOW_TICKS) {
-      if (w->p_start_pa[c] - p_pa[c] > PNEU_DROP_LIMIT_PA) return FAULT_PNEUMATIC(c);
-      w->p_start_pa[c] = p_pa[c]; /* next window */
+      const float now = content_pa(c, p_pa[c], q[c]);
+      if (w->content_start_pa[c] - now > PNEU_DROP_LIMIT_PA) return FAULT_PNEUMATIC(c);
+      w->content_start_pa[c] = now; /* next window */
       w->closed_ticks[c] = PNEU_SETTLE_TICKS;
     }
   }

@@ -2,8 +2,10 @@
  * Pneumatic supervision in RUN: a chamber whose pressure falls fast while its exhaust valve has
  * been closed is losing air where it should not: a leak (the pressure drops between inflate
  * pulses) or a lost supply (an open inflate valve connects the chamber to an empty line).
- * Normal operation cannot do that: with the exhaust closed only the chamber's growth with
- * bending lowers its pressure, well under 30 kPa/s at the paper trajectory's rates.
+ * The drop is taken in the chamber's air, not its pressure: with the exhaust closed the
+ * chamber's growth with bending lowers its pressure too (a valve pulse can jerk a joint by
+ * several degrees in a few ticks), so the pressure is scaled by the volume model of the
+ * parameter file at the measured joint angle ([pneumatics] chamber_volume_*).
  */
 #ifndef EXO_PNEUMATIC_WATCH_H
 #define EXO_PNEUMATIC_WATCH_H
@@ -21,15 +23,16 @@ extern "C" {
 #define PNEU_DROP_LIMIT_PA 2000.0f /* per window: 100 kPa/s at 200 Hz */
 
 typedef struct {
-  float p_start_pa[3];     /* pressure at the start of the current window */
+  float content_start_pa[3]; /* the chamber's air at the start of the current window */
   uint8_t closed_ticks[3]; /* ticks in a row with the exhaust valve closed (wraps to SETTLE) */
 } pneumatic_watch_t;
 
 void pneumatic_watch_reset(pneumatic_watch_t *w);
-/* One tick: the chamber pressures just measured and the exhaust duties that were applied
- * during the tick that led to them. FAULT_PNEUMATIC(c) for the first failing chamber, else
- * FAULT_NONE. */
-uint8_t pneumatic_watch_step(pneumatic_watch_t *w, const float p_pa[3], const uint16_t exhaust_duty[3]);
+/* One tick: the chamber pressures and joint angles just measured and the exhaust duties that
+ * were applied during the tick that led to them. FAULT_PNEUMATIC(c) for the first failing
+ * chamber, else FAULT_NONE. */
+uint8_t pneumatic_watch_step(pneumatic_watch_t *w, const float p_pa[3], const float q[3],
+                             const uint16_t exhaust_duty[3]);
 
 #ifdef __cplusplus
 }
