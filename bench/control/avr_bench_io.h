@@ -8,6 +8,7 @@
 
 #include <avr/interrupt.h>
 #include <avr/io.h>
+#include <avr/sleep.h>
 #include <stdint.h>
 #include <stdio.h>
 
@@ -45,6 +46,16 @@ static uint32_t bench_io_start(void) {
   sei();
   const uint32_t t0 = cycles_now();
   return cycles_now() - t0;
+}
+
+/* "done", then the core asleep with interrupts off once the line is out: simavr ends the run. */
+static void bench_io_finish(void) {
+  printf("done\n");
+  while (!(UCSR0A & _BV(TXC0)) && !(UCSR0A & _BV(UDRE0))) {
+  }
+  cli();
+  sleep_enable();
+  sleep_cpu();
 }
 
 #endif /* EXO_AVR_BENCH_IO_H */

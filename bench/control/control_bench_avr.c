@@ -15,7 +15,6 @@
  */
 #include <avr/interrupt.h>
 #include <avr/io.h>
-#include <avr/sleep.h>
 #include <stdint.h>
 #include <math.h>
 #include <stdio.h>
@@ -79,11 +78,6 @@ int main(void) {
         printf("cyc %u %u %u %lu %u %ld\n", law, config, i, (unsigned long)cycles, out.flags, dev_mpa);
       }
     }
-  printf("done\n");
-  while (!(UCSR0A & _BV(TXC0)) && !(UCSR0A & _BV(UDRE0))) {
-  }
-  cli();
-  sleep_enable();
-  sleep_cpu();
+  bench_io_finish();
   return 0;
 }

@@ -6,7 +6,6 @@
  */
 #include <avr/interrupt.h>
 #include <avr/io.h>
-#include <avr/sleep.h>
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -161,11 +160,6 @@ int main(void) {
     TIME("ctl_integral_step", ctl_integral_step(&it, 655, a3, qn, qx, qa));
     sink = (float)qa[0];
   }
-  printf("done\n");
-  while (!(UCSR0A & _BV(TXC0)) && !(UCSR0A & _BV(UDRE0))) {
-  }
-  cli();
-  sleep_enable();
-  sleep_cpu();
+  bench_io_finish();
   return 0;
 }
