@@ -34,6 +34,20 @@ class Drivers : public BenchTest {
     }
     return st;
   }
+  // IMU 1 brought up and moving (the values the burst tests read back), its DLPF settled.
+  sensor_status_t bring_up_moving_imu1(mpu6050_t* dev) {
+    const sensor_status_t st = bring_up_imu(1, dev);
+    mpu6050_model_t& m = rig().imu[1];
+    m.accel_m_s2[0] = 3.0;
+    m.accel_m_s2[1] = -9.0;
+    m.accel_m_s2[2] = 1.5;
+    m.gyro_rad_s[0] = 0.5;
+    m.gyro_rad_s[1] = -1.0;
+    m.gyro_rad_s[2] = 2.0;
+    m.temp_c = 30.0;
+    wait_us(200000);  // the 44 Hz DLPF settles
+    return st;
+  }
   tca9548a_t mux;
 };
 
@@ -85,16 +99,7 @@ TEST_F(Drivers, Mpu6050ConfiguresTheModel) {
 
 TEST_F(Drivers, Mpu6050BurstScalesToSi) {
   mpu6050_t dev;
-  ASSERT_EQ(bring_up_imu(1, &dev), SENSOR_OK);
-  mpu6050_model_t& m = rig().imu[1];
-  m.accel_m_s2[0] = 3.0;
-  m.accel_m_s2[1] = -9.0;
-  m.accel_m_s2[2] = 1.5;
-  m.gyro_rad_s[0] = 0.5;
-  m.gyro_rad_s[1] = -1.0;
-  m.gyro_rad_s[2] = 2.0;
-  m.temp_c = 30.0;
-  wait_us(200000);  // the 44 Hz DLPF settles
+  ASSERT_EQ(bring_up_moving_imu1(&dev), SENSOR_OK);
   mpu6050_sample_t s;
   ASSERT_EQ(mpu6050_read(&dev, &s), SENSOR_OK);
   EXPECT_NEAR(s.accel_m_s2[0], 3.0, 0.002);
@@ -110,12 +115,7 @@ TEST_F(Drivers, Mpu6050BurstScalesToSi) {
 // z) and leave the fields the fusion does not use as they were.
 TEST_F(Drivers, Mpu6050QueuedBurstGivesThePlanarValues) {
   mpu6050_t dev;
-  ASSERT_EQ(bring_up_imu(1, &dev), SENSOR_OK);
-  mpu6050_model_t& m = rig().imu[1];
-  m.accel_m_s2[0] = 3.0;
-  m.accel_m_s2[1] = -9.0;
-  m.gyro_rad_s[2] = 2.0;
-  wait_us(200000);
+  ASSERT_EQ(bring_up_moving_imu1(&dev), SENSOR_OK);
   uint8_t raw[MPU6050_BURST_BYTES];
   hal_i2c_txn_t x;
   mpu6050_read_txn(&dev, true, raw, &x);
