@@ -14,9 +14,11 @@ AVR_FLASH_LIMIT := 65536
 AVR_CFLAGS      := -mmcu=$(AVR_MCU) -DF_CPU=16000000UL -Os -std=gnu11 -Wall -Wextra -Werror \
                    -mcall-prologues -ffunction-sections -fdata-sections -Ifirmware -I$(AVR_DIR)/gen
 AVR_LDFLAGS     := -mmcu=$(AVR_MCU) -Wl,--gc-sections -Wl,--relax
-AVR_SOURCES     := firmware/main.c $(sort $(wildcard firmware/core/*.c firmware/drivers/*.c \
-                   firmware/control/*.c firmware/link/*.c firmware/hal/avr/*.c))
-AVR_OBJECTS     := $(patsubst firmware/%.c,$(AVR_DIR)/obj/%.o,$(AVR_SOURCES))
+# the control kernels' assembly (hal/avr/ctl_*.S) replaces their portable C twin
+AVR_SOURCES     := firmware/main.c $(sort $(filter-out firmware/control/ctl_kernels.c, \
+                   $(wildcard firmware/core/*.c firmware/drivers/*.c firmware/control/*.c \
+                   firmware/link/*.c firmware/hal/avr/*.c firmware/hal/avr/ctl_*.S)))
+AVR_OBJECTS     := $(patsubst firmware/%.S,$(AVR_DIR)/obj/%.o,$(patsubst firmware/%.c,$(AVR_DIR)/obj/%.o,$(AVR_SOURCES)))
 AVR_PARAMS_H    := $(AVR_DIR)/gen/exo_params.h
 
 $(AVR_PARAMS_H): params/exo_digit.toml tools/gen_params.py

@@ -4,6 +4,7 @@
 #include <string.h>
 
 #include "control/ctl_rom.h"
+#include "control/ctl_tables.h"
 #include "core/float_bits.h"
 #include "exo_params.h"
 
@@ -12,7 +13,6 @@
  * Each sample with its step to the next in 1/256 of its unit (Q30 samples, Q22 steps). The
  * forward kinematics' tables hold L sin in units of 2^-32 m (steps 2^-24 m) for the three
  * link lengths L, so a position term costs no product. */
-#define CTL_TAB_N 256
 #define SIN_RAD(k) __builtin_sin((k) * (1.5707963267948966 / CTL_TAB_N))
 #define SCALED_AT(F, k, scale) {(int32_t)((scale) * F(k) + 0.5), \
                                 (int16_t)((scale) / 256.0 * (F((k) + 1) - F(k)) + 0.5)}
@@ -35,37 +35,34 @@ typedef struct {
   int32_t v; /* sample, in the table's unit */
   int16_t d; /* to the next sample, in 1/256 of that unit */
 } tab_row_t;
-typedef struct {
-  uint32_t v; /* sin, Q31 */
-  uint16_t d; /* to the next sample, Q23 */
-} sin_row_t;
 #define TAB4(F, k) F(k), F(k + 1), F(k + 2), F(k + 3)
 #define TAB16(F, k) TAB4(F, k), TAB4(F, k + 4), TAB4(F, k + 8), TAB4(F, k + 12)
 #define TAB64(F, k) TAB16(F, k), TAB16(F, k + 16), TAB16(F, k + 32), TAB16(F, k + 48)
 #define TAB257(F) TAB64(F, 0), TAB64(F, 64), TAB64(F, 128), TAB64(F, 192), F(256)
 
 #if CTL_TABLES_FOLDED
-static const CTL_ROM sin_row_t sin_tab[CTL_TAB_N + 1] = {TAB257(SIN_AT)};
+const CTL_ROM ctl_sin_row_t ctl_sin_tab[CTL_TAB_N + 1] = {TAB257(SIN_AT)};
 static const CTL_ROM tab_row_t atan_tab[CTL_TAB_N + 1] = {TAB257(ATAN_AT)};
-static const CTL_ROM int32_t link_tab[3][CTL_TAB_N + 1] = {{TAB257(LINK0_AT)}, {TAB257(LINK1_AT)},
-                                                             {TAB257(LINK2_AT)}};
+const CTL_ROM int32_t ctl_link_tab[3][CTL_TAB_N + 1] = {{TAB257(LINK0_AT)}, {TAB257(LINK1_AT)},
+                                                          {TAB257(LINK2_AT)}};
 #define ENSURE_TABLES() ((void)0)
 #else
-static sin_row_t sin_tab[CTL_TAB_N + 1];
+ctl_sin_row_t ctl_sin_tab[CTL_TAB_N + 1];
 static tab_row_t atan_tab[CTL_TAB_N + 1];
-static int32_t link_tab[3][CTL_TAB_N + 1];
+int32_t ctl_link_tab[3][CTL_TAB_N + 1];
 static uint8_t tables_ready;
 static void fill_tables(void) {
   for (int k = 0; k <= CTL_TAB_N; ++k) {
-    sin_tab[k] = (sin_row_t)SIN_AT(k);
+    ctl_sin_tab[k] = (ctl_sin_row_t)SIN_AT(k);
     atan_tab[k] = (tab_row_t)ATAN_AT(k);
-    link_tab[0][k] = LINK0_AT(k);
-    link_tab[1][k] = LINK1_AT(k);
-    link_tab[2][k] = LINK2_AT(k);
+    ctl_link_tab[0][k] = LINK0_AT(k);
+    ctl_link_tab[1][k] = LINK1_AT(k);
+    ctl_link_tab[2][k] = LINK2_AT(k);
   }
   tables_ready = 1;
 }
 #define ENSURE_TABLES() (tables_ready ? (void)0 : fill_tables())
+void ctl_tables_ensure(void) { ENSURE_TABLES(); }
 #endif
 
 #define PI_2_Q29 843314857L  /* pi/2 * 2^29 */
@@ -94,68 +91,13 @@ ctl_angle_t ctl_angle(float x) {
  * to remove, so the exponent field drops by 30 (v = 0 stays 0; |v| >= 1 cannot underflow). */
 float ctl_q30_to_float(int32_t v) { return ctl_float(v, 30); }
 
-/* The angle a as a table index: the quadrant, the sample within it and the fraction. */
-typedef struct {
-  uint8_t quadrant, k;
-  uint16_t frac;
-} tab_index_t;
-
-static tab_index_t tab_index(ctl_angle_t a) {
-  const int16_t n = (int16_t)(a >> 16); /* table steps, floor: arithmetic shift */
-  tab_index_t i = {(uint8_t)((uint8_t)(n >> 8) & 3), (uint8_t)n, (uint16_t)a};
-  return i;
-}
-
-/* sin and cos within the quadrant from table tab (the cosine is sin(pi/2 - angle), the same
- * interpolation read backwards) */
-static void link_quarter(const CTL_ROM int32_t *tab, tab_index_t i, int32_t *sb, int32_t *cb) {
-  /* steps below 2^15 of 1/256 units (L < 0.125 m, asserted): a byte shift of the difference */
-  const int32_t v = tab[i.k], up = tab[CTL_TAB_N - i.k], down = tab[CTL_TAB_N - 1 - i.k];
-  *sb = v + (ctl_mul_s16_u16((int16_t)((tab[i.k + 1] - v) >> 8), i.frac) >> 8);
-  *cb = up - (ctl_mul_s16_u16((int16_t)((up - down) >> 8), i.frac) >> 8);
-}
-
-static void sin_quarter(tab_index_t i, uint32_t *sb, uint32_t *cb) {
-  *sb = sin_tab[i.k].v + (ctl_mul_u16_u16(sin_tab[i.k].d, i.frac) >> 8);
-  *cb = sin_tab[CTL_TAB_N - i.k].v - (ctl_mul_u16_u16(sin_tab[CTL_TAB_N - 1 - i.k].d, i.frac) >> 8);
-}
-
-/* (s, c) of the quadrant q from the first quadrant's (sb, cb) */
-#define QUADRANT(q, sb, cb, s, c)          \
-  switch (q) {                             \
-    case 0: *s = sb; *c = cb; break;       \
-    case 1: *s = cb; *c = -(sb); break;    \
-    case 2: *s = -(sb); *c = -(cb); break; \
-    default: *s = -(cb); *c = sb; break;   \
-  }
-
 void ctl_sincos_angle(ctl_angle_t a, float *s, float *c) {
   ENSURE_TABLES();
-  const tab_index_t i = tab_index(a);
+  const ctl_tab_index_t i = ctl_tab_index(a);
   uint32_t b, p;
-  sin_quarter(i, &b, &p);
+  ctl_sin_quarter(i, &b, &p);
   const float sb = ctl_float((int32_t)(b >> 1), 30), cb = ctl_float((int32_t)(p >> 1), 30);
-  QUADRANT(i.quadrant, sb, cb, s, c);
-}
-
-/* the top half, rounded; 1 saturates at 32767 */
-static int16_t q31_to_q15(uint32_t v) { return v >= 0x7fff8000UL ? 32767 : (int16_t)((v + 0x8000u) >> 16); }
-
-void ctl_sincos_q15(ctl_angle_t a, int16_t *s, int16_t *c) {
-  ENSURE_TABLES();
-  const tab_index_t i = tab_index(a);
-  uint32_t b, p;
-  sin_quarter(i, &b, &p);
-  const int16_t sb = q31_to_q15(b), cb = q31_to_q15(p);
-  QUADRANT(i.quadrant, sb, cb, s, c);
-}
-
-void ctl_link_sincos(uint8_t link, ctl_angle_t a, int32_t *s, int32_t *c) {
-  ENSURE_TABLES();
-  const tab_index_t i = tab_index(a);
-  int32_t sb, cb;
-  link_quarter(link_tab[link], i, &sb, &cb);
-  QUADRANT(i.quadrant, sb, cb, s, c);
+  CTL_QUADRANT(i.quadrant, sb, cb, s, c);
 }
 
 void ctl_sincos(float x, float *s, float *c) { ctl_sincos_angle(ctl_angle(x), s, c); }
@@ -199,15 +141,6 @@ float ctl_clamp_unit(float x) {
   if (ctl_within_unit(x)) return x;
   if ((b & ABS_BITS) > INF_BITS) return 1.0f; /* NaN */
   return bits_float(float_bits(1.0f) | (b & ~ABS_BITS));
-}
-
-__attribute__((noinline)) int32_t ctl_mul_s16_u16(int16_t a, uint16_t b) { return (int32_t)a * (int32_t)b; }
-__attribute__((noinline)) uint32_t ctl_mul_u16_u16(uint16_t a, uint16_t b) { return (uint32_t)a * b; }
-__attribute__((noinline)) int32_t ctl_mul_s16_s16(int16_t a, int16_t b) { return (int32_t)a * b; }
-
-int32_t ctl_mul_s32_u16(int32_t a, uint16_t b) {
-  /* a = hi 2^16 + lo: (a b) / 2^16 = hi b + (lo b) / 2^16, floor (the low product is >= 0) */
-  return ctl_mul_s16_u16((int16_t)(a >> 16), b) + (int32_t)(ctl_mul_u16_u16((uint16_t)a, b) >> 16);
 }
 
 int32_t ctl_fixed(float x, uint8_t frac_bits) {

@@ -10,6 +10,8 @@
 #include <stdbool.h>
 #include <stdint.h>
 
+#include "control/ctl_kernels.h" /* the 16 x 16 and 32 x 16-bit products */
+
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -36,16 +38,6 @@ void ctl_sincos(float x, float *s, float *c);
 /* atan2(y, x) in (-pi, pi], |error| < 1.5e-6 rad; 0 for (0, 0) and NaN. */
 float ctl_atan2(float y, float x);
 
-/* 16 x 16 -> 32 bit products. Out of line on purpose: inlined, avr-gcc 5.4 widens the
- * operands and calls the 32 x 32 multiply (3x slower). */
-int32_t ctl_mul_s16_u16(int16_t a, uint16_t b);
-uint32_t ctl_mul_u16_u16(uint16_t a, uint16_t b);
-
-/* 16 x 16 -> 32 bit signed product, and the top 32 bits of a 32 x 16-bit product, i.e.
- * (a b) / 2^16 rounded down: two hardware-sized products (the 32 x 32 multiply costs 3x). */
-int32_t ctl_mul_s16_s16(int16_t a, int16_t b);
-int32_t ctl_mul_s32_u16(int32_t a, uint16_t b);
-
 /* x 2^frac_bits as an integer (toward zero), saturated to +-(2^31 - 1), 0 for NaN and
  * |x 2^frac_bits| < 1: the exponent field does the scaling, no float multiply. */
 int32_t ctl_fixed(float x, uint8_t frac_bits);
@@ -61,13 +53,7 @@ static inline float ctl_float(int32_t v, uint8_t frac_bits) {
   return u.f;
 }
 
-/* sin and cos of a table angle in Q15 (cos 0 = 32767), |error| < 2e-5. */
-void ctl_sincos_q15(ctl_angle_t a, int16_t *s, int16_t *c);
-/* The forward kinematics' terms: L sin a and L cos a for L = 2 l1 (link 0), 2 l2 (link 1),
- * l3 (link 2), in units of 2^-32 m, from tables scaled by L (no product at run time);
- * |error| < L 4.7e-6 + 2^-24 m (3.3e-7 m for 2 l1). */
-#define CTL_POS_SHIFT 32
-void ctl_link_sincos(uint8_t link, ctl_angle_t a, int32_t *s, int32_t *c);
+#define CTL_POS_SHIFT 32 /* ctl_link_sincos: positions in 2^-32 m */
 
 /* True when every one of n floats is finite (bit test: no libm, no FPU flags). */
 bool ctl_all_finite(const float *v, uint8_t n);

@@ -3,6 +3,7 @@
  * params/exo_digit.toml and nothing is copied by hand. */
 #include "control/model_tables.h"
 
+#include <stddef.h>
 #include <stdint.h>
 
 #include "exo_params.h"
@@ -138,45 +139,41 @@ static uint8_t table_row(ctl_angle_t a, uint16_t *frac) {
   return (uint8_t)(hi >> (CTL_TABLE_STEP_SHIFT - 16));
 }
 
-/* v + d frac / 2^16 with d in 1/256 of v's unit, rounded: the top byte of d frac + 2^23 */
-static int16_t lerp16(int16_t v, int16_t d, uint16_t frac) {
-  return (int16_t)(v + (int16_t)((ctl_mul_s16_u16(d, frac) + 0x800000L) >> 24));
-}
-/* tau: v0 + (v1 - v0) frac / 2^16, its step from the next row in 1/256 of a Q30 unit */
-static int32_t lerp_tau(int32_t v0, int32_t v1, uint16_t frac) {
-  return v0 + (ctl_mul_s16_u16((int16_t)((v1 - v0) >> 8), frac) >> 8);
-}
-
-/* one interpolated field of row r */
-#define LERP(name) (t->name = lerp16(r->name, r->d##name, f))
-#define LERP_TAU() (t->tau = lerp_tau(r[0].tau, r[1].tau, f))
+/* A row as ctl_lerp_row reads it: (value, step) pairs, then tau (its step from the next row). */
+#define ROW_PAIRS(T) ((sizeof(T) - sizeof(int32_t)) / (2 * sizeof(int16_t)))
+_Static_assert(offsetof(row1_t, tau) == 4 * ROW_PAIRS(row1_t) && offsetof(row2_t, tau) == 4 * ROW_PAIRS(row2_t) &&
+                   offsetof(row3_t, tau) == 4 * ROW_PAIRS(row3_t),
+               "a model-table row is not (value, step) pairs followed by tau");
 
 static void joint1(ctl_angle_t q, ctl_joint_fx_t *t) {
   uint16_t f;
   const CTL_ROM row1_t *r = &table1[table_row(q, &f)];
-  LERP(e);
-  LERP(alpha);
-  LERP(beta);
-  LERP_TAU();
+  int16_t v[ROW_PAIRS(row1_t)];
+  t->tau = ctl_lerp_row((const CTL_ROM int16_t *)r, f, v, ROW_PAIRS(row1_t));
+  t->e = v[0];
+  t->alpha = v[1];
+  t->beta = v[2];
 }
 
 static void joint2(ctl_angle_t q, ctl_joint_fx_t *t) {
   uint16_t f;
   const CTL_ROM row2_t *r = &table2[table_row(q, &f)];
-  LERP(e);
-  LERP(alpha);
-  LERP(beta);
-  LERP(gamma);
-  LERP(nu);
-  LERP_TAU();
+  int16_t v[ROW_PAIRS(row2_t)];
+  t->tau = ctl_lerp_row((const CTL_ROM int16_t *)r, f, v, ROW_PAIRS(row2_t));
+  t->e = v[0];
+  t->alpha = v[1];
+  t->beta = v[2];
+  t->gamma = v[3];
+  t->nu = v[4];
 }
 
 static void joint3(ctl_angle_t q, ctl_joint_fx_t *t) {
   uint16_t f;
   const CTL_ROM row3_t *r = &table3[table_row(q, &f)];
-  LERP(e);
-  LERP(gamma);
-  LERP_TAU();
+  int16_t v[ROW_PAIRS(row3_t)];
+  t->tau = ctl_lerp_row((const CTL_ROM int16_t *)r, f, v, ROW_PAIRS(row3_t));
+  t->e = v[0];
+  t->gamma = v[1];
 }
 
 void ctl_all_joint_terms_fx(const ctl_angle_t a[3], ctl_joint_fx_t t[3]) {

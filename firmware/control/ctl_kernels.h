@@ -1,0 +1,47 @@
+/*
+ * The arithmetic kernels of the fixed-point control step. Declarations only: the AVR build
+ * links the assembly of firmware/hal/avr/ctl_kernels.S, every other build the portable C
+ * twin of firmware/control/ctl_kernels.c (mk/avr.mk leaves the twin out of the image). The
+ * two give the same bits for every input (tests/control/kernels_avr.c runs both on simavr).
+ * avr-gcc 5.4 turns a 16 x 16-bit product in C into a call of libgcc's widening multiply and
+ * a 32 x 16 one into two of them (62 and 164 cycles); the hardware MULs take 2 cycles each.
+ */
+#ifndef EXO_CTL_KERNELS_H
+#define EXO_CTL_KERNELS_H
+
+#include <stdint.h>
+
+#include "control/ctl_rom.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* 16 x 16 -> 32 bit products. */
+int32_t ctl_mul_s16_u16(int16_t a, uint16_t b);
+uint32_t ctl_mul_u16_u16(uint16_t a, uint16_t b);
+int32_t ctl_mul_s16_s16(int16_t a, int16_t b);
+/* The top 32 bits of the 48-bit product a b, i.e. (a b) / 2^16 rounded down. */
+int32_t ctl_mul_s32_u16(int32_t a, uint16_t b);
+
+/* sin and cos of a table angle (ctl_angle_t, control/ctl_math.h) in Q15 (cos 0 = 32767),
+ * |error| < 2e-5: the quarter-wave sine table (control/ctl_tables.h) read forwards and
+ * backwards, interpolated in Q31. */
+void ctl_sincos_q15(int32_t a, int16_t *s, int16_t *c);
+/* The forward kinematics' terms: L sin a and L cos a for L = 2 l1 (link 0), 2 l2 (link 1),
+ * l3 (link 2), in units of 2^-32 m (CTL_POS_SHIFT), from tables scaled by L (no product at
+ * run time); |error| < L 4.7e-6 + 2^-24 m (3.3e-7 m for 2 l1). */
+void ctl_link_sincos(uint8_t link, int32_t a, int32_t *s, int32_t *c);
+
+/* One row of a model table (control/model_tables.c) interpolated at f / 2^16 of its step:
+ * `pairs` (value, step in 1/256 of the value's unit) int16 pairs, then an int32 value whose
+ * step is the same field of the next row (4 pairs + 4 bytes further on).
+ *   out[i] = v_i + (d_i f + 2^23) / 2^24, returns t + ((int16)((t_next - t) / 2^8) f) / 2^8
+ * (divisions rounding down). */
+int32_t ctl_lerp_row(const CTL_ROM int16_t *row, uint16_t f, int16_t *out, uint8_t pairs);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* EXO_CTL_KERNELS_H */

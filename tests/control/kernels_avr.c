@@ -1,0 +1,161 @@
+/*
+ * The control kernels' assembly (firmware/hal/avr/ctl_kernels.S) against their portable C
+ * twins (firmware/control/ctl_kernels.c), bit for bit, on the AVR itself (simavr): edge
+ * values (0, +-1, the int16 / int32 extremes, the tables' ends) and pseudo-random ones.
+ * Prints "kernels <name> <checked> <mismatches>" per kernel, the first mismatches, then
+ * "done"; make control-kernels-check fails on any mismatch or a missing line.
+ */
+#include <stdint.h>
+#include <stdio.h>
+
+#include "control/ctl_kernels.h"
+#include "control/ctl_tables.h"
+#include "avr_bench_io.h"
+
+/* the C twins under their own names, next to the assembly */
+#undef EXO_CTL_KERNELS_H
+#define ctl_mul_s16_u16 twin_mul_s16_u16
+#define ctl_mul_u16_u16 twin_mul_u16_u16
+#define ctl_mul_s16_s16 twin_mul_s16_s16
+#define ctl_mul_s32_u16 twin_mul_s32_u16
+#define ctl_sincos_q15 twin_sincos_q15
+#define ctl_link_sincos twin_link_sincos
+#define ctl_lerp_row twin_lerp_row
+#include "control/ctl_kernels.c"
+#undef ctl_mul_s16_u16
+#undef ctl_mul_u16_u16
+#undef ctl_mul_s16_s16
+#undef ctl_mul_s32_u16
+#undef ctl_sincos_q15
+#undef ctl_link_sincos
+#undef ctl_lerp_row
+
+static uint32_t rng = 0x12345678UL;
+static uint32_t next_random(void) { /* xorshift32 */
+  rng ^= rng << 13;
+  rng ^= rng >> 17;
+  rng ^= rng << 5;
+  return rng;
+}
+
+static const uint32_t edges[] = {0, 1, 2, 0x7f, 0x80, 0xff, 0x100, 0x7fff, 0x8000, 0x8001, 0xffff,
+                                 0x10000UL, 0x7fffffffUL, 0x80000000UL, 0x80000001UL, 0xffffffffUL,
+                                 0xfffffffeUL, 0xffff8000UL, 0x00ff00ffUL, 0xff00ff00UL};
+#define N_EDGES (sizeof edges / sizeof edges[0])
+#define N_RANDOM 3000
+
+/* operand i of a sweep: every edge pair first, then random values */
+static uint32_t operand(uint16_t i, uint8_t which) {
+  if (i < N_EDGES * N_EDGES) return edges[which ? i % N_EDGES : i / N_EDGES];
+  return next_random();
+}
+#define N_CASES (N_EDGES * N_EDGES + N_RANDOM)
+
+typedef struct {
+  const char *name;
+  uint16_t checked, bad;
+} tally_t;
+
+static void report(tally_t *t) { printf("kernels %s %u %u\n", t->name, t->checked, t->bad); }
+
+static void mismatch(tally_t *t, uint32_t a, uint32_t b, uint32_t got, uint32_t want) {
+  if (t->bad++ < 4)
+    printf("mismatch %s a=%08lx b=%08lx asm=%08lx c=%08lx\n", t->name, (unsigned long)a, (unsigned long)b,
+           (unsigned long)got, (unsigned long)want);
+}
+
+#define CHECK_PRODUCT(kernel, twin, ta, tb)                                   \
+  do {                                                                        \
+    tally_t t = {#kernel, 0, 0};                                              \
+    for (uint16_t i = 0; i < N_CASES; ++i) {                                  \
+      const uint32_t a = operand(i, 0), b = operand(i, 1);                    \
+      const uint32_t got = (uint32_t)kernel((ta)a, (tb)b);                    \
+      const uint32_t want = (uint32_t)twin((ta)a, (tb)b);                     \
+      ++t.checked;                                                            \
+      if (got != want) mismatch(&t, a, b, got, want);                         \
+    }                                                                         \
+    report(&t);                                                               \
+  } while (0)
+
+/* table angles: every sample edge of all four quadrants, then random ones (any int32: the
+ * quadrant is the top byte's low two bits) */
+static int32_t angle(uint16_t i) {
+  if (i < 4 * 257 * 3) {
+    const uint16_t k = i / 3;                      /* quadrant * 257 + sample */
+    static const uint16_t fr[3] = {0, 1, 0xffff};  /* fractions at the sample, just after, just before the next */
+    return (int32_t)(((uint32_t)(k / 257) << 24) + ((uint32_t)(k % 257) << 16) + fr[i % 3]);
+  }
+  return (int32_t)next_random();
+}
+#define N_ANGLES (4 * 257 * 3 + 2000)
+
+static void check_sincos_q15(void) {
+  tally_t t = {"ctl_sincos_q15", 0, 0};
+  for (uint16_t i = 0; i < N_ANGLES; ++i) {
+    const int32_t a = angle(i);
+    int16_t s1, c1, s2, c2;
+    ctl_sincos_q15(a, &s1, &c1);
+    twin_sincos_q15(a, &s2, &c2);
+    ++t.checked;
+    if (s1 != s2 || c1 != c2)
+      mismatch(&t, (uint32_t)a, 0, ((uint32_t)(uint16_t)s1 << 16) | (uint16_t)c1,
+               ((uint32_t)(uint16_t)s2 << 16) | (uint16_t)c2);
+  }
+  report(&t);
+}
+
+static void check_link_sincos(void) {
+  tally_t t = {"ctl_link_sincos", 0, 0};
+  for (uint8_t link = 0; link < 3; ++link)
+    for (uint16_t i = 0; i < N_ANGLES; i += link + 1) {
+      const int32_t a = angle(i);
+      int32_t s1, c1, s2, c2;
+      ctl_link_sincos(link, a, &s1, &c1);
+      twin_link_sincos(link, a, &s2, &c2);
+      ++t.checked;
+      if (s1 != s2) mismatch(&t, (uint32_t)a, link, (uint32_t)s1, (uint32_t)s2);
+      if (c1 != c2) mismatch(&t, (uint32_t)a, link | 0x80, (uint32_t)c1, (uint32_t)c2);
+    }
+  report(&t);
+}
+
+/* Rows for ctl_lerp_row: the int16 extremes and zero next to each other, then a scrambled
+ * pattern (any bits: values, steps and the int32 fields read across them) */
+#define SCRAMBLE(k) (int16_t)(uint16_t)(((uint32_t)(k) * 2654435761UL) >> 13)
+#define S4(k) SCRAMBLE(k), SCRAMBLE(k + 1), SCRAMBLE(k + 2), SCRAMBLE(k + 3)
+#define S16(k) S4(k), S4(k + 4), S4(k + 8), S4(k + 12)
+static const CTL_ROM int16_t rows[] = {32767, 32767, 32767, -32768, -32768, 32767, -32768, -32768, 0, 32767, 0, -32768,
+                                       -1, -1, 1, 1, 32767, 0, -32768, 0, 0, 0, 0, 0,
+                                       S16(0), S16(16), S16(32), S16(48), S16(64), S16(80)};
+#define N_ROW_WORDS ((int)(sizeof rows / sizeof rows[0]))
+
+static void check_lerp_row(void) {
+  tally_t t = {"ctl_lerp_row", 0, 0};
+  static const uint16_t fs[] = {0, 1, 0x7fff, 0x8000, 0xffff};
+  for (uint8_t pairs = 1; pairs <= 5; ++pairs)
+    for (uint8_t start = 0; start + 4 * pairs + 4 <= N_ROW_WORDS; ++start) /* the next row's t too */
+      for (uint8_t j = 0; j < 5 + 8; ++j) {
+        const uint16_t f = j < 5 ? fs[j] : (uint16_t)next_random();
+        int16_t o1[5], o2[5];
+        const int32_t t1 = ctl_lerp_row(&rows[start], f, o1, pairs);
+        const int32_t t2 = twin_lerp_row(&rows[start], f, o2, pairs);
+        ++t.checked;
+        if (t1 != t2) mismatch(&t, start, ((uint32_t)pairs << 16) | f, (uint32_t)t1, (uint32_t)t2);
+        for (uint8_t k = 0; k < pairs; ++k)
+          if (o1[k] != o2[k]) mismatch(&t, start, ((uint32_t)k << 24) | ((uint32_t)pairs << 16) | f, (uint16_t)o1[k], (uint16_t)o2[k]);
+      }
+  report(&t);
+}
+
+int main(void) {
+  bench_io_start();
+  CHECK_PRODUCT(ctl_mul_s16_s16, twin_mul_s16_s16, int16_t, int16_t);
+  CHECK_PRODUCT(ctl_mul_s16_u16, twin_mul_s16_u16, int16_t, uint16_t);
+  CHECK_PRODUCT(ctl_mul_u16_u16, twin_mul_u16_u16, uint16_t, uint16_t);
+  CHECK_PRODUCT(ctl_mul_s32_u16, twin_mul_s32_u16, int32_t, uint16_t);
+  check_sincos_q15();
+  check_link_sincos();
+  check_lerp_row();
+  bench_io_finish();
+  return 0;
+}
