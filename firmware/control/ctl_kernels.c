@@ -3,6 +3,7 @@
 #include "control/ctl_kernels.h"
 
 #include "control/ctl_tables.h"
+#include "core/float_bits.h"
 
 int32_t ctl_mul_s16_u16(int16_t a, uint16_t b) { return (int32_t)a * (int32_t)b; }
 uint32_t ctl_mul_u16_u16(uint16_t a, uint16_t b) { return (uint32_t)a * b; }
@@ -11,6 +12,35 @@ int32_t ctl_mul_s16_s16(int16_t a, int16_t b) { return (int32_t)a * b; }
 int32_t ctl_mul_s32_u16(int32_t a, uint16_t b) {
   /* a = hi 2^16 + lo: (a b) / 2^16 = hi b + (lo b) / 2^16, floor (the low product is >= 0) */
   return ctl_mul_s16_u16((int16_t)(a >> 16), b) + (int32_t)(ctl_mul_u16_u16((uint16_t)a, b) >> 16);
+}
+
+/* CTL_ANGLE_PER_RAD (2^25 / pi) as a float is this integer (24 bits, exponent 0) */
+#define ANGLE_K 10680707UL
+_Static_assert(CTL_ANGLE_PER_RAD == (float)ANGLE_K, "ctl_angle's constant is not CTL_ANGLE_PER_RAD");
+#define BITS_100 0x42c80000UL /* 100.0f */
+
+int32_t ctl_angle(float x) {
+  /* |x| < 100 rad keeps x in table units inside an int32; beyond (and NaN) the angle is 0:
+   * callers validate their inputs, this only keeps the trigonometry finite */
+  const uint32_t b = float_bits(x);
+  if ((b & FLOAT_ABS_BITS) >= BITS_100) return 0;
+  const uint8_t e = (uint8_t)(b >> 23); /* biased exponent */
+  if (e < 127 - 30) return 0;           /* |x| < 2^-30: |x K| < 0.01 */
+  /* the mantissas' product, in [2^46, 2^48): x K = p 2^(e - 150) */
+  const uint64_t p = (uint64_t)((b & 0x7fffffUL) | 0x800000UL) * ANGLE_K;
+  uint64_t m = p;
+  int8_t sh = (int8_t)(e - 126); /* x K = (m / 2^24) 2^sh */
+  if (!(p >> 47)) {
+    m = p << 1;
+    --sh;
+  }
+  /* to 24 bits, nearest even, as the float multiply rounds */
+  uint32_t r = (uint32_t)(m >> 24);
+  const uint32_t rest = (uint32_t)m & 0xffffffUL;
+  if (rest > 0x800000UL || (rest == 0x800000UL && (r & 1))) ++r;
+  /* then toward zero, as the conversion to int truncates (sh in [-30, 7]: |x K| < 2^31) */
+  const uint32_t mag = sh >= 0 ? r << sh : r >> -sh;
+  return (b >> 31) ? -(int32_t)mag : (int32_t)mag;
 }
 
 /* the top half, rounded; 1 saturates at 32767 */

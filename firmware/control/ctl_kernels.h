@@ -24,6 +24,12 @@ int32_t ctl_mul_s16_s16(int16_t a, int16_t b);
 /* The top 32 bits of the 48-bit product a b, i.e. (a b) / 2^16 rounded down. */
 int32_t ctl_mul_s32_u16(int32_t a, uint16_t b);
 
+/* x rad as a table angle (ctl_angle_t): (int32_t)(x * CTL_ANGLE_PER_RAD) exactly as IEEE-754
+ * single precision computes it (the product rounded to nearest even, then truncated toward
+ * zero), from the bits: a 24 x 24-bit integer product instead of the soft-float multiply and
+ * conversion. 0 for |x| >= 100 rad and NaN (sin 0, cos 1: finite). */
+int32_t ctl_angle(float x);
+
 /* sin and cos of a table angle (ctl_angle_t, control/ctl_math.h) in Q15 (cos 0 = 32767),
  * |error| < 2e-5: the quarter-wave sine table (control/ctl_tables.h) read forwards and
  * backwards, interpolated in Q31. */

@@ -79,14 +79,6 @@ static int32_t tab_between(const CTL_ROM tab_row_t *row, uint16_t frac) {
   return row->v + (ctl_mul_s16_u16(row->d, frac) >> 8);
 }
 
-ctl_angle_t ctl_angle(float x) {
-  /* |x| < 100 rad keeps x in table units inside an int32; beyond (and NaN) the angle is 0:
-   * callers validate their inputs, this only keeps the trigonometry finite. The range test
-   * is on the bits (|x| orders like its bit pattern): no soft-float compare. */
-  if ((float_bits(x) & ABS_BITS) >= BITS_100) return 0;
-  return (ctl_angle_t)(x * CTL_ANGLE_PER_RAD);
-}
-
 /* A Q30 integer as a float without a multiply: (float)v has an exact power-of-two scale
  * to remove, so the exponent field drops by 30 (v = 0 stays 0; |v| >= 1 cannot underflow). */
 float ctl_q30_to_float(int32_t v) { return ctl_float(v, 30); }

@@ -21,8 +21,7 @@ extern "C" {
  * ctl_angle_add). */
 typedef int32_t ctl_angle_t;
 #define CTL_ANGLE_PER_RAD ((float)(256.0 / 1.5707963267948966 * 65536.0))
-/* 0 for |x| >= 100 rad and NaN (sin 0, cos 1: finite). */
-ctl_angle_t ctl_angle(float x);
+/* ctl_angle(x), rad -> ctl_angle_t: a kernel (control/ctl_kernels.h). */
 static inline ctl_angle_t ctl_angle_add(ctl_angle_t a, ctl_angle_t b) {
   return (ctl_angle_t)((uint32_t)a + (uint32_t)b); /* wraps by whole turns */
 }

@@ -7,6 +7,7 @@
  */
 #include <stdint.h>
 #include <stdio.h>
+#include <string.h>
 
 #include "control/ctl_kernels.h"
 #include "control/ctl_tables.h"
@@ -21,6 +22,7 @@
 #define ctl_sincos_q15 twin_sincos_q15
 #define ctl_link_sincos twin_link_sincos
 #define ctl_lerp_row twin_lerp_row
+#define ctl_angle twin_angle
 #include "control/ctl_kernels.c"
 #undef ctl_mul_s16_u16
 #undef ctl_mul_u16_u16
@@ -29,6 +31,7 @@
 #undef ctl_sincos_q15
 #undef ctl_link_sincos
 #undef ctl_lerp_row
+#undef ctl_angle
 
 static uint32_t rng = 0x12345678UL;
 static uint32_t next_random(void) { /* xorshift32 */
@@ -147,6 +150,30 @@ static void check_lerp_row(void) {
   report(&t);
 }
 
+/* ctl_angle over float bit patterns: the range ends (2^-30, 100 rad), zero, denormals, NaN,
+ * Inf, products that round to even or cross a power of two, then random patterns (half of
+ * them below 100 rad) */
+static const uint32_t float_edges[] = {0x00000000UL, 0x80000000UL, 0x00000001UL, 0x007fffffUL, 0x30800000UL,
+                                       0x307fffffUL, 0x30800001UL, 0x3f800000UL, 0xbf800000UL, 0x3f000000UL,
+                                       0x3fc90fdbUL, 0xc0490fdbUL, 0x42c7ffffUL, 0xc2c7ffffUL, 0x42c80000UL,
+                                       0x7f800000UL, 0xff800000UL, 0x7fc00000UL, 0xffffffffUL, 0x3c000000UL,
+                                       0x3b800000UL, 0x34000000UL, 0x00800000UL, 0x42000000UL, 0x41000001UL};
+#define N_FLOAT_EDGES (sizeof float_edges / sizeof float_edges[0])
+
+static void check_angle(void) {
+  tally_t t = {"ctl_angle", 0, 0};
+  for (uint16_t i = 0; i < N_FLOAT_EDGES + 6000; ++i) {
+    uint32_t b = i < N_FLOAT_EDGES ? float_edges[i] : next_random();
+    if (i >= N_FLOAT_EDGES && (i & 1)) b = (b & 0x80000000UL) | (b % 0x42c80000UL); /* |x| < 100 */
+    float x;
+    memcpy(&x, &b, sizeof x);
+    const int32_t got = ctl_angle(x), want = twin_angle(x);
+    ++t.checked;
+    if (got != want) mismatch(&t, b, 0, (uint32_t)got, (uint32_t)want);
+  }
+  report(&t);
+}
+
 int main(void) {
   bench_io_start();
   CHECK_PRODUCT(ctl_mul_s16_s16, twin_mul_s16_s16, int16_t, int16_t);
@@ -156,6 +183,7 @@ int main(void) {
   check_sincos_q15();
   check_link_sincos();
   check_lerp_row();
+  check_angle();
   bench_io_finish();
   return 0;
 }

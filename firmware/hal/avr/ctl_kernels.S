@@ -506,3 +506,143 @@ store32_x:
         st      X, r19
         ret
         .size   ctl_link_sincos, .-ctl_link_sincos
+
+; int32_t ctl_angle(float x /* r25..r22 */): (int32_t)(x * 10680707.0f), the float product
+; rounded to nearest even as IEEE-754 rounds it, then truncated toward zero; 0 for |x| >= 100
+; and NaN (as in control/ctl_kernels.c). 10680707 = 0xa2f983 = 2^25 / pi per rad, as a float.
+; The 24 x 24-bit product P of the mantissas (in [2^46, 2^48)) in r26 r27 r30 r31 r16 r17;
+; its top 24 bits (after one left shift when bit 47 is clear) rounded on the 24 below, then
+; shifted by sh = exponent - 126 (- 127 after the shift); the sign in T.
+        .global ctl_angle
+        .type   ctl_angle, @function
+ctl_angle:
+        mov     r18, r25
+        andi    r18, 0x7f
+        cpi     r24, 0xc8       ; |x| >= 100 (0x42c80000), NaN, Inf: 0
+        ldi     r19, 0x42
+        cpc     r18, r19
+        brsh    ang_zero
+        bst     r25, 7          ; T = sign
+        lsl     r24             ; C = the exponent's low bit
+        rol     r25             ; r25 = biased exponent
+        cpi     r25, 127 - 30   ; |x| < 2^-30: |x K| < 0.01
+        brsh    ang_product
+ang_zero:
+        clr     r22
+        clr     r23
+        movw    r24, r22
+        ret
+ang_product:
+        sec
+        ror     r24             ; the mantissa's implicit one
+        push    r16
+        push    r17
+        clr     r21             ; zero
+        ldi     r18, 0x83       ; K
+        ldi     r19, 0xf9
+        ldi     r20, 0xa2
+        mul     r22, r18        ; m0 k0 at 0
+        movw    r26, r0
+        mul     r23, r19        ; m1 k1 at 2
+        movw    r30, r0
+        mul     r24, r20        ; m2 k2 at 4
+        movw    r16, r0
+        mul     r22, r19        ; m0 k1 at 1
+        add     r27, r0
+        adc     r30, r1
+        adc     r31, r21
+        adc     r16, r21
+        adc     r17, r21
+        mul     r23, r18        ; m1 k0 at 1
+        add     r27, r0
+        adc     r30, r1
+        adc     r31, r21
+        adc     r16, r21
+        adc     r17, r21
+        mul     r22, r20        ; m0 k2 at 2
+        add     r30, r0
+        adc     r31, r1
+        adc     r16, r21
+        adc     r17, r21
+        mul     r24, r18        ; m2 k0 at 2
+        add     r30, r0
+        adc     r31, r1
+        adc     r16, r21
+        adc     r17, r21
+        mul     r23, r20        ; m1 k2 at 3
+        add     r31, r0
+        adc     r16, r1
+        adc     r17, r21
+        mul     r24, r19        ; m2 k1 at 3
+        add     r31, r0
+        adc     r16, r1
+        adc     r17, r21
+        clr     r1
+        subi    r25, 126        ; sh
+        sbrc    r17, 7
+        rjmp    1f
+        lsl     r26             ; bit 47 clear: one more bit of the product
+        rol     r27
+        rol     r30
+        rol     r31
+        rol     r16
+        rol     r17
+        dec     r25
+1:      clr     r18             ; R = r31 r16 r17 r18
+        sbrs    r30, 7          ; round up: the bits below >= half, and > half or R odd
+        rjmp    2f
+        mov     r19, r30
+        andi    r19, 0x7f
+        or      r19, r27
+        or      r19, r26
+        sbrc    r31, 0
+        ori     r19, 1
+        tst     r19
+        breq    2f
+        subi    r31, 0xff       ; R + 1
+        sbci    r16, 0xff
+        sbci    r17, 0xff
+        sbci    r18, 0xff
+2:      tst     r25
+        brmi    4f
+        breq    6f
+3:      lsl     r31             ; sh > 0: left (at most 7)
+        rol     r16
+        rol     r17
+        rol     r18
+        dec     r25
+        brne    3b
+        rjmp    6f
+4:      neg     r25             ; sh < 0: right by -sh (at most 30), whole bytes first
+5:      cpi     r25, 8
+        brlo    7f
+        mov     r31, r16
+        mov     r16, r17
+        mov     r17, r18
+        clr     r18
+        subi    r25, 8
+        rjmp    5b
+7:      tst     r25
+        breq    6f
+8:      lsr     r18
+        ror     r17
+        ror     r16
+        ror     r31
+        dec     r25
+        brne    8b
+6:      mov     r22, r31
+        mov     r23, r16
+        mov     r24, r17
+        mov     r25, r18
+        pop     r17
+        pop     r16
+        brtc    9f
+        com     r25             ; negative x
+        com     r24
+        com     r23
+        neg     r22
+        sbci    r23, 0xff
+        sbci    r24, 0xff
+        sbci    r25, 0xff
+9:      ret
+        .size   ctl_angle, .-ctl_angle
