@@ -7,6 +7,7 @@
  */
 #include "control/controller.h"
 
+#include <stddef.h>
 #include <string.h>
 
 #include "control/ctl_math.h"
@@ -20,13 +21,29 @@ void controller_init(controller_t *c) {
   ctl_integral_reset(&c->integral);
 }
 
-static bool inputs_finite(const settings_t *s, const ctrl_measurement_t *m, const reference_knot_t *now,
-                          const reference_knot_t *next) {
+/* The per-tick inputs; the settings' floats are checked in update_gains, when they change. */
+static bool inputs_finite(const ctrl_measurement_t *m, const reference_knot_t *now, const reference_knot_t *next) {
   return ctl_all_finite(m->q, 3) && ctl_all_finite(m->p_pa, 3) && ctl_all_finite(now->q_d, 3) &&
-         ctl_all_finite(next->q_d, 3) && ctl_all_finite(next->tau_ff, 3) && ctl_all_finite(s->kv, 3) &&
-         ctl_all_finite(&s->integral_gain, 1) && ctl_all_finite(&s->pressure_gain_per_pa, 1) &&
-         ctl_all_finite(&s->p_max_pa, 1);
+         ctl_all_finite(next->q_d, 3) && ctl_all_finite(next->tau_ff, 3);
 }
+
+/* n bytes equal: memcmp without its call and early exits (one xor and or a byte) */
+static bool same_bytes(const void *a, const void *b, uint8_t n) {
+  const uint8_t *pa = a, *pb = b;
+  uint8_t diff = 0;
+  for (uint8_t i = 0; i < n; ++i) diff |= pa[i] ^ pb[i];
+  return diff == 0;
+}
+
+/* update_gains compares the settings it converts as two runs of floats, laid out alike in
+ * settings_t and controller_t */
+#define GAINS_RUN_BYTES (4 * sizeof(float)) /* kv[3], integral_gain */
+#define LOOP_RUN_BYTES (2 * sizeof(float))  /* p_max_pa, pressure_gain_per_pa */
+_Static_assert(offsetof(settings_t, integral_gain) == offsetof(settings_t, kv) + 3 * sizeof(float) &&
+                   offsetof(controller_t, integral_gain) == offsetof(controller_t, kv) + 3 * sizeof(float) &&
+                   offsetof(settings_t, pressure_gain_per_pa) == offsetof(settings_t, p_max_pa) + sizeof(float) &&
+                   offsetof(controller_t, pressure_gain_per_pa) == offsetof(controller_t, p_max_pa) + sizeof(float),
+               "the gains' settings are no longer two runs of floats");
 
 static void angles(const float q[3], ctl_angle_t a[3]) {
   for (uint8_t i = 0; i < 3; ++i) a[i] = ctl_angle(q[i]);
@@ -40,16 +57,18 @@ static int32_t torque_q30(float tau) {
 /* The knot of this tick: the previous tick's `next` when it is the same (the usual case: the
  * stream advances by one knot per tick), compared bitwise (finite, checked). */
 static uint8_t knot_is_prev(const controller_t *c, const float q_d[3]) {
-  return c->have_prev && memcmp(q_d, c->q_d_prev, sizeof c->q_d_prev) == 0;
+  return c->have_prev && same_bytes(q_d, c->q_d_prev, sizeof c->q_d_prev);
 }
 
-/* The gains in fixed point, converted again only when the settings changed (bitwise). */
-static void update_gains(controller_t *c, const settings_t *s) {
-  if (c->gains_valid && memcmp(c->kv, s->kv, sizeof c->kv) == 0 &&
-      memcmp(&c->integral_gain, &s->integral_gain, sizeof c->integral_gain) == 0 &&
-      memcmp(&c->p_max_pa, &s->p_max_pa, sizeof c->p_max_pa) == 0 &&
-      memcmp(&c->pressure_gain_per_pa, &s->pressure_gain_per_pa, sizeof c->pressure_gain_per_pa) == 0)
-    return;
+/* The gains in fixed point, converted again only when the settings changed (bitwise): the
+ * cached settings were finite, so equal ones are too. False (and the cache kept) for a
+ * non-finite setting. */
+static bool update_gains(controller_t *c, const settings_t *s) {
+  if (c->gains_valid && same_bytes(c->kv, s->kv, GAINS_RUN_BYTES) && same_bytes(&c->p_max_pa, &s->p_max_pa, LOOP_RUN_BYTES))
+    return true;
+  if (!ctl_all_finite(s->kv, 3) || !ctl_all_finite(&s->integral_gain, 1) ||
+      !ctl_all_finite(&s->pressure_gain_per_pa, 1) || !ctl_all_finite(&s->p_max_pa, 1))
+    return false;
   memcpy(c->kv, s->kv, sizeof c->kv);
   c->integral_gain = s->integral_gain;
   c->p_max_pa = s->p_max_pa;
@@ -62,12 +81,13 @@ static void update_gains(controller_t *c, const settings_t *s) {
   }
   c->gain_q16 = ctl_integral_gain_q16(s->integral_gain);
   c->gains_valid = 1;
+  return true;
 }
 
 void controller_step(controller_t *c, const settings_t *s, const ctrl_measurement_t *m,
                      const reference_knot_t *now, const reference_knot_t *next, ctrl_output_t *out) {
   out->flags = 0;
-  if (!inputs_finite(s, m, now, next)) {
+  if (!inputs_finite(m, now, next) || !update_gains(c, s)) {
     ctl_vent(out);
     out->flags = CTRL_FLAG_NONFINITE;
     c->have_prev = 0;
@@ -84,7 +104,6 @@ void controller_step(controller_t *c, const settings_t *s, const ctrl_measuremen
     memcpy(a_now, c->a_d_prev, sizeof a_now);
   else
     angles(now->q_d, a_now);
-  update_gains(c, s);
   ctl_integral_step(&c->integral, c->gain_q16, in.q, a_now, a_next, in.knot);
   in.dead_beat = c->dead_beat;
   for (uint8_t i = 0; i < 3; ++i) {
@@ -112,7 +131,7 @@ void controller_step(controller_t *c, const settings_t *s, const ctrl_measuremen
    * (no integral shift) */
   memcpy(c->q_d_prev, next->q_d, sizeof c->q_d_prev);
   memcpy(c->a_d_prev, a_next, sizeof a_next);
-  c->y_valid = law.y_next_valid && memcmp(in.knot, a_next, sizeof a_next) == 0;
+  c->y_valid = law.y_next_valid && same_bytes(in.knot, a_next, sizeof a_next);
   if (c->y_valid) c->y_d_prev = law.y_next;
   c->have_prev = 1;
 

@@ -1,6 +1,7 @@
 /* The portable C twins of the control kernels (ctl_kernels.h); the AVR image links
  * firmware/hal/avr/ctl_kernels.S instead. */
 #include "control/ctl_kernels.h"
+#include "control/ctl_model_kernels.h"
 
 #include "control/ctl_tables.h"
 #include "core/float_bits.h"
@@ -80,4 +81,55 @@ int32_t ctl_lerp_row(const CTL_ROM int16_t *row, uint16_t f, int16_t *out, uint8
     out[i] = (int16_t)(row[0] + (int16_t)((ctl_mul_s16_u16(row[1], f) + 0x800000L) >> 24));
   const CTL_ROM int32_t *t = (const CTL_ROM int32_t *)row;
   return lerp_s32(t[0], t[pairs + 1], f); /* the next row: pairs int32 words and t further on */
+}
+
+int32_t ctl_fixed(float x, uint8_t frac_bits) {
+  const uint32_t b = float_bits(x);
+  /* biased exponent from the top two bytes (a 32-bit shift by 23 is a 23-step loop on the AVR) */
+  const uint8_t e = (uint8_t)((uint8_t)(b >> 24) << 1) | (uint8_t)((uint8_t)(b >> 16) >> 7);
+  const int16_t up = (int16_t)e - 150 + frac_bits;      /* |x| 2^frac = m 2^up, m < 2^24 */
+  if ((b & FLOAT_ABS_BITS) > FLOAT_INF_BITS) return 0; /* NaN */
+  uint32_t m = (b & 0x7fffffUL) | 0x800000UL;
+  if (up >= 8) {
+    m = 0x7fffffffUL;                                   /* saturated (Inf too) */
+  } else if (up >= 0) {
+    m <<= up;
+  } else {
+    uint8_t down = (uint8_t)-up;
+    if (down >= 24) return 0;
+    if (down >= 16) { m >>= 16; down -= 16; }           /* whole bytes first: no long loops */
+    if (down >= 8) { m >>= 8; down -= 8; }
+    m >>= down;
+  }
+  return (b >> 31) ? -(int32_t)m : (int32_t)m;
+}
+
+bool ctl_all_finite(const float *v, uint8_t n) {
+  for (uint8_t i = 0; i < n; ++i)
+    if ((float_bits(v[i]) & FLOAT_INF_BITS) == FLOAT_INF_BITS) return false; /* exponent all ones: Inf/NaN */
+  return true;
+}
+
+/* the top half of a 32-bit value, rounded (modulo 2^32, as the assembly) */
+static int16_t top16(uint32_t v) { return (int16_t)((v + 0x8000u) >> 16); }
+/* (a b + c d) / 4, rounding down: Q15 x Q21 products (Q36) to Q34 */
+static uint32_t q36_pair_to_q34(int16_t a, int16_t b, int16_t c, int16_t d) {
+  return (uint32_t)((int32_t)((uint32_t)ctl_mul_s16_s16(a, b) + (uint32_t)ctl_mul_s16_s16(c, d)) >> 2);
+}
+/* a Q20 length in Q34 */
+static uint32_t q20_to_q34(int16_t v) { return (uint32_t)(int32_t)v << 14; }
+
+void ctl_jr_offdiag(const int16_t trig[6], const ctl_joint_fx_t j[3], int16_t jr[6]) {
+  const int16_t s2 = trig[0], c2 = trig[1], s3 = trig[2], c3 = trig[3], s23 = trig[4], c23 = trig[5];
+  const int16_t two_d1 = ctl_jr_const[0], two_d2 = ctl_jr_const[1];
+  const int16_t ga2d = (int16_t)((j[1].gamma >> 1) + ctl_jr_const[2]); /* gamma2 + d2, Q19 */
+  /* the off-diagonal entries (up to 0.11 m) summed in Q34 (modulo 2^32: the partial sums may
+   * pass 2^31, the entry does not) and rounded once to Q18 */
+  jr[1] = top16(q36_pair_to_q34(c2, j[0].alpha, s2, j[0].beta) + (uint32_t)ctl_mul_s16_s16(c2, two_d1) +
+                q20_to_q34(j[1].gamma));
+  jr[2] = top16(q36_pair_to_q34(c23, j[0].alpha, s23, j[0].beta) + (uint32_t)ctl_mul_s16_s16(c23, two_d1) +
+                (uint32_t)ctl_mul_s16_s16(c3, ga2d) + (uint32_t)(ctl_mul_s16_s16(s3, j[1].nu) >> 1) +
+                q20_to_q34(j[2].gamma));
+  jr[4] = top16(q36_pair_to_q34(c3, j[1].alpha, s3, j[1].beta) + (uint32_t)ctl_mul_s16_s16(c3, two_d2) +
+                q20_to_q34(j[2].gamma));
 }

@@ -9,6 +9,7 @@
 #ifndef EXO_CTL_KERNELS_H
 #define EXO_CTL_KERNELS_H
 
+#include <stdbool.h>
 #include <stdint.h>
 
 #include "control/ctl_rom.h"
@@ -29,6 +30,12 @@ int32_t ctl_mul_s32_u16(int32_t a, uint16_t b);
  * zero), from the bits: a 24 x 24-bit integer product instead of the soft-float multiply and
  * conversion. 0 for |x| >= 100 rad and NaN (sin 0, cos 1: finite). */
 int32_t ctl_angle(float x);
+
+/* x 2^frac_bits as an integer (toward zero), saturated to +-(2^31 - 1), 0 for NaN and
+ * |x 2^frac_bits| < 1: the exponent field does the scaling, no float multiply. */
+int32_t ctl_fixed(float x, uint8_t frac_bits);
+/* True when every one of n floats is finite (bit test: no libm, no FPU flags). */
+bool ctl_all_finite(const float *v, uint8_t n);
 
 /* sin and cos of a table angle (ctl_angle_t, control/ctl_math.h) in Q15 (cos 0 = 32767),
  * |error| < 2e-5: the quarter-wave sine table (control/ctl_tables.h) read forwards and

@@ -135,32 +135,5 @@ float ctl_clamp_unit(float x) {
   return bits_float(float_bits(1.0f) | (b & ~ABS_BITS));
 }
 
-int32_t ctl_fixed(float x, uint8_t frac_bits) {
-  const uint32_t b = float_bits(x);
-  /* biased exponent from the top two bytes (a 32-bit shift by 23 is a 23-step loop on the AVR) */
-  const uint8_t e = (uint8_t)((uint8_t)(b >> 24) << 1) | (uint8_t)((uint8_t)(b >> 16) >> 7);
-  const int16_t up = (int16_t)e - 150 + frac_bits;      /* |x| 2^frac = m 2^up, m < 2^24 */
-  if ((b & ABS_BITS) > INF_BITS) return 0;              /* NaN */
-  uint32_t m = (b & 0x7fffffUL) | 0x800000UL;
-  if (up >= 8) {
-    m = 0x7fffffffUL;                                   /* saturated (Inf too) */
-  } else if (up >= 0) {
-    m <<= up;
-  } else {
-    uint8_t down = (uint8_t)-up;
-    if (down >= 24) return 0;
-    if (down >= 16) { m >>= 16; down -= 16; }           /* whole bytes first: no long loops */
-    if (down >= 8) { m >>= 8; down -= 8; }
-    m >>= down;
-  }
-  return (b >> 31) ? -(int32_t)m : (int32_t)m;
-}
-
-
 bool ctl_within_unit(float x) { return (float_bits(x) & ABS_BITS) <= float_bits(1.0f); }
 
-bool ctl_all_finite(const float *v, uint8_t n) {
-  for (uint8_t i = 0; i < n; ++i)
-    if ((float_bits(v[i]) & INF_BITS) == INF_BITS) return false; /* exponent all ones: Inf/NaN */
-  return true;
-}

@@ -10,7 +10,6 @@
 #include <stdbool.h>
 #include <stdint.h>
 
-#include "control/ctl_kernels.h" /* the 16 x 16 and 32 x 16-bit products */
 
 #ifdef __cplusplus
 extern "C" {
@@ -37,9 +36,6 @@ void ctl_sincos(float x, float *s, float *c);
 /* atan2(y, x) in (-pi, pi], |error| < 1.5e-6 rad; 0 for (0, 0) and NaN. */
 float ctl_atan2(float y, float x);
 
-/* x 2^frac_bits as an integer (toward zero), saturated to +-(2^31 - 1), 0 for NaN and
- * |x 2^frac_bits| < 1: the exponent field does the scaling, no float multiply. */
-int32_t ctl_fixed(float x, uint8_t frac_bits);
 /* v / 2^frac_bits as a float (frac_bits <= 60; v = 0 gives 0): the power of two comes off the
  * exponent field (inline, so a constant frac_bits folds: one int -> float conversion). */
 static inline float ctl_float(int32_t v, uint8_t frac_bits) {
@@ -54,9 +50,6 @@ static inline float ctl_float(int32_t v, uint8_t frac_bits) {
 
 #define CTL_POS_SHIFT 32 /* ctl_link_sincos: positions in 2^-32 m */
 
-/* True when every one of n floats is finite (bit test: no libm, no FPU flags). */
-bool ctl_all_finite(const float *v, uint8_t n);
-
 /* Clamps by the bit patterns (a soft-float compare costs ~80 cycles, these a few): a
  * non-negative float orders like its bits, the sign is the top bit. NaN gives the upper
  * bound. */
@@ -67,5 +60,8 @@ bool ctl_within_unit(float x);             /* -1 <= x <= 1 (false for NaN) */
 #ifdef __cplusplus
 }
 #endif
+
+/* the kernels: products, ctl_angle, ctl_fixed, ctl_all_finite, table look-ups */
+#include "control/ctl_kernels.h"
 
 #endif /* EXO_CTL_MATH_H */

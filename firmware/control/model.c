@@ -1,7 +1,11 @@
 /* The float32 exo-digit model; see model.h. Constants fold at compile time from exo_params.h. */
 #include "control/model.h"
 
+#include <stddef.h>
+
 #include "control/ctl_math.h"
+#include "control/ctl_model_kernels.h"
+#include "control/ctl_rom.h"
 #include "control/model_tables.h"
 #include "exo_params.h"
 
@@ -142,27 +146,20 @@ void ctl_config_fx(const ctl_angle_t a[3], ctl_config_fx_t *k) {
 /* the top half of a 32-bit value, rounded: Q35 -> Q19, Q34 -> Q18 (a byte move) */
 static int16_t top16(int32_t v) { return (int16_t)((v + 0x8000) >> 16); }
 
-/* Q15 x Q21 products (Q36) and Q20 lengths in Q34 */
-static uint32_t q36_to_q34(int32_t v) { return (uint32_t)(v >> 2); }
-static uint32_t q20_to_q34(int16_t v) { return (uint32_t)(((int32_t)v * 65536) >> 2); }
+/* ctl_jr_offdiag's constants: 2 d1, 2 d2, d2 in Q19 (alpha = alpha' + 2 d: the table holds
+ * alpha', the constant part is one product) */
+const CTL_ROM int16_t ctl_jr_const[3] = {Q(2.0 * D1, 19), Q(2.0 * D2, 19), Q(D2, 19)};
+_Static_assert(offsetof(ctl_config_fx_t, c23) == offsetof(ctl_config_fx_t, s2) + 5 * sizeof(int16_t),
+               "ctl_jr_offdiag reads s2, c2, s3, c3, s23, c23 as one array");
 
 void ctl_model_fx(const ctl_config_fx_t *k, int16_t jr[6], int32_t tau[3]) {
   ctl_joint_fx_t j[3];
   ctl_all_joint_terms_fx(k->a, j);
-  /* alpha = alpha' + 2 d: the table holds alpha' (Q21), the constant part is one product */
-  const int16_t two_d1 = Q(2.0 * D1, 19), two_d2 = Q(2.0 * D2, 19);
-  const int16_t ga2d = (int16_t)((j[1].gamma >> 1) + Q(D2, 19)); /* gamma2 + d2, Q19 */
-  /* the diagonal in Q20; the off-diagonal entries (up to 0.11 m) summed in Q34 (modulo 2^32:
-   * the partial sums may pass 2^31, the entry does not) and rounded once to Q18 */
+  /* e12, e13, e23; the six trig fields as one array, from the struct's address (not the
+   * first field's: that would be a 2-byte object to the compiler) */
+  ctl_jr_offdiag((const int16_t *)(const void *)((const char *)k + offsetof(ctl_config_fx_t, s2)), j, jr);
   jr[0] = j[0].e;
-  jr[1] = top16((int32_t)(q36_to_q34(ctl_mul_s16_s16(k->c2, j[0].alpha) + ctl_mul_s16_s16(k->s2, j[0].beta)) +
-                          (uint32_t)ctl_mul_s16_s16(k->c2, two_d1) + q20_to_q34(j[1].gamma)));
-  jr[2] = top16((int32_t)(q36_to_q34(ctl_mul_s16_s16(k->c23, j[0].alpha) + ctl_mul_s16_s16(k->s23, j[0].beta)) +
-                          (uint32_t)ctl_mul_s16_s16(k->c23, two_d1) + (uint32_t)ctl_mul_s16_s16(k->c3, ga2d) +
-                          (uint32_t)(ctl_mul_s16_s16(k->s3, j[1].nu) >> 1) + q20_to_q34(j[2].gamma)));
   jr[3] = j[1].e;
-  jr[4] = top16((int32_t)(q36_to_q34(ctl_mul_s16_s16(k->c3, j[1].alpha) + ctl_mul_s16_s16(k->s3, j[1].beta)) +
-                          (uint32_t)ctl_mul_s16_s16(k->c3, two_d2) + q20_to_q34(j[2].gamma)));
   jr[5] = j[2].e;
   for (uint8_t i = 0; i < 3; ++i) tau[i] = j[i].tau;
 }

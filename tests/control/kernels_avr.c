@@ -10,11 +10,13 @@
 #include <string.h>
 
 #include "control/ctl_kernels.h"
+#include "control/ctl_model_kernels.h"
 #include "control/ctl_tables.h"
 #include "avr_bench_io.h"
 
 /* the C twins under their own names, next to the assembly */
 #undef EXO_CTL_KERNELS_H
+#undef EXO_CTL_MODEL_KERNELS_H
 #define ctl_mul_s16_u16 twin_mul_s16_u16
 #define ctl_mul_u16_u16 twin_mul_u16_u16
 #define ctl_mul_s16_s16 twin_mul_s16_s16
@@ -23,6 +25,9 @@
 #define ctl_link_sincos twin_link_sincos
 #define ctl_lerp_row twin_lerp_row
 #define ctl_angle twin_angle
+#define ctl_fixed twin_fixed
+#define ctl_all_finite twin_all_finite
+#define ctl_jr_offdiag twin_jr_offdiag
 #include "control/ctl_kernels.c"
 #undef ctl_mul_s16_u16
 #undef ctl_mul_u16_u16
@@ -32,6 +37,9 @@
 #undef ctl_link_sincos
 #undef ctl_lerp_row
 #undef ctl_angle
+#undef ctl_fixed
+#undef ctl_all_finite
+#undef ctl_jr_offdiag
 
 static uint32_t rng = 0x12345678UL;
 static uint32_t next_random(void) { /* xorshift32 */
@@ -174,6 +182,73 @@ static void check_angle(void) {
   report(&t);
 }
 
+/* ctl_fixed over the same float patterns and every frac_bits a caller could pass (0..63) */
+static void check_fixed(void) {
+  tally_t t = {"ctl_fixed", 0, 0};
+  for (uint16_t i = 0; i < N_FLOAT_EDGES + 4000; ++i) {
+    uint32_t b = i < N_FLOAT_EDGES ? float_edges[i] : next_random();
+    if (i >= N_FLOAT_EDGES && (i & 1)) /* exponents 2^-27 .. 2^36: every shift, both ways */
+      b = (b & 0x807fffffUL) | ((uint32_t)(100 + ((b >> 23) & 63)) << 23);
+    float x;
+    memcpy(&x, &b, sizeof x);
+    for (uint8_t frac = 0; frac < 64; frac += (i < N_FLOAT_EDGES ? 1 : 7)) {
+      const int32_t got = ctl_fixed(x, frac), want = twin_fixed(x, frac);
+      ++t.checked;
+      if (got != want) mismatch(&t, b, frac, (uint32_t)got, (uint32_t)want);
+    }
+  }
+  report(&t);
+}
+
+/* ctl_all_finite on runs of 0..4 floats drawn from the edge patterns (finite, Inf, NaN) */
+static void check_all_finite(void) {
+  tally_t t = {"ctl_all_finite", 0, 0};
+  for (uint16_t i = 0; i < 3000; ++i) {
+    float v[4];
+    uint32_t picks = next_random();
+    for (uint8_t k = 0; k < 4; ++k, picks >>= 8) {
+      const uint32_t b = float_edges[(picks & 0xff) % N_FLOAT_EDGES];
+      memcpy(&v[k], &b, sizeof b);
+    }
+    const uint8_t n = (uint8_t)(i % 5);
+    const bool got = ctl_all_finite(v, n), want = twin_all_finite(v, n);
+    ++t.checked;
+    if (got != want) mismatch(&t, i, n, got, want);
+  }
+  report(&t);
+}
+
+const CTL_ROM int16_t ctl_jr_const[3] = {9437, -20000, 32767}; /* any constants (model.c has the real ones) */
+
+static int16_t random_s16(uint16_t i) { /* the extremes now and then */
+  const uint32_t r = next_random();
+  return (i & 7) == 0 ? (int16_t)((r & 1) ? 32767 : -32768) : (int16_t)r;
+}
+
+static void check_jr_offdiag(void) {
+  tally_t t = {"ctl_jr_offdiag", 0, 0};
+  for (uint16_t i = 0; i < 3000; ++i) {
+    int16_t trig[6];
+    ctl_joint_fx_t j[3];
+    for (uint8_t k = 0; k < 6; ++k) trig[k] = i < 8 ? (int16_t)((i & 1) ? 32767 : -32768) : random_s16(i + k);
+    for (uint8_t k = 0; k < 3; ++k) {
+      j[k].e = random_s16(i);
+      j[k].alpha = i < 8 ? (int16_t)((i & 2) ? 32767 : -32768) : random_s16(i + 1);
+      j[k].beta = i < 8 ? (int16_t)((i & 4) ? 32767 : -32768) : random_s16(i + 2);
+      j[k].gamma = random_s16(i + 3);
+      j[k].nu = random_s16(i + 4);
+      j[k].tau = (int32_t)next_random();
+    }
+    int16_t got[6] = {0, 0, 0, 0, 0, 0}, want[6] = {0, 0, 0, 0, 0, 0};
+    ctl_jr_offdiag(trig, j, got);
+    twin_jr_offdiag(trig, j, want);
+    ++t.checked;
+    for (uint8_t k = 0; k < 6; ++k)
+      if (got[k] != want[k]) mismatch(&t, i, k, (uint16_t)got[k], (uint16_t)want[k]);
+  }
+  report(&t);
+}
+
 int main(void) {
   bench_io_start();
   CHECK_PRODUCT(ctl_mul_s16_s16, twin_mul_s16_s16, int16_t, int16_t);
@@ -184,6 +259,9 @@ int main(void) {
   check_link_sincos();
   check_lerp_row();
   check_angle();
+  check_fixed();
+  check_all_finite();
+  check_jr_offdiag();
   bench_io_finish();
   return 0;
 }

@@ -646,3 +646,298 @@ ang_product:
         sbci    r25, 0xff
 9:      ret
         .size   ctl_angle, .-ctl_angle
+
+; int32_t ctl_fixed(float x /* r25..r22 */, uint8_t frac_bits /* r20 */): x 2^frac_bits
+; toward zero from the bits (as control/ctl_kernels.c): up = exponent - 150 + frac_bits,
+; the 24-bit mantissa (implicit one set) shifted by up; up >= 8 (Inf too) saturates to
+; +-(2^31 - 1), a shift of 24 or more down gives 0, NaN gives 0.
+        .global ctl_fixed
+        .type   ctl_fixed, @function
+ctl_fixed:
+        mov     r18, r25
+        andi    r18, 0x7f
+        cpi     r18, 0x7f       ; NaN: |bits| > 0x7f800000
+        brne    1f
+        cpi     r24, 0x80
+        brlo    1f
+        brne    fx_zero
+        mov     r19, r23
+        or      r19, r22
+        brne    fx_zero
+1:      bst     r25, 7          ; T = sign
+        mov     r19, r24
+        lsl     r19             ; C = the exponent's low bit
+        mov     r19, r25
+        rol     r19             ; biased exponent
+        ori     r24, 0x80       ; m = r25:r24:r23:r22, the implicit one
+        clr     r25
+        clr     r21
+        add     r19, r20        ; up = exponent + frac_bits - 150, 16 bits in r21:r19
+        adc     r21, r21
+        subi    r19, 150
+        sbci    r21, 0
+        tst     r21
+        brmi    fx_down
+        brne    fx_saturate     ; up >= 256
+        cpi     r19, 8
+        brsh    fx_saturate
+        tst     r19
+        breq    fx_sign
+2:      lsl     r22             ; up in 1..7: left
+        rol     r23
+        rol     r24
+        rol     r25
+        dec     r19
+        brne    2b
+        rjmp    fx_sign
+fx_saturate:
+        ldi     r22, 0xff
+        ldi     r23, 0xff
+        ldi     r24, 0xff
+        ldi     r25, 0x7f
+        rjmp    fx_sign
+fx_down:
+        neg     r19             ; down = -up in 1..150 (r21 is 0xff)
+        cpi     r19, 24
+        brsh    fx_zero
+3:      cpi     r19, 8          ; whole bytes first
+        brlo    4f
+        mov     r22, r23
+        mov     r23, r24
+        clr     r24
+        subi    r19, 8
+        rjmp    3b
+4:      tst     r19
+        breq    fx_sign
+5:      lsr     r24
+        ror     r23
+        ror     r22
+        dec     r19
+        brne    5b
+fx_sign:
+        brtc    6f
+        com     r25
+        com     r24
+        com     r23
+        neg     r22
+        sbci    r23, 0xff
+        sbci    r24, 0xff
+        sbci    r25, 0xff
+6:      ret
+fx_zero:
+        clr     r22
+        clr     r23
+        movw    r24, r22
+        ret
+        .size   ctl_fixed, .-ctl_fixed
+
+; bool ctl_all_finite(const float *v /* r25:r24 */, uint8_t n /* r22 */): false as soon as
+; one float has an exponent of all ones (Inf, NaN): bit 7 of byte 2 and bits 0-6 of byte 3.
+        .global ctl_all_finite
+        .type   ctl_all_finite, @function
+ctl_all_finite:
+        movw    r30, r24
+        ldi     r24, 1
+        tst     r22
+        breq    2f
+1:      ldd     r18, Z+2
+        ldd     r19, Z+3
+        adiw    r30, 4
+        sbrs    r18, 7
+        rjmp    3f
+        ori     r19, 0x80
+        cpi     r19, 0xff
+        breq    4f
+3:      dec     r22
+        brne    1b
+2:      ret
+4:      clr     r24
+        ret
+        .size   ctl_all_finite, .-ctl_all_finite
+
+; void ctl_jr_offdiag(const int16_t trig[6] /* r25:r24: s2 c2 s3 c3 s23 c23 */,
+;                     const ctl_joint_fx_t j[3] /* r23:r22, 14 bytes each */,
+;                     int16_t jr[6] /* r21:r20: writes e12, e13, e23 */)
+; The off-diagonal entries of (J_R*)^T (control/model.c), sums modulo 2^32 rounded to Q18:
+;   e12 = top16((c2 al1 + s2 be1) / 4 + c2 2d1 + ga2 2^14)
+;   e13 = top16((c23 al1 + s23 be1) / 4 + c23 2d1 + c3 (ga2 / 2 + d2) + s3 nu2 / 2 + ga3 2^14)
+;   e23 = top16((c3 al2 + s3 be2) / 4 + c3 2d2 + ga3 2^14)
+; (divisions rounding down; the constants 2d1, 2d2, d2 from ctl_jr_const in flash).
+; Accumulator r25..r22, product operands A = r21:r20 and B = r19:r18, r11 zero.
+        .global ctl_jr_offdiag
+        .type   ctl_jr_offdiag, @function
+ctl_jr_offdiag:
+        push    r11
+        push    r12
+        push    r13
+        push    r14
+        push    r15
+        push    r16
+        push    r17
+        push    r28
+        push    r29
+        clr     r11
+        movw    r28, r24        ; Y = trig
+        movw    r26, r20        ; X = jr[1]
+        adiw    r26, 2
+        ldi     r30, lo8(ctl_jr_const)
+        ldi     r31, hi8(ctl_jr_const)
+        lpm     r12, Z+         ; 2 d1
+        lpm     r13, Z+
+        lpm     r14, Z+         ; 2 d2
+        lpm     r15, Z+
+        lpm     r16, Z+         ; d2
+        lpm     r17, Z
+        movw    r30, r22        ; Z = j
+        ldd     r18, Z+20       ; ga2d = ga2 / 2 + d2 (16 bits)
+        ldd     r19, Z+21
+        asr     r19
+        ror     r18
+        add     r16, r18
+        adc     r17, r19
+        ; e12
+        ldd     r20, Y+2        ; c2 al1
+        ldd     r21, Y+3
+        ldd     r18, Z+2
+        ldd     r19, Z+3
+        rcall   jr_first
+        ldd     r20, Y+0        ; s2 be1
+        ldd     r21, Y+1
+        ldd     r18, Z+4
+        ldd     r19, Z+5
+        rcall   jr_smac
+        rcall   jr_asr2
+        ldd     r20, Y+2        ; c2 2d1
+        ldd     r21, Y+3
+        movw    r18, r12
+        rcall   jr_smac
+        ldd     r20, Z+20       ; ga2 2^14
+        ldd     r21, Z+21
+        rcall   jr_q14_round_store  ; jr[1]
+        ; e13: the s3 nu2 / 2 part first, on the stack
+        ldd     r20, Y+4        ; s3 nu2
+        ldd     r21, Y+5
+        ldd     r18, Z+22
+        ldd     r19, Z+23
+        rcall   jr_first
+        asr     r25
+        ror     r24
+        ror     r23
+        ror     r22
+        push    r22
+        push    r23
+        push    r24
+        push    r25
+        ldd     r20, Y+10       ; c23 al1
+        ldd     r21, Y+11
+        ldd     r18, Z+2
+        ldd     r19, Z+3
+        rcall   jr_first
+        ldd     r20, Y+8        ; s23 be1
+        ldd     r21, Y+9
+        ldd     r18, Z+4
+        ldd     r19, Z+5
+        rcall   jr_smac
+        rcall   jr_asr2
+        pop     r21             ; + s3 nu2 / 2
+        pop     r20
+        pop     r19
+        pop     r18
+        add     r22, r18
+        adc     r23, r19
+        adc     r24, r20
+        adc     r25, r21
+        ldd     r20, Y+10       ; c23 2d1
+        ldd     r21, Y+11
+        movw    r18, r12
+        rcall   jr_smac
+        ldd     r20, Y+6        ; c3 ga2d
+        ldd     r21, Y+7
+        movw    r18, r16
+        rcall   jr_smac
+        ldd     r20, Z+34       ; ga3 2^14
+        ldd     r21, Z+35
+        rcall   jr_q14_round_store  ; jr[2]
+        ; e23
+        adiw    r26, 2          ; jr[4]
+        ldd     r20, Y+6        ; c3 al2
+        ldd     r21, Y+7
+        ldd     r18, Z+16
+        ldd     r19, Z+17
+        rcall   jr_first
+        ldd     r20, Y+4        ; s3 be2
+        ldd     r21, Y+5
+        ldd     r18, Z+18
+        ldd     r19, Z+19
+        rcall   jr_smac
+        rcall   jr_asr2
+        ldd     r20, Y+6        ; c3 2d2
+        ldd     r21, Y+7
+        movw    r18, r14
+        rcall   jr_smac
+        ldd     r20, Z+34       ; ga3 2^14
+        ldd     r21, Z+35
+        rcall   jr_q14_round_store
+        clr     r1
+        pop     r29
+        pop     r28
+        pop     r17
+        pop     r16
+        pop     r15
+        pop     r14
+        pop     r13
+        pop     r12
+        pop     r11
+        ret
+
+; acc = A B
+jr_first:
+        clr     r22
+        clr     r23
+        movw    r24, r22
+; acc += A B, signed: the cross terms' sign extension by SBC after MULSU
+jr_smac:
+        muls    r21, r19        ; AH BH at 2
+        add     r24, r0
+        adc     r25, r1
+        mul     r20, r18        ; AL BL at 0
+        add     r22, r0
+        adc     r23, r1
+        adc     r24, r11
+        adc     r25, r11
+        mulsu   r21, r18        ; AH BL at 1
+        sbc     r25, r11
+        add     r23, r0
+        adc     r24, r1
+        adc     r25, r11
+        mulsu   r19, r20        ; BH AL at 1
+        sbc     r25, r11
+        add     r23, r0
+        adc     r24, r1
+        adc     r25, r11
+        ret
+
+; acc /= 4, rounding down
+jr_asr2:
+        asr     r25
+        ror     r24
+        ror     r23
+        ror     r22
+        asr     r25
+        ror     r24
+        ror     r23
+        ror     r22
+        ret
+
+; acc += A 2^14, then *X++ = (acc + 2^15) / 2^16 (the top half, rounded)
+jr_q14_round_store:
+        ldi     r18, 0
+        ldi     r19, 0x40
+        rcall   jr_smac
+        subi    r23, 0x80
+        sbci    r24, 0xff
+        sbci    r25, 0xff
+        st      X+, r24
+        st      X+, r25
+        ret
+        .size   ctl_jr_offdiag, .-ctl_jr_offdiag
