@@ -12,6 +12,7 @@
 
 #include "control/controller.h"
 #include "control/ctl_math.h"
+#include "control/ctl_model_kernels.h"
 #include "control/kinematics.h"
 #include "control/law.h"
 #include "control/model.h"
@@ -75,6 +76,8 @@ int main(void) {
   sink = (float)j[1].tau;
   int16_t jr[6];
   int32_t tau[3];
+  TIME("ctl_jr_offdiag (kernel: e12, e13, e23)", ctl_jr_offdiag(&k.s2, j, jr));
+  sink = (float)jr[2];
   TIME("ctl_model_fx (tables + (J_R*)^T)", ctl_model_fx(&k, jr, tau));
   int32_t pq[3];
   TIME("ctl_pressures_fx (model + M x + B_R^-1)", ctl_pressures_fx(&k, qa, 0, pq));

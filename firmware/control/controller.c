@@ -94,16 +94,18 @@ void controller_step(controller_t *c, const settings_t *s, const ctrl_measuremen
     return;
   }
   ctl_law_in_t in;
-  ctl_angle_t a_now[3], a_next[3];
-  ctl_pose_fx_t y_now;
+  ctl_angle_t a_next[3];
   int32_t tau_ff[3];
   angles(m->q, in.q);
   angles(next->q_d, a_next);
-  const uint8_t same = knot_is_prev(c, now->q_d);
-  if (same)
-    memcpy(a_now, c->a_d_prev, sizeof a_now);
-  else
+  /* this tick's knot is usually the last tick's `next`: its angles (and its pose, once
+   * computed) are kept in c, and filled there in place when it is not */
+  ctl_angle_t *a_now = c->a_d_prev;
+  ctl_pose_fx_t *y_now = &c->y_d_prev;
+  if (!knot_is_prev(c, now->q_d)) {
     angles(now->q_d, a_now);
+    c->y_valid = 0;
+  }
   ctl_integral_step(&c->integral, c->gain_q16, in.q, a_now, a_next, in.knot);
   in.dead_beat = c->dead_beat;
   for (uint8_t i = 0; i < 3; ++i) {
@@ -113,12 +115,10 @@ void controller_step(controller_t *c, const settings_t *s, const ctrl_measuremen
   in.tau_ff = s->feedforward ? tau_ff : 0;
   /* y_d_k = h(q_d at k): only the paper law and kv < 1 read it */
   in.knot_now = a_now;
-  in.y_now = &y_now;
-  if (s->law == LAW_PAPER || !in.dead_beat) {
-    if (same && c->y_valid)
-      y_now = c->y_d_prev;
-    else
-      ctl_fk_fx(a_now, &y_now);
+  in.y_now = y_now;
+  if ((s->law == LAW_PAPER || !in.dead_beat) && !c->y_valid) {
+    ctl_fk_fx(a_now, y_now);
+    c->y_valid = 1;
   }
 
   ctl_law_out_t law;
@@ -127,8 +127,8 @@ void controller_step(controller_t *c, const settings_t *s, const ctrl_measuremen
   else
     ctl_law_exact(&in, &law);
 
-  /* next tick's `now`: its angles, and its pose when the law computed it for the same knot
-   * (no integral shift) */
+  /* next tick's `now` (the law has read this tick's from c): its angles, and its pose when
+   * the law computed it for the same knot (no integral shift) */
   memcpy(c->q_d_prev, next->q_d, sizeof c->q_d_prev);
   memcpy(c->a_d_prev, a_next, sizeof a_next);
   c->y_valid = law.y_next_valid && same_bytes(in.knot, a_next, sizeof a_next);

@@ -126,6 +126,17 @@ ctl_mul_s32_u16:
         ret
         .size   ctl_mul_s32_u16, .-ctl_mul_s32_u16
 
+; Q31 v (r21..r18) to Q15 in r21:r20: (v + 2^15) / 2^16, 32767 when v >= 0x7fff8000
+        .macro  SIN_TO_Q15
+        subi    r19, 0x80       ; + 0x8000
+        sbci    r20, 0xff
+        sbci    r21, 0xff
+        sbrs    r21, 7
+        rjmp    .+4
+        ldi     r20, 0xff
+        ldi     r21, 0x7f
+        .endm
+
 ; void ctl_sincos_q15(ctl_angle_t a /* r25..r22 */, int16_t *s /* r21:r20 */, int16_t *c /* r19:r18 */)
 ; The table angle's top byte holds the quadrant (bits 0, 1), the next the sample k, the low
 ; 16 bits the fraction. First quadrant: sb = v[k] + d[k] f / 2^8, cb = v[256 - k] -
@@ -156,43 +167,7 @@ ctl_sincos_q15:
         lpm     r21, Z+
         lpm     r16, Z+         ; d
         lpm     r17, Z
-        rcall   sin_add_step
-        rcall   sin_to_q15
-        mov     r16, r25        ; negate in quadrants 1, 2: bit 0 xor bit 1
-        lsr     r16
-        eor     r16, r25
-        sbrc    r16, 0
-        rcall   neg_store_x
-        sbrs    r16, 0
-        rcall   store_x
-        com     r24             ; 255 - k: its d, then the v of row 256 - k
-        ldi     r16, 6
-        mul     r24, r16
-        movw    r30, r0
-        subi    r30, lo8(-(ctl_sin_tab + 4))
-        sbci    r31, hi8(-(ctl_sin_tab + 4))
-        lpm     r16, Z+         ; d[255 - k]
-        lpm     r17, Z+
-        lpm     r18, Z+         ; v[256 - k]
-        lpm     r19, Z+
-        lpm     r20, Z+
-        lpm     r21, Z
-        rcall   sin_sub_step
-        rcall   sin_to_q15
-        movw    r26, r28
-        sbrc    r25, 1          ; negate in quadrants 2, 3
-        rcall   neg_store_x
-        sbrs    r25, 1
-        rcall   store_x
-        clr     r1
-        pop     r29
-        pop     r28
-        pop     r17
-        pop     r16
-        ret
-
-; v (r21..r18) += d (r17:r16) f (r23:r22) / 2^8, floor (clr keeps the carry)
-sin_add_step:
+        ; v += d f / 2^8, floor (clr keeps the carry)
         mul     r16, r22
         add     r18, r1
         clr     r1
@@ -216,10 +191,27 @@ sin_add_step:
         adc     r20, r1
         clr     r1
         adc     r21, r1
-        ret
-
-; v -= d f / 2^8
-sin_sub_step:
+        SIN_TO_Q15
+        mov     r16, r25        ; negate in quadrants 1, 2: bit 0 xor bit 1
+        lsr     r16
+        eor     r16, r25
+        sbrc    r16, 0
+        rcall   neg_store_x
+        sbrs    r16, 0
+        rcall   store_x
+        com     r24             ; 255 - k: its d, then the v of row 256 - k
+        ldi     r16, 6
+        mul     r24, r16
+        movw    r30, r0
+        subi    r30, lo8(-(ctl_sin_tab + 4))
+        sbci    r31, hi8(-(ctl_sin_tab + 4))
+        lpm     r16, Z+         ; d[255 - k]
+        lpm     r17, Z+
+        lpm     r18, Z+         ; v[256 - k]
+        lpm     r19, Z+
+        lpm     r20, Z+
+        lpm     r21, Z
+        ; v -= d f / 2^8
         mul     r16, r22
         sub     r18, r1
         clr     r1
@@ -243,17 +235,17 @@ sin_sub_step:
         sbc     r20, r1
         clr     r1
         sbc     r21, r1
-        ret
-
-; Q31 v (r21..r18) to Q15 in r21:r20: (v + 2^15) / 2^16, 32767 when v >= 0x7fff8000
-sin_to_q15:
-        subi    r19, 0x80       ; + 0x8000
-        sbci    r20, 0xff
-        sbci    r21, 0xff
-        sbrs    r21, 7
-        ret
-        ldi     r20, 0xff
-        ldi     r21, 0x7f
+        SIN_TO_Q15
+        movw    r26, r28
+        sbrc    r25, 1          ; negate in quadrants 2, 3
+        rcall   neg_store_x
+        sbrs    r25, 1
+        rcall   store_x
+        clr     r1
+        pop     r29
+        pop     r28
+        pop     r17
+        pop     r16
         ret
 
 ; *X = -(r21:r20) / *X = r21:r20
