@@ -49,9 +49,13 @@ static void angles(const float q[3], ctl_angle_t a[3]) {
   for (uint8_t i = 0; i < 3; ++i) a[i] = ctl_angle(q[i]);
 }
 
-static int32_t torque_q30(float tau) {
-  const int32_t t = ctl_fixed(tau, 30);
-  return t > CTL_TAU_FF_MAX_Q30 ? CTL_TAU_FF_MAX_Q30 : (t < -CTL_TAU_FF_MAX_Q30 ? -CTL_TAU_FF_MAX_Q30 : t);
+/* tau_ff in Q30 N·m, clamped to CTL_TAU_FF_MAX_Q30 (out of line: the step's own frame is
+ * beyond the AVR's displacement reach, a loop in it pays for every access) */
+static __attribute__((noinline)) void torques_q30(const float tau[3], int32_t out[3]) {
+  for (uint8_t i = 0; i < 3; ++i) {
+    const int32_t t = ctl_fixed(tau[i], 30);
+    out[i] = t > CTL_TAU_FF_MAX_Q30 ? CTL_TAU_FF_MAX_Q30 : (t < -CTL_TAU_FF_MAX_Q30 ? -CTL_TAU_FF_MAX_Q30 : t);
+  }
 }
 
 /* The knot of this tick: the previous tick's `next` when it is the same (the usual case: the
@@ -108,10 +112,8 @@ void controller_step(controller_t *c, const settings_t *s, const ctrl_measuremen
   }
   ctl_integral_step(&c->integral, c->gain_q16, in.q, a_now, a_next, in.knot);
   in.dead_beat = c->dead_beat;
-  for (uint8_t i = 0; i < 3; ++i) {
-    in.keep[i] = c->keep_q16[i];
-    tau_ff[i] = torque_q30(next->tau_ff[i]);
-  }
+  memcpy(in.keep, c->keep_q16, sizeof in.keep);
+  torques_q30(next->tau_ff, tau_ff);
   in.tau_ff = s->feedforward ? tau_ff : 0;
   /* y_d_k = h(q_d at k): only the paper law and kv < 1 read it */
   in.knot_now = a_now;

@@ -133,3 +133,16 @@ void ctl_jr_offdiag(const int16_t trig[6], const ctl_joint_fx_t j[3], int16_t jr
   jr[4] = top16(q36_pair_to_q34(c3, j[1].alpha, s3, j[1].beta) + (uint32_t)ctl_mul_s16_s16(c3, two_d2) +
                 q20_to_q34(j[2].gamma));
 }
+
+uint16_t ctl_div_q16(uint32_t n, uint16_t d) {
+  uint16_t q = 0;
+  for (uint8_t i = 0; i < 16; ++i) {
+    n <<= 1;
+    q <<= 1;
+    if ((uint16_t)(n >> 16) >= d) {
+      n -= (uint32_t)d << 16;
+      q |= 1;
+    }
+  }
+  return q;
+}

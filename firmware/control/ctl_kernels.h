@@ -37,6 +37,11 @@ int32_t ctl_fixed(float x, uint8_t frac_bits);
 /* True when every one of n floats is finite (bit test: no libm, no FPU flags). */
 bool ctl_all_finite(const float *v, uint8_t n);
 
+/* n / d by 16 steps of shift and subtract (the library's 32-bit division takes 600 cycles):
+ * the quotient's 16 bits when n < d 2^16 and d < 2^15; for other inputs the same steps
+ * (the top bit of n shifted out each step). */
+uint16_t ctl_div_q16(uint32_t n, uint16_t d);
+
 /* sin and cos of a table angle (ctl_angle_t, control/ctl_math.h) in Q15 (cos 0 = 32767),
  * |error| < 2e-5: the quarter-wave sine table (control/ctl_tables.h) read forwards and
  * backwards, interpolated in Q31. */

@@ -54,21 +54,6 @@ static uint8_t shifts_below_2_15(uint32_t m) {
   return n;
 }
 
-/* n / d for n < d 2^16 (d < 2^15): 16 steps of shift and subtract (the library's 32-bit
- * division takes 600 cycles) */
-static uint16_t div_q16(uint32_t n, uint16_t d) {
-  uint16_t q = 0;
-  for (uint8_t i = 0; i < 16; ++i) {
-    n <<= 1;
-    q <<= 1;
-    if ((uint16_t)(n >> 16) >= d) {
-      n -= (uint32_t)d << 16;
-      q |= 1;
-    }
-  }
-  return q;
-}
-
 /* The position rows of J about (a = dq1, b = dq1 + dq2): columns (-A1 s1, A1 c1) and
  * (-A2 s12, A2 c12), A1 = 2 l1, A2 = 2 l2, as Q16 m (the top halves of the FK terms: 12 bits,
  * which the step's 1e-4 relative accuracy needs, no more), and 1/det in the form rec 2^-e
@@ -93,7 +78,7 @@ static void set_reciprocal(uint32_t d, wrist_inv_t *j) {
   uint16_t dn = (uint16_t)(d >> e);
   if (dn < 0x4000) dn = 0x4000; /* d < 2^14: only a det that is nearly 0, the step saturates */
   j->e = (int8_t)e;
-  j->rec = div_q16(REC_NUM, dn);
+  j->rec = ctl_div_q16(REC_NUM, dn);
 }
 
 /* Returns 1 in the singular band |sin q2| < CTL_PAPER_DAMPING_SIN; damped selects the

@@ -28,6 +28,7 @@
 #define ctl_fixed twin_fixed
 #define ctl_all_finite twin_all_finite
 #define ctl_jr_offdiag twin_jr_offdiag
+#define ctl_div_q16 twin_div_q16
 #include "control/ctl_kernels.c"
 #undef ctl_mul_s16_u16
 #undef ctl_mul_u16_u16
@@ -40,6 +41,7 @@
 #undef ctl_fixed
 #undef ctl_all_finite
 #undef ctl_jr_offdiag
+#undef ctl_div_q16
 
 static uint32_t rng = 0x12345678UL;
 static uint32_t next_random(void) { /* xorshift32 */
@@ -255,6 +257,7 @@ int main(void) {
   CHECK_PRODUCT(ctl_mul_s16_u16, twin_mul_s16_u16, int16_t, uint16_t);
   CHECK_PRODUCT(ctl_mul_u16_u16, twin_mul_u16_u16, uint16_t, uint16_t);
   CHECK_PRODUCT(ctl_mul_s32_u16, twin_mul_s32_u16, int32_t, uint16_t);
+  CHECK_PRODUCT(ctl_div_q16, twin_div_q16, uint32_t, uint16_t);
   check_sincos_q15();
   check_link_sincos();
   check_lerp_row();

@@ -933,3 +933,29 @@ jr_q14_round_store:
         st      X+, r25
         ret
         .size   ctl_jr_offdiag, .-ctl_jr_offdiag
+
+; uint16_t ctl_div_q16(uint32_t n /* r25..r22 */, uint16_t d /* r21:r20 */): 16 steps of
+; n <<= 1, q <<= 1, and when n's top half >= d: n -= d 2^16, q |= 1 (as the C twin).
+        .global ctl_div_q16
+        .type   ctl_div_q16, @function
+ctl_div_q16:
+        ldi     r18, 16
+        clr     r26             ; q
+        clr     r27
+1:      lsl     r22
+        rol     r23
+        rol     r24
+        rol     r25
+        lsl     r26
+        rol     r27
+        cp      r24, r20
+        cpc     r25, r21
+        brlo    2f
+        sub     r24, r20
+        sbc     r25, r21
+        ori     r26, 1
+2:      dec     r18
+        brne    1b
+        movw    r24, r26
+        ret
+        .size   ctl_div_q16, .-ctl_div_q16
