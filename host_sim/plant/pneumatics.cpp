@@ -13,11 +13,19 @@ constexpr double kRho0 = 1.185;  // ISO 6358 reference density, kg/m^3
 constexpr double kT0 = 293.0;    // ISO 6358 reference temperature, K
 constexpr uint16_t kDutyFull = 10000;
 
-// Signed flow a -> b (kg/s).
+constexpr int kSeriesBisections = 40;  // the node pressure to 2^-40 of the drop
+
+// Signed flow a -> b (kg/s) through one orifice.
 double flow_between(const OrificeParams& o, double pa, double pb, double t_k, double band) {
   return pa >= pb ? iso6358_mass_flow(o, pa, pb, t_k, band) : -iso6358_mass_flow(o, pb, pa, t_k, band);
 }
 
+// The same through `near_a` then `near_b` in series.
+double flow_between(const OrificeParams& near_a, const OrificeParams& near_b, double pa, double pb,
+                    double t_k, double band) {
+  return pa >= pb ? series_mass_flow(near_a, near_b, pa, pb, t_k, band)
+                  : -series_mass_flow(near_b, near_a, pb, pa, t_k, band);
+}
 
 }  // namespace
 
@@ -37,6 +45,23 @@ double iso6358_mass_flow(const OrificeParams& o, double p_up, double p_down, dou
   return subsonic(r);
 }
 
+double series_mass_flow(const OrificeParams& first, const OrificeParams& second, double p_up,
+                        double p_down, double t_k, double laminar_band) {
+  if (!(first.conductance_m3_per_s_pa > 0.0)) return iso6358_mass_flow(second, p_up, p_down, t_k, laminar_band);
+  if (!(second.conductance_m3_per_s_pa > 0.0)) return iso6358_mass_flow(first, p_up, p_down, t_k, laminar_band);
+  if (!(p_up > p_down)) return 0.0;
+  // Through `first` the flow falls and through `second` it grows as the node pressure rises:
+  // one crossing in [p_down, p_up].
+  double lo = p_down, hi = p_up;
+  for (int i = 0; i < kSeriesBisections; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    const double excess = iso6358_mass_flow(first, p_up, mid, t_k, laminar_band) -
+                          iso6358_mass_flow(second, mid, p_down, t_k, laminar_band);
+    (excess > 0.0 ? lo : hi) = mid;
+  }
+  return iso6358_mass_flow(second, 0.5 * (lo + hi), p_down, t_k, laminar_band);
+}
+
 PneumaticParams PneumaticParams::from_params(const Params& p) {
   PneumaticParams q;
   q.atmosphere_pa = p.scalar("pneumatics.atmosphere_pa");
@@ -49,9 +74,14 @@ PneumaticParams PneumaticParams::from_params(const Params& p) {
   const Vec3 bi = param_vec3(p, "pneumatics.inflate_critical_ratio");
   const Vec3 ce = param_vec3(p, "pneumatics.exhaust_conductance_m3_per_s_pa");
   const Vec3 be = param_vec3(p, "pneumatics.exhaust_critical_ratio");
+  const Vec3 cr = param_vec3(p, "pneumatics.restrictor_conductance_m3_per_s_pa");
+  const Vec3 br = param_vec3(p, "pneumatics.restrictor_critical_ratio");
   for (int i = 0; i < 3; ++i) {
     q.inflate[i] = {ci[i], bi[i]};
     q.exhaust[i] = {ce[i], be[i]};
+    q.restrictor[i] = {cr[i], br[i]};
+    if (!(cr[i] >= 0.0) || !(br[i] >= 0.0 && br[i] < 1.0))
+      throw std::invalid_argument("pneumatics.restrictor_*: C >= 0 and b in [0, 1)");
   }
   q.leak = {p.scalar("pneumatics.leak_conductance_m3_per_s_pa"),
             p.scalar("pneumatics.leak_critical_ratio")};
@@ -121,9 +151,11 @@ double Pneumatics::supply_abs_pa() const {
 double Pneumatics::net_inflow(int i, double p_abs) const {
   double in = 0.0;
   if (valves_[i].open)  // energised 3-port valve: chamber on the supply, exhaust port shut
-    in += flow_between(p_.inflate[i], supply_abs_pa(), p_abs, p_.temperature_k, p_.laminar_band);
+    in += flow_between(p_.inflate[i], p_.restrictor[i], supply_abs_pa(), p_abs, p_.temperature_k,
+                       p_.laminar_band);
   else if (valves_[3 + i].open)  // released: chamber on the exhaust port, 2-port valve open
-    in -= flow_between(p_.exhaust[i], p_abs, p_.atmosphere_pa, p_.temperature_k, p_.laminar_band);
+    in -= flow_between(p_.restrictor[i], p_.exhaust[i], p_abs, p_.atmosphere_pa, p_.temperature_k,
+                       p_.laminar_band);
   if (leak_) in -= flow_between(p_.leak, p_abs, p_.atmosphere_pa, p_.temperature_k, p_.laminar_band);
   return in;
 }

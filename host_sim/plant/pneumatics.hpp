@@ -3,6 +3,9 @@
 // valve on that port (open: exhaust port -> atmosphere). Valves are solenoids driven by PWM,
 // each with a response delay; flow through every opening follows ISO 6358 (sonic conductance
 // C, critical ratio b). Chambers are isothermal: p V(q) = m R T, V growing with bending.
+// Each chamber's line has a restrictor (a fixed orifice between the 3-port valve and the
+// chamber) in series with the valve, for inflation and exhaust alike: the valves alone pass too
+// much air in their shortest opening for the DIP chamber (docs/tuning.md, fifth round).
 // Faults: a leak from every chamber to atmosphere; loss of the supply (line at ambient).
 #pragma once
 
@@ -24,10 +27,16 @@ struct OrificeParams {
 double iso6358_mass_flow(const OrificeParams& o, double p_up, double p_down, double t_k,
                          double laminar_band);
 
+// The same through two orifices in series (the node between them holds no air: the flows
+// through both are equal; its pressure is solved by bisection). An orifice with C = 0 is absent
+// (the restrictor of a line without one), not closed.
+double series_mass_flow(const OrificeParams& first, const OrificeParams& second, double p_up,
+                        double p_down, double t_k, double laminar_band);
+
 struct PneumaticParams {
   double atmosphere_pa, supply_gauge_pa, temperature_k, gas_constant;
   Vec3 volume_m3, volume_per_rad_m3;
-  std::array<OrificeParams, 3> inflate, exhaust;
+  std::array<OrificeParams, 3> inflate, exhaust, restrictor;  // restrictor C = 0: none
   OrificeParams leak;
   double delay_on_s, delay_off_s, laminar_band;
   bool pwm_compare_buffered = false;  // the board's double-buffered compare (PwmOutput)

@@ -23,9 +23,8 @@ NO_CAL = ("--accel-cal", "off")  # the session's accelerometer sweep takes the f
 pytestmark = pytest.mark.skipif(not (HIL.exists() and FIRMWARE.exists()),
                                 reason="build/host/hil or build/native/exo not built (make host)")
 
-CLOSED_LOOP_GAP = ("DIP misses the paper's experiment 1 (1.19-1.34 vs 0.86 deg over seeds 1-6 and stiffness x0.8-1.2, "
-                   "MCP, PIP and the tip beat it): the valves' smallest pulse (~4.5 ms open, ~6 kPa, several "
-                   "degrees of DIP) even with the modulator (docs/tuning.md, fourth round)")
+# Issue 4's targets for the default run (2.5x better than experiment 1 or more).
+TARGET_JOINT_DEG, TARGET_TIP_MM = 0.5, 1.0
 
 
 def run_hil(out, *args, check=True):
@@ -59,13 +58,19 @@ def test_summary_holds_every_field_the_issue_names(tmp_path):
     assert (s["trajectory"], s["law"], s["feedforward"]) == ("paper", "exact", "on")
 
 
-@pytest.mark.xfail(reason=CLOSED_LOOP_GAP, strict=False)
 def test_paper_trajectory_beats_experiment_1(tmp_path):
     run_hil(tmp_path)
     assert_beats_experiment_1(summary(tmp_path))
 
 
-@pytest.mark.xfail(reason=CLOSED_LOOP_GAP, strict=False)
+def test_the_default_run_meets_the_tracking_targets(tmp_path):
+    run_hil(tmp_path)
+    s = summary(tmp_path)
+    assert s["final_state"] == "RUN"
+    assert max(s["rmse_deg"].values()) <= TARGET_JOINT_DEG, s["rmse_deg"]
+    assert max(s["rmse_tip_mm"].values()) <= TARGET_TIP_MM, s["rmse_tip_mm"]
+
+
 @pytest.mark.parametrize("scale", ["1.2", "0.8"])
 def test_still_beats_it_with_every_plant_stiffness_scaled(tmp_path, scale):
     stiffness = ["finger.joint_stiffness_nm_per_rad"] + [

@@ -52,6 +52,61 @@ TEST(Iso6358, SubsonicFollowsTheEllipseAndVanishesAtEqualPressure) {
   }
 }
 
+TEST(SeriesFlow, AnAbsentOrificeLeavesTheOtherAlone) {
+  const OrificeParams none{0.0, 0.5};
+  for (double p2 : {110e3, 180e3, 240e3}) {
+    EXPECT_EQ(series_mass_flow(kValve, none, 250e3, p2, kT, kBand), iso6358_mass_flow(kValve, 250e3, p2, kT, kBand));
+    EXPECT_EQ(series_mass_flow(none, kValve, 250e3, p2, kT, kBand), iso6358_mass_flow(kValve, 250e3, p2, kT, kBand));
+  }
+}
+
+TEST(SeriesFlow, TheFlowIsTheSameThroughBothAndBelowEitherAlone) {
+  const OrificeParams restrictor{5e-11, 0.5};
+  for (double p2 : {102e3, 120e3, 150e3, 200e3, 245e3}) {
+    const double p1 = 251e3;
+    const double q = series_mass_flow(kValve, restrictor, p1, p2, kT, kBand);
+    EXPECT_GT(q, 0.0);
+    EXPECT_LT(q, iso6358_mass_flow(restrictor, p1, p2, kT, kBand));
+    EXPECT_LT(q, iso6358_mass_flow(kValve, p1, p2, kT, kBand));
+    // a node pressure exists at which each orifice alone passes q
+    double lo = p2, hi = p1;
+    for (int i = 0; i < 60; ++i) {
+      const double mid = 0.5 * (lo + hi);
+      (iso6358_mass_flow(kValve, p1, mid, kT, kBand) > q ? lo : hi) = mid;
+    }
+    EXPECT_NEAR(iso6358_mass_flow(restrictor, 0.5 * (lo + hi), p2, kT, kBand), q, 1e-6 * q);
+  }
+}
+
+TEST(SeriesFlow, AWideRestrictorIsTheValveAlone) {
+  const OrificeParams wide{1e-6, 0.5};
+  const double alone = iso6358_mass_flow(kValve, 251e3, 150e3, kT, kBand);
+  EXPECT_NEAR(series_mass_flow(kValve, wide, 251e3, 150e3, kT, kBand), alone, 1e-3 * alone);
+  EXPECT_EQ(series_mass_flow(kValve, wide, 150e3, 150e3, kT, kBand), 0.0);
+  EXPECT_EQ(series_mass_flow(kValve, wide, 140e3, 150e3, kT, kBand), 0.0);  // never negative
+}
+
+TEST(Pneumatics, TheRestrictorSlowsInflationAndExhaust) {
+  const exo::Params base = exo::Params::load_default();
+  exo::Params open_line = base;
+  open_line.apply_override("pneumatics.restrictor_conductance_m3_per_s_pa=*0");
+  Pneumatics restricted(PneumaticParams::from_params(base)), free_line(PneumaticParams::from_params(open_line));
+  const ValveDrive fill = drive(10000, 0);
+  const Vec3 pr = run(restricted, fill, 0.02), pf = run(free_line, fill, 0.02);
+  for (int i = 0; i < 3; ++i) EXPECT_LT(pr[i], 0.8 * pf[i]) << i;
+  run(restricted, fill, 1.0);
+  run(free_line, fill, 1.0);
+  const ValveDrive vent = drive(0, 10000);
+  const Vec3 vr = run(restricted, vent, 0.05), vf = run(free_line, vent, 0.05);
+  for (int i = 0; i < 3; ++i) EXPECT_GT(vr[i], vf[i]) << i;
+}
+
+TEST(Pneumatics, ANegativeRestrictorIsRefused) {
+  exo::Params p = exo::Params::load_default();
+  p.apply_override("pneumatics.restrictor_conductance_m3_per_s_pa=*-1");
+  EXPECT_THROW(PneumaticParams::from_params(p), std::invalid_argument);
+}
+
 TEST(Pwm, HighForTheDutyFractionOfEachPeriod) {
   int high = 0;
   const int n = 100000;

@@ -28,8 +28,8 @@ TEST(TwinPlant, DynamicsOffIsEquationTenAtEveryStep) {
   auto statics = std::make_shared<TwinStatics>(params);
   Plant plant(params, statics);
   plant.reset(plant.rest_pose());
-  for (int i = 0; i < 40; ++i) {  // inflate for 40 ms, then hold sealed
-    plant.advance(0.005, i < 8 ? drive(5000, 5000, 5000) : drive(0, 0, 0));
+  for (int i = 0; i < 40; ++i) {  // inflate for 80 ms (through the restrictors), then hold sealed
+    plant.advance(0.005, i < 16 ? drive(5000, 5000, 5000) : drive(0, 0, 0));
     const Vec3 r = exo::model::balance_residual(statics->model(), plant.state().q, plant.gauge_pa(), Vec3::Zero());
     EXPECT_LT(r.norm(), 1e-9) << "step " << i;
   }
