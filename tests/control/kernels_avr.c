@@ -7,13 +7,16 @@
  */
 #include <stdint.h>
 #include <stdio.h>
+#include <string.h>
 
 #include "control/ctl_kernels.h"
+#include "control/ctl_model_kernels.h"
 #include "control/ctl_tables.h"
 #include "avr_bench_io.h"
 
 /* the C twins under their own names, next to the assembly */
 #undef EXO_CTL_KERNELS_H
+#undef EXO_CTL_MODEL_KERNELS_H
 #define ctl_mul_s16_u16 twin_mul_s16_u16
 #define ctl_mul_u16_u16 twin_mul_u16_u16
 #define ctl_mul_s16_s16 twin_mul_s16_s16
@@ -21,6 +24,10 @@
 #define ctl_sincos_q15 twin_sincos_q15
 #define ctl_link_sincos twin_link_sincos
 #define ctl_lerp_row twin_lerp_row
+#define ctl_angle twin_angle
+#define ctl_fixed twin_fixed
+#define ctl_all_finite twin_all_finite
+#define ctl_jr_offdiag twin_jr_offdiag
 #include "control/ctl_kernels.c"
 #undef ctl_mul_s16_u16
 #undef ctl_mul_u16_u16
@@ -29,6 +36,10 @@
 #undef ctl_sincos_q15
 #undef ctl_link_sincos
 #undef ctl_lerp_row
+#undef ctl_angle
+#undef ctl_fixed
+#undef ctl_all_finite
+#undef ctl_jr_offdiag
 
 static uint32_t rng = 0x12345678UL;
 static uint32_t next_random(void) { /* xorshift32 */
@@ -147,6 +158,97 @@ static void check_lerp_row(void) {
   report(&t);
 }
 
+/* ctl_angle over float bit patterns: the range ends (2^-30, 100 rad), zero, denormals, NaN,
+ * Inf, products that round to even or cross a power of two, then random patterns (half of
+ * them below 100 rad) */
+static const uint32_t float_edges[] = {0x00000000UL, 0x80000000UL, 0x00000001UL, 0x007fffffUL, 0x30800000UL,
+                                       0x307fffffUL, 0x30800001UL, 0x3f800000UL, 0xbf800000UL, 0x3f000000UL,
+                                       0x3fc90fdbUL, 0xc0490fdbUL, 0x42c7ffffUL, 0xc2c7ffffUL, 0x42c80000UL,
+                                       0x7f800000UL, 0xff800000UL, 0x7fc00000UL, 0xffffffffUL, 0x3c000000UL,
+                                       0x3b800000UL, 0x34000000UL, 0x00800000UL, 0x42000000UL, 0x41000001UL};
+#define N_FLOAT_EDGES (sizeof float_edges / sizeof float_edges[0])
+
+static void check_angle(void) {
+  tally_t t = {"ctl_angle", 0, 0};
+  for (uint16_t i = 0; i < N_FLOAT_EDGES + 6000; ++i) {
+    uint32_t b = i < N_FLOAT_EDGES ? float_edges[i] : next_random();
+    if (i >= N_FLOAT_EDGES && (i & 1)) b = (b & 0x80000000UL) | (b % 0x42c80000UL); /* |x| < 100 */
+    float x;
+    memcpy(&x, &b, sizeof x);
+    const int32_t got = ctl_angle(x), want = twin_angle(x);
+    ++t.checked;
+    if (got != want) mismatch(&t, b, 0, (uint32_t)got, (uint32_t)want);
+  }
+  report(&t);
+}
+
+/* ctl_fixed over the same float patterns and every frac_bits a caller could pass (0..63) */
+static void check_fixed(void) {
+  tally_t t = {"ctl_fixed", 0, 0};
+  for (uint16_t i = 0; i < N_FLOAT_EDGES + 4000; ++i) {
+    uint32_t b = i < N_FLOAT_EDGES ? float_edges[i] : next_random();
+    if (i >= N_FLOAT_EDGES && (i & 1)) /* exponents 2^-27 .. 2^36: every shift, both ways */
+      b = (b & 0x807fffffUL) | ((uint32_t)(100 + ((b >> 23) & 63)) << 23);
+    float x;
+    memcpy(&x, &b, sizeof x);
+    for (uint8_t frac = 0; frac < 64; frac += (i < N_FLOAT_EDGES ? 1 : 7)) {
+      const int32_t got = ctl_fixed(x, frac), want = twin_fixed(x, frac);
+      ++t.checked;
+      if (got != want) mismatch(&t, b, frac, (uint32_t)got, (uint32_t)want);
+    }
+  }
+  report(&t);
+}
+
+/* ctl_all_finite on runs of 0..4 floats drawn from the edge patterns (finite, Inf, NaN) */
+static void check_all_finite(void) {
+  tally_t t = {"ctl_all_finite", 0, 0};
+  for (uint16_t i = 0; i < 3000; ++i) {
+    float v[4];
+    uint32_t picks = next_random();
+    for (uint8_t k = 0; k < 4; ++k, picks >>= 8) {
+      const uint32_t b = float_edges[(picks & 0xff) % N_FLOAT_EDGES];
+      memcpy(&v[k], &b, sizeof b);
+    }
+    const uint8_t n = (uint8_t)(i % 5);
+    const bool got = ctl_all_finite(v, n), want = twin_all_finite(v, n);
+    ++t.checked;
+    if (got != want) mismatch(&t, i, n, got, want);
+  }
+  report(&t);
+}
+
+const CTL_ROM int16_t ctl_jr_const[3] = {9437, -20000, 32767}; /* any constants (model.c has the real ones) */
+
+static int16_t random_s16(uint16_t i) { /* the extremes now and then */
+  const uint32_t r = next_random();
+  return (i & 7) == 0 ? (int16_t)((r & 1) ? 32767 : -32768) : (int16_t)r;
+}
+
+static void check_jr_offdiag(void) {
+  tally_t t = {"ctl_jr_offdiag", 0, 0};
+  for (uint16_t i = 0; i < 3000; ++i) {
+    int16_t trig[6];
+    ctl_joint_fx_t j[3];
+    for (uint8_t k = 0; k < 6; ++k) trig[k] = i < 8 ? (int16_t)((i & 1) ? 32767 : -32768) : random_s16(i + k);
+    for (uint8_t k = 0; k < 3; ++k) {
+      j[k].e = random_s16(i);
+      j[k].alpha = i < 8 ? (int16_t)((i & 2) ? 32767 : -32768) : random_s16(i + 1);
+      j[k].beta = i < 8 ? (int16_t)((i & 4) ? 32767 : -32768) : random_s16(i + 2);
+      j[k].gamma = random_s16(i + 3);
+      j[k].nu = random_s16(i + 4);
+      j[k].tau = (int32_t)next_random();
+    }
+    int16_t got[6] = {0, 0, 0, 0, 0, 0}, want[6] = {0, 0, 0, 0, 0, 0};
+    ctl_jr_offdiag(trig, j, got);
+    twin_jr_offdiag(trig, j, want);
+    ++t.checked;
+    for (uint8_t k = 0; k < 6; ++k)
+      if (got[k] != want[k]) mismatch(&t, i, k, (uint16_t)got[k], (uint16_t)want[k]);
+  }
+  report(&t);
+}
+
 int main(void) {
   bench_io_start();
   CHECK_PRODUCT(ctl_mul_s16_s16, twin_mul_s16_s16, int16_t, int16_t);
@@ -156,6 +258,10 @@ int main(void) {
   check_sincos_q15();
   check_link_sincos();
   check_lerp_row();
+  check_angle();
+  check_fixed();
+  check_all_finite();
+  check_jr_offdiag();
   bench_io_finish();
   return 0;
 }
