@@ -22,6 +22,14 @@ AVR_PARAMS_H    := $(AVR_DIR)/gen/exo_params.h
 $(AVR_PARAMS_H): params/exo_digit.toml tools/gen_params.py
 	python3 tools/gen_params.py $< $@
 
+# The link, the sensor drivers and hal/avr are compiled for size: no inlining the compiler was not
+# asked for, X not used as a base pointer (about 180 B of the 64 KiB gate; their hot paths are
+# written inline or in assembly).
+AVR_SIZE_OBJECTS := $(patsubst firmware/%.c,$(AVR_DIR)/obj/%.o,$(wildcard firmware/link/*.c \
+                    firmware/hal/avr/*.c firmware/core/sensors.c firmware/drivers/mprls.c \
+                    firmware/drivers/mpu6050.c firmware/drivers/tca9548a.c))
+$(AVR_SIZE_OBJECTS): AVR_CFLAGS += -mstrict-X -fno-inline-small-functions
+
 $(AVR_DIR)/obj/%.o: firmware/%.c $(AVR_PARAMS_H) mk/avr.mk | deps-apt
 	@mkdir -p $(dir $@)
 	$(AVR_CC) $(AVR_CFLAGS) -MMD -MP -c $< -o $@

@@ -228,20 +228,25 @@ static bool step_sensing(void) {
   uint8_t f = sensors_start(&app.sensors, (uint8_t)(accel_due | cal_due));
   if (!f) {
     link_prefetch(); /* the serial work that needs no samples, while the IMU reads run */
-    f = sensors_finish(&app.sensors);
+    f = sensors_finish_imus(&app.sensors);
   }
-  if (!f) f = supervisor_check_pressure(app.sensors.p_pa, app.settings.p_max_pa);
   if (f) {
     enter_fault(f);
     return false;
   }
-  fusion_imu_t in[FUSION_LINKS];
+  fusion_imu_t in[FUSION_LINKS]; /* while the bus reads the pressures */
   fusion_from_samples(in, (uint8_t)(accel_due | cal_due));
   fusion_remove_link_accel(&app.fusion, in, (uint8_t)(accel_due | cal_due));
   fusion_update(&app.fusion, in);
   accel_cal_add(&app.accel_cal, in, app.fusion.dt_s, cal_due);
   fusion_joint_angles(&app.fusion, app.q);
   fusion_joint_rates(&app.fusion, app.qd);
+  f = sensors_finish_pressures(&app.sensors);
+  if (!f) f = supervisor_check_pressure(app.sensors.p_pa, app.settings.p_max_pa);
+  if (f) {
+    enter_fault(f);
+    return false;
+  }
   return true;
 }
 

@@ -32,15 +32,22 @@ extern "C" {
   {(uint8_t)EXO_SENSORS_PRS_MUX_CHANNEL_0, (uint8_t)EXO_SENSORS_PRS_MUX_CHANNEL_1,        \
    (uint8_t)EXO_SENSORS_PRS_MUX_CHANNEL_2}
 
-/* The IMU half of a tick as one queued list: per IMU its mux select (0..2 transactions) and
- * its read, worked through by the bus while the loop does other work. */
+/* A tick's reads as one queued list, worked through by the bus while the loop does other work:
+ * per IMU its mux select (0..2 transactions) and its read, then per MPRLS due its select, its
+ * read and the trigger of its next conversion (skipped by the bus unless the read found the
+ * conversion done). One device's select a tick is read back: at most 18 transactions. */
+#define SENSORS_DEVICES (SENSORS_IMUS + SENSORS_PRS)
+#define SENSORS_TXN_MAX (SENSORS_DEVICES + 1u + SENSORS_IMUS + 2u * SENSORS_PRS)
 typedef struct {
-  tca9548a_plan_t select[SENSORS_IMUS];
-  hal_i2c_txn_t txn[SENSORS_IMUS * 3u];
-  uint8_t first[SENSORS_IMUS];   /* index of each IMU's first transaction */
+  tca9548a_plan_t select[SENSORS_DEVICES]; /* IMUs, then the MPRLS */
+  hal_i2c_txn_t txn[SENSORS_TXN_MAX];
   uint8_t raw[SENSORS_IMUS][MPU6050_BURST_BYTES];
+  uint8_t prs_raw[SENSORS_PRS][MPRLS_READ_BYTES];
   uint8_t full_mask;             /* IMUs read with the whole burst */
-  uint8_t imus;                  /* IMUs queued (fewer after a bad mux channel) */
+  uint8_t imu_txns;              /* transactions of the IMUs: the MPRLS' follow */
+  uint8_t prs_mask;              /* MPRLS queued (bit c) */
+  uint8_t txns;
+  uint32_t t_us;                 /* when the list was submitted */
   bool pending;                  /* submitted, not yet finished */
 } sensors_queue_t;
 
@@ -51,7 +58,7 @@ typedef struct {
   mpu6050_sample_t imu_sample[SENSORS_IMUS];
   float p_pa[SENSORS_PRS];
   bool p_valid[SENSORS_PRS];
-  uint32_t prs_trigger_us[SENSORS_PRS];
+  uint32_t prs_trigger_us[SENSORS_PRS]; /* the start of the list that triggered it */
   uint8_t prs_wait[SENSORS_PRS]; /* ticks left before the read */
   uint8_t prs_busy[SENSORS_PRS]; /* reads in a row that found the conversion unfinished */
   uint8_t prs_ticks;
@@ -64,14 +71,18 @@ typedef struct {
 uint8_t sensors_begin(sensors_t *s, uint16_t loop_rate_hz);
 /* Configures the IMUs and starts the first conversions. */
 uint8_t sensors_configure(sensors_t *s);
-/* One tick: the due MPRLS reads and triggers, then the IMUs: a full 14-byte burst for those in
- * accel_mask (bit i: IMU i), GYRO_ZOUT alone for the others. */
+/* One tick: the IMUs (a full 14-byte burst for those in accel_mask, bit i: IMU i, GYRO_ZOUT
+ * alone for the others), then the due MPRLS reads and triggers. */
 uint8_t sensors_poll(sensors_t *s, uint8_t accel_mask);
-/* sensors_poll in two halves: the due MPRLS work at once, then the IMU reads queued on the bus
- * (sensors_start); sensors_finish waits for them and checks them. Work that touches neither the
- * bus nor the samples may run in between. The faults are those of sensors_poll, the first one
- * in bus order. */
+/* sensors_poll in halves: the tick's reads queued on the bus (sensors_start); then
+ * sensors_finish_imus waits for the IMU part of the list and checks it (the samples are then
+ * read), sensors_finish_pressures for the rest (p_pa, p_valid); sensors_finish does both. Work
+ * that touches neither the bus nor what is still being read may run in between: the MPRLS
+ * part of the list runs during the fusion. The faults are those of sensors_poll, the first
+ * one in bus order (IMUs first). */
 uint8_t sensors_start(sensors_t *s, uint8_t accel_mask);
+uint8_t sensors_finish_imus(sensors_t *s);
+uint8_t sensors_finish_pressures(sensors_t *s);
 uint8_t sensors_finish(sensors_t *s);
 
 #ifdef __cplusplus

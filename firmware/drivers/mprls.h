@@ -31,4 +31,14 @@ sensor_status_t mprls_trigger(mprls_t *dev);
 /* SENSOR_OK with *p_pa, SENSOR_BUSY (try later), or a fault. */
 sensor_status_t mprls_read(mprls_t *dev, float *p_pa);
 
+/* The same in halves, for a queued list (hal_i2c_submit): the read of status and output into
+ * raw, and the trigger of the next conversion, skipped by the bus unless that status says the
+ * conversion finished without error (busy: the caller reads again later, as after
+ * mprls_read's SENSOR_BUSY). mprls_read_done then checks and converts what was read. */
+#define MPRLS_READ_BYTES 4u
+#define MPRLS_TRIGGER_SKIP (MPRLS_STATUS_BUSY | MPRLS_STATUS_INTEGRITY | MPRLS_STATUS_SATURATION)
+void mprls_read_txn(const mprls_t *dev, uint8_t raw[MPRLS_READ_BYTES], hal_i2c_txn_t *x);
+void mprls_trigger_txn(const mprls_t *dev, hal_i2c_txn_t *x);
+sensor_status_t mprls_read_done(mprls_t *dev, const uint8_t raw[MPRLS_READ_BYTES], float *p_pa);
+
 #endif /* EXO_MPRLS_H */

@@ -17,8 +17,8 @@ static void plan_control(tca9548a_t *ahead, uint8_t control, bool verify, tca954
   }
   plan->verify = verify || !ahead->known;
   plan->txns = plan->verify ? 2u : 1u;
-  x[0] = (hal_i2c_txn_t){ahead->addr, &plan->control, 1, 0, 0, HAL_I2C_PENDING};
-  x[1] = (hal_i2c_txn_t){ahead->addr, 0, 0, &plan->readback, 1, HAL_I2C_PENDING};
+  x[0] = (hal_i2c_txn_t){ahead->addr, &plan->control, 1, 0, 0, HAL_I2C_PENDING, 0};
+  x[1] = (hal_i2c_txn_t){ahead->addr, 0, 0, &plan->readback, 1, HAL_I2C_PENDING, 0};
   ahead->control = control; /* if the list gets there, the mux routes this */
   ahead->known = true;
 }
@@ -44,16 +44,16 @@ sensor_status_t tca9548a_plan_select(tca9548a_t *ahead, uint8_t channel, bool ve
   return SENSOR_OK;
 }
 
-/* One select at once: the plan's transactions run one by one (the read-back only after a
- * good write), then the same bookkeeping as a queued select. */
+/* One select at once: the plan's transactions as a list of their own (the read-back only
+ * after a good write), then the same bookkeeping as a queued select. */
 static sensor_status_t write_control(tca9548a_t *mux, uint8_t control, bool verify) {
   tca9548a_t ahead = *mux;
   tca9548a_plan_t plan;
   hal_i2c_txn_t x[2];
   plan_control(&ahead, control, verify, &plan, x);
-  for (uint8_t i = 0; i < plan.txns; ++i) {
-    x[i].status = (uint8_t)hal_i2c_transfer(x[i].addr, x[i].wbuf, x[i].wlen, x[i].rbuf, x[i].rlen);
-    if (x[i].status != HAL_I2C_OK) break;
+  if (plan.txns > 0u) {
+    if (!hal_i2c_submit(x, plan.txns)) x[0].status = HAL_I2C_BUS_ERROR;
+    hal_i2c_wait();
   }
   return tca9548a_select_done(mux, &plan, x);
 }

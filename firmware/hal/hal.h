@@ -75,6 +75,7 @@ hal_i2c_status_t hal_i2c_transfer(uint8_t addr, const uint8_t *wbuf, uint8_t wle
 /* Queued transactions: the bus works through a list while the caller does other work.
  * hal/avr runs it from the TWI interrupt; hal/sim runs it at once, inside hal_i2c_submit. */
 #define HAL_I2C_PENDING 0xFFu /* status of a transaction not finished (or not run) */
+#define HAL_I2C_SKIPPED 0xFEu /* status of a transaction its skip_mask left out */
 typedef struct {
   uint8_t addr;         /* 7-bit */
   const uint8_t *wbuf;  /* written first (wlen bytes), then a repeated START if rlen > 0 */
@@ -82,17 +83,26 @@ typedef struct {
   uint8_t *rbuf;        /* rlen bytes read; the buffer is written while the list runs */
   uint8_t rlen;
   uint8_t status;       /* hal_i2c_status_t once done, HAL_I2C_PENDING before */
+  /* 0: always runs. Else it runs only if the first byte the transaction before it read has
+   * none of these bits set (a command that depends on a status just read, such as the next
+   * conversion after a finished one); if not, it is HAL_I2C_SKIPPED and the list goes on.
+   * The transaction before it must read (rlen > 0) and have no skip_mask itself. */
+  uint8_t skip_mask;
 } hal_i2c_txn_t;
 /* Starts the transactions of `list` in order (each bounded by HAL_I2C_TIMEOUT_US from its own
  * START); the list stops at the first failure, the rest stay HAL_I2C_PENDING. The list and
  * its buffers must stay untouched until hal_i2c_wait() returns. false (nothing started): a
- * list is still running, count is 0, or an entry is invalid (as for hal_i2c_transfer). */
+ * list is still running, count is 0, or an entry is invalid (as for hal_i2c_transfer, or a
+ * skip_mask without a reading transaction before it). */
 bool hal_i2c_submit(hal_i2c_txn_t *list, uint8_t count);
 /* true while a submitted list is on the bus. */
 bool hal_i2c_busy(void);
-/* Waits (sleeping, on the AVR) until the submitted list ended; returns how many of its
- * transactions, from the first, finished OK. A timeout releases the peripheral: the caller
- * recovers the bus (hal_i2c_recover). */
+/* Waits (sleeping, on the AVR) until the first n transactions of the submitted list are no
+ * longer pending (done or skipped), or the list ended before them; the rest may still run.
+ * Returns how many of the list's transactions, from the first, finished OK (or skipped) so
+ * far. A timeout releases the peripheral: the caller recovers the bus (hal_i2c_recover). */
+uint8_t hal_i2c_wait_first(uint8_t n);
+/* hal_i2c_wait_first for the whole list: waits until it ended. */
 uint8_t hal_i2c_wait(void);
 /* Frees a bus held low (nine SCL pulses, STOP) and re-initialises the peripheral. */
 void hal_i2c_recover(void);

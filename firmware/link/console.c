@@ -42,6 +42,9 @@ static void put_rom_str(reply_t *r, const ROM char *s) {
   while (*s != '\0' && r->n < CONSOLE_REPLY_MAX) r->s[r->n++] = *s++;
 }
 
+/* A literal kept in flash on the AVR (not copied into SRAM): put into a reply. */
+#define PUT(r, lit) put_rom_str((r), ROM_LIT(lit))
+
 static void put_float(reply_t *r, float v, uint8_t decimals) {
   char num[TEXT_NUM_MAX];
   text_float(num, v, decimals);
@@ -60,13 +63,13 @@ static void send(reply_t *r) {
   out_write(r->s, r->n); /* callers made sure of the room (REPLY_ROOM) */
 }
 
-static void send_text(const char *s) {
+static void send_text(const ROM char *s) {
   reply_t r = {{0}, 0};
-  put_str(&r, s);
+  put_rom_str(&r, s);
   send(&r);
 }
 
-static void reply_ok(void) { send_text("ok"); }
+static void reply_ok(void) { send_text(ROM_LIT("ok")); }
 
 static const ROM char *const ROM error_text[] = {
     ROM_STR(""),           ROM_STR("unknown command"), ROM_STR("bad number"),
@@ -76,18 +79,24 @@ static const ROM char *const ROM error_text[] = {
 
 static void reply_error(console_error_t code) {
   reply_t r = {{0}, 0};
-  put_str(&r, "error:");
+  PUT(&r, "error:");
   put_uint(&r, (uint32_t)code);
-  put_str(&r, " ");
+  PUT(&r, " ");
   put_rom_str(&r, error_text[code]);
   send(&r);
 }
 
-void console_message(const char *text) {
+void console_line(const ROM char *text) {
   reply_t r = {{0}, 0};
-  put_str(&r, "[MSG:");
-  put_str(&r, text);
-  put_str(&r, "]");
+  put_rom_str(&r, text);
+  if (out_room() >= r.n + 2u) send(&r);
+}
+
+void console_message(const ROM char *text) {
+  reply_t r = {{0}, 0};
+  PUT(&r, "[MSG:");
+  put_rom_str(&r, text);
+  PUT(&r, "]");
   if (out_room() >= r.n + 2u) send(&r);
 }
 
@@ -97,24 +106,24 @@ static void send_setting(const ROM setting_entry_t *e) {
   settings_t defaults;
   settings_defaults(&defaults);
   reply_t r = {{0}, 0};
-  put_str(&r, "$");
+  PUT(&r, "$");
   put_rom_str(&r, e->name);
-  put_str(&r, "=");
+  PUT(&r, "=");
   put_float(&r, settings_table_get_si(e, app_settings()) * e->scale, 6);
   if (e->unit[0] != '\0') {
-    put_str(&r, " ");
+    PUT(&r, " ");
     put_rom_str(&r, e->unit);
   }
-  put_str(&r, " [");
+  PUT(&r, " [");
   put_float(&r, e->min_si * e->scale, 6);
-  put_str(&r, "..");
+  PUT(&r, "..");
   put_float(&r, e->max_si * e->scale, 6);
-  put_str(&r, "] (default ");
+  PUT(&r, "] (default ");
   put_float(&r, settings_table_get_si(e, &defaults) * e->scale, 6);
-  put_str(&r, ") ");
+  PUT(&r, ") ");
   put_rom_str(&r, e->help);
-  if (e->flags & SETTING_IDLE_ONLY) put_str(&r, "; idle only");
-  if (e->flags & SETTING_AT_BOOT) put_str(&r, "; at boot");
+  if (e->flags & SETTING_IDLE_ONLY) PUT(&r, "; idle only");
+  if (e->flags & SETTING_AT_BOOT) PUT(&r, "; at boot");
   send(&r);
 }
 
@@ -144,13 +153,13 @@ static void set_setting(const ROM setting_entry_t *e, const char *value, uint8_t
 /* ---- commands ------------------------------------------------------------------------------ */
 
 static void send_info(void) {
-  send_text("[VER:" LINK_FW_VERSION " link " LINK_PROTOCOL_STRING "]");
-  send_text("[BUILD:" LINK_BUILD "]");
-  send_text("[PARAMS:" EXO_PARAMS_HASH "]");
+  send_text(ROM_LIT("[VER:" LINK_FW_VERSION " link " LINK_PROTOCOL_STRING "]"));
+  send_text(ROM_LIT("[BUILD:" LINK_BUILD "]"));
+  send_text(ROM_LIT("[PARAMS:" EXO_PARAMS_HASH "]"));
   reply_t r = {{0}, 0};
-  put_str(&r, "[REFBUF:");
+  PUT(&r, "[REFBUF:");
   put_uint(&r, link_ref_capacity());
-  put_str(&r, "]");
+  PUT(&r, "]");
   send(&r);
   reply_ok();
 }
@@ -162,19 +171,21 @@ static void app_request(app_cmd_t cmd) {
     reply_error(ERR_REFUSED);
 }
 
-static bool word_is(const char *w, uint8_t len, const char *name) {
+static bool word_is(const char *w, uint8_t len, const ROM char *name) {
   uint8_t k = 0;
   while (k < len && name[k] != '\0' && text_lower(w[k]) == name[k]) ++k;
   return k == len && name[k] == '\0';
 }
 
+static const ROM struct {
+  const ROM char *name;
+  app_cmd_t cmd;
+} app_cmds[] = {{ROM_STR("run"), APP_CMD_RUN},     {ROM_STR("idle"), APP_CMD_IDLE},
+                {ROM_STR("clear"), APP_CMD_CLEAR}, {ROM_STR("zero"), APP_CMD_ZERO},
+                {ROM_STR("cal"), APP_CMD_CALIBRATE}, {ROM_STR("acal"), APP_CMD_ACCEL_CAL},
+                {ROM_STR("acal_end"), APP_CMD_ACCEL_CAL_END}};
+
 static void run_dollar(const char *w, uint8_t len) {
-  static const struct {
-    const char *name;
-    app_cmd_t cmd;
-  } app_cmds[] = {{"run", APP_CMD_RUN},   {"idle", APP_CMD_IDLE}, {"clear", APP_CMD_CLEAR},
-                  {"zero", APP_CMD_ZERO}, {"cal", APP_CMD_CALIBRATE}, {"acal", APP_CMD_ACCEL_CAL},
-                  {"acal_end", APP_CMD_ACCEL_CAL_END}};
   for (uint8_t i = 0; i < sizeof app_cmds / sizeof app_cmds[0]; ++i) {
     if (word_is(w, len, app_cmds[i].name)) {
       app_request(app_cmds[i].cmd);
@@ -182,21 +193,21 @@ static void run_dollar(const char *w, uint8_t len) {
     }
   }
   if (len == 0u) {
-    send_text("[HLP:$$ $name $name=value $save $defaults $run $idle $clear $zero $cal $acal $acal_end $info ? ! ~]");
+    send_text(ROM_LIT("[HLP:$$ $name $name=value $save $defaults $run $idle $clear $zero $cal $acal $acal_end $info ? ! ~]"));
     reply_ok();
   } else if (len == 1u && w[0] == '$') {
     con.job = JOB_LIST;
     con.job_index = 0;
-  } else if (word_is(w, len, "info")) {
+  } else if (word_is(w, len, ROM_LIT("info"))) {
     send_info();
-  } else if (word_is(w, len, "save")) {
+  } else if (word_is(w, len, ROM_LIT("save"))) {
     if (running()) {
       reply_error(ERR_BUSY);
     } else {
       settings_store_begin(app_settings());
       con.job = JOB_SAVE;
     }
-  } else if (word_is(w, len, "defaults")) {
+  } else if (word_is(w, len, ROM_LIT("defaults"))) {
     if (running()) {
       reply_error(ERR_BUSY);
     } else {

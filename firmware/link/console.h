@@ -9,6 +9,8 @@
 #include <stdbool.h>
 #include <stdint.h>
 
+#include "link/rom_text.h"
+
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -36,7 +38,9 @@ bool console_accept(uint8_t byte);
 /* Runs the pending job or the complete lines, as far as the output queue has room. */
 void console_poll(void);
 /* Queues "[MSG:text]" now if there is room (unasked messages; dropped when the queue is full). */
-void console_message(const char *text);
+void console_message(const ROM char *text);
+/* One line of text as it is (the banner), when the output queue has room for it. */
+void console_line(const ROM char *text);
 
 #ifdef __cplusplus
 }

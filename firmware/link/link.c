@@ -116,6 +116,12 @@ static void put(char *buf, uint8_t *n, const char *s) {
   while (*s != '\0' && *n < STATUS_ROOM - 3u) buf[(*n)++] = *s++;
 }
 
+static void put_rom(char *buf, uint8_t *n, const ROM char *s) {
+  while (*s != '\0' && *n < STATUS_ROOM - 3u) buf[(*n)++] = *s++;
+}
+
+#define PUT(buf, n, lit) put_rom((buf), (n), ROM_LIT(lit))
+
 static void put_f(char *buf, uint8_t *n, float v, uint8_t dec) {
   char num[TEXT_NUM_MAX];
   text_float(num, v, dec);
@@ -128,38 +134,40 @@ static void put_u(char *buf, uint8_t *n, uint32_t v) {
   put(buf, n, num);
 }
 
-static void put_triple(char *buf, uint8_t *n, const char *label, const float v[3], float scale) {
-  put(buf, n, label);
+static void put_triple(char *buf, uint8_t *n, const ROM char *label, const float v[3], float scale) {
+  put_rom(buf, n, label);
   for (uint8_t i = 0; i < 3u; ++i) {
-    if (i > 0u) put(buf, n, ",");
+    if (i > 0u) PUT(buf, n, ",");
     put_f(buf, n, v[i] * scale, 1);
   }
 }
 
+static const ROM char *const ROM state_names[] = {ROM_STR("Boot"), ROM_STR("Idle"),
+                                                   ROM_STR("Run"), ROM_STR("Fault")};
+
 static void send_status(void) {
-  static const char *const names[] = {"Boot", "Idle", "Run", "Fault"};
   app_status_t st;
   app_get_status(&st);
   char buf[STATUS_ROOM];
   uint8_t n = 0;
-  put(buf, &n, "<");
-  put(buf, &n, st.state < 4u ? names[st.state] : "?");
-  put(buf, &n, "|t:");
+  PUT(buf, &n, "<");
+  put_rom(buf, &n, st.state < 4u ? state_names[st.state] : ROM_LIT("?"));
+  PUT(buf, &n, "|t:");
   put_f(buf, &n, (float)st.t_us * 1.0e-6f, 3);
-  put_triple(buf, &n, "|q_deg:", st.q, 57.29578f);
-  put_triple(buf, &n, "|q_d_deg:", st.q_d, 57.29578f);
-  put_triple(buf, &n, "|p_kpa:", st.p_pa, 1.0e-3f);
-  put(buf, &n, "|fault:");
+  put_triple(buf, &n, ROM_LIT("|q_deg:"), st.q, 57.29578f);
+  put_triple(buf, &n, ROM_LIT("|q_d_deg:"), st.q_d, 57.29578f);
+  put_triple(buf, &n, ROM_LIT("|p_kpa:"), st.p_pa, 1.0e-3f);
+  PUT(buf, &n, "|fault:");
   put_u(buf, &n, st.fault);
-  put(buf, &n, "|ref:");
+  PUT(buf, &n, "|ref:");
   put_u(buf, &n, link_ref_free());
-  put(buf, &n, ",");
+  PUT(buf, &n, ",");
   put_u(buf, &n, lk.gaps);
-  put(buf, &n, ",");
+  PUT(buf, &n, ",");
   put_u(buf, &n, link_ref_underruns());
-  put(buf, &n, "|loop_us:");
+  PUT(buf, &n, "|loop_us:");
   put_u(buf, &n, st.loop_us);
-  put(buf, &n, ">\r\n");
+  PUT(buf, &n, ">\r\n");
   out_write(buf, n);
 }
 
@@ -266,11 +274,13 @@ static void send_telemetry(void) {
   send_frame(MSG_TELEMETRY, lk.seq_telemetry++, payload, MSG_TELEMETRY_SIZE);
 }
 
+static const ROM char *const ROM load_note[] = {
+    ROM_STR("settings loaded from EEPROM"), ROM_STR("EEPROM empty, defaults"),
+    ROM_STR("EEPROM old layout, defaults"), ROM_STR("EEPROM corrupt, defaults")};
+
 static void announce(store_load_t loaded) {
-  static const char *const note[] = {"settings loaded from EEPROM", "EEPROM empty, defaults",
-                                     "EEPROM old layout, defaults", "EEPROM corrupt, defaults"};
-  out_str(LINK_BANNER "\r\n");
-  console_message(note[loaded]);
+  console_line(ROM_LIT(LINK_BANNER));
+  console_message(load_note[loaded]);
 }
 
 void link_init(void) {

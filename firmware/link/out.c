@@ -1,7 +1,5 @@
 #include "link/out.h"
 
-#include <string.h>
-
 #include "hal/hal.h"
 
 static struct {
@@ -23,8 +21,6 @@ bool out_write(const char *s, uint16_t n) {
   ring.used = (uint16_t)(ring.used + n);
   return true;
 }
-
-bool out_str(const char *s) { return out_write(s, (uint16_t)strlen(s)); }
 
 void out_flush(void) {
   while (ring.used > 0u) {

@@ -18,7 +18,6 @@ extern "C" {
 void out_init(void);
 uint16_t out_room(void);
 bool out_write(const char *s, uint16_t n);
-bool out_str(const char *s);
 /* Hands what the UART's TX ring can take to it. */
 void out_flush(void);
 

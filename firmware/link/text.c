@@ -2,21 +2,12 @@
 
 #include <math.h>
 
+#include "core/float_bits.h"
+#include "core/rom.h"
+
 #define TEXT_PARSE_MAX 24u
 
 char text_lower(char c) { return (c >= 'A' && c <= 'Z') ? (char)(c - 'A' + 'a') : c; }
-
-uint8_t text_uint(char out[TEXT_NUM_MAX], uint32_t v) {
-  char rev[10];
-  uint8_t n = 0;
-  do {
-    rev[n++] = (char)('0' + (uint8_t)(v % 10u));
-    v /= 10u;
-  } while (v != 0u && n < sizeof rev);
-  for (uint8_t i = 0; i < n; ++i) out[i] = rev[n - 1u - i];
-  out[n] = '\0';
-  return n;
-}
 
 static uint8_t put_str(char *out, const char *s) {
   uint8_t n = 0;
@@ -28,59 +19,67 @@ static uint8_t put_str(char *out, const char *s) {
   return n;
 }
 
-/* v >= 0, finite, < 1e9: fixed notation with `decimals` decimals, trailing zeros trimmed. */
+/* n / 10^decimals in fixed notation, trailing zeros of the fraction trimmed. */
+static __attribute__((noinline)) uint8_t scaled(char *out, uint32_t n, uint8_t decimals) {
+  while (decimals > 0u && n % 10u == 0u) {
+    n /= 10u;
+    --decimals;
+  }
+  char rev[11];
+  uint8_t k = 0;
+  do {
+    rev[k++] = (char)('0' + (uint8_t)(n % 10u));
+    n /= 10u;
+  } while (n != 0u || k <= decimals); /* at least one digit before the point */
+  uint8_t len = 0;
+  while (k > 0u) {
+    if (k == decimals) out[len++] = '.';
+    out[len++] = rev[--k];
+  }
+  out[len] = '\0';
+  return len;
+}
+
+/* v >= 0 rounded to `decimals` decimals, as scaled() writes it; v * 10^decimals < 2^32. The
+ * integer part is split off before scaling, so it keeps its precision. */
 static uint8_t fixed(char *out, float v, uint8_t decimals) {
   uint32_t scale = 1;
   for (uint8_t i = 0; i < decimals; ++i) scale *= 10u;
-  /* split before scaling so the integer part keeps its precision */
-  uint32_t ip = (uint32_t)v;
-  uint32_t fp = (uint32_t)((v - (float)ip) * (float)scale + 0.5f);
-  if (fp >= scale) {
-    ip += 1u;
-    fp -= scale;
-  }
-  uint8_t n = text_uint(out, ip);
-  uint8_t d = decimals;
-  while (d > 0u && fp % 10u == 0u) {
-    fp /= 10u;
-    --d;
-  }
-  if (d == 0u) return n;
-  out[n++] = '.';
-  for (uint8_t i = d; i > 0u; --i) {
-    uint32_t div = 1;
-    for (uint8_t k = 1; k < i; ++k) div *= 10u;
-    out[n++] = (char)('0' + (uint8_t)((fp / div) % 10u));
-  }
-  out[n] = '\0';
-  return n;
+  const uint32_t ip = (uint32_t)v;
+  const uint32_t fp = (uint32_t)((v - (float)ip) * (float)scale + 0.5f);
+  return scaled(out, ip * scale + fp, decimals);
 }
+
+uint8_t text_uint(char out[TEXT_NUM_MAX], uint32_t v) { return scaled(out, v, 0); }
+
+/* 10^k for k = -6..9. The tests below compare bit patterns: a non-negative float orders like
+ * its bits, and a soft-float compare costs more flash and time. */
+static const ROM float pow10_tab[16] = {1e-6f, 1e-5f, 1e-4f, 1e-3f, 1e-2f, 1e-1f, 1e0f, 1e1f,
+                                        1e2f,  1e3f,  1e4f,  1e5f,  1e6f,  1e7f,  1e8f, 1e9f};
+#define POW10_BITS(k) float_bits(pow10_tab[6 + (k)])
 
 uint8_t text_float(char out[TEXT_NUM_MAX], float v, uint8_t decimals) {
   if (decimals > 6u) decimals = 6u;
-  if (isnan(v)) return put_str(out, "nan");
+  uint32_t b = float_bits(v) & FLOAT_ABS_BITS;
+  if (b > FLOAT_INF_BITS) return put_str(out, "nan");
   uint8_t n = 0;
-  if (v < 0.0f) {
-    out[n++] = '-';
-    v = -v;
-  }
-  if (isinf(v)) return (uint8_t)(n + put_str(out + n, "inf"));
-  float small = 1.0f;
-  for (uint8_t i = 0; i < decimals; ++i) small *= 0.1f;
-  if (v < 1.0e9f && (v == 0.0f || v >= small * 10.0f)) {
+  if (b != 0u && (float_bits(v) & FLOAT_SIGN_BIT)) out[n++] = '-';
+  v = bits_float(b);
+  if (b == FLOAT_INF_BITS) return (uint8_t)(n + put_str(out + n, "inf"));
+  if (b < POW10_BITS(9) && (b == 0u || b >= POW10_BITS(1 - (int8_t)decimals))) {
     /* float32 holds about 7 significant digits: print no more */
     uint8_t int_digits = 1;
-    for (float p = 10.0f; v >= p && int_digits < 9u; p *= 10.0f) ++int_digits;
+    while (int_digits < 9u && b >= POW10_BITS(int_digits)) ++int_digits;
     const uint8_t max_dec = (uint8_t)(int_digits >= 7u ? 0u : 7u - int_digits);
     return (uint8_t)(n + fixed(out + n, v, decimals < max_dec ? decimals : max_dec));
   }
   /* exponent form: d.ddddde[-]xx */
   int8_t e = 0;
-  while (v >= 10.0f && e < 40) {
+  while (float_bits(v) >= POW10_BITS(1) && e < 40) {
     v /= 10.0f;
     ++e;
   }
-  while (v < 1.0f && e > -46) {
+  while (float_bits(v) < POW10_BITS(0) && e > -46) {
     v *= 10.0f;
     --e;
   }
@@ -96,24 +95,29 @@ uint8_t text_float(char out[TEXT_NUM_MAX], float v, uint8_t decimals) {
 
 static bool digit(char c) { return c >= '0' && c <= '9'; }
 
+/* The digits go into an integer (nine significant ones; the rest only move the decimal
+ * exponent), which becomes a float once and is scaled by its power of ten. */
 bool text_parse_float(const char *s, uint8_t len, float *out) {
   if (len == 0u || len > TEXT_PARSE_MAX) return false;
   uint8_t i = 0;
   bool neg = false;
   if (s[i] == '+' || s[i] == '-') neg = s[i++] == '-';
-  float mant = 0.0f;
+  uint32_t mant = 0;
   int16_t exp10 = 0;
   uint8_t digits = 0;
-  while (i < len && digit(s[i])) {
-    mant = mant * 10.0f + (float)(s[i++] - '0');
+  bool point = false;
+  for (; i < len; ++i) {
+    if (s[i] == '.' && !point) {
+      point = true;
+      continue;
+    }
+    if (!digit(s[i])) break;
     ++digits;
-  }
-  if (i < len && s[i] == '.') {
-    ++i;
-    while (i < len && digit(s[i])) {
-      mant = mant * 10.0f + (float)(s[i++] - '0');
-      --exp10;
-      ++digits;
+    if (mant < 100000000u) {
+      mant = mant * 10u + (uint8_t)(s[i] - '0');
+      if (point) --exp10;
+    } else if (!point) {
+      ++exp10;
     }
   }
   if (digits == 0u) return false;
@@ -123,16 +127,13 @@ bool text_parse_float(const char *s, uint8_t len, float *out) {
     if (i < len && (s[i] == '+' || s[i] == '-')) eneg = s[i++] == '-';
     int16_t e = 0;
     uint8_t edigits = 0;
-    while (i < len && digit(s[i])) {
+    for (; i < len && digit(s[i]); ++i, ++edigits)
       if (e < 1000) e = (int16_t)(e * 10 + (s[i] - '0'));
-      ++i;
-      ++edigits;
-    }
     if (edigits == 0u) return false;
     exp10 = (int16_t)(exp10 + (eneg ? -e : e));
   }
   if (i != len) return false;
-  float v = mant;
+  float v = (float)mant;
   /* bounded: |exp10| <= 1000 + 24, and the loops stop once the value over/underflows */
   for (; exp10 > 0 && isfinite(v); --exp10) v *= 10.0f;
   for (; exp10 < 0 && v != 0.0f; ++exp10) v /= 10.0f;

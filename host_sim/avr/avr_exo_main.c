@@ -13,7 +13,10 @@
  *   EXO_AVR_WARMUP_S     seconds left out of the cycle budget (default 0)
  *   EXO_AVR_UNTIL_S      the budget covers the steps up to this time (default: the whole run)
  *   EXO_AVR_CYCLES_JSON  where the cycle budget goes as JSON (default: nowhere)
- *   EXO_AVR_STEPS_CSV    where every step's cycles by phase go as CSV (default: nowhere)
+ *   EXO_AVR_STEPS_CSV    where every step's cycles by phase go as CSV (default: nowhere), with
+ *                        its wall and work cycles and the calls of the marked functions
+ *   EXO_AVR_MARKS        the functions whose calls each CSV row counts (comma-separated; default
+ *                        msg_telemetry_pack,msg_flow_pack,mprls_read_done,frame_in)
  *   EXO_AVR_COUNT        "control" (default): the budget counts the steps in which the control
  *                        law ran (RUN); "all": every step (boot, IDLE and FAULT too)
  * The cycle budget table goes to stderr (the world's firmware.log) at the end of the run.
@@ -29,7 +32,7 @@
 #define DEFAULT_WARMUP_S 0.0 /* the boot has no control steps: they need no warm-up */
 
 typedef struct {
-  const char *elf, *map, *json, *steps_csv;
+  const char *elf, *map, *json, *steps_csv, *marks;
   bool control_steps_only;
   double warmup_s, until_s; /* until_s < 0: the end of the run */
 } options_t;
@@ -59,6 +62,8 @@ static bool options(options_t *o, char *err, unsigned errlen) {
   o->map = env_or("EXO_AVR_MAP", EXO_AVR_PHASE_MAP);
   o->json = env_or("EXO_AVR_CYCLES_JSON", NULL);
   o->steps_csv = env_or("EXO_AVR_STEPS_CSV", NULL);
+  o->marks = env_or("EXO_AVR_MARKS",
+                    "msg_telemetry_pack,msg_flow_pack,mprls_read_done,frame_in");
   o->warmup_s = DEFAULT_WARMUP_S;
   o->until_s = -1.0;
   const char *count = env_or("EXO_AVR_COUNT", "control");
@@ -84,26 +89,28 @@ static bool report(const avrh_machine_t *m, const options_t *o) {
   return true;
 }
 
-/* The valve PWM frequency as the pins show it (the firmware's setting when none switches).
- * Only a period within hal_pwm_init's 10..100 Hz counts: the first rise after a pin was held
- * spans the whole hold, and its "period" rounded to 0 Hz would stop the plant's PWM. */
+/* The valve PWM frequency as Timer3 runs it (the firmware's setting while it is stopped).
+ * Only a period within hal_pwm_init's 10..100 Hz counts. */
 static uint16_t pwm_freq_hz(const avrh_machine_t *m) {
-  uint64_t now = avrh_machine_cycle(m);
-  for (unsigned ch = 0; ch < AVRH_PWM_CHANNELS; ch++) {
-    double f = avrh_pwm_freq_hz(&m->pwm, ch, now, AVRH_F_CPU);
-    if (f >= 9.5 && f <= 100.5)
-      return (uint16_t)(f + 0.5);
-  }
-  return (uint16_t)EXO_VALVES_PWM_FREQ_HZ;
+  uint64_t cycles = avrh_pwm_period_cycles(&m->pwm);
+  double f = cycles ? (double)AVRH_F_CPU / (double)cycles : 0.0;
+  return f >= 9.5 && f <= 100.5 ? (uint16_t)(f + 0.5) : (uint16_t)EXO_VALVES_PWM_FREQ_HZ;
+}
+
+/* Where the world's clock starts in the core's: the simulator's plant counts PWM periods from
+ * its t = 0, the image's timers from their last restart (the tick's start, hal/avr), so the
+ * world's t = 0 is put at a core cycle a whole number of PWM periods before that restart. */
+static uint64_t world_origin(const avrh_machine_t *m) {
+  uint64_t period = (uint64_t)AVRH_F_CPU / pwm_freq_hz(m);
+  return m->pwm.restarts ? m->pwm.restart_cycle % period : 0;
 }
 
 /* One TICK for one WORLD; false when the run is over (quit, or the world has gone). */
 static bool exchange(avrh_machine_t *m, avrh_lockstep_t *ls, uint16_t rate_hz, bool with_data) {
   static uint8_t tx[LOCKSTEP_MAX_UART], rx[LOCKSTEP_MAX_UART];
-  uint64_t now = avrh_machine_cycle(m);
   avrh_ls_tick_t tick = {.pwm_freq_hz = pwm_freq_hz(m), .tick_rate_hz = rate_hz, .uart_tx = tx};
   for (unsigned ch = 0; ch < AVRH_PWM_CHANNELS; ch++)
-    tick.duty[ch] = avrh_pwm_duty(&m->pwm, ch, now);
+    tick.duty[ch] = avrh_pwm_compare_duty(&m->pwm, ch);
   if (with_data)
     tick.uart_tx_len = (uint16_t)avrh_uart_take(&m->uart, tx, sizeof tx);
   const avrh_byte_queue_t *q = &m->uart.to_avr;
@@ -125,14 +132,15 @@ static bool run(avrh_machine_t *m, avrh_lockstep_t *ls, const options_t *o) {
   const uint16_t rate_hz = (uint16_t)EXO_LOOP_RATE_HZ;
   const uint64_t period = AVRH_F_CPU / rate_hz, slack = period / 4;
   const uint64_t warm_end = (uint64_t)(o->warmup_s * AVRH_F_CPU);
-  uint64_t world_cycle = 0; /* the core's cycle the world's clock stands at */
+  uint64_t world_cycle = 0; /* the world's clock, in core cycles from world_origin() */
   bool warm = warm_end == 0, alive = true, reported = false, ok = true;
   while (alive) {
     if (!reported && o->until_s >= 0.0 && avrh_machine_time_s(m) >= o->until_s) {
       ok = report(m, o);
       reported = true;
     }
-    bool stepped = avrh_machine_run_to_step(m, world_cycle + period + slack);
+    uint64_t origin = world_origin(m);
+    bool stepped = avrh_machine_run_to_step(m, origin + world_cycle + period + slack);
     int state = avrh_machine_state(m);
     if (state != cpu_Running && state != cpu_Sleeping) {
       fprintf(stderr, "avr_exo: the core stopped at %.6f s (simavr state %d)\n",
@@ -143,9 +151,12 @@ static bool run(avrh_machine_t *m, avrh_lockstep_t *ls, const options_t *o) {
       avrh_profile_clear_totals(&m->prof);
       warm = true;
     }
-    uint64_t behind = avrh_machine_cycle(m) - world_cycle;
-    uint64_t periods = stepped ? (behind + period / 2) / period : 1;
-    for (uint64_t k = 0; alive && k < (periods ? periods : 1); k++) {
+    /* A step exchanges once per period passed: once when it kept up, more after an overrun,
+     * none only while the origin has just moved (the timers' restart, before the first step
+     * reads a sensor). */
+    int64_t behind = (int64_t)(avrh_machine_cycle(m) - world_origin(m)) - (int64_t)world_cycle;
+    uint64_t periods = !stepped ? 1 : behind > 0 ? ((uint64_t)behind + period / 2) / period : 0;
+    for (uint64_t k = 0; alive && k < periods; k++) {
       alive = exchange(m, ls, rate_hz, k == 0);
       world_cycle += period;
     }
@@ -185,6 +196,13 @@ int main(void) {
   FILE *steps = o.steps_csv ? fopen(o.steps_csv, "w") : NULL;
   if (o.steps_csv && !steps)
     fprintf(stderr, "avr_exo: cannot write %s (steps not logged)\n", o.steps_csv);
+  if (steps && !avrh_profile_set_marks(&m.prof, &m.elf, o.marks, err, sizeof err)) {
+    fprintf(stderr, "avr_exo: EXO_AVR_MARKS: %s\n", err);
+    fclose(steps);
+    avrh_machine_close(&m);
+    avrh_lockstep_close(&ls);
+    return 2;
+  }
   if (steps)
     avrh_profile_log_steps(&m.prof, steps);
   int rc = run(&m, &ls, &o) ? 0 : 1;

@@ -59,6 +59,8 @@ bool avrh_machine_open(avrh_machine_t *m, const avrh_config_t *cfg, char *err, u
     avrh_machine_close(m);
     return false;
   }
+  m->prof.flash = m->avr->flash;
+  m->prof.flash_size = m->avr->flashend + 1u;
   avrh_twi_attach(&m->twi, m->avr, &cfg->bus, !cfg->stock_twi);
   avrh_uart_attach(&m->uart, m->avr, '0');
   avrh_pwm_attach(&m->pwm, m->avr, cfg->pwm_hold_cycles ? cfg->pwm_hold_cycles : AVRH_F_CPU / 10);

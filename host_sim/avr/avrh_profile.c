@@ -137,11 +137,34 @@ uint64_t avrh_phase_busy(const avrh_phase_cycles_t *c) {
   return sum;
 }
 
-static void log_step(const avrh_profile_t *p) {
+bool avrh_profile_set_marks(avrh_profile_t *p, const avrh_elf_t *elf, const char *names,
+                            char *err, unsigned errlen) {
+  char list[AVRH_MARKS_MAX * AVRH_NAME_MAX];
+  snprintf(list, sizeof list, "%s", names);
+  p->marks = 0;
+  for (char *tok = strtok(list, ", "); tok; tok = strtok(NULL, ", ")) {
+    const avrh_func_t *f = avrh_elf_find(elf, tok);
+    if (!f)
+      return avrh_fail(err, errlen, "marked function '%s' not in the ELF", tok);
+    if (p->marks == AVRH_MARKS_MAX)
+      return avrh_fail(err, errlen, "more than %d marked functions", AVRH_MARKS_MAX);
+    snprintf(p->mark_name[p->marks], AVRH_NAME_MAX, "%s", tok);
+    p->mark_word[p->marks++] = f->addr / 2;
+  }
+  return true;
+}
+
+static void log_step(const avrh_profile_t *p, uint64_t now_cycle) {
   fprintf(p->steps_csv, "%.6f", (double)p->step_start_cycle / 16e6);
   for (int i = 0; i < AVRH_PHASE_COUNT; i++)
     fprintf(p->steps_csv, ",%llu", (unsigned long long)p->current.cycles[i]);
-  fprintf(p->steps_csv, ",%llu\n", (unsigned long long)p->current.idle);
+  uint64_t work_end = p->step_depth ? now_cycle : p->work_end_cycle;
+  fprintf(p->steps_csv, ",%llu,%llu,%llu", (unsigned long long)p->current.idle,
+          (unsigned long long)(now_cycle - p->step_start_cycle),
+          (unsigned long long)(work_end - p->step_start_cycle));
+  for (unsigned i = 0; i < p->marks; i++)
+    fprintf(p->steps_csv, ",%u", p->mark_calls[i]);
+  fputc('\n', p->steps_csv);
 }
 
 void avrh_profile_log_steps(avrh_profile_t *p, FILE *f) {
@@ -149,13 +172,25 @@ void avrh_profile_log_steps(avrh_profile_t *p, FILE *f) {
   fprintf(f, "t_s");
   for (int i = 0; i < AVRH_PHASE_COUNT; i++)
     fprintf(f, ",%s", phase_names[i]);
-  fprintf(f, ",idle\n");
+  fprintf(f, ",idle,wall,work");
+  for (unsigned i = 0; i < p->marks; i++)
+    fprintf(f, ",%s", p->mark_name[i]);
+  fputc('\n', f);
 }
 
-static void close_step(avrh_profile_t *p) {
+/* A call of a marked function: the PC at its first word, coming from elsewhere. */
+static void count_marks(avrh_profile_t *p, uint32_t pc_before, uint32_t pc_after) {
+  for (unsigned i = 0; i < p->marks; i++)
+    if (pc_after / 2 == p->mark_word[i] && pc_before / 2 != p->mark_word[i] &&
+        p->mark_calls[i] < UINT16_MAX)
+      p->mark_calls[i]++;
+}
+
+static void close_step(avrh_profile_t *p, uint64_t now_cycle) {
   avrh_profile_totals_t *t = &p->totals;
   if (p->steps_csv)
-    log_step(p);
+    log_step(p, now_cycle);
+  memset(p->mark_calls, 0, sizeof p->mark_calls);
   if (p->count_only_with >= 0 && p->current.cycles[p->count_only_with] == 0) {
     p->steps_left_out++;
     memset(&p->current, 0, sizeof p->current);
@@ -177,9 +212,18 @@ static void close_step(avrh_profile_t *p) {
   memset(&p->current, 0, sizeof p->current);
 }
 
-static void track_frames(avrh_profile_t *p, uint32_t pc, uint16_t sp) {
-  while (p->depth > 1 && sp > p->frames[p->depth - 1].sp)
-    p->depth--;
+/* Whether the instruction at pc (byte address) is RET or RETI; true without the image. */
+static bool returns(const avrh_profile_t *p, uint32_t pc) {
+  if (!p->flash || pc + 1 >= p->flash_size)
+    return true;
+  uint16_t op = (uint16_t)(p->flash[pc] | (p->flash[pc + 1] << 8));
+  return op == 0x9508u || op == 0x9518u;
+}
+
+static void track_frames(avrh_profile_t *p, uint32_t pc_before, uint32_t pc, uint16_t sp) {
+  if (returns(p, pc_before))
+    while (p->depth > 1 && sp > p->frames[p->depth - 1].sp)
+      p->depth--;
   uint32_t w = pc / 2;
   uint8_t info = w < p->words ? p->word_info[w] : AVRH_INHERIT;
   if (!(info & AVRH_ENTRY))
@@ -215,15 +259,24 @@ void avrh_profile_account(avrh_profile_t *p, uint32_t pc_before, bool asleep, ui
   }
   if (sp_after < p->min_sp)
     p->min_sp = sp_after;
-  if (pc_after / 2 == p->step_word && pc_after != pc_before) {
+  if (p->marks)
+    count_marks(p, pc_before, pc_after);
+  bool step_entry = pc_after / 2 == p->step_word && pc_after != pc_before;
+  if (step_entry) {
     if (p->step_index > 0)
-      close_step(p);
+      close_step(p, now_cycle);
     else
       memset(&p->current, 0, sizeof p->current); /* boot is not a step */
     p->step_index++;
     p->step_start_cycle = now_cycle;
   }
-  track_frames(p, pc_after, sp_after);
+  track_frames(p, pc_before, pc_after, sp_after);
+  if (step_entry) {
+    p->step_depth = p->depth;
+  } else if (p->step_depth && p->depth < p->step_depth) {
+    p->step_depth = 0; /* the step function returned */
+    p->work_end_cycle = now_cycle;
+  }
 }
 
 void avrh_profile_clear_totals(avrh_profile_t *p) {

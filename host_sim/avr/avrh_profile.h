@@ -35,6 +35,7 @@ typedef enum {
 } avrh_phase_t;
 
 #define AVRH_FRAMES_MAX 64
+#define AVRH_MARKS_MAX 7 /* functions whose calls each step counts (the CSV's columns) */
 
 typedef struct {
   uint64_t cycles[AVRH_PHASE_COUNT];
@@ -64,11 +65,23 @@ typedef struct {
   avrh_phase_cycles_t current;  /* the step in progress */
   avrh_profile_totals_t totals;
   uint16_t min_sp;              /* lowest SP seen (cross-check of the painted stack) */
+  /* The image, when set: frames close only on a RET or RETI. An epilogue that restores SP
+   * writes SPH before SPL, and across a 256-byte boundary SP reads far too high for one
+   * instruction, which closed every frame below (the rest of the step counted as other). */
+  const uint8_t *flash;
+  uint32_t flash_size;
   FILE *steps_csv;              /* when set: one row per completed step */
   int count_only_with;          /* a phase: only steps in which it ran count; -1: all steps */
   uint64_t steps_left_out;      /* completed steps that did not count */
   uint64_t step_start_cycle;
+  uint64_t work_end_cycle;      /* when the step function of the step in progress returned */
+  uint8_t step_depth;           /* frames open while that step function runs; 0: it returned */
   uint32_t mapped_funcs;
+  /* call counts per step of a few functions, for the CSV (what ran in a step) */
+  uint8_t marks;
+  char mark_name[AVRH_MARKS_MAX][AVRH_NAME_MAX];
+  uint32_t mark_word[AVRH_MARKS_MAX];
+  uint16_t mark_calls[AVRH_MARKS_MAX];
 } avrh_profile_t;
 
 const char *avrh_phase_name(avrh_phase_t phase);
@@ -84,7 +97,14 @@ void avrh_profile_free(avrh_profile_t *p);
  * not; then the core is at pc_after with stack pointer sp_after. */
 void avrh_profile_account(avrh_profile_t *p, uint32_t pc_before, bool asleep, uint64_t cycles,
                           uint32_t pc_after, uint16_t sp_after, uint64_t now_cycle);
-/* Writes every completed step to f as CSV (header now): start time, cycles by phase, idle. */
+/* The functions (comma-separated names, at most AVRH_MARKS_MAX) whose calls each step counts;
+ * before avrh_profile_log_steps. false (with a message) for a name the ELF does not hold. */
+bool avrh_profile_set_marks(avrh_profile_t *p, const avrh_elf_t *elf, const char *names,
+                            char *err, unsigned errlen);
+/* Writes every completed step to f as CSV (header now): start time, cycles by phase, idle,
+ * the step's wall cycles (entry to next entry), its work cycles (entry to the return of the
+ * step function, interrupts and bus waits included: more than a period is an overrun) and the
+ * calls of each marked function. */
 void avrh_profile_log_steps(avrh_profile_t *p, FILE *f);
 /* Drops the totals so far (boot and warm-up), keeps the step in progress. */
 void avrh_profile_clear_totals(avrh_profile_t *p);

@@ -35,6 +35,9 @@ typedef struct {
 struct avrh_pwm_s {
   avrh_pwm_pin_t pins[AVRH_PWM_CHANNELS];
   uint64_t hold_cycles; /* no edge for this long: the pin is held */
+  avr_t *avr;
+  uint64_t restart_cycle; /* the last write of TCNT3: Timer3/4 (re)started from BOTTOM there */
+  uint64_t restarts;
 };
 
 void avrh_pwm_attach(avrh_pwm_t *p, avr_t *avr, uint64_t hold_cycles);
@@ -42,6 +45,14 @@ void avrh_pwm_attach(avrh_pwm_t *p, avr_t *avr, uint64_t hold_cycles);
 uint16_t avrh_pwm_duty(const avrh_pwm_t *p, unsigned ch, uint64_t now);
 /* Frequency of the last complete period, Hz (0 when held or unknown). */
 double avrh_pwm_freq_hz(const avrh_pwm_t *p, unsigned ch, uint64_t now, uint32_t f_cpu);
+
+/* What the timers will drive from their next BOTTOM, as the simulator's plant takes a tick's
+ * duty with pneumatics.pwm_compare_buffered (the value written now acts from the next period):
+ * the compare register over TOP + 1 while the pin is on the timer, else its PORT bit (0 or
+ * full, at once). The pin waveforms above give the same duty one to two periods later. */
+uint16_t avrh_pwm_compare_duty(const avrh_pwm_t *p, unsigned ch);
+/* Timer3's period in core cycles from its prescaler and ICR3 (0 while it is stopped). */
+uint64_t avrh_pwm_period_cycles(const avrh_pwm_t *p);
 
 #ifdef __cplusplus
 }

@@ -16,6 +16,10 @@ void hal_avr_clock_init(void);    /* Timer5: the microsecond clock */
  * register) are only accessed with interrupts off. */
 #define HAL_AVR_COUNTS_PER_US 2u
 void hal_avr_pwm_pins_off(void);
+/* Timer3/4 back to BOTTOM with the control tick's start (interrupts off): the PWM periods then
+ * begin on ticks, so the tick before a period (where the valve modulator plans it) is always
+ * one tick period before it, as on the native build. */
+void hal_avr_pwm_restart(void);
 
 /* Entry and exit of the vectors written in assembly (ISR_NAKED): SREG and the four registers
  * they use (r24, r25 and Z), nothing else. RAMPZ is left alone: Z only serves LD/ST there, which

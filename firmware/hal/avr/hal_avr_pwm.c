@@ -35,7 +35,7 @@ void hal_pwm_init(uint16_t freq_hz) {
   if (freq_hz > 100) freq_hz = 100;
   uint32_t counts8 = (F_CPU / 8u) / freq_hz;
   bool fast = counts8 <= 65536u;
-  uint32_t counts = fast ? counts8 : (F_CPU / 64u) / freq_hz;
+  uint32_t counts = fast ? counts8 : counts8 / 8u; /* = (F_CPU / 64) / freq_hz */
   uint8_t cs = fast ? _BV(CS31) : (uint8_t)(_BV(CS31) | _BV(CS30)); /* same bits for Timer4 */
   uint8_t sreg = SREG;
   cli();
@@ -43,18 +43,22 @@ void hal_pwm_init(uint16_t freq_hz) {
   top = (uint16_t)(counts - 1u);
   period_us = fast ? counts / 2u : counts * 4u;
   ocr_per_duty_q16 = (counts << 16) / HAL_PWM_DUTY_FULL;
-  TCNT3 = 0;
-  TCNT4 = 0;
   TCCR3A = _BV(WGM31); /* mode 14: fast PWM, TOP = ICR3; outputs disconnected */
   TCCR3B = _BV(WGM33) | _BV(WGM32) | cs;
   ICR3 = top;
   TCCR4A = _BV(WGM41);
   TCCR4B = _BV(WGM43) | _BV(WGM42) | cs;
   ICR4 = top;
-  bottom_us = hal_micros(); /* both timers run from here, from BOTTOM */
+  hal_avr_pwm_restart();
   OCR3A = OCR3B = OCR3C = 0;
   OCR4A = OCR4B = OCR4C = 0;
   SREG = sreg;
+}
+
+void hal_avr_pwm_restart(void) {
+  TCNT3 = 0;
+  TCNT4 = 0;
+  bottom_us = hal_micros(); /* both timers run from here, from BOTTOM */
 }
 
 typedef struct {

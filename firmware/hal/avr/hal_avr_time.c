@@ -53,6 +53,7 @@ void hal_tick_start(uint16_t rate_hz) {
   TIFR1 = _BV(OCF1A);
   TIMSK1 = _BV(OCIE1A);
   TCCR1B = _BV(WGM12) | _BV(CS11) | _BV(CS10); /* CTC on OCR1A, /64 */
+  hal_avr_pwm_restart();
   ticks = 0;
   ticks_seen = 0;
   SREG = sreg;

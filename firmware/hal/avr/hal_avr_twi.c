@@ -82,11 +82,15 @@ static inline __attribute__((always_inline)) void list_done(void) {
  * end of the list; a failure ends the list. */
 static inline __attribute__((always_inline)) void finish(hal_i2c_status_t st) {
   tw.cur->status = (uint8_t)st;
-  if (st == HAL_I2C_OK && tw.cur != tw.last) {
-    tw.cur++;
-    begin_txn();
-    TWCR = GO | _BV(TWSTO) | _BV(TWSTA);
-    return;
+  while (st == HAL_I2C_OK && tw.cur != tw.last) {
+    const hal_i2c_txn_t *prev = tw.cur++;
+    const uint8_t skip = tw.cur->skip_mask;
+    if (!skip || !(prev->rbuf[0] & skip)) {
+      begin_txn();
+      TWCR = GO | _BV(TWSTO) | _BV(TWSTA);
+      return;
+    }
+    tw.cur->status = HAL_I2C_SKIPPED; /* its reader has no skip_mask: the next one runs */
   }
   TWCR = _BV(TWINT) | _BV(TWEN) | _BV(TWSTO);
   list_done();
@@ -98,6 +102,7 @@ static inline __attribute__((always_inline)) void finish(hal_i2c_status_t st) {
  * vector pointed here (`used`: only that jump refers to it). */
 ISR(__vector_twi_slow, __attribute__((used))) {
   const uint8_t st = TW_STATUS;
+  hal_i2c_status_t result = HAL_I2C_OK;
   switch (st) {
     case TW_MT_SLA_ACK:
     case TW_MT_DATA_ACK: /* nothing left to write: the vector sends the bytes */
@@ -106,16 +111,13 @@ ISR(__vector_twi_slow, __attribute__((used))) {
         tw.p = tw.cur->rbuf;
         tw.left = tw.cur->rlen;
         TWCR = GO | _BV(TWSTA);
-      } else {
-        finish(HAL_I2C_OK);
+        return;
       }
       break;
-    case TW_MR_DATA_NACK:
-      *tw.p = TWDR;
-      finish(HAL_I2C_OK);
-      break;
-    default: finish(status_error(st)); break;
+    case TW_MR_DATA_NACK: *tw.p = TWDR; break;
+    default: result = status_error(st); break;
   }
+  finish(result);
 }
 
 /* The TWI vector, written out for the states that come once per byte (about 70 a tick): START
@@ -202,15 +204,16 @@ ISR(TWI_vect, ISR_NAKED) {
  * a list runs; every START moves it. */
 ISR(TIMER5_COMPB_vect) { tw.expired = true; }
 
-static bool valid(const hal_i2c_txn_t *x) {
+static bool valid(const hal_i2c_txn_t *x, bool first) {
   return x->addr <= 0x7Fu && (x->wlen == 0 || x->wbuf) && (x->rlen == 0 || x->rbuf) &&
-         (x->wlen > 0 || x->rlen > 0);
+         (x->wlen > 0 || x->rlen > 0) &&
+         (!x->skip_mask || (!first && x[-1].rlen > 0 && !x[-1].skip_mask));
 }
 
 bool hal_i2c_submit(hal_i2c_txn_t *list, uint8_t count) {
   if (tw.busy || count == 0) return false;
   for (uint8_t i = 0; i < count; ++i) {
-    if (!valid(&list[i])) return false;
+    if (!valid(&list[i], i == 0)) return false;
     list[i].status = HAL_I2C_PENDING;
   }
   /* The STOP that ended the last list finishes within a bit time (interrupts stay on: a bus
@@ -249,17 +252,21 @@ static void abandon(void) {
 
 static uint8_t finished_ok(void) {
   uint8_t done = 0;
-  while (done < tw.count && tw.list[done].status == HAL_I2C_OK) done++;
+  while (done < tw.count &&
+         (tw.list[done].status == HAL_I2C_OK || tw.list[done].status == HAL_I2C_SKIPPED))
+    done++;
   return done;
 }
 
-/* Every TWI interrupt wakes the core, so the loop is kept short: two flags, then sleep again. */
-uint8_t hal_i2c_wait(void) {
+/* Every TWI interrupt wakes the core, so the loop is kept short: three tests, then sleep
+ * again. A list's statuses are set in order, so the n-th one is enough. */
+uint8_t hal_i2c_wait_first(uint8_t n) {
+  const hal_i2c_txn_t *nth = tw.list + (n ? n - 1u : 0u);
   set_sleep_mode(SLEEP_MODE_IDLE);
   sleep_enable();
   for (;;) {
     cli();
-    if (!tw.busy) break;
+    if (!tw.busy || nth->status != HAL_I2C_PENDING) break;
     if (tw.expired) {
       abandon();
       break;
@@ -272,9 +279,11 @@ uint8_t hal_i2c_wait(void) {
   return finished_ok();
 }
 
+uint8_t hal_i2c_wait(void) { return hal_i2c_wait_first(tw.count); }
+
 hal_i2c_status_t hal_i2c_transfer(uint8_t addr, const uint8_t *wbuf, uint8_t wlen, uint8_t *rbuf,
                                   uint8_t rlen) {
-  hal_i2c_txn_t x = {addr, wbuf, wlen, rbuf, rlen, HAL_I2C_PENDING};
+  hal_i2c_txn_t x = {addr, wbuf, wlen, rbuf, rlen, HAL_I2C_PENDING, 0};
   if (!hal_i2c_submit(&x, 1)) return HAL_I2C_BUS_ERROR;
   hal_i2c_wait();
   return (hal_i2c_status_t)x.status;

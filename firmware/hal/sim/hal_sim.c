@@ -193,27 +193,41 @@ hal_i2c_status_t hal_i2c_transfer(uint8_t addr, const uint8_t *wbuf, uint8_t wle
  * where it runs from the TWI interrupt while the caller works. */
 static uint8_t i2c_list_done;
 
+static bool txn_valid(const hal_i2c_txn_t *list, uint8_t i) {
+  const hal_i2c_txn_t *x = &list[i];
+  if (x->addr > 0x7Fu || (x->wlen && !x->wbuf) || (x->rlen && !x->rbuf) ||
+      (x->wlen == 0 && x->rlen == 0)) {
+    return false;
+  }
+  return !x->skip_mask || (i > 0 && list[i - 1].rlen > 0 && !list[i - 1].skip_mask);
+}
+
 bool hal_i2c_submit(hal_i2c_txn_t *list, uint8_t count) {
   if (count == 0) return false;
   for (uint8_t i = 0; i < count; ++i) {
-    const hal_i2c_txn_t *x = &list[i];
-    if (x->addr > 0x7Fu || (x->wlen && !x->wbuf) || (x->rlen && !x->rbuf) ||
-        (x->wlen == 0 && x->rlen == 0)) {
-      return false;
-    }
+    if (!txn_valid(list, i)) return false;
   }
   for (uint8_t i = 0; i < count; ++i) list[i].status = HAL_I2C_PENDING;
   i2c_list_done = 0;
   while (i2c_list_done < count) {
     hal_i2c_txn_t *x = &list[i2c_list_done];
-    x->status = (uint8_t)hal_i2c_transfer(x->addr, x->wbuf, x->wlen, x->rbuf, x->rlen);
-    if (x->status != HAL_I2C_OK) break;
+    if (x->skip_mask && (x[-1].rbuf[0] & x->skip_mask)) {
+      x->status = HAL_I2C_SKIPPED;
+    } else {
+      x->status = (uint8_t)hal_i2c_transfer(x->addr, x->wbuf, x->wlen, x->rbuf, x->rlen);
+      if (x->status != HAL_I2C_OK) break;
+    }
     i2c_list_done++;
   }
   return true;
 }
 
 bool hal_i2c_busy(void) { return false; }
+
+uint8_t hal_i2c_wait_first(uint8_t n) {
+  (void)n;
+  return i2c_list_done;
+}
 
 uint8_t hal_i2c_wait(void) { return i2c_list_done; }
 
