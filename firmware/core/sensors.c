@@ -79,18 +79,20 @@ uint8_t sensors_begin(sensors_t *s, uint16_t loop_rate_hz) {
 }
 
 uint8_t sensors_configure(sensors_t *s) {
+  /* The conversions first: the IMUs' configuration takes several ms of bus time (about 6 on the
+   * AVR), which would otherwise leave the first conversion unfinished at its first read. */
+  for (uint8_t c = 0; c < SENSORS_PRS; ++c) {
+    uint8_t f = select(s, prs_channel[c]);
+    if (!f) f = prs_trigger(s, c);
+    if (f) return f;
+    /* Stagger: the first sensor's reads on other ticks than the other two's (prs_ticks > 1). */
+    s->prs_wait[c] = (uint8_t)(c == 0u ? s->prs_ticks : s->prs_ticks + 1u);
+  }
   for (uint8_t i = 0; i < SENSORS_IMUS; ++i) {
     uint8_t f = select(s, imu_channel[i]);
     if (f) return f;
     sensor_status_t st = mpu6050_configure(&s->imu[i], &imu_config);
     if (st != SENSOR_OK) return fail(s, st, FAULT_DEVICE_IMU(i));
-  }
-  for (uint8_t c = 0; c < SENSORS_PRS; ++c) {
-    uint8_t f = select(s, prs_channel[c]);
-    if (!f) f = prs_trigger(s, c);
-    if (f) return f;
-    /* Stagger: the three reads fall on different ticks when prs_ticks > 1. */
-    s->prs_wait[c] = (uint8_t)(s->prs_ticks + c % s->prs_ticks);
   }
   s->verify_all = false;
   return FAULT_NONE;

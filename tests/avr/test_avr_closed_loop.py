@@ -1,9 +1,9 @@
 """The real AVR image in closed loop: build/host/hil with build/host/avr_exo as its firmware.
 
-A short run (`--duration 2` of the paper trajectory as `make hil` runs it: boot, then RUN with
-the world's accelerometer sweep first, so the image's RUN steps here are the sweep's; a few
-seconds of wall time), and three short runs with a sensor fault injected just after `$run`,
-each beside the native firmware's. Runs from `make test` through its target test-avr-hil,
+A short run (`--duration 2` of the paper trajectory, without the world's accelerometer sweep,
+`--accel-cal off`, so the image's RUN steps are the trajectory's; 10-20 s of wall time), and
+three short runs with a sensor fault injected just after `$run`, each beside the native
+firmware's. Runs from `make test` through its target test-avr-hil,
 which builds the image first and sets EXO_AVR_HIL=1; the plain pytest pass leaves it to that
 target (once is enough).
 Asserts the loop, not the budget: the budget is measured by `make bench`.
@@ -39,7 +39,8 @@ def run(tmp_path_factory):
                EXO_AVR_STEPS_CSV=str(out / "avr_steps.csv"), EXO_AVR_COUNT="all",
                EXO_AVR_WARMUP_S="0")
     proc = subprocess.run([str(HIL), "--firmware", str(AVR_EXO), "--traj", "paper",
-                           "--duration", "2", "--seed", "1", "--quiet", "--out", str(out)],
+                           "--duration", "2", "--seed", "1", "--accel-cal", "off", "--quiet",
+                           "--out", str(out)],
                           cwd=REPO, env=env, capture_output=True, text=True, timeout=600)
     log = (out / "firmware.log").read_text() if (out / "firmware.log").exists() else ""
     assert proc.returncode == 0, proc.stderr + log
@@ -85,7 +86,7 @@ def test_console_and_stream_start_the_law_and_valves_move(run):
 
 
 def test_a_fault_leaves_the_valves_safe(run):
-    # Whatever ends a run in FAULT (at 200 Hz today: loop overruns), the pins show the safe
+    # Whatever ends a run in FAULT, the pins show the safe
     # state: every inflow valve closed, every exhaust open.
     for r in rows_in(run, STATE_FAULT)[2:]:  # the valve driver acts on the tick after
         assert [int(r[f"duty_in{j}"]) for j in (1, 2, 3)] == [0, 0, 0]
@@ -103,7 +104,6 @@ def test_budget_file_has_the_issue_keys(run):
 F_CPU_HZ = 16_000_000
 LOOP_HZ = 200
 PERIOD_CYCLES = F_CPU_HZ // LOOP_HZ
-LAW_BUDGET_CYCLES = 8000  # issue 7: the control law's share of a step
 
 
 def run_steps(run):
@@ -111,20 +111,14 @@ def run_steps(run):
         return [r for r in csv.DictReader(f) if int(r["control"]) > 0]
 
 
-def test_the_loop_keeps_up_once_the_law_fits_its_budget(run):
-    # Every other phase was cut to leave the law its 8,000 cycles: with the law within them the
-    # image holds 200 Hz over the whole RUN (no step longer than a tick, no loop-overrun or other
-    # FAULT). A law over its budget cannot keep up, so then the run only has to show it.
+def test_the_loop_keeps_up(run):
+    # Every RUN step ends within its tick: the step's work (from the entry of app_step to its
+    # return, interrupts and bus waits included; avr_steps.csv's `work`) is shorter than a
+    # period, so no tick is missed, and nothing ends the run in FAULT.
     steps = run_steps(run)
-    assert steps, run["log"]
-    law = sum(int(s["control"]) for s in steps) / len(steps)  # this fixture counts all steps
-    if law > LAW_BUDGET_CYCLES:
-        pytest.xfail(f"control law {law:.0f} cycles/step, over its {LAW_BUDGET_CYCLES} budget")
+    assert len(steps) >= LOOP_HZ, run["log"]
     for s in steps:
-        busy = sum(int(s[k]) for k in ("sensor_io", "fusion", "control", "valves", "serial",
-                                       "other"))
-        assert busy < PERIOD_CYCLES, s
-        assert busy + int(s["idle"]) < 1.5 * PERIOD_CYCLES, s  # the next tick came in time
+        assert int(s["work"]) < PERIOD_CYCLES, s
     assert not rows_in(run, STATE_FAULT), "FAULT while running\n" + run["log"]
     assert run["cycles"]["rate_hz"] >= LOOP_HZ * 0.99
 

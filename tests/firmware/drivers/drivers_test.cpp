@@ -250,6 +250,32 @@ TEST_F(Mprls, ReadingBeforeTheConversionEndsIsBusy) {
   EXPECT_EQ(mprls_read(&dev, &p), SENSOR_BUSY);
 }
 
+// The loop's halves in one list: the read, then the next conversion's trigger, which the bus
+// skips while the read finds the conversion running (the caller reads again next tick).
+TEST_F(Mprls, QueuedTriggerFollowsOnlyAFinishedConversion) {
+  rig().prs[1].pressure_pa = 23456.0;
+  ASSERT_EQ(mprls_trigger(&dev), SENSOR_OK);
+  wait_us(1000);
+  uint8_t raw[MPRLS_READ_BYTES];
+  hal_i2c_txn_t x[2];
+  mprls_read_txn(&dev, raw, &x[0]);
+  mprls_trigger_txn(&dev, &x[1]);
+  const uint32_t conversions = rig().prs[1].conversions;
+  ASSERT_TRUE(hal_i2c_submit(x, 2));
+  EXPECT_EQ(hal_i2c_wait(), 2u);
+  float p = -1.0f;
+  EXPECT_EQ(mprls_read_done(&dev, raw, &p), SENSOR_BUSY);
+  EXPECT_EQ(x[1].status, HAL_I2C_SKIPPED);
+  wait_us(EXO_SENSORS_MPRLS_CONVERSION_US);
+  ASSERT_TRUE(hal_i2c_submit(x, 2));
+  EXPECT_EQ(hal_i2c_wait(), 2u);
+  ASSERT_EQ(mprls_read_done(&dev, raw, &p), SENSOR_OK);
+  EXPECT_NEAR(p, 23456.0, 0.02);
+  EXPECT_EQ(x[1].status, HAL_I2C_OK);
+  EXPECT_EQ(rig().prs[1].conversions, conversions + 1u);  // only the first one has finished
+  EXPECT_TRUE(rig().prs[1].busy);                          // the next one runs
+}
+
 TEST_F(Mprls, StatusFlagsAreFaults) {
   float p;
   rig().prs[1].integrity_fail = true;

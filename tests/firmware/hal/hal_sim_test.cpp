@@ -136,6 +136,40 @@ TEST_F(HalSim, I2cListRunsInOrderAndStopsAtTheFirstFailure) {
   EXPECT_EQ(who2, 0);
 }
 
+// A skip_mask makes a transaction depend on the status byte its predecessor read: skipped
+// (and the list goes on) when any masked bit is set. WHO_AM_I reads 0x68 (bits 3, 5, 6).
+TEST_F(HalSim, I2cListSkipsATransactionItsMaskRulesOut) {
+  const uint8_t sel = 0x01, reg = 0x75, smplrt[2] = {0x19, 0x07};
+  uint8_t who = 0, who2 = 0;
+  hal_i2c_txn_t list[5] = {{0x70, &sel, 1, nullptr, 0, 0, 0},
+                           {0x68, &reg, 1, &who, 1, 0, 0},
+                           {0x68, smplrt, 2, nullptr, 0, 0, 0x08},  // bit 3 set: skipped
+                           {0x68, &reg, 1, &who2, 1, 0, 0},
+                           {0x68, smplrt, 2, nullptr, 0, 0, 0x10}};  // bit 4 clear: runs
+  const uint32_t before = rig().bus.transactions;
+  ASSERT_TRUE(hal_i2c_submit(list, 5));
+  EXPECT_EQ(hal_i2c_wait(), 5u);
+  EXPECT_EQ(list[2].status, HAL_I2C_SKIPPED);
+  EXPECT_EQ(list[3].status, HAL_I2C_OK);
+  EXPECT_EQ(who2, 0x68);
+  EXPECT_EQ(list[4].status, HAL_I2C_OK);
+  EXPECT_EQ(rig().bus.transactions - before, 4u);
+}
+
+TEST_F(HalSim, I2cSkipMaskNeedsAReaderBeforeIt) {
+  const uint8_t sel = 0x01, reg = 0x75;
+  uint8_t who = 0;
+  hal_i2c_txn_t first[1] = {{0x70, &sel, 1, nullptr, 0, 0, 0x01}};
+  EXPECT_FALSE(hal_i2c_submit(first, 1));
+  hal_i2c_txn_t after_write[2] = {{0x70, &sel, 1, nullptr, 0, 0, 0}, {0x70, &sel, 1, nullptr, 0, 0, 0x01}};
+  EXPECT_FALSE(hal_i2c_submit(after_write, 2));
+  hal_i2c_txn_t chained[3] = {{0x68, &reg, 1, &who, 1, 0, 0},
+                              {0x68, &reg, 1, &who, 1, 0, 0x01},
+                              {0x68, &reg, 1, &who, 1, 0, 0x01}};  // after a guarded one
+  EXPECT_FALSE(hal_i2c_submit(chained, 3));
+  EXPECT_EQ(rig().bus.transactions, 0u);
+}
+
 TEST_F(HalSim, I2cListWithAnInvalidEntryStartsNothing) {
   const uint8_t sel = 0x01;
   hal_i2c_txn_t list[2] = {{0x70, &sel, 1, nullptr, 0, 0}, {0x70, nullptr, 0, nullptr, 0, 0}};
