@@ -63,7 +63,7 @@ static void bench_fusion(uint8_t accel_every, const char *name) {
     sum += t;
     if (t > worst) worst = t;
   }
-  sink = f.phi[3];
+  sink = fusion_link_angle(&f, 3);
   report(name, sum, worst, n);
 }
 

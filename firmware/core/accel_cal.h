@@ -9,9 +9,12 @@
  * reading at the start and d the zero-g offset in x and y. Both enter linearly, so the least
  * squares fit over the sweep closes in a few running means per link:
  *     (1 - |m_G|^2) w = mean(R(-psi)^T f) - m_G^T mean(f),   d = mean(f) - m_G w,
- * m_G = mean R(-psi). 1 - |m_G|^2 (the circular variance of psi) says whether the link turned
+ * m_G = mean R(-psi); as m_G m_G^T = |m_G|^2 I, that is d = (mean(f) - m_G mean(R(-psi)^T f))
+ * / (1 - |m_G|^2). 1 - |m_G|^2 (the circular variance of psi) says whether the link turned
  * enough for d to be observable; a link that did not (the base IMU on the still hand) keeps
- * its offset. No sample is stored: 8 floats per link.
+ * its offset. No sample is stored: a tick adds integers to six sums a link (psi in the fusion's
+ * 2^-28 rad, its sin/cos from the fusion's table in Q15, f in 2^-8 m/s^2 rounded, which the
+ * 4 mg of noise a sample dithers), and the fit divides them once, in accel_cal_offset().
  */
 #ifndef EXO_ACCEL_CAL_H
 #define EXO_ACCEL_CAL_H
@@ -31,31 +34,38 @@ extern "C" {
 #define ACCEL_CAL_MIN_SPREAD 0.02f
 #define ACCEL_CAL_MIN_SAMPLES 50u
 
-/* The running means of one link, in this order. */
-enum { ACAL_C = 0, ACAL_S, ACAL_FX, ACAL_FY, ACAL_RX, ACAL_RY, ACAL_MEANS };
+/* Samples a link takes at most (the sums stay within 2^30): 164 s at 200 Hz. */
+#define ACCEL_CAL_MAX_SAMPLES 32767u
+
+/* The sums of one link, in this order. */
+enum { ACAL_C = 0, ACAL_S, ACAL_FX, ACAL_FY, ACAL_RX, ACAL_RY, ACAL_SUMS };
 
 typedef struct {
-  float cos_psi, sin_psi; /* the link's turn since the sweep began */
-  float m[ACAL_MEANS];    /* means of cos psi, sin psi, f (x, y), R(-psi)^T f (x, y) */
+  int32_t psi;            /* the link's turn since the sweep began, 2^-28 rad */
+  int32_t sum[ACAL_SUMS]; /* of cos psi, sin psi (Q15), f (x, y), R(-psi)^T f (x, y) (2^-8 m/s^2) */
   uint16_t n;             /* accelerometer samples taken */
 } accel_cal_link_t;
 
 typedef struct {
   accel_cal_link_t link[FUSION_LINKS];
-  float gyro_bias[FUSION_LINKS]; /* held for the sweep: the fusion's own bias estimate moves */
+  int32_t gyro_bias[FUSION_LINKS]; /* 2^-24 rad/s, held for the sweep: the fusion's own moves */
   bool active;
 } accel_cal_t;
 
-/* gyro_bias: the still calibration's gyro biases (rad/s). */
-void accel_cal_begin(accel_cal_t *c, const float gyro_bias[FUSION_LINKS]);
+/* Holds the fusion's gyro biases (those of the still calibration, tracked since) for the sweep. */
+void accel_cal_begin(accel_cal_t *c, const fusion_t *f);
 /* The accelerometers the sweep wants read this tick (bit i: link i; 0 when no sweep runs):
  * every moving link, every tick. The fusion's own one-link-in-4 pattern samples each link at
  * only two phases of the valves' 8-tick PWM period, and the finger's ringing at those phases
  * reads as an offset (one link in turn every 3 ticks, which sees every phase, left 2.0 mg RMS
  * of fit error against 1.5 mg: fewer samples). Two bursts a tick more than the running loop. */
 uint8_t accel_cal_due(const accel_cal_t *c);
-/* One tick: every moving link's gyro (its bias removed) over dt_s turns its psi; the links in
- * accel_mask (bit i: link i; pass accel_cal_due()) add their accelerometer reading. */
+/* One tick: every moving link's gyro (its bias removed) over dt_q20 (2^-20 s) turns its psi;
+ * the links in accel_mask (bit i: link i; pass accel_cal_due()) add their accelerometer
+ * reading. The readings in the fusion's fixed point, link accelerations removed. */
+void accel_cal_add_fx(accel_cal_t *c, const fusion_fx_imu_t in[FUSION_LINKS], uint16_t dt_q20,
+                      uint8_t accel_mask);
+/* The same from float readings and dt_s (tests). */
 void accel_cal_add(accel_cal_t *c, const fusion_imu_t in[FUSION_LINKS], float dt_s, uint8_t accel_mask);
 /* The fitted offset of one link (m/s^2, sensor x and y); false (d untouched) when the link
  * did not turn enough or has too few samples. */

@@ -14,6 +14,7 @@
 
 #include "core/accel_cal.h"
 #include "core/app_boot.h"
+#include "core/fixed_math.h"
 #include "core/fusion.h"
 #include "core/pneumatic_watch.h"
 #include "core/refbuf.h"
@@ -67,27 +68,27 @@ static void enter_idle(void) {
   app.state = APP_IDLE;
 }
 
-/* The accelerometers of the links in accel_mask (bit i: link i), offsets removed; the others
- * are not read this tick (0: the sensor bank skipped their bytes, and their two soft-float
- * subtractions would be wasted). */
-static void fusion_from_samples(fusion_imu_t in[FUSION_LINKS], uint8_t accel_mask) {
+/* This tick's readings in the fusion's fixed point: every gyro, the accelerometers of the links
+ * in accel_mask (bit i: link i) with their offsets removed; the others are not read this tick
+ * (the sensor bank skipped their bytes, and their conversions would be wasted). */
+static void fusion_from_samples(fusion_fx_imu_t in[FUSION_LINKS], uint8_t accel_mask) {
   for (uint8_t i = 0; i < FUSION_LINKS; ++i) {
     const mpu6050_sample_t *m = &app.sensors.imu_sample[i];
-    in[i].gyro_z = m->gyro_rad_s[2];
-    in[i].accel_x = in[i].accel_y = 0.0f;
+    in[i].gyro_z = fixed_of(m->gyro_rad_s[2], FUSION_RATE_Q);
     if (!(accel_mask & (1u << i))) continue;
-    in[i].accel_x = m->accel_m_s2[0] - app.settings.imu_accel_offset[i][0];
-    in[i].accel_y = m->accel_m_s2[1] - app.settings.imu_accel_offset[i][1];
+    for (uint8_t k = 0; k < 2; ++k) {
+      in[i].accel[k] = fixed_of(m->accel_m_s2[k] - app.settings.imu_accel_offset[i][k], FUSION_ACCEL_Q);
+    }
   }
 }
 
 static void restart_fusion(void) {
   app.have_sample_us = false;
-  float offsets[FUSION_LINKS];
-  for (uint8_t i = 0; i < FUSION_LINKS; ++i) offsets[i] = app.fusion.offset[i];
+  int32_t offsets[FUSION_LINKS];
+  for (uint8_t i = 0; i < FUSION_LINKS; ++i) offsets[i] = app.fusion.link[i].offset;
   fusion_init(&app.fusion, 1.0f / (float)app.settings.loop_rate_hz, app.settings.fusion_tau_s,
               EXO_SENSORS_FUSION_BIAS_TAU_S, EXO_SENSORS_FUSION_ACCEL_EVERY);
-  for (uint8_t i = 0; i < FUSION_LINKS; ++i) app.fusion.offset[i] = offsets[i];
+  for (uint8_t i = 0; i < FUSION_LINKS; ++i) app.fusion.link[i].offset = offsets[i];
 }
 
 static void start_boot(bool check_reset_cause) {
@@ -131,7 +132,7 @@ void app_note_ticks(uint16_t elapsed) {
 
 /* BOOT: one step of the bring-up sequence (core/app_boot.c). */
 static void step_boot(void) {
-  fusion_imu_t in[FUSION_LINKS];
+  fusion_fx_imu_t in[FUSION_LINKS];
   boot_event_t ev = boot_step(&app.boot, &app.sensors, &app.settings);
   if (ev.fault) {
     enter_fault(ev.fault);
@@ -148,7 +149,7 @@ static void step_boot(void) {
     return;
   }
   fusion_from_samples(in, (uint8_t)((1u << FUSION_LINKS) - 1u)); /* the calibration sums all four */
-  fusion_calib_t c = fusion_calibrate_add(&app.fusion, in);
+  fusion_calib_t c = fusion_calibrate_add_fx(&app.fusion, in);
   if (c == FUSION_CALIB_DONE) {
     enter_idle();
   } else if (c == FUSION_CALIB_NOT_STILL) {
@@ -217,7 +218,7 @@ static void step_run(void) {
  * overrun the step that follows spans more than one period. */
 static void note_sample_time(void) {
   uint32_t now = hal_micros();
-  if (app.have_sample_us) fusion_set_dt(&app.fusion, (float)(now - app.sample_us) * 1e-6f);
+  if (app.have_sample_us) fusion_set_dt_us(&app.fusion, now - app.sample_us);
   app.sample_us = now;
   app.have_sample_us = true;
 }
@@ -235,13 +236,12 @@ static bool step_sensing(void) {
     enter_fault(f);
     return false;
   }
-  fusion_imu_t in[FUSION_LINKS];
-  fusion_from_samples(in, (uint8_t)(accel_due | cal_due));
-  fusion_remove_link_accel(&app.fusion, in, (uint8_t)(accel_due | cal_due));
-  fusion_update(&app.fusion, in);
-  accel_cal_add(&app.accel_cal, in, app.fusion.dt_s, cal_due);
-  fusion_joint_angles(&app.fusion, app.q);
-  fusion_joint_rates(&app.fusion, app.qd);
+  fusion_fx_imu_t fx[FUSION_LINKS];
+  fusion_from_samples(fx, (uint8_t)(accel_due | cal_due));
+  fusion_remove_link_accel_fx(&app.fusion, fx, (uint8_t)(accel_due | cal_due));
+  fusion_update_fx(&app.fusion, fx);
+  accel_cal_add_fx(&app.accel_cal, fx, app.fusion.dt_q20, cal_due);
+  fusion_joints(&app.fusion, app.q, app.qd);
   return true;
 }
 
@@ -324,11 +324,11 @@ bool app_command(app_cmd_t cmd) {
     case APP_CMD_ZERO:
       if (app.state != APP_IDLE) return false;
       fusion_zero(&app.fusion);
-      fusion_joint_angles(&app.fusion, app.q);
+      fusion_joints(&app.fusion, app.q, app.qd);
       return true;
     case APP_CMD_ACCEL_CAL:
       if (app.state != APP_IDLE && app.state != APP_RUN) return false;
-      accel_cal_begin(&app.accel_cal, app.fusion.bias);
+      accel_cal_begin(&app.accel_cal, &app.fusion);
       return true;
     case APP_CMD_ACCEL_CAL_END: return accel_cal_finish(&app.accel_cal, &app.settings);
     case APP_CMD_CALIBRATE:

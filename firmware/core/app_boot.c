@@ -53,7 +53,7 @@ boot_event_t boot_step(boot_t *b, sensors_t *s, const settings_t *set) {
       b->window = calibration_samples(set);
       if (b->ticks_left) { /* a new window starts with this sample */
         b->ticks_left = 0;
-        ev.calibrate_begin = calibration_samples(set);
+        ev.calibrate_begin = b->window;
       }
       ev.have_samples = true;
       return ev;

@@ -1,209 +1,257 @@
 #include "core/fusion.h"
 
+#include <string.h>
+
 #include "control/ctl_math.h" /* ctl_float */
 #include "control/ctl_rom.h"
-#include "core/float_bits.h"
+#include "core/fixed_math.h"
 #include "exo_params.h"
 
-#define PI_F 3.14159265f
+/* angles in 2^-28 rad */
+#define PI_Q28 843314857L
+#define HALF_PI_Q28 421657428L
+#define TWO_PI_Q28 1686629713L
 
-/* ---- Table trigonometry: no libm atan2f (~3k cycles on the AVR) nor a long polynomial -------
- * Two small tables in flash, folded by the compiler (control/ctl_rom.h says where they live):
- * sin over [0, pi/2] in 64 steps (Q15; linear interpolation within h^2/8 = 7.5e-5) for the
- * joint rotations of the link acceleration, atan over [0, 1] in 128 steps (Q16; within
- * 1.2e-5 rad with the rounding) for the accelerometer angle. */
-#define SIN_N 64
-#define ATAN_N 128
-#define SIN_Q15_AT(k) ((int16_t)((k) == SIN_N ? 32767 : 32768.0 * __builtin_sin((k) * (1.5707963267948966 / SIN_N)) + 0.5))
-#define ATAN_Q16_AT(k) ((uint16_t)(65536.0 * __builtin_atan((k) * (1.0 / ATAN_N)) + 0.5))
+/* into [-pi, pi]: a is a sum or difference of two angles in that range (out of line: flash) */
+__attribute__((noinline)) static int32_t wrap_pi(int32_t a) {
+  if (a > PI_Q28) return a - TWO_PI_Q28;
+  if (a < -PI_Q28) return a + TWO_PI_Q28;
+  return a;
+}
+
+/* ---- Table trigonometry: no libm (atan2f ~3k cycles on the AVR), no float --------------------
+ * Two small tables in flash, folded by the compiler (control/ctl_rom.h says where they live),
+ * both of odd functions sampled every 1/32 and read by quadratic interpolation (quad_step):
+ * sin over [0, 51/32] rad (Q15) for the joint rotations of the link acceleration and the
+ * calibration's sweep, and atan(x) - (pi/4) x over [0, 33/32] (2^-18 rad; at most 0.071, so
+ * 16 bits hold it finely) for the accelerometer angle. The step is a power of two: the index is
+ * the argument's top bits. */
+#define SIN_N 51
+#define SIN_STEP_SHIFT 23 /* 2^-5 rad in 2^-28 rad */
+#define ATAN_N 33
+#define SIN_Q15_AT(k) ((int16_t)(32768.0 * __builtin_sin((k) * (1.0 / 32.0)) + 0.5))
+#define ATAN_DEV_AT(k) \
+  ((int16_t)__builtin_floor(262144.0 * (__builtin_atan((k) / 32.0) - 0.7853981633974483 * (k) / 32.0) + 0.5))
 #define TAB4(F, k) F(k), F(k + 1), F(k + 2), F(k + 3)
 #define TAB16(F, k) TAB4(F, k), TAB4(F, k + 4), TAB4(F, k + 8), TAB4(F, k + 12)
-#define TAB64(F, k) TAB16(F, k), TAB16(F, k + 16), TAB16(F, k + 32), TAB16(F, k + 48)
 
 #if CTL_TABLES_FOLDED
-static const CTL_ROM int16_t sin_q15[SIN_N + 1] = {TAB64(SIN_Q15_AT, 0), SIN_Q15_AT(SIN_N)};
-static const CTL_ROM uint16_t atan_q16[ATAN_N + 1] = {TAB64(ATAN_Q16_AT, 0), TAB64(ATAN_Q16_AT, 64),
-                                                      ATAN_Q16_AT(ATAN_N)};
+static const CTL_ROM int16_t sin_q15[SIN_N + 1] = {TAB16(SIN_Q15_AT, 0), TAB16(SIN_Q15_AT, 16),
+                                                   TAB16(SIN_Q15_AT, 32), TAB4(SIN_Q15_AT, 48)};
+static const CTL_ROM int16_t atan_dev[ATAN_N + 1] = {TAB16(ATAN_DEV_AT, 0), TAB16(ATAN_DEV_AT, 16),
+                                                     ATAN_DEV_AT(32), ATAN_DEV_AT(33)};
 #define ENSURE_TABLES() ((void)0)
 #else /* a compiler that cannot fold __builtin_sin (host builds only): filled on first use */
 static int16_t sin_q15[SIN_N + 1];
-static uint16_t atan_q16[ATAN_N + 1];
+static int16_t atan_dev[ATAN_N + 1];
 static uint8_t tables_ready;
 static void fill_tables(void) {
   for (int k = 0; k <= SIN_N; ++k) sin_q15[k] = SIN_Q15_AT(k);
-  for (int k = 0; k <= ATAN_N; ++k) atan_q16[k] = ATAN_Q16_AT(k);
+  for (int k = 0; k <= ATAN_N; ++k) atan_dev[k] = ATAN_DEV_AT(k);
   tables_ready = 1;
 }
 #define ENSURE_TABLES() (tables_ready ? (void)0 : fill_tables())
 #endif
 
-/* range tests on the bits (core/float_bits.h) */
-#define PI_BITS 0x40490fdbUL  /* PI_F */
-#define BITS_100 0x42c80000UL /* 100.0f */
-
-/* r in [0, 1] as Q23 (0 .. 2^23), from the mantissa and exponent: no multiply. */
-static uint32_t unit_q23(float r) {
-  const uint32_t b = float_bits(r);
-  const uint8_t e = (uint8_t)(b >> 23); /* r >= 0 */
-  if (e < 104u) return 0u;              /* below 2^-23 */
-  if (e >= 127u) return 0x800000UL;     /* 1 (and NaN: no shift out of range) */
-  return ((b & 0x7fffffUL) | 0x800000UL) >> (127u - e);
+/* 2^17 (f(k + t) - tab[k]) for a table of an odd function f (tab[-1] = -tab[1]), t the fraction
+ * of a step in 2^-16: the parabola through samples k - 1, k, k + 1, t (s1 - sm) + t^2 (s1 - 2 s0
+ * + sm), within 2e-6 of a unit on these tables. (A straight line between samples is 1.2e-4 off
+ * on the sine, and the calibration's fit divides it by the sweep's small circular variance:
+ * tests/firmware/core/accel_cal_test.cpp's sweep then left 0.16 deg where the float fit left
+ * 0.04.) */
+static int32_t quad_step(const CTL_ROM int16_t *tab, uint8_t k, uint16_t t) {
+  const int16_t s0 = tab[k], s1 = tab[k + 1], sm = k ? tab[k - 1] : (int16_t)-tab[1];
+  const uint16_t tt = (uint16_t)(fixed_mul_u16_u16(t, t) >> 16);
+  return fixed_mul_s16_u16((int16_t)(s1 - sm), t) + fixed_mul_s16_u16((int16_t)(s1 - 2 * s0 + sm), tt);
 }
 
-/* atan2(y, x) in (-pi, pi], |error| < 1.5e-5 rad: octant reduction, one division, the table;
- * the octant's offsets in Q26 integers. 0 for (0, 0). */
-static float table_atan2(float y, float x) {
-  ENSURE_TABLES();
-  const uint32_t by = float_bits(y), bx = float_bits(x);
-  const float ay = bits_float(by & FLOAT_ABS_BITS), ax = bits_float(bx & FLOAT_ABS_BITS);
-  const bool steep = (by & FLOAT_ABS_BITS) > (bx & FLOAT_ABS_BITS);
-  if (!steep && (bx & FLOAT_ABS_BITS) == 0u) return 0.0f;
-  const uint32_t r = unit_q23(steep ? ax / ay : ay / ax);
-  int32_t a; /* atan of the ratio, Q26 */
-  if (r >= 0x800000UL) {
-    a = (int32_t)atan_q16[ATAN_N] << 10;
-  } else {
-    const uint8_t k = (uint8_t)(r >> 16); /* 2^23 / ATAN_N */
-    const uint16_t frac = (uint16_t)r;
-    const int16_t step = (int16_t)(atan_q16[k + 1] - atan_q16[k]);
-    a = ((int32_t)atan_q16[k] << 10) + (((int32_t)step * frac) >> 6); /* Q16 << 10, Q32 >> 6 */
+/* (num / den) 2^18 rounded down, num <= den < 2^31: 18 steps of a restoring division (the
+ * 32-bit library division takes all 32 and ~600 cycles) */
+__attribute__((noinline)) static uint32_t ratio_q18(uint32_t num, uint32_t den) {
+  if (num >= den) return 1ul << 18;
+  uint32_t q = 0;
+  for (uint8_t i = 0; i < 18; ++i) {
+    num <<= 1;
+    q <<= 1;
+    if (num >= den) {
+      num -= den;
+      q |= 1u;
+    }
   }
-  const int32_t half_pi = 105414357L, pi = 210828714L; /* Q26 */
-  if (steep) a = half_pi - a;
-  if (bx & FLOAT_SIGN_BIT) a = pi - a;
-  if (by & FLOAT_SIGN_BIT) a = -a;
-  return ctl_float(a, 26);
+  return q;
 }
 
-/* sin and cos of x from the table, |error| < 1.3e-4; x wraps by whole turns (0 for |x| >= 100
- * rad and NaN). The angle in 2^-24 turns: the quadrant, the sample and a 16-bit fraction. */
-static int16_t sin_between(uint8_t k, int8_t dir, uint16_t frac) {
-  const int16_t step = (int16_t)(sin_q15[k + dir] - sin_q15[k]);
-  return (int16_t)(sin_q15[k] + (int16_t)(((int32_t)step * frac) >> 16));
-}
-
-static void table_sincos(float x, float *s, float *c) {
+/* atan2(y, x) in [-pi, pi], |error| < 1e-5 rad (8.6e-6 all round on readings of 3-7 m/s^2):
+ * octant reduction, the ratio, (pi/4) r plus the table's deviation. 0 for (0, 0). */
+static int32_t atan2_q28(int32_t y, int32_t x) {
   ENSURE_TABLES();
-  const uint32_t turn = (float_bits(x) & FLOAT_ABS_BITS) >= BITS_100
-                            ? 0u
-                            : (uint32_t)(int32_t)(x * (float)(16777216.0 / 6.283185307179586));
-  const uint8_t k = (uint8_t)((turn >> 16) & (SIN_N - 1));
-  const uint16_t frac = (uint16_t)turn;
-  /* within the quadrant: sin forwards from sample k, cos = sin(pi/2 - angle) backwards */
-  const int16_t sq = sin_between(k, 1, frac), cq = sin_between((uint8_t)(SIN_N - k), -1, frac);
-  int16_t sv, cv;
-  switch ((uint8_t)(turn >> 22) & 3u) {
-    case 0: sv = sq, cv = cq; break;
-    case 1: sv = cq, cv = (int16_t)-sq; break;
-    case 2: sv = (int16_t)-sq, cv = (int16_t)-cq; break;
-    default: sv = (int16_t)-cq, cv = sq; break;
-  }
-  *s = ctl_float(sv, 15);
-  *c = ctl_float(cv, 15);
+  const uint32_t ax = x < 0 ? -(uint32_t)x : (uint32_t)x, ay = y < 0 ? -(uint32_t)y : (uint32_t)y;
+  const bool steep = ay > ax;
+  if (!steep && ax == 0u) return 0;
+  const uint32_t r = ratio_q18(steep ? ax : ay, steep ? ay : ax);
+  /* (pi/4) r: r 2^10 (51472 / 2^16 = 0.785400 pi/4 in 2^-28 rad per 2^-18) */
+  int32_t a = fixed_scale_u16((int32_t)(r << 10), 51472u);
+  const uint8_t k = (uint8_t)((uint16_t)(r >> 8) >> 5); /* 2^18 / 32 */
+  const int32_t dev = ((int32_t)atan_dev[k] << 16) + (quad_step(atan_dev, k, (uint16_t)((uint16_t)r << 3)) >> 1);
+  a += dev >> 6; /* 2^-34 rad to 2^-28 */
+  if (steep) a = HALF_PI_Q28 - a;
+  if (x < 0) a = PI_Q28 - a;
+  return y < 0 ? -a : a;
+}
+
+/* sin of x in [0, pi/2], Q15 (t, the fraction of a step, from bytes: no 7-step shift) */
+static int16_t sin_quarter(int32_t x) {
+  const uint8_t k = (uint8_t)((uint16_t)(x >> 16) >> (SIN_STEP_SHIFT - 16));
+  const uint16_t t = (uint16_t)((uint16_t)((uint16_t)(x >> 8) << 1) | ((uint8_t)x >> 7));
+  /* the step in 2^-17 of Q15, rounded */
+  const int32_t v = (int32_t)sin_q15[k] + ((int16_t)((quad_step(sin_q15, k, t) + 0x10000L) >> 16) >> 1);
+  return v > 32767 ? 32767 : (int16_t)v; /* sin 1 would be 32768 */
+}
+
+void fusion_sincos_q15(int32_t x, int16_t *s, int16_t *c) {
+  ENSURE_TABLES();
+  const int32_t ax = x < 0 ? -x : x;
+  const bool back = ax > HALF_PI_Q28; /* sin(pi - a) = sin a, cos(pi - a) = -cos a */
+  const int32_t a = back ? PI_Q28 - ax : ax;
+  const int16_t sv = sin_quarter(a), cv = sin_quarter(HALF_PI_Q28 - a);
+  *s = x < 0 ? (int16_t)-sv : sv;
+  *c = back ? (int16_t)-cv : cv;
+}
+
+int32_t fusion_turn(int32_t angle, int32_t rate, uint16_t dt_q20) {
+  /* rate dt in 2^-28 rad = rate 2^-24 dt_q20 2^-20 2^28 = (rate dt_q20) / 2^16; the MPU6050's
+   * +-35 rad/s over at most 62.5 ms is 2.2 rad: the sum stays within wrap_pi's +-3 pi */
+  return wrap_pi(angle + fixed_scale_u16(rate, dt_q20));
 }
 
 /* ---- The filter --------------------------------------------------------------------------- */
 
-/* a in (-3 pi, 3 pi) into [-pi, pi]: the range test on the bits (|a| orders like them). */
-static float wrap_pi(float a) {
-  const uint32_t b = float_bits(a);
-  if ((b & FLOAT_ABS_BITS) <= PI_BITS) return a;
-  return (b & FLOAT_SIGN_BIT) ? a + 2.0f * PI_F : a - 2.0f * PI_F;
+/* microseconds in 2^-20 s: us 1.048576 (3184 / 2^16 = 0.048584), within 62.5 ms */
+__attribute__((noinline)) static uint16_t q20_of_us(uint32_t us) {
+  const uint16_t u = us > 62499u ? 62499u : (uint16_t)us;
+  return (uint16_t)(u + (uint16_t)(fixed_mul_u16_u16(u, 3184u) >> 16));
 }
 
-static float accel_angle(const fusion_imu_t *in) { return table_atan2(-in->accel_x, -in->accel_y); }
+__attribute__((noinline)) static uint16_t q_u16(float x, float scale) {
+  const float v = x * scale + 0.5f;
+  if (!(v >= 0.0f)) return 0;
+  return v >= 65535.0f ? 65535u : (uint16_t)v;
+}
 
 void fusion_init(fusion_t *f, float dt_s, float tau_s, float bias_tau_s, uint8_t accel_every) {
+  memset(f, 0, sizeof *f);
   if (accel_every == 0) accel_every = 1;
-  float dt_corr = dt_s * (float)accel_every;
-  for (uint8_t i = 0; i < FUSION_LINKS; ++i) {
-    f->phi[i] = f->bias[i] = f->offset[i] = f->rate[i] = 0.0f;
-  }
-  f->dt_s = f->dt_nominal_s = dt_s;
-  f->dt_min_s = 0.25f * dt_s;
-  f->dt_max_s = 4.0f * dt_s;
   f->accel_every = accel_every;
-  f->k_phi = dt_corr / tau_s;
-  if (f->k_phi > 1.0f) f->k_phi = 1.0f;
+  const uint16_t dt_us = q_u16(dt_s, 1e6f);
+  f->dt_q20 = f->dt_nominal_q20 = q20_of_us(dt_us);
+  f->inv_dt_q4 = f->inv_dt_nominal_q4 = (uint16_t)(16000000ul / (dt_us ? dt_us : 1u)); /* 16 / dt */
+  const float k_phi = dt_s * (float)accel_every / tau_s;
+  f->k_phi_q16 = q_u16(k_phi, 65536.0f); /* at most 1 (65535/65536) */
   /* Second-order loop: bias integrator at 1/bias_tau of the angle loop's bandwidth. */
-  f->k_bias = dt_corr / (tau_s * bias_tau_s);
-  f->phase = 0;
-  f->started = false;
-  f->calib_n = f->calib_target = 0;
+  f->k_bias_q20 = q_u16(k_phi / bias_tau_s, 1048576.0f);
 }
 
 void fusion_calibrate_begin(fusion_t *f, uint16_t samples, float still_rad_s) {
   f->calib_target = samples ? samples : 1;
   f->calib_n = 0;
-  f->still_rad_s = still_rad_s;
-  for (uint8_t i = 0; i < FUSION_LINKS; ++i) {
-    f->calib_sum[i] = f->calib_ax[i] = f->calib_ay[i] = 0.0f;
-  }
+  f->still_rad_s = fixed_of(still_rad_s, FUSION_RATE_Q);
 }
 
-static void start_from_accel(fusion_t *f, const fusion_imu_t in[FUSION_LINKS]) {
-  for (uint8_t i = 0; i < FUSION_LINKS; ++i) f->phi[i] = accel_angle(&in[i]) - f->offset[i];
+/* phi := the accelerometer's angle, atan2(-f_x, -f_y) less the mounting offset */
+static void start_link(fusion_link_t *l, const int32_t accel[2]) {
+  l->phi = wrap_pi(atan2_q28(-accel[0], -accel[1]) - l->offset);
+}
+
+static void start_from_accel(fusion_t *f, const fusion_fx_imu_t in[FUSION_LINKS]) {
+  for (uint8_t i = 0; i < FUSION_LINKS; ++i) start_link(&f->link[i], in[i].accel);
   f->started = true;
 }
 
-/* The still window's mean specific force: one sample's noise (~0.2 deg at the datasheet's
- * 400 ug/sqrt(Hz)) would otherwise be the starting angle, and a zero taken right after the
- * calibration would keep it as a mounting offset. */
-static void start_from_window_mean(fusion_t *f) {
-  fusion_imu_t mean[FUSION_LINKS];
-  const float n = (float)f->calib_n;
-  for (uint8_t i = 0; i < FUSION_LINKS; ++i) {
-    mean[i].gyro_z = 0.0f;
-    mean[i].accel_x = f->calib_ax[i] / n;
-    mean[i].accel_y = f->calib_ay[i] / n;
-  }
-  start_from_accel(f, mean);
-}
-
-fusion_calib_t fusion_calibrate_add(fusion_t *f, const fusion_imu_t in[FUSION_LINKS]) {
-  for (uint8_t i = 0; i < FUSION_LINKS; ++i) {
-    float w = in[i].gyro_z;
-    if (f->calib_n == 0 || w < f->calib_min[i]) f->calib_min[i] = w;
-    if (f->calib_n == 0 || w > f->calib_max[i]) f->calib_max[i] = w;
-    f->calib_sum[i] += w;
-    f->calib_ax[i] += in[i].accel_x;
-    f->calib_ay[i] += in[i].accel_y;
+fusion_calib_t fusion_calibrate_add_fx(fusion_t *f, const fusion_fx_imu_t in[FUSION_LINKS]) {
+  bool moved = false;
+  const fusion_fx_imu_t *r = in;
+  for (fusion_link_t *l = f->link; l < f->link + FUSION_LINKS; ++l, ++r) {
+    if (f->calib_n == 0) { /* a new window */
+      l->calib_first = r->gyro_z;
+      l->calib_sum = l->calib_f[0] = l->calib_f[1] = 0;
+    }
+    const int32_t d = r->gyro_z - l->calib_first;
+    if (d > f->still_rad_s || d < -f->still_rad_s) moved = true;
+    l->calib_sum += r->gyro_z >> 8;
+    l->calib_f[0] += r->accel[0] >> 8;
+    l->calib_f[1] += r->accel[1] >> 8;
   }
   f->calib_n++;
-  for (uint8_t i = 0; i < FUSION_LINKS; ++i) {
-    if (f->calib_max[i] - f->calib_min[i] > 2.0f * f->still_rad_s) return FUSION_CALIB_NOT_STILL;
-  }
+  if (moved) return FUSION_CALIB_NOT_STILL;
   if (f->calib_n < f->calib_target) return FUSION_CALIB_BUSY;
-  for (uint8_t i = 0; i < FUSION_LINKS; ++i) f->bias[i] = f->calib_sum[i] / (float)f->calib_n;
-  start_from_window_mean(f);
+  const int32_t n = (int32_t)f->calib_n;
+  for (fusion_link_t *l = f->link; l < f->link + FUSION_LINKS; ++l) {
+    l->bias = (l->calib_sum / n) * 256; /* 2^-16 rad/s -> 2^-24 (|w| < 128 rad/s: no overflow) */
+    /* The still window's mean specific force: one sample's noise (~0.2 deg at the datasheet's
+     * 400 ug/sqrt(Hz)) would otherwise be the starting angle, and a zero taken right after the
+     * calibration would keep it as a mounting offset. (The angle needs only the ratio: the
+     * mean stays in 2^-12 m/s^2.) */
+    const int32_t mean[2] = {l->calib_f[0] / n, l->calib_f[1] / n};
+    start_link(l, mean);
+  }
+  f->started = true;
   return FUSION_CALIB_DONE;
 }
 
-void fusion_update(fusion_t *f, const fusion_imu_t in[FUSION_LINKS]) {
+fusion_calib_t fusion_calibrate_add(fusion_t *f, const fusion_imu_t in[FUSION_LINKS]) {
+  fusion_fx_imu_t fx[FUSION_LINKS];
+  fusion_to_fixed(in, (uint8_t)((1u << FUSION_LINKS) - 1u), fx);
+  return fusion_calibrate_add_fx(f, fx);
+}
+
+void fusion_update_fx(fusion_t *f, const fusion_fx_imu_t in[FUSION_LINKS]) {
   if (!f->started) start_from_accel(f, in);
   for (uint8_t i = 0; i < FUSION_LINKS; ++i) {
-    f->rate[i] = in[i].gyro_z - f->bias[i];
-    f->phi[i] += f->rate[i] * f->dt_s;
+    fusion_link_t *l = &f->link[i];
+    l->rate = in[i].gyro_z - l->bias;
+    l->phi = fusion_turn(l->phi, l->rate, f->dt_q20);
   }
   /* Link i takes its accelerometer correction when phase == i (mod N): at most one atan2 a
    * tick when N >= FUSION_LINKS, every link corrected once every N ticks. */
   for (uint8_t i = f->phase; i < FUSION_LINKS; i = (uint8_t)(i + f->accel_every)) {
-    float e = wrap_pi(accel_angle(&in[i]) - f->offset[i] - f->phi[i]);
-    f->phi[i] += f->k_phi * e;
-    f->bias[i] -= f->k_bias * e;
+    fusion_link_t *l = &f->link[i];
+    const int32_t phi = l->phi;
+    start_link(l, in[i].accel);
+    const int32_t e = wrap_pi(l->phi - phi);
+    l->phi = wrap_pi(phi + fixed_scale_u16(e, f->k_phi_q16));
+    /* 2^-28 rad times a 2^-20 gain is 2^-32 after the product: 2^-24 rad/s a byte down, rounded */
+    l->bias -= (fixed_scale_u16(e, f->k_bias_q20) + 128) >> 8;
   }
   f->phase = (uint8_t)(f->phase + 1u);
   if (f->phase >= f->accel_every) f->phase = 0;
 }
 
-void fusion_set_dt(fusion_t *f, float dt_s) {
-  /* the clamp on the bits: a float >= 0 orders like its bits as an int32, one < 0 is below
-   * every positive one; NaN takes the period */
-  const uint32_t b = float_bits(dt_s);
-  if ((b & FLOAT_ABS_BITS) > FLOAT_INF_BITS) dt_s = f->dt_nominal_s;
-  else if ((int32_t)b < (int32_t)float_bits(f->dt_min_s)) dt_s = f->dt_min_s;
-  else if ((int32_t)b > (int32_t)float_bits(f->dt_max_s)) dt_s = f->dt_max_s;
-  f->dt_s = dt_s;
+void fusion_to_fixed(const fusion_imu_t in[FUSION_LINKS], uint8_t accel_mask,
+                     fusion_fx_imu_t out[FUSION_LINKS]) {
+  for (uint8_t i = 0; i < FUSION_LINKS; ++i) {
+    out[i].gyro_z = fixed_of(in[i].gyro_z, FUSION_RATE_Q);
+    if (!(accel_mask & (1u << i))) continue;
+    out[i].accel[0] = fixed_of(in[i].accel_x, FUSION_ACCEL_Q);
+    out[i].accel[1] = fixed_of(in[i].accel_y, FUSION_ACCEL_Q);
+  }
+}
+
+void fusion_update(fusion_t *f, const fusion_imu_t in[FUSION_LINKS]) {
+  fusion_fx_imu_t fx[FUSION_LINKS];
+  fusion_to_fixed(in, fusion_accel_due(f), fx);
+  fusion_update_fx(f, fx);
+}
+
+void fusion_set_dt_us(fusion_t *f, uint32_t dt_us) {
+  const uint16_t nominal = f->dt_nominal_q20, lo = nominal >> 2;
+  const uint16_t hi = nominal > 16383u ? 65535u : (uint16_t)(nominal << 2);
+  uint16_t dt = q20_of_us(dt_us);
+  dt = dt < lo ? lo : dt > hi ? hi : dt;
+  f->dt_q20 = dt;
+  /* 1/dt for the tangential acceleration: the period's unless dt is off it by more than 1/16
+   * (an overrun), then a division (2^24 / dt_q20 = 16 / dt) */
+  const uint16_t tol = nominal >> 4; /* |dt - nominal| > tol, as one unsigned compare */
+  f->inv_dt_q4 = (uint16_t)(dt - nominal + tol) > (uint16_t)(2u * tol) ? (uint16_t)((1ul << 24) / dt) : f->inv_dt_nominal_q4;
 }
 
 uint8_t fusion_accel_due(const fusion_t *f) {
@@ -215,54 +263,86 @@ uint8_t fusion_accel_due(const fusion_t *f) {
   return mask;
 }
 
-/* v := R(-q) v, a vector of the frame of link j seen from link j + 1 (turned q further). */
-static void to_next_link(float v[2], float q) {
-  float s, c;
-  table_sincos(q, &s, &c);
-  const float x = c * v[0] + s * v[1];
-  v[1] = -s * v[0] + c * v[1];
-  v[0] = x;
+/* v := R(-q) v, a vector of the frame of link j seen from link j + 1 (turned q further); the
+ * Q15 products a byte and a bit down */
+static void to_next_link(int32_t v[2], int32_t q) {
+  int16_t s, c;
+  fusion_sincos_q15(q, &s, &c);
+  const int32_t x = fixed_scale_s16(v[0], c) + fixed_scale_s16(v[1], s);
+  v[1] = (fixed_scale_s16(v[1], c) - fixed_scale_s16(v[0], s)) * 2;
+  v[0] = x * 2;
 }
 
 _Static_assert(EXO_FINGER_LINK_HALF_LENGTH_M_LEN == FUSION_LINKS - 1, "one half length per moving link");
+_Static_assert(EXO_FINGER_LINK_HALF_LENGTH_M_0 < 0.0625 && EXO_FINGER_LINK_HALF_LENGTH_M_1 < 0.0625 &&
+                   EXO_FINGER_LINK_HALF_LENGTH_M_2 < 0.0625,
+               "half lengths in 2^-20 m must fit 16 bits");
+#define Q20_M(x) ((uint16_t)((x) * 1048576.0 + 0.5))
 
-void fusion_remove_link_accel(const fusion_t *f, fusion_imu_t in[FUSION_LINKS], uint8_t mask) {
-  static const CTL_ROM float half[FUSION_LINKS - 1] = EXO_FINGER_LINK_HALF_LENGTH_M_INIT;
-  static const CTL_ROM float length[FUSION_LINKS - 1] = {2.0f * EXO_FINGER_LINK_HALF_LENGTH_M_0,
-                                                 2.0f * EXO_FINGER_LINK_HALF_LENGTH_M_1,
-                                                 2.0f * EXO_FINGER_LINK_HALF_LENGTH_M_2};
+/* Accelerations in the readings' 2^-20 m/s^2; per metre of link, 2^-16 s^-2. */
+void fusion_remove_link_accel_fx(const fusion_t *f, fusion_fx_imu_t in[FUSION_LINKS], uint8_t mask) {
+  static const CTL_ROM uint16_t half[FUSION_LINKS - 1] = {Q20_M(EXO_FINGER_LINK_HALF_LENGTH_M_0),
+                                                          Q20_M(EXO_FINGER_LINK_HALF_LENGTH_M_1),
+                                                          Q20_M(EXO_FINGER_LINK_HALF_LENGTH_M_2)};
   if (!f->started || (mask & 0x0Eu) == 0u) return;
   uint8_t last = 0;
   for (uint8_t i = 1; i < FUSION_LINKS; ++i)
     if (mask & (1u << i)) last = i;
-  const float inv_dt = 1.0f / f->dt_s; /* one division for the chain, not one a link */
-  float joint[2] = {0.0f, 0.0f};       /* acceleration of the joint at the link's proximal end */
+  int32_t joint[2] = {0, 0}; /* acceleration of the joint at the link's proximal end */
   for (uint8_t i = 1; i <= last; ++i) {
-    if (i > 1) to_next_link(joint, f->phi[i] - f->phi[i - 1]);
-    const float w = in[i].gyro_z - f->bias[i];
-    /* per metre along the link: centripetal along -x, tangential along y */
-    const float per_m[2] = {-(w * w), (w - f->rate[i]) * inv_dt};
-    if (mask & (1u << i)) { /* the centre's acceleration, half a link out */
-      in[i].accel_x -= joint[0] + half[i - 1] * per_m[0];
-      in[i].accel_y -= joint[1] + half[i - 1] * per_m[1];
+    const fusion_link_t *l = &f->link[i];
+    if (i > 1) to_next_link(joint, wrap_pi(l->phi - l[-1].phi));
+    const int32_t w = in[i].gyro_z - l->bias;
+    const int16_t w_q8 = (int16_t)(w >> 16); /* 2^-8 rad/s, +-128 */
+    /* per metre along the link: centripetal along -x, tangential along y (the change of the
+     * rate, 2^-24 rad/s, times 2^-4 Hz is 2^-12 rad/s^2 after the product) */
+    const int32_t per_m[2] = {-fixed_mul_s16_s16(w_q8, w_q8), fixed_scale_u16(w - l->rate, f->inv_dt_q4) * 16};
+    for (uint8_t k = 0; k < 2; ++k) {
+      const int32_t centre = fixed_scale_u16(per_m[k], half[i - 1]); /* half a link out */
+      if (mask & (1u << i)) in[i].accel[k] -= joint[k] + centre;
+      joint[k] += centre * 2; /* on to the distal joint, a whole link out */
     }
-    if (i == last) break;
-    joint[0] += length[i - 1] * per_m[0]; /* on to the distal joint */
-    joint[1] += length[i - 1] * per_m[1];
+  }
+}
+
+void fusion_remove_link_accel(const fusion_t *f, fusion_imu_t in[FUSION_LINKS], uint8_t mask) {
+  fusion_fx_imu_t fx[FUSION_LINKS];
+  fusion_to_fixed(in, mask, fx);
+  fusion_fx_imu_t removed[FUSION_LINKS];
+  for (uint8_t i = 0; i < FUSION_LINKS; ++i) removed[i] = fx[i];
+  fusion_remove_link_accel_fx(f, removed, mask);
+  for (uint8_t i = 0; i < FUSION_LINKS; ++i) {
+    if (!(mask & (1u << i))) continue;
+    in[i].accel_x -= ctl_float(fx[i].accel[0] - removed[i].accel[0], FUSION_ACCEL_Q);
+    in[i].accel_y -= ctl_float(fx[i].accel[1] - removed[i].accel[1], FUSION_ACCEL_Q);
   }
 }
 
 void fusion_zero(fusion_t *f) {
   for (uint8_t i = 0; i < FUSION_LINKS; ++i) {
-    f->offset[i] += f->phi[i];
-    f->phi[i] = 0.0f;
+    fusion_link_t *l = &f->link[i];
+    l->offset = wrap_pi(l->offset + l->phi);
+    l->phi = 0;
+  }
+}
+
+
+/* as floats (constant shifts: ctl_float's exponent step then folds, a variable one is a loop) */
+static float angle_float(int32_t a) { return ctl_float(a, FUSION_ANGLE_Q); }
+static float rate_float(int32_t w) { return ctl_float(w, FUSION_RATE_Q); }
+
+void fusion_joints(const fusion_t *f, float q[FUSION_JOINTS], float qd[FUSION_JOINTS]) {
+  for (uint8_t j = 0; j < FUSION_JOINTS; ++j) {
+    const fusion_link_t *l = &f->link[j];
+    q[j] = angle_float(wrap_pi(l[1].phi - l->phi));
+    qd[j] = rate_float(l[1].rate - l->rate);
   }
 }
 
 void fusion_joint_angles(const fusion_t *f, float q[FUSION_JOINTS]) {
-  for (uint8_t j = 0; j < FUSION_JOINTS; ++j) q[j] = f->phi[j + 1] - f->phi[j];
+  float qd[FUSION_JOINTS];
+  fusion_joints(f, q, qd);
 }
 
-void fusion_joint_rates(const fusion_t *f, float qd[FUSION_JOINTS]) {
-  for (uint8_t j = 0; j < FUSION_JOINTS; ++j) qd[j] = f->rate[j + 1] - f->rate[j];
-}
+float fusion_link_angle(const fusion_t *f, uint8_t link) { return angle_float(f->link[link].phi); }
+float fusion_link_bias(const fusion_t *f, uint8_t link) { return rate_float(f->link[link].bias); }

@@ -10,8 +10,10 @@
  * zeroing stores each link's angle in the extended pose as its mounting offset. Joint angles:
  * MCP = phi1 - phi0, PIP = phi2 - phi1, DIP = phi3 - phi2.
  *
- * Cost per tick on the AVR: 4 x (fsub, fmul, fadd) plus at most one table atan2 (one fdiv)
- * and a few multiply-adds (docs/firmware.md, "Cycle counts").
+ * The filter runs in fixed point (a soft-float add is ~110 cycles on the AVR, an integer one 4):
+ * angles in 2^-28 rad (kept in [-pi, pi]), gyro rates and biases in 2^-24 rad/s,
+ * specific force in 2^-20 m/s^2; floats only at the edges (readings in, joint angles out).
+ * Cost per tick on the AVR: docs/firmware.md, "Cycle counts".
  */
 #ifndef EXO_FUSION_H
 #define EXO_FUSION_H
@@ -32,26 +34,41 @@ typedef struct {
   float accel_y;
 } fusion_imu_t;
 
+/* One tick's readings in the fusion's fixed point (fusion_to_fixed). */
+#define FUSION_ANGLE_Q 28 /* rad */
+#define FUSION_RATE_Q 24  /* rad/s, gyro readings and rates */
+#define FUSION_BIAS_Q 24  /* rad/s */
+#define FUSION_ACCEL_Q 20 /* m/s^2 */
+typedef struct {
+  int32_t gyro_z;   /* 2^-24 rad/s */
+  int32_t accel[2]; /* 2^-20 m/s^2, x and y; only for the links of the mask it was made with */
+} fusion_fx_imu_t;
+
 typedef enum { FUSION_CALIB_BUSY = 0, FUSION_CALIB_DONE, FUSION_CALIB_NOT_STILL } fusion_calib_t;
 
 typedef struct {
-  float phi[FUSION_LINKS];    /* rad, mounting offset removed */
-  float bias[FUSION_LINKS];   /* gyro bias, rad/s */
-  float offset[FUSION_LINKS]; /* mounting offsets, rad */
-  float rate[FUSION_LINKS];   /* bias-corrected rate of the last update, rad/s */
-  float dt_s;                 /* of the next update */
-  float dt_nominal_s;         /* the tick period */
-  float dt_min_s, dt_max_s;   /* fusion_set_dt()'s clamp */
-  float k_phi, k_bias;        /* gains per correction */
+  int32_t phi;    /* 2^-28 rad in [-pi, pi], mounting offset removed */
+  int32_t bias;   /* gyro bias, 2^-24 rad/s */
+  int32_t offset; /* mounting offset, 2^-28 rad */
+  int32_t rate;   /* bias-corrected rate of the last update, 2^-24 rad/s */
+  /* calibration: sums of gyro_z (2^-16 rad/s) and specific force (2^-12 m/s^2, x and y), within
+   * int32 for 500 samples at +-35 rad/s and +-16 g; the window's first gyro_z (2^-24 rad/s) */
+  int32_t calib_sum, calib_f[2], calib_first;
+} fusion_link_t;
+
+typedef struct {
+  fusion_link_t link[FUSION_LINKS];
+  uint16_t dt_q20;            /* of the next update, 2^-20 s */
+  uint16_t dt_nominal_q20;    /* the tick period */
+  uint16_t k_phi_q16;         /* angle gain per correction, 2^-16 */
+  uint16_t k_bias_q20;        /* bias gain per correction, (rad/s)/rad in 2^-20 */
+  uint16_t inv_dt_q4;         /* 1 / dt_q20, 2^-4 Hz (the tangential term) */
+  uint16_t inv_dt_nominal_q4; /* 1 / the tick period */
   uint8_t accel_every;        /* N */
   uint8_t phase;              /* tick counter mod N */
   bool started;               /* phi initialised from the accelerometer */
-  /* calibration */
-  float calib_sum[FUSION_LINKS];
-  float calib_ax[FUSION_LINKS], calib_ay[FUSION_LINKS]; /* specific force sums, m/s^2 */
-  float calib_min[FUSION_LINKS], calib_max[FUSION_LINKS];
   uint16_t calib_n, calib_target;
-  float still_rad_s;
+  int32_t still_rad_s; /* 2^-24 rad/s */
 } fusion_t;
 
 /* dt_s: tick period; tau_s: complementary time constant; bias_tau_s: bias tracking time
@@ -60,12 +77,26 @@ void fusion_init(fusion_t *f, float dt_s, float tau_s, float bias_tau_s, uint8_t
 void fusion_calibrate_begin(fusion_t *f, uint16_t samples, float still_rad_s);
 /* Adds one sample; DONE stores the biases and restarts the angles from the window's mean
  * accelerometer reading;
- * NOT_STILL means the window moved more than still_rad_s: begin again. */
+ * NOT_STILL means a gyro moved more than still_rad_s from its first sample of the window (the
+ * window spans at most twice that): begin again. */
+fusion_calib_t fusion_calibrate_add_fx(fusion_t *f, const fusion_fx_imu_t in[FUSION_LINKS]);
+/* The same from float readings (tests). */
 fusion_calib_t fusion_calibrate_add(fusion_t *f, const fusion_imu_t in[FUSION_LINKS]);
+/* The readings in the fusion's fixed point: every gyro, the accelerometers of the links in
+ * accel_mask (bit i: link i; the others' accel is left unset). Saturated at +-128 rad/s and
+ * +-2048 m/s^2; NaN reads 0. */
+void fusion_to_fixed(const fusion_imu_t in[FUSION_LINKS], uint8_t accel_mask,
+                     fusion_fx_imu_t out[FUSION_LINKS]);
+/* One tick: integrates every gyro over the time since the last samples and corrects the links
+ * whose accelerometer is due (fusion_accel_due(): in must hold their accel). The time: set by
+ * fusion_set_dt_us(). */
+void fusion_update_fx(fusion_t *f, const fusion_fx_imu_t in[FUSION_LINKS]);
+/* fusion_update_fx() of float readings (the tests' and the bench's entry). */
 void fusion_update(fusion_t *f, const fusion_imu_t in[FUSION_LINKS]);
-/* The time since the previous update's samples, for the next update (the tick period unless
- * the loop overran); clamped to 0.25..4 times the period given to fusion_init(). */
-void fusion_set_dt(fusion_t *f, float dt_s);
+/* The time since the previous update's samples in microseconds, for the next update (the tick
+ * period unless the loop overran); clamped to 0.25..4 times the period given to fusion_init()
+ * and to 62.5 ms (the 2^-20 s step in 16 bits). */
+void fusion_set_dt_us(fusion_t *f, uint32_t dt_us);
 /* Links whose accelerometer the next fusion_update() reads (bit i: link i); the others need
  * only gyro_z, so the sensor bank can skip their accelerometer bytes. */
 uint8_t fusion_accel_due(const fusion_t *f);
@@ -76,12 +107,26 @@ uint8_t fusion_accel_due(const fusion_t *f);
  * (link 0) is taken as still. Without it the slow sweep of the accelerometer calibration reads
  * its links' centripetal and tangential accelerations (~5-20 mg, most on the distal link) as
  * offsets; in the running fusion it halves the DIP estimate's error on the paper's trajectory
- * (docs/tuning.md). Cost: at most two table sin/cos and a few multiply-adds a link. */
+ * (docs/tuning.md). Call before the update of the same readings. Cost: at most two table
+ * sin/cos and a few 16 x 16-bit products a link. The tangential term divides by the tick
+ * period unless the time since the last samples is off it by more than 1/16. */
+void fusion_remove_link_accel_fx(const fusion_t *f, fusion_fx_imu_t in[FUSION_LINKS], uint8_t mask);
+/* The same on float readings (tests). */
 void fusion_remove_link_accel(const fusion_t *f, fusion_imu_t in[FUSION_LINKS], uint8_t mask);
+/* Link i's angle (rad, mounting offset removed) and gyro bias (rad/s), as floats. */
+float fusion_link_angle(const fusion_t *f, uint8_t link);
+float fusion_link_bias(const fusion_t *f, uint8_t link);
+/* sin and cos of an angle in 2^-28 rad within [-pi, pi], Q15 (|error| < 4e-5): the table
+ * the link-acceleration removal turns with, for the accelerometer calibration's sweep angle. */
+void fusion_sincos_q15(int32_t angle, int16_t *s, int16_t *c);
+/* angle += rate dt_q20 (2^-28 rad, 2^-24 rad/s, 2^-20 s), wrapped into [-pi, pi]; |rate dt| < 2 pi
+ * (the gyro's range over a clamped dt). */
+int32_t fusion_turn(int32_t angle, int32_t rate, uint16_t dt_q20);
 /* Mounting offsets := the current angles (call in the extended pose). */
 void fusion_zero(fusion_t *f);
+/* The joint angles (rad) and the joint rates (rad/s, bias-corrected). */
+void fusion_joints(const fusion_t *f, float q[FUSION_JOINTS], float qd[FUSION_JOINTS]);
 void fusion_joint_angles(const fusion_t *f, float q[FUSION_JOINTS]);
-void fusion_joint_rates(const fusion_t *f, float qd[FUSION_JOINTS]);
 
 #ifdef __cplusplus
 }

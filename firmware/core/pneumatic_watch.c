@@ -12,7 +12,7 @@ static const float growth_per_rad[3] = {
 
 /* The chamber's air in pascals at its rest volume, p_abs V(q) / V0 - p_atm (isothermal): it
  * stays put while the joint bends with the valves closed and falls only when air leaves. */
-static float content_pa(uint8_t c, float p_pa, float q) {
+__attribute__((noinline)) static float content_pa(uint8_t c, float p_pa, float q) {
   float v = 1.0f + growth_per_rad[c] * q;
   if (v < 0.2f) v = 0.2f;
   return (p_pa + EXO_PNEUMATICS_ATMOSPHERE_PA) * v - EXO_PNEUMATICS_ATMOSPHERE_PA;

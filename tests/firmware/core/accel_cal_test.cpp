@@ -16,7 +16,13 @@ extern "C" {
 namespace {
 
 constexpr double kG = 9.80665, kDeg = M_PI / 180.0, kDt = 0.005;
-const float kNoBias[4] = {0.0f, 0.0f, 0.0f, 0.0f};  // the residual is in the synthetic gyro
+// A fusion whose gyro biases are all 0: the residual is in the synthetic gyro.
+fusion_t no_bias() {
+  fusion_t f;
+  fusion_init(&f, float(0.005), 0.5f, 20.0f, 4);
+  return f;
+}
+const fusion_t kNoBias = no_bias();
 
 struct Sweep {
   double start[4] = {0.0, 0.0, 0.0, 0.0};      // link angles at the start, rad
@@ -64,7 +70,7 @@ double angle_error_deg(const double d[2], double phi) {
 TEST(AccelCal, SweepFindsTheOffsetsOfTheLinksThatTurned) {
   Sweep sweep;
   accel_cal_t c;
-  accel_cal_begin(&c, kNoBias);
+  accel_cal_begin(&c, &kNoBias);
   sweep.feed(&c, 4);  // one accelerometer a tick, as the running loop reads them
   for (int i = 1; i < 4; ++i) {
     float d[2];
@@ -90,14 +96,14 @@ TEST(AccelCal, FinishIsAllOrNothing) {
 
   Sweep small;
   small.turn[3] = 0.3;  // the distal link turned only 17 deg
-  accel_cal_begin(&c, kNoBias);
+  accel_cal_begin(&c, &kNoBias);
   small.feed(&c);
   EXPECT_FALSE(accel_cal_finish(&c, &s));
   EXPECT_EQ(0, std::memcmp(&s, &before, sizeof s));
   EXPECT_FALSE(c.active);
 
   Sweep good;
-  accel_cal_begin(&c, kNoBias);
+  accel_cal_begin(&c, &kNoBias);
   good.feed(&c);
   ASSERT_TRUE(accel_cal_finish(&c, &s));
   EXPECT_NEAR(s.imu_accel_offset[1][0], 0.1 + good.offset[1][0], 0.02);

@@ -28,6 +28,9 @@ const double kTipM = 0.016;                      // Eq. 1-2: the tip is l3 from 
 
 using Vec3 = std::array<double, 3>;
 
+// x in the fusion's fixed point of q fractional bits
+int32_t fixed(double x, int q) { return (int32_t)std::lround(std::ldexp(x, q)); }
+
 // The fingertip pose of Section 5.3 (mm, deg, s), mirrored to flexion-positive angles.
 void tip_pose(double t, double* x_m, double* y_m, double* theta) {
   double x = 0.002002 * t * t * t - 0.1278 * t * t - 1.848 * t + 99.72;
@@ -144,7 +147,7 @@ TEST(FusionSynthetic, Section53MotionWithin0p3DegRmsPerJoint) {
     c = fusion_calibrate_add(&f, in);
   }
   ASSERT_EQ(c, FUSION_CALIB_DONE);
-  for (int i = 0; i < 4; ++i) EXPECT_NEAR(f.bias[i], sensors.bias[i], 0.002) << i;
+  for (int i = 0; i < 4; ++i) EXPECT_NEAR(fusion_link_bias(&f, i), sensors.bias[i], 0.002) << i;
   for (; t_of(k) < kStill; ++k) {
     sensors.sample(t_of(k), in);
     fusion_update(&f, in);
@@ -200,10 +203,10 @@ TEST(Fusion, OneAccelerometerCorrectionATickAtMost) {
   in[1].accel_x = -1.0f;   // link 1 now reads about 5.8 deg
   int moved = 0;
   for (int tick = 0; tick < 8; ++tick) {
-    float before = f.phi[1];
+    int32_t before = f.link[1].phi;
     fusion_update(&f, in);
-    if (f.phi[1] != before) ++moved;
-    EXPECT_EQ(f.phi[0], 0.0f);
+    if (f.link[1].phi != before) ++moved;
+    EXPECT_EQ(f.link[0].phi, 0);
   }
   EXPECT_EQ(moved, 2);
 }
@@ -251,7 +254,7 @@ TEST(Fusion, CalibrationStartsFromTheWindowsMeanAccelerometer) {
   }
   ASSERT_EQ(c, FUSION_CALIB_DONE);
   EXPECT_GT(last_sample_err, 0.1 * kDeg);  // the noise a single sample would have left
-  for (int i = 0; i < 4; ++i) EXPECT_NEAR(f.phi[i], phi[i], 0.05 * kDeg) << i;
+  for (int i = 0; i < 4; ++i) EXPECT_NEAR(fusion_link_angle(&f, i), phi[i], 0.05 * kDeg) << i;
 }
 
 TEST(Fusion, LinkAccelerationRemovalLeavesGravity) {
@@ -284,7 +287,7 @@ TEST(Fusion, LinkAccelerationRemovalLeavesGravity) {
   fusion_t f;
   fusion_init(&f, (float)dt, 0.5f, 20.0f, 1);
   f.started = true;
-  f.dt_s = (float)dt;
+  fusion_set_dt_us(&f, (uint32_t)std::lround(dt * 1e6));
   fusion_imu_t in[4];
   double removed_err = 0.0, raw_err = 0.0;
   // atan2(-f_x, -f_y) is phi + 90 deg in this frame (gravity along the straight finger)
@@ -292,12 +295,12 @@ TEST(Fusion, LinkAccelerationRemovalLeavesGravity) {
     return std::fabs(std::remainder(std::atan2(-m.accel_x, -m.accel_y) - truth - kPi / 2, 2 * kPi));
   };
   for (int i = 0; i < 4; ++i) {
-    f.phi[i] = (float)phi[i];
-    f.bias[i] = 0.01f;
+    f.link[i].phi = fixed(phi[i], FUSION_ANGLE_Q);
+    f.link[i].bias = fixed(0.01, FUSION_BIAS_Q);
     const double w = (pb[i] - pa[i]) / (2 * h);
     double alpha = 0.0;
     for (int k = 0; k < i; ++k) alpha += qdd[k];
-    f.rate[i] = (float)(w - alpha * dt);  // the previous update's rate
+    f.link[i].rate = fixed(w - alpha * dt, FUSION_RATE_Q);  // the previous update's rate
     in[i].gyro_z = (float)(w + 0.01);
     const double ax = (pxb[i] - 2 * px[i] + pxa[i]) / (h * h), ay = (pyb[i] - 2 * py[i] + pya[i]) / (h * h);
     const double fx = ax - kG, fy = ay;  // specific force a - g, gravity along +x (hand hanging)
@@ -328,12 +331,12 @@ TEST(Fusion, AccelerometerAngleAllRoundWithin2e5Rad) {
     }
     fusion_update(&f, in);
     const double truth = std::atan2(-(double)in[1].accel_x, -(double)in[1].accel_y);
-    worst = std::max(worst, std::fabs(std::remainder(f.phi[1] - truth, 2 * kPi)));
+    worst = std::max(worst, std::fabs(std::remainder(fusion_link_angle(&f, 1) - truth, 2 * kPi)));
   }
   EXPECT_LT(worst, 2e-5);
   fusion_t f;
   fusion_init(&f, (float)kDt, 0.5f, 20.0f, 4);
   fusion_imu_t still[4] = {};  // no reading at all: angle 0, not NaN
   fusion_update(&f, still);
-  EXPECT_EQ(f.phi[1], 0.0f);
+  EXPECT_EQ(f.link[1].phi, 0);
 }
