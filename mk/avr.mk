@@ -56,7 +56,8 @@ TEST_TARGETS += firmware
 # ---- make bench: cycle counts of the loop arithmetic on the AVR, in simavr ------------------
 .PHONY: bench-fw
 AVR_CYCLES_SRC := firmware/bench/cycles.c firmware/core/fusion.c firmware/core/fixed_math.c firmware/core/settings.c \
-                  firmware/drivers/valves.c firmware/hal/avr/hal_avr_pwm.c
+                  firmware/drivers/valves.c firmware/drivers/valve_modulator.c firmware/hal/avr/hal_avr_pwm.c \
+                  firmware/hal/avr/hal_avr_time.c
 $(AVR_DIR)/cycles.elf: $(AVR_CYCLES_SRC) $(AVR_PARAMS_H) | deps-apt
 	$(AVR_CC) $(AVR_CFLAGS) $(AVR_LDFLAGS) $(AVR_CYCLES_SRC) -o $@ -lm
 

@@ -30,8 +30,8 @@ static void add_sample(accel_cal_link_t *l, const int32_t accel[2]) {
   const int16_t fx = accel_q8(accel[0]), fy = accel_q8(accel[1]);
   /* R(-psi) = [c s; -s c], so R(-psi)^T f = (c fx - s fy, s fx + c fy) */
   const int32_t x[ACAL_SUMS] = {c, s, fx, fy,
-                                q15_round(fixed_mul_s16_s16(c, fx) - fixed_mul_s16_s16(s, fy)),
-                                q15_round(fixed_mul_s16_s16(s, fx) + fixed_mul_s16_s16(c, fy))};
+                                q15_round((int32_t)c * fx - (int32_t)s * fy),
+                                q15_round((int32_t)s * fx + (int32_t)c * fy)};
   for (uint8_t k = 0; k < ACAL_SUMS; ++k) l->sum[k] += x[k];
 }
 

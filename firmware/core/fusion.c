@@ -61,8 +61,10 @@ static void fill_tables(void) {
  * 0.04.) */
 static int32_t quad_step(const CTL_ROM int16_t *tab, uint8_t k, uint16_t t) {
   const int16_t s0 = tab[k], s1 = tab[k + 1], sm = k ? tab[k - 1] : (int16_t)-tab[1];
-  const uint16_t tt = (uint16_t)(fixed_mul_u16_u16(t, t) >> 16);
-  return fixed_mul_s16_u16((int16_t)(s1 - sm), t) + fixed_mul_s16_u16((int16_t)(s1 - 2 * s0 + sm), tt);
+  /* products of 16-bit locals: avr-gcc's 16 x 16 helpers, which leave this function a leaf */
+  const int16_t d1 = (int16_t)(s1 - sm), d2 = (int16_t)(s1 - 2 * s0 + sm);
+  const uint16_t tt = (uint16_t)(((uint32_t)t * t) >> 16);
+  return (int32_t)d1 * (int32_t)t + (int32_t)d2 * (int32_t)tt;
 }
 
 /* (num / den) 2^18 rounded down, num <= den < 2^31: 18 steps of a restoring division (the
@@ -129,7 +131,7 @@ int32_t fusion_turn(int32_t angle, int32_t rate, uint16_t dt_q20) {
 /* microseconds in 2^-20 s: us 1.048576 (3184 / 2^16 = 0.048584), within 62.5 ms */
 __attribute__((noinline)) static uint16_t q20_of_us(uint32_t us) {
   const uint16_t u = us > 62499u ? 62499u : (uint16_t)us;
-  return (uint16_t)(u + (uint16_t)(fixed_mul_u16_u16(u, 3184u) >> 16));
+  return (uint16_t)(u + (uint16_t)(((uint32_t)u * 3184u) >> 16));
 }
 
 __attribute__((noinline)) static uint16_t q_u16(float x, float scale) {
@@ -209,7 +211,7 @@ void fusion_update_fx(fusion_t *f, const fusion_fx_imu_t in[FUSION_LINKS]) {
   for (uint8_t i = 0; i < FUSION_LINKS; ++i) {
     fusion_link_t *l = &f->link[i];
     l->rate = in[i].gyro_z - l->bias;
-    l->phi = fusion_turn(l->phi, l->rate, f->dt_q20);
+    l->phi = wrap_pi(l->phi + fixed_scale_u16(l->rate, f->dt_q20)); /* fusion_turn, inline */
   }
   /* Link i takes its accelerometer correction when phase == i (mod N): at most one atan2 a
    * tick when N >= FUSION_LINKS, every link corrected once every N ticks. */

@@ -34,7 +34,7 @@ typedef struct {
   float accel_y;
 } fusion_imu_t;
 
-/* One tick's readings in the fusion's fixed point (fusion_to_fixed). */
+/* The fusion's fixed point: fractional bits of each quantity, and one tick's readings. */
 #define FUSION_ANGLE_Q 28 /* rad */
 #define FUSION_RATE_Q 24  /* rad/s, gyro readings and rates */
 #define FUSION_BIAS_Q 24  /* rad/s */
@@ -84,7 +84,7 @@ fusion_calib_t fusion_calibrate_add_fx(fusion_t *f, const fusion_fx_imu_t in[FUS
 fusion_calib_t fusion_calibrate_add(fusion_t *f, const fusion_imu_t in[FUSION_LINKS]);
 /* The readings in the fusion's fixed point: every gyro, the accelerometers of the links in
  * accel_mask (bit i: link i; the others' accel is left unset). Saturated at +-128 rad/s and
- * +-2048 m/s^2; NaN reads 0. */
+ * +-2048 m/s^2; NaN and infinities read 0. */
 void fusion_to_fixed(const fusion_imu_t in[FUSION_LINKS], uint8_t accel_mask,
                      fusion_fx_imu_t out[FUSION_LINKS]);
 /* One tick: integrates every gyro over the time since the last samples and corrects the links
@@ -126,6 +126,7 @@ int32_t fusion_turn(int32_t angle, int32_t rate, uint16_t dt_q20);
 void fusion_zero(fusion_t *f);
 /* The joint angles (rad) and the joint rates (rad/s, bias-corrected). */
 void fusion_joints(const fusion_t *f, float q[FUSION_JOINTS], float qd[FUSION_JOINTS]);
+/* The joint angles alone (tests). */
 void fusion_joint_angles(const fusion_t *f, float q[FUSION_JOINTS]);
 
 #ifdef __cplusplus

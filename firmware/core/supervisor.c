@@ -22,14 +22,26 @@ uint8_t supervisor_check_pressure(const float p_pa[3], float p_max_pa) {
   return FAULT_NONE;
 }
 
+/* The joint limits +- margin as order keys, kept until the margin (a setting) changes: two soft
+ * float operations a joint a tick saved (~800 cycles of a RUN step). */
+static struct {
+  uint32_t margin_bits; /* of the margin they were made for; a NaN pattern before the first */
+  int32_t lo[3], hi[3];
+} limits = {0xFFFFFFFFUL, {0, 0, 0}, {0, 0, 0}};
+
 uint8_t supervisor_check_joints(const float q[3], float margin_rad) {
   static const CTL_ROM float q_min[3] = EXO_FINGER_JOINT_MIN_RAD_INIT;
   static const CTL_ROM float q_max[3] = EXO_FINGER_JOINT_MAX_RAD_INIT;
+  if (float_bits(margin_rad) != limits.margin_bits) {
+    limits.margin_bits = float_bits(margin_rad);
+    for (uint8_t j = 0; j < 3; ++j) {
+      limits.lo[j] = order_key(q_min[j] - margin_rad);
+      limits.hi[j] = order_key(q_max[j] + margin_rad);
+    }
+  }
   for (uint8_t j = 0; j < 3; ++j) {
     const int32_t k = order_key(q[j]);
-    if (k < order_key(q_min[j] - margin_rad) || k > order_key(q_max[j] + margin_rad)) {
-      return FAULT_JOINT_RANGE(j);
-    }
+    if (k < limits.lo[j] || k > limits.hi[j]) return FAULT_JOINT_RANGE(j);
   }
   return FAULT_NONE;
 }
