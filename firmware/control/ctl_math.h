@@ -10,6 +10,7 @@
 #include <stdbool.h>
 #include <stdint.h>
 
+
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -19,8 +20,7 @@ extern "C" {
  * ctl_angle_add). */
 typedef int32_t ctl_angle_t;
 #define CTL_ANGLE_PER_RAD ((float)(256.0 / 1.5707963267948966 * 65536.0))
-/* 0 for |x| >= 100 rad and NaN (sin 0, cos 1: finite). */
-ctl_angle_t ctl_angle(float x);
+/* ctl_angle(x), rad -> ctl_angle_t: a kernel (control/ctl_kernels.h). */
 static inline ctl_angle_t ctl_angle_add(ctl_angle_t a, ctl_angle_t b) {
   return (ctl_angle_t)((uint32_t)a + (uint32_t)b); /* wraps by whole turns */
 }
@@ -36,19 +36,6 @@ void ctl_sincos(float x, float *s, float *c);
 /* atan2(y, x) in (-pi, pi], |error| < 1.5e-6 rad; 0 for (0, 0) and NaN. */
 float ctl_atan2(float y, float x);
 
-/* 16 x 16 -> 32 bit products. Out of line on purpose: inlined, avr-gcc 5.4 widens the
- * operands and calls the 32 x 32 multiply (3x slower). */
-int32_t ctl_mul_s16_u16(int16_t a, uint16_t b);
-uint32_t ctl_mul_u16_u16(uint16_t a, uint16_t b);
-
-/* 16 x 16 -> 32 bit signed product, and the top 32 bits of a 32 x 16-bit product, i.e.
- * (a b) / 2^16 rounded down: two hardware-sized products (the 32 x 32 multiply costs 3x). */
-int32_t ctl_mul_s16_s16(int16_t a, int16_t b);
-int32_t ctl_mul_s32_u16(int32_t a, uint16_t b);
-
-/* x 2^frac_bits as an integer (toward zero), saturated to +-(2^31 - 1), 0 for NaN and
- * |x 2^frac_bits| < 1: the exponent field does the scaling, no float multiply. */
-int32_t ctl_fixed(float x, uint8_t frac_bits);
 /* v / 2^frac_bits as a float (frac_bits <= 60; v = 0 gives 0): the power of two comes off the
  * exponent field (inline, so a constant frac_bits folds: one int -> float conversion). */
 static inline float ctl_float(int32_t v, uint8_t frac_bits) {
@@ -61,16 +48,7 @@ static inline float ctl_float(int32_t v, uint8_t frac_bits) {
   return u.f;
 }
 
-/* sin and cos of a table angle in Q15 (cos 0 = 32767), |error| < 2e-5. */
-void ctl_sincos_q15(ctl_angle_t a, int16_t *s, int16_t *c);
-/* The forward kinematics' terms: L sin a and L cos a for L = 2 l1 (link 0), 2 l2 (link 1),
- * l3 (link 2), in units of 2^-32 m, from tables scaled by L (no product at run time);
- * |error| < L 4.7e-6 + 2^-24 m (3.3e-7 m for 2 l1). */
-#define CTL_POS_SHIFT 32
-void ctl_link_sincos(uint8_t link, ctl_angle_t a, int32_t *s, int32_t *c);
-
-/* True when every one of n floats is finite (bit test: no libm, no FPU flags). */
-bool ctl_all_finite(const float *v, uint8_t n);
+#define CTL_POS_SHIFT 32 /* ctl_link_sincos: positions in 2^-32 m */
 
 /* Clamps by the bit patterns (a soft-float compare costs ~80 cycles, these a few): a
  * non-negative float orders like its bits, the sign is the top bit. NaN gives the upper
@@ -82,5 +60,8 @@ bool ctl_within_unit(float x);             /* -1 <= x <= 1 (false for NaN) */
 #ifdef __cplusplus
 }
 #endif
+
+/* the kernels: products, ctl_angle, ctl_fixed, ctl_all_finite, table look-ups */
+#include "control/ctl_kernels.h"
 
 #endif /* EXO_CTL_MATH_H */

@@ -229,19 +229,24 @@ static bool step_sensing(void) {
   uint8_t f = sensors_start(&app.sensors, (uint8_t)(accel_due | cal_due));
   if (!f) {
     link_prefetch(); /* the serial work that needs no samples, while the IMU reads run */
-    f = sensors_finish(&app.sensors);
+    f = sensors_finish_imus(&app.sensors);
   }
-  if (!f) f = supervisor_check_pressure(app.sensors.p_pa, app.settings.p_max_pa);
   if (f) {
     enter_fault(f);
     return false;
   }
-  fusion_fx_imu_t fx[FUSION_LINKS];
+  fusion_fx_imu_t fx[FUSION_LINKS]; /* while the bus reads the pressures */
   fusion_from_samples(fx, (uint8_t)(accel_due | cal_due));
   fusion_remove_link_accel_fx(&app.fusion, fx, (uint8_t)(accel_due | cal_due));
   fusion_update_fx(&app.fusion, fx);
   accel_cal_add_fx(&app.accel_cal, fx, app.fusion.dt_q20, cal_due);
   fusion_joints(&app.fusion, app.q, app.qd);
+  f = sensors_finish_pressures(&app.sensors);
+  if (!f) f = supervisor_check_pressure(app.sensors.p_pa, app.settings.p_max_pa);
+  if (f) {
+    enter_fault(f);
+    return false;
+  }
   return true;
 }
 

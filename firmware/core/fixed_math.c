@@ -17,10 +17,6 @@ int32_t fixed_of(float x, uint8_t q) {
   return (b & FLOAT_SIGN_BIT) ? -(int32_t)m : (int32_t)m;
 }
 
-__attribute__((noinline)) int32_t fixed_mul_s16_u16(int16_t a, uint16_t b) { return (int32_t)a * (int32_t)b; }
-__attribute__((noinline)) uint32_t fixed_mul_u16_u16(uint16_t a, uint16_t b) { return (uint32_t)a * b; }
-__attribute__((noinline)) int32_t fixed_mul_s16_s16(int16_t a, int16_t b) { return (int32_t)a * b; }
-
 /* hi b + (lo b) / 2^16: the low product is taken whole, so the sum is the floor of (a b) / 2^16 */
 int32_t fixed_scale_parts_u16(int16_t hi, uint16_t lo, uint16_t b) {
   return (int32_t)hi * (int32_t)b + (int32_t)(((uint32_t)lo * b) >> 16);

@@ -298,7 +298,7 @@ void fusion_remove_link_accel_fx(const fusion_t *f, fusion_fx_imu_t in[FUSION_LI
     const int16_t w_q8 = (int16_t)(w >> 16); /* 2^-8 rad/s, +-128 */
     /* per metre along the link: centripetal along -x, tangential along y (the change of the
      * rate, 2^-24 rad/s, times 2^-4 Hz is 2^-12 rad/s^2 after the product) */
-    const int32_t per_m[2] = {-fixed_mul_s16_s16(w_q8, w_q8), fixed_scale_u16(w - l->rate, f->inv_dt_q4) * 16};
+    const int32_t per_m[2] = {-fixed_scale_parts_s16(w_q8, 0, w_q8), /* w^2 */ fixed_scale_u16(w - l->rate, f->inv_dt_q4) * 16};
     for (uint8_t k = 0; k < 2; ++k) {
       const int32_t centre = fixed_scale_u16(per_m[k], half[i - 1]); /* half a link out */
       if (mask & (1u << i)) in[i].accel[k] -= joint[k] + centre;

@@ -1,0 +1,943 @@
+; The control step's arithmetic kernels in AVR assembly (declared in control/ctl_kernels.h,
+; portable C twins in control/ctl_kernels.c: the same bits for every input).
+; avr-gcc ABI: arguments from r25:r24 down, results in r25..r22; r18-r27, r30-r31 free to
+; use, r1 zero on return, r2-r17 and r28-r29 saved (none of them used here).
+; MULS takes r16-r31, MULSU and FMUL r16-r23: the operands are moved there first.
+
+        .section .text.ctl_kernels, "ax", @progbits
+
+; int32_t ctl_mul_s16_s16(int16_t a /* r25:r24 */, int16_t b /* r23:r22 */)
+; a b = aH bH 2^16 + (aH bL + bH aL) 2^8 + aL bL, the cross terms signed x unsigned:
+; MULSU's carry is the sign of its product, SBC folds the sign extension into the top byte.
+        .global ctl_mul_s16_s16
+        .type   ctl_mul_s16_s16, @function
+ctl_mul_s16_s16:
+        movw    r20, r24        ; a -> r21:r20 (MULSU's range)
+        clr     r19             ; zero
+        muls    r21, r23        ; aH bH -> bytes 2, 3
+        movw    r26, r0
+        mul     r20, r22        ; aL bL -> bytes 0, 1
+        movw    r30, r0
+        mulsu   r21, r22        ; aH bL (signed x unsigned) at byte 1
+        sbc     r27, r19
+        add     r31, r0
+        adc     r26, r1
+        adc     r27, r19
+        mulsu   r23, r20        ; bH aL at byte 1
+        sbc     r27, r19
+        add     r31, r0
+        adc     r26, r1
+        adc     r27, r19
+        clr     r1
+        movw    r22, r30
+        movw    r24, r26
+        ret
+        .size   ctl_mul_s16_s16, .-ctl_mul_s16_s16
+
+; int32_t ctl_mul_s16_u16(int16_t a /* r25:r24 */, uint16_t b /* r23:r22 */)
+        .global ctl_mul_s16_u16
+        .type   ctl_mul_s16_u16, @function
+ctl_mul_s16_u16:
+        movw    r20, r24
+        clr     r19
+        mulsu   r21, r23        ; aH (signed) bH -> bytes 2, 3
+        movw    r26, r0
+        mul     r20, r22        ; aL bL
+        movw    r30, r0
+        mulsu   r21, r22        ; aH bL at byte 1, signed
+        sbc     r27, r19
+        add     r31, r0
+        adc     r26, r1
+        adc     r27, r19
+        mul     r20, r23        ; aL bH at byte 1, unsigned
+        add     r31, r0
+        adc     r26, r1
+        adc     r27, r19
+        clr     r1
+        movw    r22, r30
+        movw    r24, r26
+        ret
+        .size   ctl_mul_s16_u16, .-ctl_mul_s16_u16
+
+; uint32_t ctl_mul_u16_u16(uint16_t a /* r25:r24 */, uint16_t b /* r23:r22 */)
+        .global ctl_mul_u16_u16
+        .type   ctl_mul_u16_u16, @function
+ctl_mul_u16_u16:
+        clr     r19
+        mul     r25, r23        ; aH bH
+        movw    r26, r0
+        mul     r24, r22        ; aL bL
+        movw    r30, r0
+        mul     r25, r22        ; aH bL at byte 1
+        add     r31, r0
+        adc     r26, r1
+        adc     r27, r19
+        mul     r24, r23        ; aL bH at byte 1
+        add     r31, r0
+        adc     r26, r1
+        adc     r27, r19
+        clr     r1
+        movw    r22, r30
+        movw    r24, r26
+        ret
+        .size   ctl_mul_u16_u16, .-ctl_mul_u16_u16
+
+; int32_t ctl_mul_s32_u16(int32_t a /* r25..r22 */, uint16_t b /* r21:r20 */)
+; Bytes 2..5 of the 48-bit product. Accumulator: byte 1 r18, 2 r26, 3 r27, 4 r30, 5 r31;
+; r19 zero; a3 goes to r22 (MULSU's range) once a0 has been used.
+        .global ctl_mul_s32_u16
+        .type   ctl_mul_s32_u16, @function
+ctl_mul_s32_u16:
+        clr     r19
+        mul     r22, r20        ; a0 b0 at 0: only its high byte matters
+        mov     r18, r1
+        mul     r23, r21        ; a1 b1 at 2
+        movw    r26, r0
+        mul     r22, r21        ; a0 b1 at 1
+        mov     r22, r25        ; a3
+        add     r18, r0
+        adc     r26, r1
+        adc     r27, r19        ; no carry out: hi(a1 b1) <= 0xfe
+        mulsu   r22, r21        ; a3 (signed) b1 at 4: bytes 4, 5
+        movw    r30, r0
+        mul     r23, r20        ; a1 b0 at 1
+        add     r18, r0
+        adc     r26, r1
+        adc     r27, r19
+        adc     r30, r19
+        adc     r31, r19
+        mul     r24, r20        ; a2 b0 at 2
+        add     r26, r0
+        adc     r27, r1
+        adc     r30, r19
+        adc     r31, r19
+        mul     r24, r21        ; a2 b1 at 3
+        add     r27, r0
+        adc     r30, r1
+        adc     r31, r19
+        mulsu   r22, r20        ; a3 (signed) b0 at 3
+        sbc     r31, r19        ; its sign extension into byte 5
+        add     r27, r0
+        adc     r30, r1
+        adc     r31, r19
+        clr     r1
+        movw    r22, r26
+        movw    r24, r30
+        ret
+        .size   ctl_mul_s32_u16, .-ctl_mul_s32_u16
+
+; void ctl_sincos_q15(ctl_angle_t a /* r25..r22 */, int16_t *s /* r21:r20 */, int16_t *c /* r19:r18 */)
+; The table angle's top byte holds the quadrant (bits 0, 1), the next the sample k, the low
+; 16 bits the fraction. First quadrant: sb = v[k] + d[k] f / 2^8, cb = v[256 - k] -
+; d[255 - k] f / 2^8 (Q31, ctl_sin_tab rows of 6 bytes: v then d); each to Q15 rounded
+; (saturated at 32767), then placed by the quadrant: an odd quadrant swaps the outputs, sb is
+; negated in quadrants 1 and 2, cb in 2 and 3.
+        .global ctl_sincos_q15
+        .type   ctl_sincos_q15, @function
+ctl_sincos_q15:
+        push    r16
+        push    r17
+        push    r28
+        push    r29
+        movw    r26, r20        ; X = s
+        movw    r28, r18        ; Y = c
+        sbrs    r25, 0
+        rjmp    1f
+        movw    r26, r18        ; odd quadrant: sb goes to c, cb to s
+        movw    r28, r20
+1:      ldi     r16, 6          ; Z = row k
+        mul     r24, r16
+        movw    r30, r0
+        subi    r30, lo8(-(ctl_sin_tab))
+        sbci    r31, hi8(-(ctl_sin_tab))
+        lpm     r18, Z+         ; v
+        lpm     r19, Z+
+        lpm     r20, Z+
+        lpm     r21, Z+
+        lpm     r16, Z+         ; d
+        lpm     r17, Z
+        rcall   sin_add_step
+        rcall   sin_to_q15
+        mov     r16, r25        ; negate in quadrants 1, 2: bit 0 xor bit 1
+        lsr     r16
+        eor     r16, r25
+        sbrc    r16, 0
+        rcall   neg_store_x
+        sbrs    r16, 0
+        rcall   store_x
+        com     r24             ; 255 - k: its d, then the v of row 256 - k
+        ldi     r16, 6
+        mul     r24, r16
+        movw    r30, r0
+        subi    r30, lo8(-(ctl_sin_tab + 4))
+        sbci    r31, hi8(-(ctl_sin_tab + 4))
+        lpm     r16, Z+         ; d[255 - k]
+        lpm     r17, Z+
+        lpm     r18, Z+         ; v[256 - k]
+        lpm     r19, Z+
+        lpm     r20, Z+
+        lpm     r21, Z
+        rcall   sin_sub_step
+        rcall   sin_to_q15
+        movw    r26, r28
+        sbrc    r25, 1          ; negate in quadrants 2, 3
+        rcall   neg_store_x
+        sbrs    r25, 1
+        rcall   store_x
+        clr     r1
+        pop     r29
+        pop     r28
+        pop     r17
+        pop     r16
+        ret
+
+; v (r21..r18) += d (r17:r16) f (r23:r22) / 2^8, floor (clr keeps the carry)
+sin_add_step:
+        mul     r16, r22
+        add     r18, r1
+        clr     r1
+        adc     r19, r1
+        adc     r20, r1
+        adc     r21, r1
+        mul     r17, r22
+        add     r18, r0
+        adc     r19, r1
+        clr     r1
+        adc     r20, r1
+        adc     r21, r1
+        mul     r16, r23
+        add     r18, r0
+        adc     r19, r1
+        clr     r1
+        adc     r20, r1
+        adc     r21, r1
+        mul     r17, r23
+        add     r19, r0
+        adc     r20, r1
+        clr     r1
+        adc     r21, r1
+        ret
+
+; v -= d f / 2^8
+sin_sub_step:
+        mul     r16, r22
+        sub     r18, r1
+        clr     r1
+        sbc     r19, r1
+        sbc     r20, r1
+        sbc     r21, r1
+        mul     r17, r22
+        sub     r18, r0
+        sbc     r19, r1
+        clr     r1
+        sbc     r20, r1
+        sbc     r21, r1
+        mul     r16, r23
+        sub     r18, r0
+        sbc     r19, r1
+        clr     r1
+        sbc     r20, r1
+        sbc     r21, r1
+        mul     r17, r23
+        sub     r19, r0
+        sbc     r20, r1
+        clr     r1
+        sbc     r21, r1
+        ret
+
+; Q31 v (r21..r18) to Q15 in r21:r20: (v + 2^15) / 2^16, 32767 when v >= 0x7fff8000
+sin_to_q15:
+        subi    r19, 0x80       ; + 0x8000
+        sbci    r20, 0xff
+        sbci    r21, 0xff
+        sbrs    r21, 7
+        ret
+        ldi     r20, 0xff
+        ldi     r21, 0x7f
+        ret
+
+; *X = -(r21:r20) / *X = r21:r20
+neg_store_x:
+        neg     r21
+        neg     r20
+        sbc     r21, r1         ; r1 = 0
+store_x:
+        st      X+, r20
+        st      X, r21
+        ret
+        .size   ctl_sincos_q15, .-ctl_sincos_q15
+
+; int32_t ctl_lerp_row(const __flash int16_t *row /* r25:r24 */, uint16_t f /* r23:r22 */,
+;                      int16_t *out /* r21:r20 */, uint8_t pairs /* r18 */)
+; A model-table row: `pairs` (value, step) int16 pairs, then an int32 value whose step is the
+; same field of the next row (4 pairs + 4 bytes on). out[i] = v + (d f + 2^23) / 2^24
+; (floor), returns t0 + ((int16)((t1 - t0) / 2^8) f) / 2^8 (floor).
+        .global ctl_lerp_row
+        .type   ctl_lerp_row, @function
+ctl_lerp_row:
+        push    r14
+        push    r15
+        push    r16
+        push    r17
+        clr     r14             ; zero
+        movw    r26, r20        ; X = out
+        movw    r30, r24        ; Z = row
+        mov     r15, r18
+        lsl     r15
+        lsl     r15             ; 4 pairs: the bytes from the first pair to t0
+        mov     r24, r18        ; count
+        tst     r24
+        breq    2f
+1:      lpm     r18, Z+         ; v
+        lpm     r19, Z+
+        lpm     r20, Z+         ; d
+        lpm     r21, Z+
+        mul     r20, r22        ; dL fL: its high byte at byte 1
+        mov     r25, r1
+        mulsu   r21, r23        ; dH fH (signed) at byte 2
+        movw    r16, r0
+        mulsu   r21, r22        ; dH fL (signed) at byte 1
+        sbc     r17, r14
+        add     r25, r0
+        adc     r16, r1
+        adc     r17, r14
+        mul     r20, r23        ; dL fH at byte 1
+        add     r25, r0
+        adc     r16, r1
+        adc     r17, r14
+        subi    r16, 0x80       ; + 2^23
+        sbci    r17, 0xff
+        add     r18, r17        ; v + the top byte, signed
+        adc     r19, r14
+        sbrc    r17, 7
+        dec     r19
+        st      X+, r18
+        st      X+, r19
+        dec     r24
+        brne    1b
+2:      lpm     r16, Z+         ; t0
+        lpm     r17, Z+
+        lpm     r18, Z+
+        lpm     r19, Z+
+        add     r30, r15        ; the next row's t
+        adc     r31, r14
+        lpm     r20, Z+
+        lpm     r21, Z+
+        lpm     r24, Z+
+        sub     r20, r16        ; (t1 - t0) / 2^8 as int16: bytes 1, 2
+        sbc     r21, r17
+        sbc     r24, r18
+        mov     r20, r24        ; D = r20:r21 (high:low), high in MULSU's range
+        rcall   lerp32_add
+        clr     r1
+        movw    r22, r16
+        movw    r24, r18
+        pop     r17
+        pop     r16
+        pop     r15
+        pop     r14
+        ret
+
+; A (r19..r16) += (D f) / 2^8, floor: D = r20 (high, signed) : r21 (low), f = r23:r22,
+; r14 zero; the signed partial products' sign extension by SBC after MULSU
+lerp32_add:
+        mul     r21, r22        ; DL fL: its high byte at byte 0
+        add     r16, r1
+        adc     r17, r14
+        adc     r18, r14
+        adc     r19, r14
+        mulsu   r20, r22        ; DH fL (signed) at byte 0
+        sbc     r18, r14
+        sbc     r19, r14
+        add     r16, r0
+        adc     r17, r1
+        adc     r18, r14
+        adc     r19, r14
+        mul     r21, r23        ; DL fH at byte 0
+        add     r16, r0
+        adc     r17, r1
+        adc     r18, r14
+        adc     r19, r14
+        mulsu   r20, r23        ; DH fH (signed) at byte 1
+        sbc     r19, r14
+        add     r17, r0
+        adc     r18, r1
+        adc     r19, r14
+        ret
+
+; A -= (D f) / 2^8, floor (the same products subtracted; a negative one adds its sign
+; extension back)
+lerp32_sub:
+        mul     r21, r22
+        sub     r16, r1
+        sbc     r17, r14
+        sbc     r18, r14
+        sbc     r19, r14
+        mulsu   r20, r22
+        adc     r18, r14
+        adc     r19, r14
+        sub     r16, r0
+        sbc     r17, r1
+        sbc     r18, r14
+        sbc     r19, r14
+        mul     r21, r23
+        sub     r16, r0
+        sbc     r17, r1
+        sbc     r18, r14
+        sbc     r19, r14
+        mulsu   r20, r23
+        adc     r19, r14
+        sub     r17, r0
+        sbc     r18, r1
+        sbc     r19, r14
+        ret
+        .size   ctl_lerp_row, .-ctl_lerp_row
+
+; void ctl_link_sincos(uint8_t link /* r24 */, ctl_angle_t a /* r23..r20 */,
+;                      int32_t *s /* r19:r18 */, int32_t *c /* r17:r16 */)
+; Table link of ctl_link_tab (257 int32 samples each); first quadrant sb = lerp of samples
+; k, k + 1; cb = v[256 - k] - the step from v[255 - k]; placed by the quadrant as in
+; ctl_sincos_q15 (32-bit negations).
+        .global ctl_link_sincos
+        .type   ctl_link_sincos, @function
+ctl_link_sincos:
+        push    r12
+        push    r13
+        push    r14
+        push    r15
+        push    r16
+        push    r17
+        push    r28
+        push    r29
+        clr     r14             ; zero
+        movw    r26, r18        ; X = s
+        movw    r28, r16        ; Y = c
+        sbrs    r23, 0
+        rjmp    1f
+        movw    r26, r16        ; odd quadrant: sb to c, cb to s
+        movw    r28, r18
+1:      mov     r15, r23        ; quadrant
+        mov     r25, r22        ; k
+        movw    r22, r20        ; f
+        ldi     r18, 4          ; the table: ctl_link_tab + link 0x404
+        mul     r24, r18
+        mov     r12, r0
+        mov     r13, r0
+        ldi     r18, lo8(ctl_link_tab)
+        add     r12, r18
+        ldi     r18, hi8(ctl_link_tab)
+        adc     r13, r18
+        ldi     r18, 4          ; Z = sample k
+        mul     r25, r18
+        movw    r30, r12
+        add     r30, r0
+        adc     r31, r1
+        lpm     r16, Z+         ; v[k]
+        lpm     r17, Z+
+        lpm     r18, Z+
+        lpm     r19, Z+
+        lpm     r24, Z+         ; v[k + 1], its low three bytes
+        lpm     r21, Z+
+        lpm     r20, Z
+        sub     r24, r16        ; D = (v[k + 1] - v[k]) / 2^8, int16
+        sbc     r21, r17
+        sbc     r20, r18
+        rcall   lerp32_add
+        mov     r24, r15        ; negate in quadrants 1, 2
+        lsr     r24
+        eor     r24, r15
+        sbrc    r24, 0
+        rcall   neg32
+        rcall   store32_x
+        com     r25             ; Z = sample 255 - k
+        ldi     r18, 4
+        mul     r25, r18
+        movw    r30, r12
+        add     r30, r0
+        adc     r31, r1
+        lpm     r24, Z+         ; v[255 - k], its low three bytes
+        lpm     r21, Z+
+        lpm     r20, Z+
+        lpm     r0, Z+
+        lpm     r16, Z+         ; v[256 - k]
+        lpm     r17, Z+
+        lpm     r18, Z+
+        lpm     r19, Z
+        sub     r24, r16        ; v[255 - k] - v[256 - k], then negated: D = (up - down) / 2^8
+        sbc     r21, r17
+        sbc     r20, r18
+        com     r20
+        com     r21
+        neg     r24
+        sbci    r21, 0xff
+        sbci    r20, 0xff
+        rcall   lerp32_sub
+        movw    r26, r28
+        sbrc    r15, 1          ; negate in quadrants 2, 3
+        rcall   neg32
+        rcall   store32_x
+        clr     r1
+        pop     r29
+        pop     r28
+        pop     r17
+        pop     r16
+        pop     r15
+        pop     r14
+        pop     r13
+        pop     r12
+        ret
+
+; r19..r16 = -(r19..r16)
+neg32:
+        com     r19
+        com     r18
+        com     r17
+        neg     r16
+        sbci    r17, 0xff
+        sbci    r18, 0xff
+        sbci    r19, 0xff
+        ret
+
+; *X = r19..r16
+store32_x:
+        st      X+, r16
+        st      X+, r17
+        st      X+, r18
+        st      X, r19
+        ret
+        .size   ctl_link_sincos, .-ctl_link_sincos
+
+; int32_t ctl_angle(float x /* r25..r22 */): (int32_t)(x * 10680707.0f), the float product
+; rounded to nearest even as IEEE-754 rounds it, then truncated toward zero; 0 for |x| >= 100
+; and NaN (as in control/ctl_kernels.c). 10680707 = 0xa2f983 = 2^25 / pi per rad, as a float.
+; The 24 x 24-bit product P of the mantissas (in [2^46, 2^48)) in r26 r27 r30 r31 r16 r17;
+; its top 24 bits (after one left shift when bit 47 is clear) rounded on the 24 below, then
+; shifted by sh = exponent - 126 (- 127 after the shift); the sign in T.
+        .global ctl_angle
+        .type   ctl_angle, @function
+ctl_angle:
+        mov     r18, r25
+        andi    r18, 0x7f
+        cpi     r24, 0xc8       ; |x| >= 100 (0x42c80000), NaN, Inf: 0
+        ldi     r19, 0x42
+        cpc     r18, r19
+        brsh    ang_zero
+        bst     r25, 7          ; T = sign
+        lsl     r24             ; C = the exponent's low bit
+        rol     r25             ; r25 = biased exponent
+        cpi     r25, 127 - 30   ; |x| < 2^-30: |x K| < 0.01
+        brsh    ang_product
+ang_zero:
+        clr     r22
+        clr     r23
+        movw    r24, r22
+        ret
+ang_product:
+        sec
+        ror     r24             ; the mantissa's implicit one
+        push    r16
+        push    r17
+        clr     r21             ; zero
+        ldi     r18, 0x83       ; K
+        ldi     r19, 0xf9
+        ldi     r20, 0xa2
+        mul     r22, r18        ; m0 k0 at 0
+        movw    r26, r0
+        mul     r23, r19        ; m1 k1 at 2
+        movw    r30, r0
+        mul     r24, r20        ; m2 k2 at 4
+        movw    r16, r0
+        mul     r22, r19        ; m0 k1 at 1
+        add     r27, r0
+        adc     r30, r1
+        adc     r31, r21
+        adc     r16, r21
+        adc     r17, r21
+        mul     r23, r18        ; m1 k0 at 1
+        add     r27, r0
+        adc     r30, r1
+        adc     r31, r21
+        adc     r16, r21
+        adc     r17, r21
+        mul     r22, r20        ; m0 k2 at 2
+        add     r30, r0
+        adc     r31, r1
+        adc     r16, r21
+        adc     r17, r21
+        mul     r24, r18        ; m2 k0 at 2
+        add     r30, r0
+        adc     r31, r1
+        adc     r16, r21
+        adc     r17, r21
+        mul     r23, r20        ; m1 k2 at 3
+        add     r31, r0
+        adc     r16, r1
+        adc     r17, r21
+        mul     r24, r19        ; m2 k1 at 3
+        add     r31, r0
+        adc     r16, r1
+        adc     r17, r21
+        clr     r1
+        subi    r25, 126        ; sh
+        sbrc    r17, 7
+        rjmp    1f
+        lsl     r26             ; bit 47 clear: one more bit of the product
+        rol     r27
+        rol     r30
+        rol     r31
+        rol     r16
+        rol     r17
+        dec     r25
+1:      clr     r18             ; R = r31 r16 r17 r18
+        sbrs    r30, 7          ; round up: the bits below >= half, and > half or R odd
+        rjmp    2f
+        mov     r19, r30
+        andi    r19, 0x7f
+        or      r19, r27
+        or      r19, r26
+        sbrc    r31, 0
+        ori     r19, 1
+        tst     r19
+        breq    2f
+        subi    r31, 0xff       ; R + 1
+        sbci    r16, 0xff
+        sbci    r17, 0xff
+        sbci    r18, 0xff
+2:      tst     r25
+        brmi    4f
+        breq    6f
+3:      lsl     r31             ; sh > 0: left (at most 7)
+        rol     r16
+        rol     r17
+        rol     r18
+        dec     r25
+        brne    3b
+        rjmp    6f
+4:      neg     r25             ; sh < 0: right by -sh (at most 30), whole bytes first
+5:      cpi     r25, 8
+        brlo    7f
+        mov     r31, r16
+        mov     r16, r17
+        mov     r17, r18
+        clr     r18
+        subi    r25, 8
+        rjmp    5b
+7:      tst     r25
+        breq    6f
+8:      lsr     r18
+        ror     r17
+        ror     r16
+        ror     r31
+        dec     r25
+        brne    8b
+6:      mov     r22, r31
+        mov     r23, r16
+        mov     r24, r17
+        mov     r25, r18
+        pop     r17
+        pop     r16
+        brtc    9f
+        com     r25             ; negative x
+        com     r24
+        com     r23
+        neg     r22
+        sbci    r23, 0xff
+        sbci    r24, 0xff
+        sbci    r25, 0xff
+9:      ret
+        .size   ctl_angle, .-ctl_angle
+
+; int32_t ctl_fixed(float x /* r25..r22 */, uint8_t frac_bits /* r20 */): x 2^frac_bits
+; toward zero from the bits (as control/ctl_kernels.c): up = exponent - 150 + frac_bits,
+; the 24-bit mantissa (implicit one set) shifted by up; up >= 8 (Inf too) saturates to
+; +-(2^31 - 1), a shift of 24 or more down gives 0, NaN gives 0.
+        .global ctl_fixed
+        .type   ctl_fixed, @function
+ctl_fixed:
+        mov     r18, r25
+        andi    r18, 0x7f
+        cpi     r18, 0x7f       ; NaN: |bits| > 0x7f800000
+        brne    1f
+        cpi     r24, 0x80
+        brlo    1f
+        brne    fx_zero
+        mov     r19, r23
+        or      r19, r22
+        brne    fx_zero
+1:      bst     r25, 7          ; T = sign
+        mov     r19, r24
+        lsl     r19             ; C = the exponent's low bit
+        mov     r19, r25
+        rol     r19             ; biased exponent
+        ori     r24, 0x80       ; m = r25:r24:r23:r22, the implicit one
+        clr     r25
+        clr     r21
+        add     r19, r20        ; up = exponent + frac_bits - 150, 16 bits in r21:r19
+        adc     r21, r21
+        subi    r19, 150
+        sbci    r21, 0
+        tst     r21
+        brmi    fx_down
+        brne    fx_saturate     ; up >= 256
+        cpi     r19, 8
+        brsh    fx_saturate
+        tst     r19
+        breq    fx_sign
+2:      lsl     r22             ; up in 1..7: left
+        rol     r23
+        rol     r24
+        rol     r25
+        dec     r19
+        brne    2b
+        rjmp    fx_sign
+fx_saturate:
+        ldi     r22, 0xff
+        ldi     r23, 0xff
+        ldi     r24, 0xff
+        ldi     r25, 0x7f
+        rjmp    fx_sign
+fx_down:
+        neg     r19             ; down = -up in 1..150 (r21 is 0xff)
+        cpi     r19, 24
+        brsh    fx_zero
+3:      cpi     r19, 8          ; whole bytes first
+        brlo    4f
+        mov     r22, r23
+        mov     r23, r24
+        clr     r24
+        subi    r19, 8
+        rjmp    3b
+4:      tst     r19
+        breq    fx_sign
+5:      lsr     r24
+        ror     r23
+        ror     r22
+        dec     r19
+        brne    5b
+fx_sign:
+        brtc    6f
+        com     r25
+        com     r24
+        com     r23
+        neg     r22
+        sbci    r23, 0xff
+        sbci    r24, 0xff
+        sbci    r25, 0xff
+6:      ret
+fx_zero:
+        clr     r22
+        clr     r23
+        movw    r24, r22
+        ret
+        .size   ctl_fixed, .-ctl_fixed
+
+; bool ctl_all_finite(const float *v /* r25:r24 */, uint8_t n /* r22 */): false as soon as
+; one float has an exponent of all ones (Inf, NaN): bit 7 of byte 2 and bits 0-6 of byte 3.
+        .global ctl_all_finite
+        .type   ctl_all_finite, @function
+ctl_all_finite:
+        movw    r30, r24
+        ldi     r24, 1
+        tst     r22
+        breq    2f
+1:      ldd     r18, Z+2
+        ldd     r19, Z+3
+        adiw    r30, 4
+        sbrs    r18, 7
+        rjmp    3f
+        ori     r19, 0x80
+        cpi     r19, 0xff
+        breq    4f
+3:      dec     r22
+        brne    1b
+2:      ret
+4:      clr     r24
+        ret
+        .size   ctl_all_finite, .-ctl_all_finite
+
+; void ctl_jr_offdiag(const int16_t trig[6] /* r25:r24: s2 c2 s3 c3 s23 c23 */,
+;                     const ctl_joint_fx_t j[3] /* r23:r22, 14 bytes each */,
+;                     int16_t jr[6] /* r21:r20: writes e12, e13, e23 */)
+; The off-diagonal entries of (J_R*)^T (control/model.c), sums modulo 2^32 rounded to Q18:
+;   e12 = top16((c2 al1 + s2 be1) / 4 + c2 2d1 + ga2 2^14)
+;   e13 = top16((c23 al1 + s23 be1) / 4 + c23 2d1 + c3 (ga2 / 2 + d2) + s3 nu2 / 2 + ga3 2^14)
+;   e23 = top16((c3 al2 + s3 be2) / 4 + c3 2d2 + ga3 2^14)
+; (divisions rounding down; the constants 2d1, 2d2, d2 from ctl_jr_const in flash).
+; Accumulator r25..r22, product operands A = r21:r20 and B = r19:r18, r11 zero.
+        .global ctl_jr_offdiag
+        .type   ctl_jr_offdiag, @function
+ctl_jr_offdiag:
+        push    r11
+        push    r12
+        push    r13
+        push    r14
+        push    r15
+        push    r16
+        push    r17
+        push    r28
+        push    r29
+        clr     r11
+        movw    r28, r24        ; Y = trig
+        movw    r26, r20        ; X = jr[1]
+        adiw    r26, 2
+        ldi     r30, lo8(ctl_jr_const)
+        ldi     r31, hi8(ctl_jr_const)
+        lpm     r12, Z+         ; 2 d1
+        lpm     r13, Z+
+        lpm     r14, Z+         ; 2 d2
+        lpm     r15, Z+
+        lpm     r16, Z+         ; d2
+        lpm     r17, Z
+        movw    r30, r22        ; Z = j
+        ldd     r18, Z+20       ; ga2d = ga2 / 2 + d2 (16 bits)
+        ldd     r19, Z+21
+        asr     r19
+        ror     r18
+        add     r16, r18
+        adc     r17, r19
+        ; e12
+        ldd     r20, Y+2        ; c2 al1
+        ldd     r21, Y+3
+        ldd     r18, Z+2
+        ldd     r19, Z+3
+        rcall   jr_first
+        ldd     r20, Y+0        ; s2 be1
+        ldd     r21, Y+1
+        ldd     r18, Z+4
+        ldd     r19, Z+5
+        rcall   jr_smac
+        rcall   jr_asr2
+        ldd     r20, Y+2        ; c2 2d1
+        ldd     r21, Y+3
+        movw    r18, r12
+        rcall   jr_smac
+        ldd     r20, Z+20       ; ga2 2^14
+        ldd     r21, Z+21
+        rcall   jr_q14_round_store  ; jr[1]
+        ; e13: the s3 nu2 / 2 part first, on the stack
+        ldd     r20, Y+4        ; s3 nu2
+        ldd     r21, Y+5
+        ldd     r18, Z+22
+        ldd     r19, Z+23
+        rcall   jr_first
+        asr     r25
+        ror     r24
+        ror     r23
+        ror     r22
+        push    r22
+        push    r23
+        push    r24
+        push    r25
+        ldd     r20, Y+10       ; c23 al1
+        ldd     r21, Y+11
+        ldd     r18, Z+2
+        ldd     r19, Z+3
+        rcall   jr_first
+        ldd     r20, Y+8        ; s23 be1
+        ldd     r21, Y+9
+        ldd     r18, Z+4
+        ldd     r19, Z+5
+        rcall   jr_smac
+        rcall   jr_asr2
+        pop     r21             ; + s3 nu2 / 2
+        pop     r20
+        pop     r19
+        pop     r18
+        add     r22, r18
+        adc     r23, r19
+        adc     r24, r20
+        adc     r25, r21
+        ldd     r20, Y+10       ; c23 2d1
+        ldd     r21, Y+11
+        movw    r18, r12
+        rcall   jr_smac
+        ldd     r20, Y+6        ; c3 ga2d
+        ldd     r21, Y+7
+        movw    r18, r16
+        rcall   jr_smac
+        ldd     r20, Z+34       ; ga3 2^14
+        ldd     r21, Z+35
+        rcall   jr_q14_round_store  ; jr[2]
+        ; e23
+        adiw    r26, 2          ; jr[4]
+        ldd     r20, Y+6        ; c3 al2
+        ldd     r21, Y+7
+        ldd     r18, Z+16
+        ldd     r19, Z+17
+        rcall   jr_first
+        ldd     r20, Y+4        ; s3 be2
+        ldd     r21, Y+5
+        ldd     r18, Z+18
+        ldd     r19, Z+19
+        rcall   jr_smac
+        rcall   jr_asr2
+        ldd     r20, Y+6        ; c3 2d2
+        ldd     r21, Y+7
+        movw    r18, r14
+        rcall   jr_smac
+        ldd     r20, Z+34       ; ga3 2^14
+        ldd     r21, Z+35
+        rcall   jr_q14_round_store
+        clr     r1
+        pop     r29
+        pop     r28
+        pop     r17
+        pop     r16
+        pop     r15
+        pop     r14
+        pop     r13
+        pop     r12
+        pop     r11
+        ret
+
+; acc = A B
+jr_first:
+        clr     r22
+        clr     r23
+        movw    r24, r22
+; acc += A B, signed: the cross terms' sign extension by SBC after MULSU
+jr_smac:
+        muls    r21, r19        ; AH BH at 2
+        add     r24, r0
+        adc     r25, r1
+        mul     r20, r18        ; AL BL at 0
+        add     r22, r0
+        adc     r23, r1
+        adc     r24, r11
+        adc     r25, r11
+        mulsu   r21, r18        ; AH BL at 1
+        sbc     r25, r11
+        add     r23, r0
+        adc     r24, r1
+        adc     r25, r11
+        mulsu   r19, r20        ; BH AL at 1
+        sbc     r25, r11
+        add     r23, r0
+        adc     r24, r1
+        adc     r25, r11
+        ret
+
+; acc /= 4, rounding down
+jr_asr2:
+        asr     r25
+        ror     r24
+        ror     r23
+        ror     r22
+        asr     r25
+        ror     r24
+        ror     r23
+        ror     r22
+        ret
+
+; acc += A 2^14, then *X++ = (acc + 2^15) / 2^16 (the top half, rounded)
+jr_q14_round_store:
+        ldi     r18, 0
+        ldi     r19, 0x40
+        rcall   jr_smac
+        subi    r23, 0x80
+        sbci    r24, 0xff
+        sbci    r25, 0xff
+        st      X+, r24
+        st      X+, r25
+        ret
+        .size   ctl_jr_offdiag, .-ctl_jr_offdiag
