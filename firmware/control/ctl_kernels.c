@@ -146,3 +146,24 @@ uint16_t ctl_div_q16(uint32_t n, uint16_t d) {
   }
   return q;
 }
+
+/* Row and 16-bit fraction of the angle a in the table (clamped into it): a shift and a mask.
+ * The top clamps to the end of the last interval (within 2^-16 of a step of the end point). */
+static uint8_t table_row(ctl_angle_t a, uint16_t *frac) {
+  const int32_t u = (int32_t)((uint32_t)a + ((uint32_t)-CTL_TABLE_Q0_STEPS << CTL_TABLE_STEP_SHIFT)); /* from row 0 */
+  *frac = 0;
+  if (u <= 0) return 0;
+  const uint32_t hi = (uint32_t)u >> 16; /* whole bytes: no shift loop on the AVR */
+  if (hi >= 2 * CTL_TABLE_ROWS) {
+    *frac = 0xffff;
+    return CTL_TABLE_ROWS - 1;
+  }
+  *frac = (uint16_t)((uint32_t)u >> 1); /* the 17 low bits' top 16 (CTL_TABLE_STEP_SHIFT 17) */
+  return (uint8_t)(hi >> (CTL_TABLE_STEP_SHIFT - 16));
+}
+
+int32_t ctl_lerp_row_at(const CTL_ROM int16_t *table, int32_t a, int16_t *out, uint8_t pairs) {
+  uint16_t f;
+  const uint8_t row = table_row(a, &f);
+  return ctl_lerp_row(table + (uint16_t)row * (2u * pairs + 2u), f, out, pairs);
+}

@@ -14,6 +14,11 @@
 extern "C" {
 #endif
 
+/* ctl_lerp_row on the row of table (rows of `pairs` pairs and tau) that holds the table angle
+ * a: row and fraction from a shift and a mask of a (model_tables.h's grid, clamped into it:
+ * row 0 at fraction 0 below, the end of the last interval above). */
+int32_t ctl_lerp_row_at(const CTL_ROM int16_t *table, int32_t a, int16_t *out, uint8_t pairs);
+
 /* The off-diagonal entries e12, e13, e23 of (J_R*)^T (control/model.c) from the configuration's
  * Q15 trig {s2, c2, s3, c3, s23, c23} and the joints' table terms, sums modulo 2^32 rounded
  * once to Q18 (written to jr[1], jr[2], jr[4]; the diagonal is the table's e):

@@ -8,6 +8,7 @@
 
 #include "exo_params.h"
 
+#include "control/ctl_model_kernels.h"
 #include "control/ctl_rom.h"
 
 #if EXO_ACTUATOR_TAU_NUM_MCP_LEN != 3 || EXO_ACTUATOR_TAU_DEN_MCP_LEN != 1 ||               \
@@ -124,54 +125,27 @@ static void fill_tables(void) {
 #define ENSURE_TABLES() (tables_ready ? (void)0 : fill_tables())
 #endif
 
-/* Row and 16-bit fraction of the angle a in the table (clamped into it): a shift and a mask.
- * The top clamps to the end of the last interval (within 2^-16 of a step of the end point). */
-static uint8_t table_row(ctl_angle_t a, uint16_t *frac) {
-  const int32_t u = a + ((int32_t)-CTL_TABLE_Q0_STEPS << CTL_TABLE_STEP_SHIFT); /* from row 0 */
-  *frac = 0;
-  if (u <= 0) return 0;
-  const uint32_t hi = (uint32_t)u >> 16; /* whole bytes: no shift loop on the AVR */
-  if (hi >= 2 * CTL_TABLE_ROWS) {
-    *frac = 0xffff;
-    return CTL_TABLE_ROWS - 1;
-  }
-  *frac = (uint16_t)((uint32_t)u >> 1); /* the 17 low bits' top 16 (CTL_TABLE_STEP_SHIFT 17) */
-  return (uint8_t)(hi >> (CTL_TABLE_STEP_SHIFT - 16));
-}
-
 /* A row as ctl_lerp_row reads it: (value, step) pairs, then tau (its step from the next row). */
 #define ROW_PAIRS(T) ((sizeof(T) - sizeof(int32_t)) / (2 * sizeof(int16_t)))
 _Static_assert(offsetof(row1_t, tau) == 4 * ROW_PAIRS(row1_t) && offsetof(row2_t, tau) == 4 * ROW_PAIRS(row2_t) &&
                    offsetof(row3_t, tau) == 4 * ROW_PAIRS(row3_t),
                "a model-table row is not (value, step) pairs followed by tau");
 
+/* joints 1 and 2: e, alpha, beta (gamma, nu) are the struct's first fields, in the rows' order */
+_Static_assert(offsetof(ctl_joint_fx_t, nu) == 4 * sizeof(int16_t), "ctl_joint_fx_t no longer starts with the five lengths");
+#define FIELDS(t) ((int16_t *)(void *)(t))
+
 static void joint1(ctl_angle_t q, ctl_joint_fx_t *t) {
-  uint16_t f;
-  const CTL_ROM row1_t *r = &table1[table_row(q, &f)];
-  int16_t v[ROW_PAIRS(row1_t)];
-  t->tau = ctl_lerp_row((const CTL_ROM int16_t *)r, f, v, ROW_PAIRS(row1_t));
-  t->e = v[0];
-  t->alpha = v[1];
-  t->beta = v[2];
+  t->tau = ctl_lerp_row_at((const CTL_ROM int16_t *)table1, q, FIELDS(t), ROW_PAIRS(row1_t));
 }
 
 static void joint2(ctl_angle_t q, ctl_joint_fx_t *t) {
-  uint16_t f;
-  const CTL_ROM row2_t *r = &table2[table_row(q, &f)];
-  int16_t v[ROW_PAIRS(row2_t)];
-  t->tau = ctl_lerp_row((const CTL_ROM int16_t *)r, f, v, ROW_PAIRS(row2_t));
-  t->e = v[0];
-  t->alpha = v[1];
-  t->beta = v[2];
-  t->gamma = v[3];
-  t->nu = v[4];
+  t->tau = ctl_lerp_row_at((const CTL_ROM int16_t *)table2, q, FIELDS(t), ROW_PAIRS(row2_t));
 }
 
 static void joint3(ctl_angle_t q, ctl_joint_fx_t *t) {
-  uint16_t f;
-  const CTL_ROM row3_t *r = &table3[table_row(q, &f)];
   int16_t v[ROW_PAIRS(row3_t)];
-  t->tau = ctl_lerp_row((const CTL_ROM int16_t *)r, f, v, ROW_PAIRS(row3_t));
+  t->tau = ctl_lerp_row_at((const CTL_ROM int16_t *)table3, q, v, ROW_PAIRS(row3_t));
   t->e = v[0];
   t->gamma = v[1];
 }

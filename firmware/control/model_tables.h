@@ -12,6 +12,13 @@
 #ifndef EXO_CTL_MODEL_TABLES_H
 #define EXO_CTL_MODEL_TABLES_H
 
+/* the grid (also read by hal/avr/ctl_kernels.S: numbers only above __ASSEMBLER__) */
+#define CTL_TABLE_STEP_SHIFT 17 /* one row = 2^17 angle units = pi/256 rad */
+#define CTL_TABLE_STEP_RAD (3.14159265358979323846 / 256.0)
+#define CTL_TABLE_Q0_STEPS (-30) /* the first row: -30 pi/256 = -0.368 rad */
+#define CTL_TABLE_ROWS 242       /* intervals: q up to (242 - 30) pi/256 = 2.602 rad */
+
+#ifndef __ASSEMBLER__
 #include "control/ctl_math.h"
 
 #ifdef __cplusplus
@@ -41,13 +48,10 @@ void ctl_joint_terms(int i, float q, ctl_joint_terms_t *t);
 void ctl_all_joint_terms(const ctl_angle_t a[3], ctl_joint_terms_t t[3]);
 void ctl_all_joint_terms_fx(const ctl_angle_t a[3], ctl_joint_fx_t t[3]);
 
-#define CTL_TABLE_STEP_SHIFT 17 /* one row = 2^17 angle units = pi/256 rad */
-#define CTL_TABLE_STEP_RAD (3.14159265358979323846 / 256.0)
-#define CTL_TABLE_Q0_STEPS (-30) /* the first row: -30 pi/256 = -0.368 rad */
-#define CTL_TABLE_ROWS 242       /* intervals: q up to (242 - 30) pi/256 = 2.602 rad */
-
 #ifdef __cplusplus
 }
 #endif
+
+#endif /* __ASSEMBLER__ */
 
 #endif /* EXO_CTL_MODEL_TABLES_H */

@@ -29,6 +29,7 @@
 #define ctl_all_finite twin_all_finite
 #define ctl_jr_offdiag twin_jr_offdiag
 #define ctl_div_q16 twin_div_q16
+#define ctl_lerp_row_at twin_lerp_row_at
 #include "control/ctl_kernels.c"
 #undef ctl_mul_s16_u16
 #undef ctl_mul_u16_u16
@@ -42,6 +43,7 @@
 #undef ctl_all_finite
 #undef ctl_jr_offdiag
 #undef ctl_div_q16
+#undef ctl_lerp_row_at
 
 static uint32_t rng = 0x12345678UL;
 static uint32_t next_random(void) { /* xorshift32 */
@@ -220,6 +222,40 @@ static void check_all_finite(void) {
   report(&t);
 }
 
+/* a whole table: CTL_TABLE_ROWS + 1 rows of up to 5 pairs (12 words), scrambled */
+#define S256(k) S16(k), S16(k + 16), S16(k + 32), S16(k + 48), S16(k + 64), S16(k + 80), S16(k + 96), \
+                S16(k + 112), S16(k + 128), S16(k + 144), S16(k + 160), S16(k + 176), S16(k + 192),   \
+                S16(k + 208), S16(k + 224), S16(k + 240)
+static const CTL_ROM int16_t big_table[12 * 256] = {S256(7), S256(263), S256(519), S256(775), S256(1031), S256(1287),
+                                                    S256(1543), S256(1799), S256(2055), S256(2311), S256(2567), S256(2823)};
+_Static_assert(12 * 256 >= 12 * (CTL_TABLE_ROWS + 1), "the test table is too short");
+
+/* every row boundary of the grid (just below, at, just after), both ends, then random angles */
+static int32_t grid_angle(uint16_t i) {
+  const int32_t q0 = (int32_t)CTL_TABLE_Q0_STEPS << CTL_TABLE_STEP_SHIFT;
+  if (i < 3 * (CTL_TABLE_ROWS + 4)) {
+    static const int32_t off[3] = {-1, 0, 1};
+    return q0 + ((int32_t)(i / 3) - 2) * (1L << CTL_TABLE_STEP_SHIFT) + off[i % 3];
+  }
+  return (i & 1) ? (int32_t)next_random() : q0 + (int32_t)(next_random() % (260UL << CTL_TABLE_STEP_SHIFT));
+}
+
+static void check_lerp_row_at(void) {
+  tally_t t = {"ctl_lerp_row_at", 0, 0};
+  for (uint16_t i = 0; i < 3 * (CTL_TABLE_ROWS + 4) + 1500; ++i) {
+    const int32_t a = grid_angle(i);
+    const uint8_t pairs = (uint8_t)(1 + i % 5);
+    int16_t o1[5], o2[5];
+    const int32_t t1 = ctl_lerp_row_at(big_table, a, o1, pairs);
+    const int32_t t2 = twin_lerp_row_at(big_table, a, o2, pairs);
+    ++t.checked;
+    if (t1 != t2) mismatch(&t, (uint32_t)a, pairs, (uint32_t)t1, (uint32_t)t2);
+    for (uint8_t k = 0; k < pairs; ++k)
+      if (o1[k] != o2[k]) mismatch(&t, (uint32_t)a, ((uint32_t)k << 8) | pairs, (uint16_t)o1[k], (uint16_t)o2[k]);
+  }
+  report(&t);
+}
+
 const CTL_ROM int16_t ctl_jr_const[3] = {9437, -20000, 32767}; /* any constants (model.c has the real ones) */
 
 static int16_t random_s16(uint16_t i) { /* the extremes now and then */
@@ -265,6 +301,7 @@ int main(void) {
   check_fixed();
   check_all_finite();
   check_jr_offdiag();
+  check_lerp_row_at();
   bench_io_finish();
   return 0;
 }
