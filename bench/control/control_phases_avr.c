@@ -115,6 +115,7 @@ int main(void) {
     TIME("ctl_paper_target", ctl_paper_target(qx, &t, &yq, &w, xs));
     TIME("ctl_mul_s32_u16", an = ctl_mul_s32_u16(an, 12345));
     TIME("ctl_mul_s16_s16", an = ctl_mul_s16_s16((int16_t)an, 12345));
+    TIME("ctl_div_q16", an = ctl_div_q16(683565275UL + (uint32_t)(an & 1), 20000));
     sink = (float)an;
   }
   for (uint8_t i = 0; i < 3; ++i) in.keep[i] = 0;
