@@ -11,6 +11,7 @@
 #define OFF_KV(i) ((uint8_t)(offsetof(settings_t, kv) + (i) * sizeof(float)))
 #define OFF_ACCEL(imu, axis) ((uint8_t)(offsetof(settings_t, imu_accel_offset) + (2 * (imu) + (axis)) * sizeof(float)))
 #define MG_PER_M_S2 101.971621f /* 1000 / 9.80665 */
+static const ROM char no_unit[] = ""; /* one copy: literals in flash are not merged */
 static const ROM char accel_offset_unit[] = "mg";
 static const ROM char accel_offset_help[] = "accelerometer zero-g offset, from $acal";
 #define ACCEL_OFFSET_ENTRY(name, imu, axis)                                                           \
@@ -22,9 +23,9 @@ static const ROM char accel_offset_help[] = "accelerometer zero-g offset, from $
 static const ROM setting_entry_t table[] = {
     {ROM_STR("loop_rate_hz"), ROM_STR("Hz"), ROM_STR("control tick rate"), OFF(loop_rate_hz), SETTING_U16,
      SETTING_IDLE_ONLY | SETTING_AT_BOOT, 1.0f, 50.0f, 500.0f},
-    {ROM_STR("overrun_limit"), ROM_STR(""), ROM_STR("consecutive overruns before fault"), OFF(overrun_limit), SETTING_U16, 0, 1.0f,
+    {ROM_STR("overrun_limit"), no_unit, ROM_STR("consecutive overruns before fault"), OFF(overrun_limit), SETTING_U16, 0, 1.0f,
      1.0f, 1000.0f},
-    {ROM_STR("telemetry_div"), ROM_STR(""), ROM_STR("telemetry frame every N ticks, 0 off"), OFF(telemetry_div), SETTING_U16, 0,
+    {ROM_STR("telemetry_div"), no_unit, ROM_STR("telemetry frame every N ticks, 0 off"), OFF(telemetry_div), SETTING_U16, 0,
      1.0f, 0.0f, 1000.0f},
     {ROM_STR("baud"), ROM_STR("baud"), ROM_STR("serial link baud rate"), OFF(baud), SETTING_U32, SETTING_IDLE_ONLY | SETTING_AT_BOOT,
      1.0f, 9600.0f, 1000000.0f},
@@ -32,22 +33,22 @@ static const ROM setting_entry_t table[] = {
      SETTING_IDLE_ONLY | SETTING_AT_BOOT, 1.0f, 100000.0f, 400000.0f},
     {ROM_STR("pwm_freq_hz"), ROM_STR("Hz"), ROM_STR("valve PWM frequency"), OFF(pwm_freq_hz), SETTING_U16,
      SETTING_IDLE_ONLY | SETTING_AT_BOOT, 1.0f, 10.0f, 100.0f},
-    {ROM_STR("valve_deadband"), ROM_STR(""), ROM_STR("demand below this closes both valves"), OFF(valve_deadband), SETTING_F32, 0,
+    {ROM_STR("valve_deadband"), no_unit, ROM_STR("demand below this closes both valves"), OFF(valve_deadband), SETTING_F32, 0,
      1.0f, 0.0f, 0.5f},
-    {ROM_STR("valve_duty_min"), ROM_STR(""), ROM_STR("smallest non-zero valve duty"), OFF(valve_duty_min), SETTING_F32, 0, 1.0f,
+    {ROM_STR("valve_duty_min"), no_unit, ROM_STR("smallest non-zero valve duty"), OFF(valve_duty_min), SETTING_F32, 0, 1.0f,
      0.0f, 1.0f},
-    {ROM_STR("valve_duty_max"), ROM_STR(""), ROM_STR("largest valve duty"), OFF(valve_duty_max), SETTING_F32, 0, 1.0f, 0.0f, 1.0f},
+    {ROM_STR("valve_duty_max"), no_unit, ROM_STR("largest valve duty"), OFF(valve_duty_max), SETTING_F32, 0, 1.0f, 0.0f, 1.0f},
     {ROM_STR("p_max_kpa"), ROM_STR("kPa"), ROM_STR("chamber pressure limit"), OFF(p_max_pa), SETTING_F32, 0, 1.0e-3f, 1000.0f,
      SETTINGS_P_MAX_CEILING_PA},
     {ROM_STR("pressure_gain_per_kpa"), ROM_STR("1/kPa"), ROM_STR("valve demand per kPa of pressure error"),
      OFF(pressure_gain_per_pa), SETTING_F32, 0, 1.0e3f, 0.0f, 1.0e-2f},
-    {ROM_STR("law"), ROM_STR(""), ROM_STR("control law: 0 paper, 1 exact inversion"), OFF(law), SETTING_U8, SETTING_IDLE_ONLY, 1.0f,
+    {ROM_STR("law"), no_unit, ROM_STR("control law: 0 paper, 1 exact inversion"), OFF(law), SETTING_U8, SETTING_IDLE_ONLY, 1.0f,
      0.0f, 1.0f},
-    {ROM_STR("feedforward"), ROM_STR(""), ROM_STR("1 adds the streamed tau_ff"), OFF(feedforward), SETTING_U8, 0, 1.0f, 0.0f, 1.0f},
-    {ROM_STR("kv_x"), ROM_STR(""), ROM_STR("IOFL output error gain, x"), OFF_KV(0), SETTING_F32, 0, 1.0f, 0.0f, 1.0f},
-    {ROM_STR("kv_y"), ROM_STR(""), ROM_STR("IOFL output error gain, y"), OFF_KV(1), SETTING_F32, 0, 1.0f, 0.0f, 1.0f},
-    {ROM_STR("kv_theta"), ROM_STR(""), ROM_STR("IOFL output error gain, theta"), OFF_KV(2), SETTING_F32, 0, 1.0f, 0.0f, 1.0f},
-    {ROM_STR("ki"), ROM_STR(""), ROM_STR("joint error integral gain"), OFF(integral_gain), SETTING_F32, 0, 1.0f,
+    {ROM_STR("feedforward"), no_unit, ROM_STR("1 adds the streamed tau_ff"), OFF(feedforward), SETTING_U8, 0, 1.0f, 0.0f, 1.0f},
+    {ROM_STR("kv_x"), no_unit, ROM_STR("IOFL output error gain, x"), OFF_KV(0), SETTING_F32, 0, 1.0f, 0.0f, 1.0f},
+    {ROM_STR("kv_y"), no_unit, ROM_STR("IOFL output error gain, y"), OFF_KV(1), SETTING_F32, 0, 1.0f, 0.0f, 1.0f},
+    {ROM_STR("kv_theta"), no_unit, ROM_STR("IOFL output error gain, theta"), OFF_KV(2), SETTING_F32, 0, 1.0f, 0.0f, 1.0f},
+    {ROM_STR("ki"), no_unit, ROM_STR("joint error integral gain"), OFF(integral_gain), SETTING_F32, 0, 1.0f,
      0.0f, 0.5f},
     {ROM_STR("fusion_tau_s"), ROM_STR("s"), ROM_STR("complementary filter time constant"), OFF(fusion_tau_s), SETTING_F32, 0, 1.0f,
      0.02f, 20.0f},

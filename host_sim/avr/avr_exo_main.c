@@ -77,7 +77,12 @@ static bool options(options_t *o, char *err, unsigned errlen) {
 }
 
 /* The cycle budget to stderr and, when asked, to JSON; false when the JSON cannot be written. */
+static uint64_t world_origin(const avrh_machine_t *m);
+
 static bool report(const avrh_machine_t *m, const options_t *o) {
+  fprintf(stderr, "PWM timers restarted %llu times, last at cycle %llu; the world's t = 0 at core"
+          " cycle %llu\n", (unsigned long long)m->pwm.restarts,
+          (unsigned long long)m->pwm.restart_cycle, (unsigned long long)world_origin(m));
   avrh_report_t r;
   avrh_report_make(m, &r);
   avrh_report_print(&r, stderr);

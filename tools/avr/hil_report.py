@@ -62,13 +62,39 @@ def print_rmse(rows, native, avr):
           f" AVR loop overruns seen in telemetry: {avr.get('loop_overruns', '?')}")
 
 
-def budget_rows(c, configured_hz, overruns):
+def steps_over_a_tick(avr_dir, configured_hz):
+    """RUN steps whose work (app_step's entry to its return, avr_steps.csv) passed a period; None
+    without that column. The telemetry's loop_us comes from the image's own clock, which the
+    simulator sets about 32.8 ms back a few times a run (loop_us 65535, docs/avr_hil.md)."""
+    path = Path(avr_dir) / "avr_steps.csv"
+    if not path.exists():
+        return None
+    steps = [r for r in read_csv(path) if int(r["control"]) > 0]
+    if not steps or "work" not in steps[0]:
+        return None
+    return sum(int(r["work"]) > F_CPU / configured_hz for r in steps)
+
+
+def trajectory_rate(d):
+    """Trajectory seconds per second in RUN, from the knots the telemetry reports: below 1 the
+    image held its last knot (the reference stream did not keep up)."""
+    rows = [r for r in read_csv(Path(d) / "telemetry.csv")
+            if int(r["state"]) == 2 and float(r["knot_t_s"]) > -1.0]
+    if len(rows) < 2 or float(rows[-1]["t_s"]) <= float(rows[0]["t_s"]):
+        return None
+    return ((float(rows[-1]["knot_t_s"]) - float(rows[0]["knot_t_s"]))
+            / (float(rows[-1]["t_s"]) - float(rows[0]["t_s"])))
+
+
+def budget_rows(c, configured_hz, overruns, over_a_tick):
     per = c["cycles_per_step"]
     ram = c["static_ram_bytes"] + c["peak_stack_bytes"]
-    held = c["steps"] > 0 and c["rate_hz"] >= 0.99 * configured_hz and overruns == 0
+    missed = overruns if over_a_tick is None else over_a_tick
+    held = c["steps"] > 0 and c["rate_hz"] >= 0.99 * configured_hz and missed == 0
+    steps_text = "" if over_a_tick is None else f"{over_a_tick} RUN steps over a tick, "
     return [
-        ("rate held", f"{c['rate_hz']:.1f} Hz measured of {configured_hz:g} Hz, {overruns} overruns",
-         held),
+        ("rate held", f"{c['rate_hz']:.1f} Hz measured of {configured_hz:g} Hz, {steps_text}"
+         f"{overruns} telemetry rows with loop_us over a tick", held),
         ("idle at that rate", f"{100 * c['idle_fraction']:.1f} % (>= {100 * IDLE_MIN:.0f} %)",
          held and c["idle_fraction"] >= IDLE_MIN),
         ("control law", f"{per['control']:.0f} cycles/step mean,"
@@ -151,9 +177,14 @@ def main():
     cycles = load_json(Path(a.avr) / "avr_cycles.json")
     rows = rmse_rows(native, avr)
     print_rmse(rows, native, avr)
-    budget = budget_rows(cycles, a.rate_hz, int(avr.get("loop_overruns", 0)))
+    rates = {name: trajectory_rate(d) for name, d in (("native", a.native), ("AVR", a.avr))}
+    print("trajectory s per s in RUN (below 1: knots held, the stream did not keep up): "
+          + ", ".join(f"{k} {fmt(v, 3)}" for k, v in rates.items()))
+    budget = budget_rows(cycles, a.rate_hz, int(avr.get("loop_overruns", 0)),
+                         steps_over_a_tick(a.avr, a.rate_hz))
     print_budget(cycles, budget)
     out = {"rmse": rows, "budget": [{"target": n, "measured": t, "met": ok} for n, t, ok in budget],
+           "trajectory_rate": rates,
            "cycles": cycles, "native_final_state": native["final_state"],
            "avr_final_state": avr["final_state"]}
     (Path(a.avr) / "comparison.json").write_text(json.dumps(out, indent=2) + "\n")

@@ -13,8 +13,7 @@
 
 static uint16_t top;
 /* The PWM period's phase from hal_micros(): both timers count the same crystal, and Timer3/4
- * start from BOTTOM when hal_pwm_init writes their clock select. (Reading TCNT3 would do on the
- * board; the simavr harness does not model it, the micros clock it does.) */
+ * restart from BOTTOM with the control tick (hal_avr_pwm_restart). */
 static uint32_t period_us;
 static uint32_t bottom_us; /* hal_micros() at a BOTTOM of Timer3/4 */
 /* OCR counts per duty unit in Q16, (TOP + 1) * 65536 / HAL_PWM_DUTY_FULL rounded down: a duty
@@ -94,8 +93,16 @@ void hal_pwm_set(uint8_t channel, uint16_t duty) {
   SREG = sreg;
 }
 
+/* The phase at the start of the current control tick, as on the native build: the periods
+ * begin on ticks (hal_avr_pwm_restart), so the valve modulator decides on the same tick there
+ * and here however far into the tick it runs (4.4 ms into the last tick before a period, past
+ * its guard, it skipped the period's decision). Timer1 counts the tick in 4 µs steps. */
 uint32_t hal_pwm_phase_us(void) {
-  const uint32_t now = hal_micros();
+  uint8_t sreg = SREG;
+  cli();
+  const uint16_t into_tick = TCNT1;
+  const uint32_t now = hal_micros() - (uint32_t)into_tick * 4u;
+  SREG = sreg;
   uint32_t since = now - bottom_us;
   if (since >= 4u * period_us) { /* after a long stall (boot, EEPROM): one division */
     bottom_us = now - since % period_us;
