@@ -86,19 +86,18 @@ static void reply_error(console_error_t code) {
   send(&r);
 }
 
-void console_line(const ROM char *text) {
+/* before + text + after as one line, when the output queue has room for it */
+static void line_between(const ROM char *before, const ROM char *text, const ROM char *after) {
   reply_t r = {{0}, 0};
+  put_rom_str(&r, before);
   put_rom_str(&r, text);
+  put_rom_str(&r, after);
   if (out_room() >= r.n + 2u) send(&r);
 }
 
-void console_message(const ROM char *text) {
-  reply_t r = {{0}, 0};
-  PUT(&r, "[MSG:");
-  put_rom_str(&r, text);
-  PUT(&r, "]");
-  if (out_room() >= r.n + 2u) send(&r);
-}
+void console_line(const ROM char *text) { line_between(ROM_LIT(""), text, ROM_LIT("")); }
+
+void console_message(const ROM char *text) { line_between(ROM_LIT("[MSG:"), text, ROM_LIT("]")); }
 
 /* ---- settings ----------------------------------------------------------------------------- */
 
