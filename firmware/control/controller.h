@@ -49,7 +49,10 @@ typedef struct {
 typedef struct {
   float p_cmd_max_pa;   /* CTL_P_CMD_SHARE p_max */
   int32_t p_cmd_max_q9; /* the same in 2^-9 Pa */
-  float gain_per_pa;    /* the pressure gain, >= 0 */
+  /* the pressure gain as an integer product: demand 2^-demand_frac = (dp 2^-9 Pa x gain_m) >> 16,
+   * so gain = gain_m 2^-(demand_frac + 7) /Pa (gain_m rounded to 16 bits: <= 2^-16 relative) */
+  uint16_t gain_m;
+  uint8_t demand_frac; /* <= CTL_DEMAND_FRAC_MAX */
 } ctl_loop_gains_t;
 
 /* Per-run state of the law: the last `next` knot, reused as `now` (its angles, and its pose

@@ -7,7 +7,6 @@
 #include "control/model.h"
 #include "exo_params.h"
 
-#define L3 EXO_FINGER_LINK_HALF_LENGTH_M_2
 #define A1 (2.0f * EXO_FINGER_LINK_HALF_LENGTH_M_0) /* full link lengths of the IK's two-link part */
 #define A2 (2.0f * EXO_FINGER_LINK_HALF_LENGTH_M_1)
 
@@ -106,9 +105,10 @@ void ctl_law_exact(const ctl_law_in_t *in, ctl_law_out_t *out) {
 }
 
 uint8_t ctl_ik_analytic(const ctl_pose_fx_t *w, ctl_angle_t q[3]) {
-  float st, ct;
-  ctl_sincos_angle(w->th, &st, &ct);
-  const float xw = ctl_float(w->x, CTL_POS_SHIFT) - L3 * ct, yw = ctl_float(w->y, CTL_POS_SHIFT) - L3 * st;
+  int32_t l3s, l3c; /* the wrist: the pose less l3 (cos th, sin th), in 2^-32 m as the FK's terms */
+  ctl_link_sincos(2, w->th, &l3s, &l3c);
+  const float xw = ctl_float((int32_t)((uint32_t)w->x - (uint32_t)l3c), CTL_POS_SHIFT),
+              yw = ctl_float((int32_t)((uint32_t)w->y - (uint32_t)l3s), CTL_POS_SHIFT);
   const float r2 = xw * xw + yw * yw;
   float c2 = (r2 - (A1 * A1 + A2 * A2)) * (1.0f / (2.0f * A1 * A2));
   uint8_t projected = 0;

@@ -4,6 +4,7 @@
 #include <string.h>
 
 #include "control/ctl_math.h"
+#include "core/float_bits.h"
 
 float ctl_p_max(const settings_t *s) {
   /* on the bit patterns (a non-negative float orders like its bits; NaN above Inf): no
@@ -16,30 +17,59 @@ float ctl_p_max(const settings_t *s) {
   return b > ceiling ? SETTINGS_P_MAX_CEILING_PA : s->p_max_pa;
 }
 
+/* gain /Pa (>= 0, finite) as gain_m 2^-(demand_frac + 7), gain_m 2^15 .. 2^16 - 1 (rounded: 2^-16
+ * relative) with demand_frac from the exponent; beyond demand_frac's range gain_m saturates
+ * (above 512 /Pa the demand is +-1 at 2^-9 Pa of error) or loses bits (below 2^-37 /Pa it is
+ * 0: under 2^-15 at any pressure) */
+static void demand_gain(float gain, ctl_loop_gains_t *g) {
+  const int16_t f = 135 - (int16_t)(float_bits(gain) >> 23); /* gain = 1.x 2^(8 - f) */
+  const uint8_t frac = f < 0 ? 0 : (f > CTL_DEMAND_FRAC_MAX ? CTL_DEMAND_FRAC_MAX : (uint8_t)f);
+  const int32_t m = (ctl_fixed(gain, frac + 8) + 1) >> 1;
+  g->gain_m = m > 0xffff ? 0xffff : (uint16_t)m;
+  g->demand_frac = frac;
+}
+
 void ctl_loop_gains(const settings_t *s, ctl_loop_gains_t *g) {
   g->p_cmd_max_pa = ctl_p_max(s) * CTL_P_CMD_SHARE;
   g->p_cmd_max_q9 = ctl_fixed(g->p_cmd_max_pa, 9);
   uint32_t b; /* gain > 0 ? gain : 0 on the bits (NaN too gives 0) */
   memcpy(&b, &s->pressure_gain_per_pa, sizeof b);
-  g->gain_per_pa = ((b >> 31) || b > 0x7f800000UL) ? 0.0f : s->pressure_gain_per_pa;
+  demand_gain(((b >> 31) || b > 0x7f800000UL) ? 0.0f : s->pressure_gain_per_pa, g);
+}
+
+#define ONE_TOP 0x3f80 /* 1.0f's top 16 bits (the low ones are 0) */
+
+/* g (p - p_meas) clamped into [-1, 1], in integers: the error in 2^-9 Pa (p >= 0: it wraps only
+ * for a measured pressure far below -4 MPa, then saturated) times the 16-bit gain, then one
+ * int -> float conversion whose exponent takes demand_frac off; clamped on the top 16 bits. */
+static float valve_demand(const ctl_loop_gains_t *g, int32_t p_q9, float p_meas) {
+  const int32_t pm = ctl_fixed(p_meas, 9);
+  int32_t dp = (int32_t)((uint32_t)p_q9 - (uint32_t)pm);
+  if ((pm & dp) < 0) dp = INT32_MAX; /* a positive difference came out negative */
+  const uint32_t b = float_bits(ctl_float(ctl_mul_s32_u16(dp, g->gain_m), g->demand_frac));
+  const uint16_t top = (uint16_t)(b >> 16);
+  if ((top & 0x7fff) < ONE_TOP) return bits_float(b);
+  return bits_float((uint32_t)((top & 0x8000) | ONE_TOP) << 16); /* |demand| >= 1 */
 }
 
 void ctl_pressure_loop_q9(const ctl_loop_gains_t *g, const int32_t p_law_q9[3], const float p_meas[3],
                           ctrl_output_t *out) {
   for (uint8_t i = 0; i < 3; ++i) {
-    const int32_t q = p_law_q9[i];
+    int32_t q = p_law_q9[i];
     float p;
     if (q > g->p_cmd_max_q9) { /* exactly the limit (the integral's anti-windup compares it) */
+      q = g->p_cmd_max_q9;
       p = g->p_cmd_max_pa;
       out->flags |= CTRL_FLAG_CLAMPED;
     } else if (q < 0) {
+      q = 0;
       p = 0.0f;
       out->flags |= CTRL_FLAG_CLAMPED;
     } else {
       p = ctl_float(q, 9);
     }
     out->p_cmd_pa[i] = p;
-    out->valve_demand[i] = ctl_clamp_unit(g->gain_per_pa * (p - p_meas[i]));
+    out->valve_demand[i] = valve_demand(g, q, p_meas[i]);
   }
 }
 

@@ -23,6 +23,8 @@ void ctl_loop_gains(const settings_t *s, ctl_loop_gains_t *g);
 /* The same loop on the law's pressures in 2^-9 Pa (the fixed-point law's output). */
 void ctl_pressure_loop_q9(const ctl_loop_gains_t *g, const int32_t p_law_q9[3], const float p_meas[3],
                           ctrl_output_t *out);
+/* The valve demand's fraction bits at the smallest gains (the product stays within int32). */
+#define CTL_DEMAND_FRAC_MAX 30
 /* Safe state: no pressure asked for, exhaust fully open. */
 void ctl_vent(ctrl_output_t *out);
 /* Commands stop this share of p_max below it: one inflate pulse (about 5 kPa in the MCP chamber

@@ -1,5 +1,6 @@
 // The float32 firmware model and laws (firmware/control) against the double twin, and the
 // controller's robustness: no non-finite output whatever comes in.
+#include <algorithm>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -426,14 +427,53 @@ TEST(PressureLoop, DemandFollowsTheErrorAndClampsAtPmax) {
   ctrl_output_t out{};
   ctl_pressure_loop(&s, p_law, p_meas, &out);
   EXPECT_FLOAT_EQ(out.p_cmd_pa[0], 30000.0f);
-  EXPECT_FLOAT_EQ(out.valve_demand[0], 0.5f);   // 10 kPa * 5e-5 /Pa
+  // the demand is an integer product (the gain rounded to 16 bits): within one LSB of the
+  // valve modulator's Q15 input
+  const float lsb = 1.0f / 32767.0f;
+  EXPECT_NEAR(out.valve_demand[0], 0.5f, lsb);   // 10 kPa * 5e-5 /Pa
   EXPECT_FLOAT_EQ(out.p_cmd_pa[1], 47500.0f);   // clamped to CTL_P_CMD_SHARE p_max
-  EXPECT_FLOAT_EQ(out.valve_demand[1], 0.05f);
+  EXPECT_NEAR(out.valve_demand[1], 0.05f, lsb);
   EXPECT_FLOAT_EQ(out.p_cmd_pa[2], 0.0f);
-  EXPECT_FLOAT_EQ(out.valve_demand[2], -0.5f);  // exhaust
+  EXPECT_NEAR(out.valve_demand[2], -0.5f, lsb);  // exhaust
   EXPECT_TRUE(out.flags & CTRL_FLAG_CLAMPED);
   s.p_max_pa = 1e9f;  // above the compiled ceiling
   EXPECT_FLOAT_EQ(ctl_p_max(&s), SETTINGS_P_MAX_CEILING_PA);
+}
+
+TEST(PressureLoop, IntegerDemandIsTheFloatProductWithinOneModulatorLsb) {
+  // the demand's error budget: the gain's 16-bit rounding (<= 2^-16 relative) and the product's
+  // truncation, below one LSB of the valve modulator's Q15 input (1/32767), plus the measured
+  // pressure's step of 2^-9 Pa times the gain (at the default 2e-4 /Pa: 4e-7)
+  settings_t s = test_settings(LAW_EXACT);
+  s.p_max_pa = 100000.0f;
+  const float gains[] = {0.0f, 1e-12f, 3.3e-7f, 5e-5f, 2e-4f, 7.77e-4f, 0.01f, 1.0f, 1000.0f};
+  uint32_t seed = 12345;
+  for (float gain : gains) {
+    s.pressure_gain_per_pa = gain;
+    for (int k = 0; k < 2000; ++k) {
+      float p_law[3], p_meas[3];
+      for (int i = 0; i < 3; ++i) {
+        seed = seed * 1664525u + 1013904223u;
+        p_law[i] = (float)(seed >> 8) / 16777216.0f * 100000.0f - 5000.0f;
+        seed = seed * 1664525u + 1013904223u;
+        p_meas[i] = (float)(seed >> 8) / 16777216.0f * 110000.0f - 5000.0f;
+      }
+      ctrl_output_t out{};
+      ctl_pressure_loop(&s, p_law, p_meas, &out);
+      for (int i = 0; i < 3; ++i) {
+        const double d = std::clamp((double)gain * ((double)out.p_cmd_pa[i] - p_meas[i]), -1.0, 1.0);
+        ASSERT_NEAR(out.valve_demand[i], d, 1.0 / 32767 + gain / 512.0) << "gain " << gain << " p " << out.p_cmd_pa[i]
+                                                          << " p_meas " << p_meas[i];
+      }
+    }
+  }
+  s.pressure_gain_per_pa = 2e-4f;  // saturated exactly, and no demand without an error
+  const float p_law[3] = {90000.0f, 0.0f, 20000.0f}, p_meas[3] = {0.0f, 1e9f, 20000.0f};
+  ctrl_output_t out{};
+  ctl_pressure_loop(&s, p_law, p_meas, &out);
+  EXPECT_EQ(out.valve_demand[0], 1.0f);
+  EXPECT_EQ(out.valve_demand[1], -1.0f);
+  EXPECT_EQ(out.valve_demand[2], 0.0f);
 }
 
 TEST(Controller, FloatExactLawClosesTheLoopOnTheQuasiStaticPlant) {
