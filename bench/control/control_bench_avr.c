@@ -6,7 +6,7 @@
  * Timer1 runs at clk/1; its overflows are counted in an ISR, so a step of any length is
  * timed exactly (the empty-call overhead is measured and subtracted). Configurations, for
  * each law: 0 = kv 0.5, 1 = kv 1, both integral gain 0 and checked against the twin;
- * 2 = the settings' defaults (settings_defaults(): kv 1, integral gain 0.01) with the law
+ * 2 = the settings' defaults (settings_defaults(): kv 1, integral gain 0.03) with the law
  * forced, not checked (the integral shifts the target). One line per step:
  *   "cyc <law> <config> <index> <cycles> <flags> <|p - p_twin| in mPa, or -1>", then "done";
  * cli + sleep ends the run.
