@@ -251,7 +251,8 @@ def build_parser() -> argparse.ArgumentParser:
         p = sub.add_parser(name, help=help_)
         p.add_argument("--port", default=os.environ.get("EXO_PORT", DEFAULT_PORT),
                        help="serial port or pty (default $EXO_PORT or /dev/ttyACM0)")
-        p.add_argument("--baud", type=int, default=int(os.environ.get("EXO_BAUD", "115200")))
+        p.add_argument("--baud", type=int, default=None,
+                       help="baud rate (default $EXO_BAUD or the parameter file's loop.baud)")
         p.add_argument("--timeout", type=float, default=2.0, help="seconds to wait for a reply")
         p.set_defaults(func=func)
         return p

@@ -7,6 +7,7 @@ sent one at a time and wait for their `ok` / `error:<code> <text>` (grbl's send-
 from __future__ import annotations
 
 import errno
+import os
 import queue
 import re
 import threading
@@ -17,6 +18,7 @@ from typing import Callable, Iterable
 import serial
 
 from pc_bridge import protocol as proto
+from pc_bridge.params import Params
 
 BANNER = "exo-digit "
 STATUS_RE = re.compile(r"^<(?P<body>[^>]*)>$")
@@ -103,14 +105,25 @@ def open_port(port: str, baud: int) -> serial.Serial:
         raise LinkError(f"cannot open {port}: {text}") from None
 
 
+def default_baud() -> int:
+    """$EXO_BAUD, else the firmware's default: the parameter file's loop.baud."""
+    env = os.environ.get("EXO_BAUD")
+    if env:
+        try:
+            return int(env)
+        except ValueError:
+            raise LinkError(f"EXO_BAUD={env!r} is not a baud rate") from None
+    return int(Params.load().get("loop.baud"))
+
+
 class Device:
     """A connected exo-digit. Use as a context manager; every method is thread-safe."""
 
-    def __init__(self, port: str, baud: int = 115200, timeout: float = 2.0,
+    def __init__(self, port: str, baud: int | None = None, timeout: float = 2.0,
                  reconnect_s: float = 10.0, boot_s: float = 2.5, on_text: Callable[[str], None] | None = None,
                  on_telemetry: Callable[[int, proto.Telemetry], None] | None = None):
         self.port_name = port
-        self.baud = baud
+        self.baud = baud or default_baud()
         self.timeout = timeout
         self.reconnect_s = reconnect_s
         self.boot_s = boot_s

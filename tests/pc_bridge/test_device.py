@@ -11,9 +11,19 @@ from pc_bridge import protocol as p
 from pc_bridge import reffile, telemetry_csv
 from pc_bridge.cli import main
 from pc_bridge.params import Params
-from pc_bridge.device import Device, DeviceError, Incompatible, NoAnswer, PortBusy, PortMissing
+from pc_bridge.device import Device, DeviceError, Incompatible, LinkError, NoAnswer, PortBusy, PortMissing, default_baud
 
 KV_DEFAULT = Params.load().get("controller.kv")  # the firmware's $defaults
+
+
+def test_the_default_baud_is_the_parameter_files_and_the_environment_overrides_it(monkeypatch):
+    monkeypatch.delenv("EXO_BAUD", raising=False)
+    assert default_baud() == int(Params.load().get("loop.baud"))
+    monkeypatch.setenv("EXO_BAUD", "250000")
+    assert default_baud() == 250000
+    monkeypatch.setenv("EXO_BAUD", "fast")
+    with pytest.raises(LinkError, match="EXO_BAUD"):
+        default_baud()
 
 
 def test_missing_port_is_a_clear_error(tmp_path):
