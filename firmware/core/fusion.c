@@ -62,7 +62,8 @@ static void fill_tables(void) {
 static int32_t quad_step(const CTL_ROM int16_t *tab, uint8_t k, uint16_t t) {
   const int16_t s0 = tab[k], s1 = tab[k + 1], sm = k ? tab[k - 1] : (int16_t)-tab[1];
   /* products of 16-bit locals: avr-gcc's 16 x 16 helpers, which leave this function a leaf */
-  const int16_t d1 = (int16_t)(s1 - sm), d2 = (int16_t)(s1 - 2 * s0 + sm);
+  /* in unsigned 16-bit arithmetic: 2 s0 exceeds a 16-bit int (the AVR's), the sum does not */
+  const int16_t d1 = (int16_t)(s1 - sm), d2 = (int16_t)((uint16_t)s1 - 2u * (uint16_t)s0 + (uint16_t)sm);
   const uint16_t tt = (uint16_t)(((uint32_t)t * t) >> 16);
   return (int32_t)d1 * (int32_t)t + (int32_t)d2 * (int32_t)tt;
 }
