@@ -12,6 +12,7 @@
 
 #include "control/controller.h"
 #include "control/ctl_math.h"
+#include "control/ctl_model_kernels.h"
 #include "control/kinematics.h"
 #include "control/law.h"
 #include "control/model.h"
@@ -75,6 +76,8 @@ int main(void) {
   sink = (float)j[1].tau;
   int16_t jr[6];
   int32_t tau[3];
+  TIME("ctl_jr_offdiag (kernel: e12, e13, e23)", ctl_jr_offdiag(&k.s2, j, jr));
+  sink = (float)jr[2];
   TIME("ctl_model_fx (tables + (J_R*)^T)", ctl_model_fx(&k, jr, tau));
   int32_t pq[3];
   TIME("ctl_pressures_fx (model + M x + B_R^-1)", ctl_pressures_fx(&k, qa, 0, pq));
@@ -112,6 +115,7 @@ int main(void) {
     TIME("ctl_paper_target", ctl_paper_target(qx, &t, &yq, &w, xs));
     TIME("ctl_mul_s32_u16", an = ctl_mul_s32_u16(an, 12345));
     TIME("ctl_mul_s16_s16", an = ctl_mul_s16_s16((int16_t)an, 12345));
+    TIME("ctl_div_q16", an = ctl_div_q16(683565275UL + (uint32_t)(an & 1), 20000));
     sink = (float)an;
   }
   for (uint8_t i = 0; i < 3; ++i) in.keep[i] = 0;

@@ -1,8 +1,13 @@
 ; The control step's arithmetic kernels in AVR assembly (declared in control/ctl_kernels.h,
 ; portable C twins in control/ctl_kernels.c: the same bits for every input).
 ; avr-gcc ABI: arguments from r25:r24 down, results in r25..r22; r18-r27, r30-r31 free to
-; use, r1 zero on return, r2-r17 and r28-r29 saved (none of them used here).
+; use, r1 zero on return, r2-r17 and r28-r29 saved (pushed where a kernel uses them).
 ; MULS takes r16-r31, MULSU and FMUL r16-r23: the operands are moved there first.
+
+#include "control/model_tables.h" /* the model tables' grid (numbers only) */
+#if CTL_TABLE_STEP_SHIFT != 17 || CTL_TABLE_ROWS >= 256
+#error "ctl_lerp_row_at takes a row as 2^17 angle units and a row index as one byte"
+#endif
 
         .section .text.ctl_kernels, "ax", @progbits
 
@@ -126,6 +131,17 @@ ctl_mul_s32_u16:
         ret
         .size   ctl_mul_s32_u16, .-ctl_mul_s32_u16
 
+; Q31 v (r21..r18) to Q15 in r21:r20: (v + 2^15) / 2^16, 32767 when v >= 0x7fff8000
+        .macro  SIN_TO_Q15
+        subi    r19, 0x80       ; + 0x8000
+        sbci    r20, 0xff
+        sbci    r21, 0xff
+        sbrs    r21, 7
+        rjmp    .+4
+        ldi     r20, 0xff
+        ldi     r21, 0x7f
+        .endm
+
 ; void ctl_sincos_q15(ctl_angle_t a /* r25..r22 */, int16_t *s /* r21:r20 */, int16_t *c /* r19:r18 */)
 ; The table angle's top byte holds the quadrant (bits 0, 1), the next the sample k, the low
 ; 16 bits the fraction. First quadrant: sb = v[k] + d[k] f / 2^8, cb = v[256 - k] -
@@ -156,43 +172,7 @@ ctl_sincos_q15:
         lpm     r21, Z+
         lpm     r16, Z+         ; d
         lpm     r17, Z
-        rcall   sin_add_step
-        rcall   sin_to_q15
-        mov     r16, r25        ; negate in quadrants 1, 2: bit 0 xor bit 1
-        lsr     r16
-        eor     r16, r25
-        sbrc    r16, 0
-        rcall   neg_store_x
-        sbrs    r16, 0
-        rcall   store_x
-        com     r24             ; 255 - k: its d, then the v of row 256 - k
-        ldi     r16, 6
-        mul     r24, r16
-        movw    r30, r0
-        subi    r30, lo8(-(ctl_sin_tab + 4))
-        sbci    r31, hi8(-(ctl_sin_tab + 4))
-        lpm     r16, Z+         ; d[255 - k]
-        lpm     r17, Z+
-        lpm     r18, Z+         ; v[256 - k]
-        lpm     r19, Z+
-        lpm     r20, Z+
-        lpm     r21, Z
-        rcall   sin_sub_step
-        rcall   sin_to_q15
-        movw    r26, r28
-        sbrc    r25, 1          ; negate in quadrants 2, 3
-        rcall   neg_store_x
-        sbrs    r25, 1
-        rcall   store_x
-        clr     r1
-        pop     r29
-        pop     r28
-        pop     r17
-        pop     r16
-        ret
-
-; v (r21..r18) += d (r17:r16) f (r23:r22) / 2^8, floor (clr keeps the carry)
-sin_add_step:
+        ; v += d f / 2^8, floor (clr keeps the carry)
         mul     r16, r22
         add     r18, r1
         clr     r1
@@ -216,10 +196,27 @@ sin_add_step:
         adc     r20, r1
         clr     r1
         adc     r21, r1
-        ret
-
-; v -= d f / 2^8
-sin_sub_step:
+        SIN_TO_Q15
+        mov     r16, r25        ; negate in quadrants 1, 2: bit 0 xor bit 1
+        lsr     r16
+        eor     r16, r25
+        sbrc    r16, 0
+        rcall   neg_store_x
+        sbrs    r16, 0
+        rcall   store_x
+        com     r24             ; 255 - k: its d, then the v of row 256 - k
+        ldi     r16, 6
+        mul     r24, r16
+        movw    r30, r0
+        subi    r30, lo8(-(ctl_sin_tab + 4))
+        sbci    r31, hi8(-(ctl_sin_tab + 4))
+        lpm     r16, Z+         ; d[255 - k]
+        lpm     r17, Z+
+        lpm     r18, Z+         ; v[256 - k]
+        lpm     r19, Z+
+        lpm     r20, Z+
+        lpm     r21, Z
+        ; v -= d f / 2^8
         mul     r16, r22
         sub     r18, r1
         clr     r1
@@ -243,17 +240,17 @@ sin_sub_step:
         sbc     r20, r1
         clr     r1
         sbc     r21, r1
-        ret
-
-; Q31 v (r21..r18) to Q15 in r21:r20: (v + 2^15) / 2^16, 32767 when v >= 0x7fff8000
-sin_to_q15:
-        subi    r19, 0x80       ; + 0x8000
-        sbci    r20, 0xff
-        sbci    r21, 0xff
-        sbrs    r21, 7
-        ret
-        ldi     r20, 0xff
-        ldi     r21, 0x7f
+        SIN_TO_Q15
+        movw    r26, r28
+        sbrc    r25, 1          ; negate in quadrants 2, 3
+        rcall   neg_store_x
+        sbrs    r25, 1
+        rcall   store_x
+        clr     r1
+        pop     r29
+        pop     r28
+        pop     r17
+        pop     r16
         ret
 
 ; *X = -(r21:r20) / *X = r21:r20
@@ -941,3 +938,72 @@ jr_q14_round_store:
         st      X+, r25
         ret
         .size   ctl_jr_offdiag, .-ctl_jr_offdiag
+
+; uint16_t ctl_div_q16(uint32_t n /* r25..r22 */, uint16_t d /* r21:r20 */): 16 steps of
+; n <<= 1, q <<= 1, and when n's top half >= d: n -= d 2^16, q |= 1 (as the C twin).
+        .global ctl_div_q16
+        .type   ctl_div_q16, @function
+ctl_div_q16:
+        ldi     r18, 16
+        clr     r26             ; q
+        clr     r27
+1:      lsl     r22
+        rol     r23
+        rol     r24
+        rol     r25
+        lsl     r26
+        rol     r27
+        cp      r24, r20
+        cpc     r25, r21
+        brlo    2f
+        sub     r24, r20
+        sbc     r25, r21
+        ori     r26, 1
+2:      dec     r18
+        brne    1b
+        movw    r24, r26
+        ret
+        .size   ctl_div_q16, .-ctl_div_q16
+
+; int32_t ctl_lerp_row_at(const __flash int16_t *table /* r25:r24 */, ctl_angle_t a /* r23..r20 */,
+;                         int16_t *out /* r19:r18 */, uint8_t pairs /* r16 */)
+; u = a + the rows below q = 0 (2^17 angle units each); u < 0: row 0, fraction 0; u / 2^16 at
+; 2 CTL_TABLE_ROWS or more: the last row at fraction 0xffff; else row u / 2^17, fraction the
+; 16 bits below it. Then ctl_lerp_row on table + row (4 pairs + 4) bytes (a tail call).
+        .global ctl_lerp_row_at
+        .type   ctl_lerp_row_at, @function
+ctl_lerp_row_at:
+        subi    r22, lo8(-(-CTL_TABLE_Q0_STEPS << (CTL_TABLE_STEP_SHIFT - 16)))
+        sbci    r23, hi8(-(-CTL_TABLE_Q0_STEPS << (CTL_TABLE_STEP_SHIFT - 16)))
+        brmi    2f
+        cpi     r22, lo8(2 * CTL_TABLE_ROWS)
+        ldi     r26, hi8(2 * CTL_TABLE_ROWS)
+        cpc     r23, r26
+        brsh    3f
+        mov     r26, r20        ; fraction: bits 1..16 of u
+        mov     r27, r21
+        lsr     r23             ; row: bits 17.. (below 2 CTL_TABLE_ROWS / 2)
+        ror     r22
+        ror     r27
+        ror     r26
+        rjmp    4f
+2:      clr     r22             ; below the table
+        clr     r26
+        clr     r27
+        rjmp    4f
+3:      ldi     r22, CTL_TABLE_ROWS - 1   ; above it
+        ldi     r26, 0xff
+        ldi     r27, 0xff
+4:      mov     r21, r16        ; row bytes: 4 (pairs + 1)
+        inc     r21
+        lsl     r21
+        lsl     r21
+        mul     r22, r21
+        add     r24, r0
+        adc     r25, r1
+        clr     r1
+        movw    r22, r26        ; ctl_lerp_row(row, f, out, pairs)
+        movw    r20, r18
+        mov     r18, r16
+        rjmp    ctl_lerp_row
+        .size   ctl_lerp_row_at, .-ctl_lerp_row_at
