@@ -11,7 +11,7 @@ if(NOT SIMAVR_FOUND OR NOT LIBELF_FOUND)
 endif()
 
 add_library(avrh STATIC avrh_err.c avrh_elf.c avrh_profile.c avrh_twi.c avrh_uart.c avrh_pwm.c
-                        avrh_machine.c
+                        avrh_tifr.c avrh_machine.c
                         avrh_report.c avrh_pty.c)
 target_include_directories(avrh PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
 target_link_libraries(avrh PUBLIC PkgConfig::SIMAVR PkgConfig::LIBELF)

@@ -1,6 +1,8 @@
 /* The simulated MCU and the harness around it (see avrh_machine.h). */
 #include "avrh_machine.h"
 
+#include "avrh_tifr.h"
+
 #include <stdarg.h>
 #include <stdio.h>
 #include <string.h>
@@ -63,6 +65,7 @@ bool avrh_machine_open(avrh_machine_t *m, const avrh_config_t *cfg, char *err, u
   m->prof.flash_size = m->avr->flashend + 1u;
   avrh_twi_attach(&m->twi, m->avr, &cfg->bus, !cfg->stock_twi);
   avrh_uart_attach(&m->uart, m->avr, '0');
+  avrh_tifr_attach(m->avr);
   avrh_pwm_attach(&m->pwm, m->avr, cfg->pwm_hold_cycles ? cfg->pwm_hold_cycles : AVRH_F_CPU / 10);
   paint_stack(m);
   return true;

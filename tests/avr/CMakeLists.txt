@@ -33,3 +33,8 @@ avr_harness_test(avr_harness_tests harness_test.cpp avrh)
 if(TARGET avrh_bench)
   avr_harness_test(avr_bench_bridge_tests bench_bridge_test.cpp avrh_bench)
 endif()
+
+add_executable(avr_tifr_tests tifr_test.cpp)
+target_link_libraries(avr_tifr_tests PRIVATE avrh GTest::gtest_main)
+set_target_properties(avr_tifr_tests PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${EXO_BUILD_ROOT}/tests")
+gtest_discover_tests(avr_tifr_tests)
