@@ -42,6 +42,10 @@ uint16_t frame_encode(uint8_t type, uint16_t seq, const uint8_t *payload, uint8_
   return (uint16_t)(1u + pack6(raw, (uint16_t)(body + 2u), out + 1));
 }
 
+static __attribute__((noinline)) void count_up(uint16_t *c) {
+  if (*c != 0xFFFFu) ++*c;
+}
+
 static void restart(frame_decoder_t *d, bool active) {
   d->active = active;
   d->nraw = 0;
@@ -63,7 +67,7 @@ void frame_decoder_init(frame_decoder_t *d) {
  * pays a shared prologue on every call, and frame_decoder_push runs once per received byte. */
 static __attribute__((noinline)) frame_result_t length_error(frame_decoder_t *d) {
   restart(d, false);
-  d->count.length++;
+  count_up(&d->count.length);
   return FRAME_ERR_LENGTH;
 }
 
@@ -74,13 +78,13 @@ static __attribute__((noinline)) frame_result_t complete(frame_decoder_t *d) {
   const bool padding_clear = d->acc == 0u; /* the encoder pads with zeros: catch flips there too */
   restart(d, false);
   if (!padding_clear || crc16(d->raw, body) != got) {
-    d->count.crc++;
+    count_up(&d->count.crc);
     return FRAME_ERR_CRC;
   }
   d->type = d->raw[0];
   d->seq = (uint16_t)(d->raw[1] | ((uint16_t)d->raw[2] << 8));
   d->len = d->raw[3];
-  d->count.ok++;
+  count_up(&d->count.ok);
   return FRAME_OK;
 }
 
@@ -101,16 +105,16 @@ static __attribute__((noinline)) frame_result_t control_byte(frame_decoder_t *d,
   if (byte == FRAME_SOF) {
     restart(d, true);
     if (!was_active) return FRAME_PENDING;
-    d->count.truncated++;
+    count_up(&d->count.truncated);
     return FRAME_ERR_TRUNCATED;
   }
   restart(d, false);
-  d->count.bad_byte++;
+  count_up(&d->count.bad_byte);
   return was_active ? FRAME_ERR_BYTE : FRAME_PENDING;
 }
 
 static __attribute__((noinline)) frame_result_t stray(frame_decoder_t *d) {
-  d->count.stray++;
+  count_up(&d->count.stray);
   return FRAME_ERR_STRAY;
 }
 

@@ -42,8 +42,9 @@ typedef enum {
   FRAME_ERR_BYTE,      /* a byte 0xC1..0xFF (never sent): the frame in progress dropped */
 } frame_result_t;
 
+/* Saturating at 65535 (a link with that many errors needs a human, not an exact count). */
 typedef struct {
-  uint32_t ok, crc, length, truncated, stray, bad_byte;
+  uint16_t ok, crc, length, truncated, stray, bad_byte;
 } frame_counters_t;
 
 typedef struct {

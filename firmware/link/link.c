@@ -20,6 +20,14 @@
 #include "link/text.h"
 
 #define LINK_RX_PER_POLL 256u   /* bytes read per tick at most: bounds the tick's work */
+/* Reference frames decoded per tick at most (the prefetched one included): twice what the loop
+ * consumes, so the buffer refills after a burst, yet a tick never decodes a whole ring. The rest
+ * waits in the UART's buffer for the next tick. */
+#define LINK_FRAMES_PER_TICK 2u
+/* Reads of the UART's buffer per call: its contiguous run, then the wrapped rest. Each read
+ * takes what is there at that moment: the tick never waits on bytes still on the wire (at
+ * 500000 baud one arrives every 320 cycles, as fast as the decoder takes them). */
+#define LINK_RX_READS 2u
 #define LINK_FLOW_MIN_TICKS 2u  /* FLOW at most every 2 ticks, unless answering REF_RESET */
 #define STATUS_ROOM 176u
 
@@ -47,7 +55,7 @@ static uint16_t sat_add(uint16_t a, uint16_t b) {
 
 static uint16_t frame_errors(void) {
   const frame_counters_t *c = &lk.rx.count;
-  uint32_t n = c->crc + c->length + c->truncated + lk.rejected;
+  const uint32_t n = (uint32_t)c->crc + c->length + c->truncated + lk.rejected;
   return n > 0xFFFFu ? 0xFFFFu : (uint16_t)n;
 }
 
@@ -100,6 +108,8 @@ static void reset_refs(void) {
   lk.rx.count.crc = lk.rx.count.length = lk.rx.count.truncated = 0;
   lk.flow_due = true;
 }
+
+static bool device_frame(void) { return lk.rx.type == MSG_REF || lk.rx.type == MSG_REF_RESET; }
 
 static void frame_in(void) {
   reference_knot_t k;
@@ -186,7 +196,8 @@ static bool realtime(uint8_t b) {
  * stays in the decoder for link_poll: a console byte ends it too (console and real-time bytes act
  * in link_poll, in their order). */
 void link_prefetch(void) {
-  while (!lk.frame_waiting && lk.prefetched < LINK_RX_PER_POLL) {
+  for (uint8_t reads = 0; reads < LINK_RX_READS; ++reads) {
+    if (lk.frame_waiting || lk.prefetched >= LINK_RX_PER_POLL) return;
     const uint8_t *data;
     uint16_t n = hal_uart_rx_peek(&data);
     if (n == 0u || !frame_byte(data[0])) return;
@@ -196,20 +207,24 @@ void link_prefetch(void) {
     const uint16_t used = frame_decoder_feed(&lk.rx, data, n, &r);
     hal_uart_rx_consume(used);
     lk.prefetched = (uint16_t)(lk.prefetched + used);
-    lk.frame_waiting = r == FRAME_OK && (lk.rx.type == MSG_REF || lk.rx.type == MSG_REF_RESET);
+    lk.frame_waiting = r == FRAME_OK && device_frame();
   }
 }
 
-/* Sorts the bytes of data[0..n) in order; returns how many were taken: all of them, or up to
- * a console byte the console cannot take yet (it stays first in the UART's buffer). */
-static uint16_t take_bytes(const uint8_t *data, uint16_t n) {
+/* Sorts the bytes of data[0..n) in order; returns how many were taken: all of them, up to a
+ * console byte the console cannot take yet (it stays first in the UART's buffer), or up to the
+ * end of the tick's last device frame. */
+static uint16_t take_bytes(const uint8_t *data, uint16_t n, uint8_t *frames_left) {
   uint16_t i = 0;
   while (i < n) {
     const uint8_t b = data[i];
     if (frame_byte(b)) {
       frame_result_t r;
       i = (uint16_t)(i + frame_decoder_feed(&lk.rx, data + i, (uint16_t)(n - i), &r));
-      if (r == FRAME_OK) frame_in();
+      if (r == FRAME_OK && device_frame()) {
+        frame_in();
+        if (--*frames_left == 0u) break;
+      }
     } else if (realtime(b) || console_accept(b)) {
       i++;
     } else {
@@ -219,18 +234,22 @@ static uint16_t take_bytes(const uint8_t *data, uint16_t n) {
   return i;
 }
 
-/* The received bytes where the UART keeps them (no copy), in at most two contiguous runs. */
+/* The received bytes where the UART keeps them (no copy), in at most LINK_RX_READS runs. */
 static void read_input(void) {
-  if (lk.frame_waiting) frame_in(); /* it came first in the byte stream */
+  uint8_t frames_left = LINK_FRAMES_PER_TICK;
+  if (lk.frame_waiting) { /* it came first in the byte stream */
+    frame_in();
+    frames_left--;
+  }
   lk.frame_waiting = false;
   uint16_t budget = (uint16_t)(LINK_RX_PER_POLL - lk.prefetched);
   lk.prefetched = 0;
-  while (budget > 0u) {
+  for (uint8_t reads = 0; reads < LINK_RX_READS && budget > 0u && frames_left > 0u; ++reads) {
     const uint8_t *data;
     uint16_t n = hal_uart_rx_peek(&data);
     if (n == 0u) return;
     if (n > budget) n = budget;
-    const uint16_t taken = take_bytes(data, n);
+    const uint16_t taken = take_bytes(data, n, &frames_left);
     hal_uart_rx_consume(taken);
     if (taken < n) return;
     budget = (uint16_t)(budget - taken);

@@ -98,6 +98,28 @@ TEST(Refs, GapsDuplicatesOverflowsAndBadFramesAreCounted) {
   EXPECT_EQ(f.free_slots, 0);
 }
 
+TEST(Refs, AtMostTwoFramesATickTheRestWaitsInOrder) {
+  LinkHarness h;
+  h.send(wire(MSG_REF_RESET, 0, nullptr, 0));
+  h.tick();
+  for (int i = 0; i < 5; ++i) h.send(ref_frame(uint16_t(i), float(i)));
+  h.send("?");  // behind the frames: acted on once they are taken, in its order
+  h.take_text();
+  h.tick();
+  EXPECT_EQ(fake.ref_count, 2);
+  EXPECT_EQ(h.take_text().find("<"), std::string::npos);
+  h.tick();
+  EXPECT_EQ(fake.ref_count, 4);
+  EXPECT_EQ(h.take_text().find("<"), std::string::npos);
+  h.tick();
+  EXPECT_EQ(fake.ref_count, 5);
+  EXPECT_NE(h.take_text().find("<"), std::string::npos);
+  h.tick(4);
+  const msg_flow_t f = last_flow(h.take_frames());
+  EXPECT_EQ(f.next_seq, 5);
+  EXPECT_EQ(f.gaps + f.duplicates + f.overflows + f.frame_errors, 0);
+}
+
 TEST(Refs, KnotWithNanIsRejected) {
   LinkHarness h;
   reference_knot_t k = {0, {0, 0, 0}, {0, 0, 0}, {0, 0, 0}, {0, 0, 0}};
