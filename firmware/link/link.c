@@ -28,7 +28,10 @@
  * takes what is there at that moment: the tick never waits on bytes still on the wire (at
  * 500000 baud one arrives every 320 cycles, as fast as the decoder takes them). */
 #define LINK_RX_READS 2u
-#define LINK_FLOW_MIN_TICKS 2u  /* FLOW at most every 2 ticks, unless answering REF_RESET */
+/* FLOW at most every 3 ticks, unless answering REF_RESET: while streaming it changes every tick,
+ * and each costs about 3,500 cycles on the AVR with its interrupts (every 2 ticks: 29.8 % idle at
+ * 200 Hz, every 3: 30.6 %, make hil-avr) */
+#define LINK_FLOW_MIN_TICKS 3u
 #define STATUS_ROOM 176u
 
 static struct {
