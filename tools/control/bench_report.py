@@ -15,12 +15,18 @@ from pathlib import Path
 
 LAWS = {0: "paper", 1: "exact"}
 CONFIGS = {0: "kv0.5", 1: "kv1", 2: "defaults"}  # bench/control/control_bench_avr.c
-CONFIG_TEXT = {
-    "kv0.5": "kv 0.5, integral gain 0, pressures checked against the double twin",
-    "kv1": "kv 1, integral gain 0, pressures checked against the double twin",
-    "defaults": "settings_defaults() (kv 1, integral gain 0.01) with the law forced; not checked "
-                "against the twin (the integral shifts the target)",
-}
+
+
+def config_text(controller: dict) -> dict:
+    """What each bench configuration is; the defaults' gains from the parameter file."""
+    kv = "/".join(f"{k:g}" for k in controller["kv"])
+    return {
+        "kv0.5": "kv 0.5, integral gain 0, pressures checked against the double twin",
+        "kv1": "kv 1, integral gain 0, pressures checked against the double twin",
+        "defaults": f"settings_defaults() (kv {kv}, integral gain {controller['integral_gain']:g}) with the "
+                    "law forced; not checked against the twin (the integral shifts the target)",
+    }
+
 ROOT = Path(__file__).resolve().parents[2]
 LINE = re.compile(r"cyc (\d+) (\d+) (\d+) (\d+) (\d+) (-?\d+)")
 MAX_DEVIATION_PA = 50.0  # the issue's float-vs-double bound (0.05 kPa)
@@ -77,7 +83,7 @@ def report(log: Path, out: Path, elf: str | None) -> None:
         "target_cycles": 8000,
         "stretch_cycles": 4000,
         "laws": laws,
-        "config_meaning": CONFIG_TEXT,
+        "config_meaning": config_text(params["controller"]),
         "configurations": "paper Section 5.3 trajectory, 16 knots over t = 0..15 s, q off by (0.01, -0.015, 0.02) rad",
         "tool": "simavr -m atmega2560 -f 16000000, avr-gcc -Os, Timer1 clk/1 with overflow count",
         "elf": elf,
