@@ -46,23 +46,30 @@ typedef struct {
   uint16_t n;             /* accelerometer samples taken */
 } accel_cal_link_t;
 
+/* The moving links 1..FUSION_LINKS - 1 (the base IMU does not turn in the sweep: none kept). */
+#define ACCEL_CAL_LINKS (FUSION_LINKS - 1)
 typedef struct {
-  accel_cal_link_t link[FUSION_LINKS];
-  int32_t gyro_bias[FUSION_LINKS]; /* 2^-24 rad/s, held for the sweep: the fusion's own moves */
-  bool active;
+  accel_cal_link_t link[ACCEL_CAL_LINKS];   /* link i + 1 */
+  int32_t gyro_bias[ACCEL_CAL_LINKS];       /* 2^-24 rad/s, held for the sweep: the fusion's own moves */
+  uint8_t due; /* the link whose accelerometer is due (bit i: link i), 1..3 in turn; 0: no sweep */
 } accel_cal_t;
 
 /* Holds the fusion's gyro biases (those of the still calibration, tracked since) for the sweep. */
 void accel_cal_begin(accel_cal_t *c, const fusion_t *f);
-/* The accelerometers the sweep wants read this tick (bit i: link i; 0 when no sweep runs):
- * every moving link, every tick. The fusion's own one-link-in-4 pattern samples each link at
- * only two phases of the valves' 8-tick PWM period, and the finger's ringing at those phases
- * reads as an offset (one link in turn every 3 ticks, which sees every phase, left 2.0 mg RMS
- * of fit error against 1.5 mg: fewer samples). Two bursts a tick more than the running loop. */
+/* The accelerometer the sweep wants read this tick (bit i: link i; 0 when no sweep runs): one
+ * moving link a tick, in turn (1, 2, 3), so each is sampled every 3 ticks and at every phase
+ * of the valves' 8-tick PWM period (3 and 8 are coprime; the fusion's one-link-in-4 pattern
+ * sees each link at two phases only, and the finger's ringing there reads as an offset). The
+ * loop lets the fusion correct this same link during the sweep (fusion_correct_links): a sweep
+ * tick reads one accelerometer burst and runs one link-acceleration chain, as any other tick.
+ * Every moving link every tick cost the AVR image ~14 k cycles a tick more (over its 5 ms
+ * tick); a third of the samples costs fit accuracy: 0.52 mg RMS against 0.44 (native, world
+ * offsets 0, 32 seeds; the fusion's pattern 0.62; docs/avr_hil.md). */
 uint8_t accel_cal_due(const accel_cal_t *c);
 /* One tick: every moving link's gyro (its bias removed) over dt_q20 (2^-20 s) turns its psi;
  * the links in accel_mask (bit i: link i; pass accel_cal_due()) add their accelerometer
- * reading. The readings in the fusion's fixed point, link accelerations removed. */
+ * reading; the turn moves on to the next link. The readings in the fusion's fixed point, link
+ * accelerations removed. */
 void accel_cal_add_fx(accel_cal_t *c, const fusion_fx_imu_t in[FUSION_LINKS], uint16_t dt_q20,
                       uint8_t accel_mask);
 /* The same from float readings and dt_s (tests). */

@@ -225,8 +225,12 @@ static void note_sample_time(void) {
 
 static bool step_sensing(void) {
   note_sample_time();
-  const uint8_t accel_due = fusion_accel_due(&app.fusion), cal_due = accel_cal_due(&app.accel_cal);
-  uint8_t f = sensors_start(&app.sensors, (uint8_t)(accel_due | cal_due));
+  /* In the $acal sweep the fusion corrects the link the calibration samples: one accelerometer
+   * burst and one link-acceleration chain a tick, as outside the sweep. */
+  const uint8_t cal_due = accel_cal_due(&app.accel_cal);
+  fusion_correct_links(&app.fusion, cal_due);
+  const uint8_t accel_due = fusion_accel_due(&app.fusion); /* includes cal_due */
+  uint8_t f = sensors_start(&app.sensors, accel_due);
   if (!f) {
     link_prefetch(); /* the serial work that needs no samples, while the IMU reads run */
     f = sensors_finish_imus(&app.sensors);
@@ -236,8 +240,8 @@ static bool step_sensing(void) {
     return false;
   }
   fusion_fx_imu_t fx[FUSION_LINKS]; /* while the bus reads the pressures */
-  fusion_from_samples(fx, (uint8_t)(accel_due | cal_due));
-  fusion_remove_link_accel_fx(&app.fusion, fx, (uint8_t)(accel_due | cal_due));
+  fusion_from_samples(fx, accel_due);
+  fusion_remove_link_accel_fx(&app.fusion, fx, accel_due);
   fusion_update_fx(&app.fusion, fx);
   accel_cal_add_fx(&app.accel_cal, fx, app.fusion.dt_q20, cal_due);
   fusion_joints(&app.fusion, app.q, app.qd);

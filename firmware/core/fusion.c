@@ -2,7 +2,8 @@
 
 #include <string.h>
 
-#include "control/ctl_math.h" /* ctl_float */
+#include "control/ctl_kernels.h" /* ctl_sincos_q15, ctl_mul_s32_u16 */
+#include "control/ctl_math.h"    /* ctl_float */
 #include "control/ctl_rom.h"
 #include "core/fixed_math.h"
 #include "exo_params.h"
@@ -20,33 +21,26 @@ __attribute__((noinline)) static int32_t wrap_pi(int32_t a) {
 }
 
 /* ---- Table trigonometry: no libm (atan2f ~3k cycles on the AVR), no float --------------------
- * Two small tables in flash, folded by the compiler (control/ctl_rom.h says where they live),
- * both of odd functions sampled every 1/32 and read by quadratic interpolation (quad_step):
- * sin over [0, 51/32] rad (Q15) for the joint rotations of the link acceleration and the
- * calibration's sweep, and atan(x) - (pi/4) x over [0, 33/32] (2^-18 rad; at most 0.071, so
- * 16 bits hold it finely) for the accelerometer angle. The step is a power of two: the index is
- * the argument's top bits. */
-#define SIN_N 51
-#define SIN_STEP_SHIFT 23 /* 2^-5 rad in 2^-28 rad */
+ * sin/cos: control's quarter-wave table and kernel (control/ctl_kernels.h, |error| < 2e-5, about
+ * a quarter of the cycles of a parabola through this file's old 1/32 table). atan: a small table
+ * in flash, folded by the compiler (control/ctl_rom.h says where it lives), of the odd function
+ * atan(x) - (pi/4) x over [0, 33/32] sampled every 1/32 (2^-18 rad; at most 0.071, so 16 bits
+ * hold it finely), read by quadratic interpolation (quad_step). The step is a power of two: the
+ * index is the argument's top bits. */
 #define ATAN_N 33
-#define SIN_Q15_AT(k) ((int16_t)(32768.0 * __builtin_sin((k) * (1.0 / 32.0)) + 0.5))
 #define ATAN_DEV_AT(k) \
   ((int16_t)__builtin_floor(262144.0 * (__builtin_atan((k) / 32.0) - 0.7853981633974483 * (k) / 32.0) + 0.5))
 #define TAB4(F, k) F(k), F(k + 1), F(k + 2), F(k + 3)
 #define TAB16(F, k) TAB4(F, k), TAB4(F, k + 4), TAB4(F, k + 8), TAB4(F, k + 12)
 
 #if CTL_TABLES_FOLDED
-static const CTL_ROM int16_t sin_q15[SIN_N + 1] = {TAB16(SIN_Q15_AT, 0), TAB16(SIN_Q15_AT, 16),
-                                                   TAB16(SIN_Q15_AT, 32), TAB4(SIN_Q15_AT, 48)};
 static const CTL_ROM int16_t atan_dev[ATAN_N + 1] = {TAB16(ATAN_DEV_AT, 0), TAB16(ATAN_DEV_AT, 16),
                                                      ATAN_DEV_AT(32), ATAN_DEV_AT(33)};
 #define ENSURE_TABLES() ((void)0)
-#else /* a compiler that cannot fold __builtin_sin (host builds only): filled on first use */
-static int16_t sin_q15[SIN_N + 1];
+#else /* a compiler that cannot fold __builtin_atan (host builds only): filled on first use */
 static int16_t atan_dev[ATAN_N + 1];
 static uint8_t tables_ready;
 static void fill_tables(void) {
-  for (int k = 0; k <= SIN_N; ++k) sin_q15[k] = SIN_Q15_AT(k);
   for (int k = 0; k <= ATAN_N; ++k) atan_dev[k] = ATAN_DEV_AT(k);
   tables_ready = 1;
 }
@@ -55,10 +49,7 @@ static void fill_tables(void) {
 
 /* 2^17 (f(k + t) - tab[k]) for a table of an odd function f (tab[-1] = -tab[1]), t the fraction
  * of a step in 2^-16: the parabola through samples k - 1, k, k + 1, t (s1 - sm) + t^2 (s1 - 2 s0
- * + sm), within 2e-6 of a unit on these tables. (A straight line between samples is 1.2e-4 off
- * on the sine, and the calibration's fit divides it by the sweep's small circular variance:
- * tests/firmware/core/accel_cal_test.cpp's sweep then left 0.16 deg where the float fit left
- * 0.04.) */
+ * + sm), within 2e-6 of a unit on this table. */
 static int32_t quad_step(const CTL_ROM int16_t *tab, uint8_t k, uint16_t t) {
   const int16_t s0 = tab[k], s1 = tab[k + 1], sm = k ? tab[k - 1] : (int16_t)-tab[1];
   /* products of 16-bit locals: avr-gcc's 16 x 16 helpers, which leave this function a leaf */
@@ -102,23 +93,11 @@ static int32_t atan2_q28(int32_t y, int32_t x) {
   return y < 0 ? -a : a;
 }
 
-/* sin of x in [0, pi/2], Q15 (t, the fraction of a step, from bytes: no 7-step shift) */
-static int16_t sin_quarter(int32_t x) {
-  const uint8_t k = (uint8_t)((uint16_t)(x >> 16) >> (SIN_STEP_SHIFT - 16));
-  const uint16_t t = (uint16_t)((uint16_t)((uint16_t)(x >> 8) << 1) | ((uint8_t)x >> 7));
-  /* the step in 2^-17 of Q15, rounded */
-  const int32_t v = (int32_t)sin_q15[k] + ((int16_t)((quad_step(sin_q15, k, t) + 0x10000L) >> 16) >> 1);
-  return v > 32767 ? 32767 : (int16_t)v; /* sin 1 would be 32768 */
-}
-
 void fusion_sincos_q15(int32_t x, int16_t *s, int16_t *c) {
-  ENSURE_TABLES();
-  const int32_t ax = x < 0 ? -x : x;
-  const bool back = ax > HALF_PI_Q28; /* sin(pi - a) = sin a, cos(pi - a) = -cos a */
-  const int32_t a = back ? PI_Q28 - ax : ax;
-  const int16_t sv = sin_quarter(a), cv = sin_quarter(HALF_PI_Q28 - a);
-  *s = x < 0 ? (int16_t)-sv : sv;
-  *c = back ? (int16_t)-cv : cv;
+  /* 2^-28 rad to control's table angle (2^24 a quarter turn): x (2/pi) 2^-4, 2/pi as 41721 / 2^16
+   * plus the 0.5 / 2^16 that rounding down left (x / 2^17): 3.3e-7 relative, 1e-6 rad at pi */
+  const int32_t t = ctl_mul_s32_u16(x, 41721u) + ((int16_t)(x >> 16) >> 1);
+  ctl_sincos_q15(t >> 4, s, c);
 }
 
 int32_t fusion_turn(int32_t angle, int32_t rate, uint16_t dt_q20) {
@@ -215,8 +194,11 @@ void fusion_update_fx(fusion_t *f, const fusion_fx_imu_t in[FUSION_LINKS]) {
     l->phi = wrap_pi(l->phi + fixed_scale_u16(l->rate, f->dt_q20)); /* fusion_turn, inline */
   }
   /* Link i takes its accelerometer correction when phase == i (mod N): at most one atan2 a
-   * tick when N >= FUSION_LINKS, every link corrected once every N ticks. */
-  for (uint8_t i = f->phase; i < FUSION_LINKS; i = (uint8_t)(i + f->accel_every)) {
+   * tick when N >= FUSION_LINKS, every link corrected once every N ticks (or the links of
+   * fusion_correct_links()). */
+  const uint8_t due = fusion_accel_due(f);
+  for (uint8_t i = 0; i < FUSION_LINKS; ++i) {
+    if (!(due & (1u << i))) continue;
     fusion_link_t *l = &f->link[i];
     const int32_t phi = l->phi;
     start_link(l, in[i].accel);
@@ -257,13 +239,22 @@ void fusion_set_dt_us(fusion_t *f, uint32_t dt_us) {
   f->inv_dt_q4 = (uint16_t)(dt - nominal + tol) > (uint16_t)(2u * tol) ? (uint16_t)((1ul << 24) / dt) : f->inv_dt_nominal_q4;
 }
 
-uint8_t fusion_accel_due(const fusion_t *f) {
-  if (!f->started) return (uint8_t)((1u << FUSION_LINKS) - 1u);
+void fusion_correct_links(fusion_t *f, uint8_t mask) {
+  f->correct_mask = (uint8_t)(mask & ((1u << FUSION_LINKS) - 1u));
+}
+
+/* the one-link-in-N pattern's links at this phase */
+static uint8_t phase_links(const fusion_t *f) {
   uint8_t mask = 0;
   for (uint8_t i = f->phase; i < FUSION_LINKS; i = (uint8_t)(i + f->accel_every)) {
     mask |= (uint8_t)(1u << i);
   }
   return mask;
+}
+
+uint8_t fusion_accel_due(const fusion_t *f) {
+  if (!f->started) return (uint8_t)((1u << FUSION_LINKS) - 1u);
+  return f->correct_mask ? f->correct_mask : phase_links(f);
 }
 
 /* v := R(-q) v, a vector of the frame of link j seen from link j + 1 (turned q further); the

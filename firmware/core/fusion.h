@@ -66,6 +66,7 @@ typedef struct {
   uint16_t inv_dt_nominal_q4; /* 1 / the tick period */
   uint8_t accel_every;        /* N */
   uint8_t phase;              /* tick counter mod N */
+  uint8_t correct_mask;       /* links corrected instead of the phase's (0: the phase's) */
   bool started;               /* phi initialised from the accelerometer */
   uint16_t calib_n, calib_target;
   int32_t still_rad_s; /* 2^-24 rad/s */
@@ -100,6 +101,12 @@ void fusion_set_dt_us(fusion_t *f, uint32_t dt_us);
 /* Links whose accelerometer the next fusion_update() reads (bit i: link i); the others need
  * only gyro_z, so the sensor bank can skip their accelerometer bytes. */
 uint8_t fusion_accel_due(const fusion_t *f);
+/* The links the next updates correct (bit i: link i) instead of the one-link-in-N pattern,
+ * whose phase still counts on; 0 goes back to the pattern. For a calibration that reads other
+ * links than the pattern's (accel_cal_due()): the fusion corrects those, and a tick reads and
+ * rids of link accelerations one set of accelerometers. Each correction keeps the gain of
+ * one in N ticks. */
+void fusion_correct_links(fusion_t *f, uint8_t mask);
 /* Removes from the accelerometer readings of the links in mask (bit i: link i) the
  * acceleration of the IMU's place, the centre of its link (finger.link_half_length_m): the
  * centripetal and tangential terms of every link from the hand out, from the bias-corrected
@@ -116,8 +123,9 @@ void fusion_remove_link_accel(const fusion_t *f, fusion_imu_t in[FUSION_LINKS], 
 /* Link i's angle (rad, mounting offset removed) and gyro bias (rad/s), as floats. */
 float fusion_link_angle(const fusion_t *f, uint8_t link);
 float fusion_link_bias(const fusion_t *f, uint8_t link);
-/* sin and cos of an angle in 2^-28 rad within [-pi, pi], Q15 (|error| < 4e-5): the table
- * the link-acceleration removal turns with, for the accelerometer calibration's sweep angle. */
+/* sin and cos of an angle in 2^-28 rad within [-pi, pi], Q15 (|error| < 2.2e-5): control's
+ * table (ctl_sincos_q15), which the link-acceleration removal turns with, for the accelerometer
+ * calibration's sweep angle. */
 void fusion_sincos_q15(int32_t angle, int16_t *s, int16_t *c);
 /* angle += rate dt_q20 (2^-28 rad, 2^-24 rad/s, 2^-20 s), wrapped into [-pi, pi]; |rate dt| < 2 pi
  * (the gyro's range over a clamped dt). */

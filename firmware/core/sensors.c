@@ -88,6 +88,7 @@ uint8_t sensors_configure(sensors_t *s) {
     /* Stagger: the first sensor's reads on other ticks than the other two's (prs_ticks > 1). */
     s->prs_wait[c] = (uint8_t)(c == 0u ? s->prs_ticks : s->prs_ticks + 1u);
   }
+  s->prs_phase = 0; /* the first loop tick is phase 1: sensor 0 read at phase 0, 1 and 2 at 1 */
   for (uint8_t i = 0; i < SENSORS_IMUS; ++i) {
     uint8_t f = select(s, imu_channel[i]);
     if (f) return f;
@@ -119,6 +120,18 @@ static bool pressure_due(sensors_t *s, uint8_t c, uint32_t now_us) {
   return (uint32_t)(now_us - s->prs_trigger_us[c]) >= EXO_SENSORS_MPRLS_CONVERSION_US;
 }
 
+/* Ticks from a read (and the next trigger) to the next read of MPRLS c: the cycle, and as many
+ * more as bring it back to its slot of the cycle (phase 0 for sensor 0, 1 for the others, as
+ * sensors_configure staggered them). A late tick or a conversion found busy can move a read
+ * off its slot; without this all three then stayed on one tick for good (0, 3, 0, 3 reads a
+ * tick on the AVR image after late ticks: its heaviest ticks). */
+static uint8_t ticks_to_slot(const sensors_t *s, uint8_t c) {
+  const uint8_t slot = (c != 0u && s->prs_ticks > 1u) ? 1u : 0u;
+  uint8_t ahead = (uint8_t)(slot + s->prs_ticks - s->prs_phase); /* slot - phase, mod the cycle */
+  if (ahead >= s->prs_ticks) ahead = (uint8_t)(ahead - s->prs_ticks);
+  return (uint8_t)(s->prs_ticks + ahead);
+}
+
 /* The select of device d (FAULT_DEVICE_*) at the end of the list. The loop reads back one
  * device's select a tick, in turn (each every 7 ticks): a read-back costs as much bus time as
  * a gyro read. */
@@ -131,6 +144,7 @@ static void queue_select(sensors_t *s, tca9548a_t *ahead, uint8_t d, uint8_t cha
 uint8_t sensors_start(sensors_t *s, uint8_t accel_mask) {
   sensors_queue_t *q = &s->queue;
   if (++s->verify_device >= SENSORS_DEVICES) s->verify_device = 0;
+  if (++s->prs_phase >= s->prs_ticks) s->prs_phase = 0;
   tca9548a_t ahead = s->mux;
   q->t_us = hal_micros();
   q->txns = 0;
@@ -207,7 +221,7 @@ static uint8_t pressure_done(sensors_t *s, uint8_t c, const hal_i2c_txn_t *x) {
   st = (sensor_status_t)x[1].status; /* the next conversion's trigger */
   if (st != SENSOR_OK) return fail(s, st, d);
   s->prs_trigger_us[c] = s->queue.t_us;
-  s->prs_wait[c] = s->prs_ticks;
+  s->prs_wait[c] = ticks_to_slot(s, c);
   s->prs_busy[c] = 0;
   return FAULT_NONE;
 }

@@ -62,6 +62,7 @@ typedef struct {
   uint8_t prs_wait[SENSORS_PRS]; /* ticks left before the read */
   uint8_t prs_busy[SENSORS_PRS]; /* reads in a row that found the conversion unfinished */
   uint8_t prs_ticks;
+  uint8_t prs_phase; /* the tick's place in the read cycle (0..prs_ticks - 1): its slot */
   bool verify_all;       /* bring-up: every mux select read back */
   uint8_t verify_device; /* in the loop: the device whose select is read back this tick */
   sensors_queue_t queue;

@@ -36,7 +36,8 @@ struct Sweep {
   double angle(int i, double t) const {
     return start[i] + turn[i] * 0.5 * (1.0 - std::cos(2.0 * M_PI * t / seconds));
   }
-  // Feeds the whole sweep; every link's accelerometer every tick unless `mask_every` > 1.
+  // Feeds the whole sweep; every link's accelerometer every tick unless `mask_every` > 1, or
+  // the calibration's own choice (accel_cal_due) with 0, as the running loop reads them.
   void feed(accel_cal_t* c, int mask_every = 1) {
     const int n = int(seconds / kDt);
     for (int k = 1; k <= n; ++k) {
@@ -51,7 +52,9 @@ struct Sweep {
         in[i].accel_y = float(-kG * std::cos(phi) + offset[i][1] + noise(rng));
         in[i].gyro_z = rate[i];
       }
-      const uint8_t mask = mask_every == 1 ? 0x0F : uint8_t(1u << (k % mask_every));
+      const uint8_t mask = mask_every == 0   ? accel_cal_due(c)
+                           : mask_every == 1 ? 0x0F
+                                             : uint8_t(1u << (k % mask_every));
       accel_cal_add(c, in, float(kDt), mask);
     }
   }
@@ -86,6 +89,34 @@ TEST(AccelCal, SweepFindsTheOffsetsOfTheLinksThatTurned) {
   EXPECT_EQ(d[0], 7.0f);
 }
 
+TEST(AccelCal, DueTakesTheMovingLinksInTurn) {
+  accel_cal_t c{};
+  EXPECT_EQ(accel_cal_due(&c), 0);  // no sweep
+  accel_cal_begin(&c, &kNoBias);
+  fusion_imu_t in[4] = {};
+  for (int tick = 0; tick < 7; ++tick) {
+    const uint8_t due = accel_cal_due(&c);
+    EXPECT_EQ(due, 1 << (1 + tick % 3)) << tick;  // 1, 2, 3, 1, ...: never the still hand
+    accel_cal_add(&c, in, float(kDt), due);
+  }
+  EXPECT_EQ(c.link[0].n, 3);  // link 1
+  EXPECT_EQ(c.link[2].n, 2);  // link 3
+}
+
+TEST(AccelCal, SweepSampledInTurnFindsTheOffsets) {
+  // The loop's sampling: one moving link a tick (each every third tick).
+  Sweep sweep;
+  accel_cal_t c;
+  accel_cal_begin(&c, &kNoBias);
+  sweep.feed(&c, 0);
+  for (int i = 1; i < 4; ++i) {
+    float d[2];
+    ASSERT_TRUE(accel_cal_offset(&c, uint8_t(i), d)) << i;
+    const double left[2] = {sweep.offset[i][0] - d[0], sweep.offset[i][1] - d[1]};
+    EXPECT_LT(std::fabs(angle_error_deg(left, sweep.turn[i])), 0.1) << i;
+  }
+}
+
 TEST(AccelCal, FinishIsAllOrNothing) {
   settings_t s;
   settings_defaults(&s);
@@ -100,7 +131,7 @@ TEST(AccelCal, FinishIsAllOrNothing) {
   small.feed(&c);
   EXPECT_FALSE(accel_cal_finish(&c, &s));
   EXPECT_EQ(0, std::memcmp(&s, &before, sizeof s));
-  EXPECT_FALSE(c.active);
+  EXPECT_EQ(accel_cal_due(&c), 0);  // no sweep any more
 
   Sweep good;
   accel_cal_begin(&c, &kNoBias);

@@ -227,6 +227,29 @@ TEST(Fusion, AccelerometerDueRotatesOverTheLinks) {
   EXPECT_EQ(fusion_accel_due(&f), 0x0A);  // N = 2: links 1 and 3 on odd ticks
 }
 
+TEST(Fusion, CorrectLinksReplacesThePatternUntilCleared) {
+  // A calibration's links (fusion_correct_links): only they take the accelerometer, every
+  // tick; the pattern's phase counts on and takes over again when cleared.
+  fusion_t f;
+  fusion_init(&f, (float)kDt, 0.5f, 1e12f, 4);
+  fusion_imu_t in[4] = {};
+  for (auto& s : in) s.accel_y = -9.80665f;
+  fusion_update(&f, in);  // started, all zero; the next tick is link 1's
+  in[1].accel_x = in[2].accel_x = -1.0f;
+  fusion_correct_links(&f, 0x04);
+  for (int tick = 0; tick < 4; ++tick) {
+    EXPECT_EQ(fusion_accel_due(&f), 0x04) << tick;
+    const int32_t before = f.link[2].phi;
+    fusion_update(&f, in);
+    EXPECT_GT(f.link[2].phi, before) << tick;  // corrected every tick
+    EXPECT_EQ(f.link[1].phi, 0) << tick;       // never
+  }
+  fusion_correct_links(&f, 0);
+  EXPECT_EQ(fusion_accel_due(&f), 1 << 1);  // 1 + 4 ticks: link 1's turn again
+  fusion_update(&f, in);
+  EXPECT_GT(f.link[1].phi, 0);
+}
+
 TEST(Fusion, CalibrationStartsFromTheWindowsMeanAccelerometer) {
   // Still in a known pose, the accelerometers at datasheet noise: the angles the calibration
   // starts from (and that a zero right after it would store) are the window's mean, within
