@@ -134,6 +134,39 @@ void ctl_jr_offdiag(const int16_t trig[6], const ctl_joint_fx_t j[3], int16_t jr
                 q20_to_q34(j[2].gamma));
 }
 
+/* x clamped to +-pi (2^25 table angle units), times 16: the force scales' unit */
+static int32_t x16(int32_t x) {
+  const int32_t lim = 1L << 25;
+  return (x > lim ? lim : (x < -lim ? -lim : x)) * 16;
+}
+/* a + b / 2 in 16 bits, modulo 2^16 (a (J_H*)^T row factor: constant + trig / 2) */
+static int16_t row_sum(uint16_t a, int16_t b) { return (int16_t)(uint16_t)(a + (uint16_t)(b >> 1)); }
+/* t - tau + tau_ff (modulo 2^32) times 1 / (r_p A_p) */
+static int32_t pressure(uint32_t t, int32_t tau, const int32_t *ff, uint16_t kp) {
+  return ctl_mul_s32_u16((int32_t)(t - (uint32_t)tau + (ff ? (uint32_t)*ff : 0u)), kp);
+}
+
+void ctl_forces_pressures(const int16_t trig[6], const int16_t jr[6], const ctl_angle_t x[3], const int32_t *tau_ff,
+                          int32_t p[3]) {
+  const CTL_ROM uint16_t *k = ctl_force_const;
+  const int16_t c2 = trig[1], c3 = trig[3], c23 = trig[5];
+  const int32_t f3 = ctl_mul_s32_u16(x16(x[2]), k[0]);
+  const int16_t f3s = top16((uint32_t)f3 << 2);
+  const uint32_t f2 = (uint32_t)ctl_mul_s32_u16(x16(x[1]), k[1]) - (uint32_t)ctl_mul_s16_s16(row_sum(k[3], c3), f3s);
+  const int16_t f2s = top16(f2 << 1);
+  const int16_t row13 = (int16_t)(uint16_t)((uint16_t)(ctl_mul_s16_s16(c3, (int16_t)k[6]) >> 16) + (uint16_t)row_sum(k[5], c23));
+  const uint32_t f1 = (uint32_t)ctl_mul_s32_u16(x16(x[0]), k[2]) - (uint32_t)ctl_mul_s16_s16(row_sum(k[4], c2), f2s) * 2u -
+                      (uint32_t)(ctl_mul_s16_s16(row13, f3s) >> 1);
+  const uint32_t t1 = (uint32_t)ctl_mul_s32_u16((int32_t)f1, (uint16_t)jr[0]) + (uint32_t)ctl_mul_s16_s16(jr[1], f2s) +
+                      (uint32_t)(ctl_mul_s16_s16(jr[2], f3s) >> 2);
+  const uint32_t t2 = (uint32_t)(ctl_mul_s32_u16((int32_t)f2, (uint16_t)jr[3]) >> 1) +
+                      (uint32_t)(ctl_mul_s16_s16(jr[4], f3s) >> 2);
+  const uint32_t t3 = (uint32_t)(ctl_mul_s32_u16(f3, (uint16_t)jr[5]) >> 2);
+  p[0] = pressure(t1, p[0], tau_ff, k[7]);
+  p[1] = pressure(t2, p[1], tau_ff ? tau_ff + 1 : 0, k[8]);
+  p[2] = pressure(t3, p[2], tau_ff ? tau_ff + 2 : 0, k[9]);
+}
+
 uint16_t ctl_div_q16(uint32_t n, uint16_t d) {
   uint16_t q = 0;
   for (uint8_t i = 0; i < 16; ++i) {

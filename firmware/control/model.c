@@ -115,7 +115,8 @@ float ctl_rp_ap_inv(int i) {
  *   off-diagonal Q18 [< 0.08 m]; tau_s and torques Q30 N·m [|T| < 1.4 N·m with x within
  *   +-pi]; x in table angle units [+-2^25], times 16 for K_H x; contact forces as int32
  *   f3 Q28 [< 1.2 N], f2 Q27 [< 7 N], f1 Q26 [< 28 N], rounded to 16 bits (f3 Q14, f2 Q12)
- *   where they meet the small off-diagonal terms; the (J_H*)^T row factors Q13 [< 3.93]; pressures 2^-9 Pa. */
+ *   where they meet the small off-diagonal terms; the (J_H*)^T row factors Q13 [< 3.93]; pressures 2^-9 Pa.
+ * The forces, M x and B_R^-1 are the kernel ctl_forces_pressures (control/ctl_model_kernels.h). */
 #define C_ANG (33554432.0 / 3.14159265358979323846) /* angle units per rad */
 #define Q(v, bits) ((int16_t)((v) * (double)(1L << (bits)) + ((v) < 0 ? -0.5 : 0.5)))
 /* K_i / L_i: N per rad as f's Q per 16 angle units, times 2^16 (a 32 x 16 product's top half) */
@@ -143,59 +144,40 @@ void ctl_config_fx(const ctl_angle_t a[3], ctl_config_fx_t *k) {
   ctl_sincos_q15(ctl_angle_add(a[1], a[2]), &k->s23, &k->c23);
 }
 
-/* the top half of a 32-bit value, rounded: Q35 -> Q19, Q34 -> Q18 (a byte move) */
-static int16_t top16(int32_t v) { return (int16_t)((v + 0x8000) >> 16); }
-
 /* ctl_jr_offdiag's constants: 2 d1, 2 d2, d2 in Q19 (alpha = alpha' + 2 d: the table holds
  * alpha', the constant part is one product) */
 const CTL_ROM int16_t ctl_jr_const[3] = {Q(2.0 * D1, 19), Q(2.0 * D2, 19), Q(D2, 19)};
 _Static_assert(offsetof(ctl_config_fx_t, c23) == offsetof(ctl_config_fx_t, s2) + 5 * sizeof(int16_t),
                "ctl_jr_offdiag reads s2, c2, s3, c3, s23, c23 as one array");
 
+/* the six trig fields as one array, from the struct's address (not the first field's: that
+ * would be a 2-byte object to the compiler) */
+static const int16_t *config_trig(const ctl_config_fx_t *k) {
+  return (const int16_t *)(const void *)((const char *)k + offsetof(ctl_config_fx_t, s2));
+}
+
 void ctl_model_fx(const ctl_config_fx_t *k, int16_t jr[6], int32_t tau[3]) {
   ctl_joint_fx_t j[3];
   ctl_all_joint_terms_fx(k->a, j);
-  /* e12, e13, e23; the six trig fields as one array, from the struct's address (not the
-   * first field's: that would be a 2-byte object to the compiler) */
-  ctl_jr_offdiag((const int16_t *)(const void *)((const char *)k + offsetof(ctl_config_fx_t, s2)), j, jr);
+  ctl_jr_offdiag(config_trig(k), j, jr); /* e12, e13, e23 */
   jr[0] = j[0].e;
   jr[3] = j[1].e;
   jr[5] = j[2].e;
   for (uint8_t i = 0; i < 3; ++i) tau[i] = j[i].tau;
 }
 
-#define X_LIMIT (1L << 25) /* pi rad */
-/* x clamped to +-pi, times 16 (the force scales' unit) */
-static int32_t x16(ctl_angle_t x) {
-  const int32_t c = x > X_LIMIT ? X_LIMIT : (x < -X_LIMIT ? -X_LIMIT : x);
-  return c * 16; /* (a multiply by a power of two: a shift, defined for negative values) */
-}
+/* ctl_forces_pressures' constants. Contact forces: (J_H*)^T f = K_H x by back substitution,
+ * the rows divided by their constant diagonal l_i (folded): row factors l3/l2 + 2 c3,
+ * l2/l1 + 2 c2, l3/l1 + 2 l2/l1 c3 + 2 c23 (Q13, the trig Q15 halved); f1 and f2 stay 32-bit
+ * where the diagonal of (J_R*)^T multiplies them, the off-diagonal terms nearly cancel between
+ * the two Jacobians. */
+const CTL_ROM uint16_t ctl_force_const[10] = {
+    KF(K3, L3, 28), KF(K2, L2, 27), KF(K1, L1, 26),
+    (uint16_t)Q((double)L3 / L2, 13), (uint16_t)Q((double)L2 / L1, 13), (uint16_t)Q((double)L3 / L1, 13),
+    (uint16_t)Q(2.0 * L2 / L1, 14), KP(0), KP(1), KP(2)};
 
 void ctl_pressures_fx(const ctl_config_fx_t *k, const ctl_angle_t x[3], const int32_t tau_ff[3], int32_t p[3]) {
   int16_t r[6];
-  int32_t tau[3];
-  ctl_model_fx(k, r, tau);
-  /* contact forces: (J_H*)^T f = K_H x by back substitution, the rows divided by their
-   * constant diagonal l_i (folded); f1 and f2 stay 32-bit where the diagonal of (J_R*)^T
-   * multiplies them, the off-diagonal terms nearly cancel between the two Jacobians */
-  const int16_t row23 = Q((double)L3 / L2, 13) + (k->c3 >> 1); /* l3/l2 + 2 c3 */
-  const int16_t row12 = Q((double)L2 / L1, 13) + (k->c2 >> 1); /* l2/l1 + 2 c2 */
-  const int16_t row13 = Q((double)L3 / L1, 13) + (int16_t)(ctl_mul_s16_s16(k->c3, Q(2.0 * L2 / L1, 14)) >> 16) +
-                        (k->c23 >> 1); /* l3/l1 + 2 l2/l1 c3 + 2 c23 */
-  const int32_t f3 = ctl_mul_s32_u16(x16(x[2]), KF(K3, L3, 28));
-  const int16_t f3s = top16(f3 * 4); /* Q14 */
-  const int32_t f2 = ctl_mul_s32_u16(x16(x[1]), KF(K2, L2, 27)) - ctl_mul_s16_s16(row23, f3s);
-  const int16_t f2s = top16(f2 * 2); /* Q12 */
-  const int32_t f1 = ctl_mul_s32_u16(x16(x[0]), KF(K1, L1, 26)) -
-                     (ctl_mul_s16_s16(row12, f2s) * 2 + (ctl_mul_s16_s16(row13, f3s) >> 1));
-  /* M x = (J_R*)^T f, Q30 N·m */
-  int32_t t[3];
-  t[0] = ctl_mul_s32_u16(f1, (uint16_t)r[0]) + ctl_mul_s16_s16(r[1], f2s) + (ctl_mul_s16_s16(r[2], f3s) >> 2);
-  t[1] = (ctl_mul_s32_u16(f2, (uint16_t)r[3]) >> 1) + (ctl_mul_s16_s16(r[4], f3s) >> 2);
-  t[2] = ctl_mul_s32_u16(f3, (uint16_t)r[5]) >> 2;
-  static const uint16_t kp[3] = {KP(0), KP(1), KP(2)};
-  for (uint8_t i = 0; i < 3; ++i) {
-    const int32_t ti = t[i] - tau[i] + (tau_ff ? tau_ff[i] : 0);
-    p[i] = ctl_mul_s32_u16(ti, kp[i]);
-  }
+  ctl_model_fx(k, r, p); /* tau_s into p: the kernel turns it into the pressures */
+  ctl_forces_pressures(config_trig(k), r, x, tau_ff, p);
 }

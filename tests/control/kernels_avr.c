@@ -30,6 +30,7 @@
 #define ctl_jr_offdiag twin_jr_offdiag
 #define ctl_div_q16 twin_div_q16
 #define ctl_lerp_row_at twin_lerp_row_at
+#define ctl_forces_pressures twin_forces_pressures
 #include "control/ctl_kernels.c"
 #undef ctl_mul_s16_u16
 #undef ctl_mul_u16_u16
@@ -44,6 +45,7 @@
 #undef ctl_jr_offdiag
 #undef ctl_div_q16
 #undef ctl_lerp_row_at
+#undef ctl_forces_pressures
 
 static uint32_t rng = 0x12345678UL;
 static uint32_t next_random(void) { /* xorshift32 */
@@ -287,6 +289,42 @@ static void check_jr_offdiag(void) {
   report(&t);
 }
 
+/* any constants, the extremes among them (model.c has the real ones) */
+const CTL_ROM uint16_t ctl_force_const[10] = {52133, 65535, 40961, 32767, 0x8000, 9000, 30001, 65535, 1, 47000};
+
+/* target angles: both sides of the +-pi clamp (2^25), zero, the int32 extremes, random */
+static int32_t force_angle(uint16_t i, uint8_t k) {
+  static const int32_t edge[] = {0, 1, -1, 1L << 25, (1L << 25) + 1, (1L << 25) - 1, -(1L << 25), -(1L << 25) - 1,
+                                 -(1L << 25) + 1, INT32_MAX, INT32_MIN, 0x01ffff00L, -0x01ffff00L};
+  const uint32_t r = next_random();
+  if (i < 64 || (r & 3) == 0) return edge[(uint16_t)(r >> 8) % (sizeof edge / sizeof edge[0])];
+  return (k & 1) ? (int32_t)r : (int32_t)(r % (5UL << 24)) - (int32_t)(5UL << 23); /* half within +-1.25 pi */
+}
+
+static void check_forces_pressures(void) {
+  tally_t t = {"ctl_forces_pressures", 0, 0};
+  for (uint16_t i = 0; i < 2500; ++i) {
+    int16_t trig[6], jr[6];
+    int32_t x[3], ff[3], p1[3], p2[3];
+    for (uint8_t k = 0; k < 6; ++k) {
+      trig[k] = i < 8 ? (int16_t)((i & 1) ? 32767 : -32768) : random_s16(i + k);
+      jr[k] = i < 8 ? (int16_t)((i & 2) ? 32767 : -32768) : random_s16(i + k + 1);
+    }
+    for (uint8_t k = 0; k < 3; ++k) {
+      x[k] = force_angle(i, (uint8_t)(i + k));
+      ff[k] = (int32_t)next_random();
+      p1[k] = p2[k] = i < 8 ? ((i & 4) ? INT32_MAX : INT32_MIN) : (int32_t)next_random();
+    }
+    const int32_t *f = (i & 3) == 3 ? 0 : ff; /* none now and then */
+    ctl_forces_pressures(trig, jr, x, f, p1);
+    twin_forces_pressures(trig, jr, x, f, p2);
+    ++t.checked;
+    for (uint8_t k = 0; k < 3; ++k)
+      if (p1[k] != p2[k]) mismatch(&t, i, k, (uint32_t)p1[k], (uint32_t)p2[k]);
+  }
+  report(&t);
+}
+
 int main(void) {
   bench_io_start();
   CHECK_PRODUCT(ctl_mul_s16_s16, twin_mul_s16_s16, int16_t, int16_t);
@@ -302,6 +340,7 @@ int main(void) {
   check_all_finite();
   check_jr_offdiag();
   check_lerp_row_at();
+  check_forces_pressures();
   bench_io_finish();
   return 0;
 }

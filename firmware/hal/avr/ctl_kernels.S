@@ -939,6 +939,309 @@ jr_q14_round_store:
         ret
         .size   ctl_jr_offdiag, .-ctl_jr_offdiag
 
+; ctl_force_const entry i (control/ctl_model_kernels.h) into \lo, \hi (Z clobbered)
+        .macro  LDK lo, hi, i
+        ldi     r30, lo8(ctl_force_const + 2 * \i)
+        ldi     r31, hi8(ctl_force_const + 2 * \i)
+        lpm     \lo, Z+
+        lpm     \hi, Z
+        .endm
+
+; void ctl_forces_pressures(const int16_t trig[6] /* r25:r24: s2 c2 s3 c3 s23 c23 */,
+;                           const int16_t jr[6] /* r23:r22 */, const ctl_angle_t x[3] /* r21:r20 */,
+;                           const int32_t *tau_ff /* r19:r18, 0: none */, int32_t p[3] /* r17:r16 */)
+; The contact forces, M x = (J_R*)^T f and p = B_R^-1 (M x - tau_s + tau_ff) as the C twin
+; (control/ctl_kernels.c) writes them, sums modulo 2^32; p holds tau_s on entry.
+; Accumulator ACC r25..r22 (ctl_mul_s32_u16's operand and result), 16 x 16 products into
+; P = r31 r30 r27 r26, their operands A r21:r20 and B r19:r18; r11 zero; kept: trig r3:r2,
+; jr r5:r4, x r7:r6, tau_ff r9:r8, p r17:r16 (never written), f3s r13:r12, f2s r15:r14;
+; Y points into one of the arrays.
+        .global ctl_forces_pressures
+        .type   ctl_forces_pressures, @function
+ctl_forces_pressures:
+        push    r2
+        push    r3
+        push    r4
+        push    r5
+        push    r6
+        push    r7
+        push    r8
+        push    r9
+        push    r11
+        push    r12
+        push    r13
+        push    r14
+        push    r15
+        push    r28
+        push    r29
+        clr     r11
+        movw    r2, r24
+        movw    r4, r22
+        movw    r6, r20
+        movw    r8, r18
+        ; f3 = m32(x16(x[2]), K3/l3), f3s = top16(4 f3)
+        LDK     r20, r21, 0
+        movw    r28, r6
+        ldd     r22, Y+8
+        ldd     r23, Y+9
+        ldd     r24, Y+10
+        ldd     r25, Y+11
+        rcall   fp_x16_mul
+        movw    r26, r22
+        movw    r18, r24
+        lsl     r26
+        rol     r27
+        rol     r18
+        rol     r19
+        rcall   fp_top16_x2
+        movw    r12, r18
+        ; t3 = m32(f3, e33) / 4 -> p[2]
+        movw    r28, r4
+        ldd     r20, Y+10
+        ldd     r21, Y+11
+        rcall   ctl_mul_s32_u16
+        rcall   jr_asr2
+        LDK     r20, r21, 9
+        movw    r28, r16
+        adiw    r28, 8
+        rcall   fp_pressure
+        ; f2 = m32(x16(x[1]), K2/l2) - m16(l3/l2 + c3 / 2, f3s), f2s = top16(2 f2)
+        LDK     r20, r21, 1
+        movw    r28, r6
+        ldd     r22, Y+4
+        ldd     r23, Y+5
+        ldd     r24, Y+6
+        ldd     r25, Y+7
+        rcall   fp_x16_mul
+        movw    r28, r2
+        ldd     r20, Y+6        ; c3
+        ldd     r21, Y+7
+        LDK     r18, r19, 3
+        rcall   fp_row
+        movw    r18, r12
+        rcall   fp_msub16
+        movw    r26, r22
+        movw    r18, r24
+        rcall   fp_top16_x2
+        movw    r14, r18
+        ; t2 = m32(f2, e22) / 2 + m16(e23, f3s) / 4 -> p[1]
+        movw    r28, r4
+        ldd     r20, Y+6
+        ldd     r21, Y+7
+        rcall   ctl_mul_s32_u16
+        asr     r25
+        ror     r24
+        ror     r23
+        ror     r22
+        ldd     r20, Y+8        ; e23
+        ldd     r21, Y+9
+        movw    r18, r12
+        rcall   fp_mac16_q
+        LDK     r20, r21, 8
+        movw    r28, r16
+        adiw    r28, 4
+        rcall   fp_pressure
+        ; f1 = m32(x16(x[0]), K1/l1) - 2 m16(l2/l1 + c2 / 2, f2s) - m16(row13, f3s) / 2
+        LDK     r20, r21, 2
+        movw    r28, r6
+        ld      r22, Y
+        ldd     r23, Y+1
+        ldd     r24, Y+2
+        ldd     r25, Y+3
+        rcall   fp_x16_mul
+        movw    r28, r2
+        ldd     r20, Y+2        ; c2
+        ldd     r21, Y+3
+        LDK     r18, r19, 4
+        rcall   fp_row
+        movw    r18, r14
+        rcall   fp_msub16
+        rcall   fp_acc_sub
+        ldd     r20, Y+6        ; row13 = l3/l1 + m16(c3, 2 l2/l1) / 2^16 + c23 / 2
+        ldd     r21, Y+7
+        LDK     r18, r19, 6
+        rcall   fp_mul16
+        ldd     r20, Y+10       ; c23
+        ldd     r21, Y+11
+        movw    r18, r30        ; the product's top half (rounding down)
+        rcall   fp_row
+        LDK     r18, r19, 5
+        add     r20, r18
+        adc     r21, r19
+        movw    r18, r12
+        rcall   fp_mul16
+        asr     r31
+        ror     r30
+        ror     r27
+        ror     r26
+        rcall   fp_acc_sub
+        ; t1 = m32(f1, e11) + m16(e12, f2s) + m16(e13, f3s) / 4 -> p[0]
+        movw    r28, r4
+        ld      r20, Y
+        ldd     r21, Y+1
+        rcall   ctl_mul_s32_u16
+        ldd     r20, Y+2        ; e12
+        ldd     r21, Y+3
+        movw    r18, r14
+        rcall   fp_mac16
+        ldd     r20, Y+4        ; e13
+        ldd     r21, Y+5
+        movw    r18, r12
+        rcall   fp_mac16_q
+        LDK     r20, r21, 7
+        movw    r28, r16
+        rcall   fp_pressure
+        clr     r1
+        pop     r29
+        pop     r28
+        pop     r15
+        pop     r14
+        pop     r13
+        pop     r12
+        pop     r11
+        pop     r9
+        pop     r8
+        pop     r7
+        pop     r6
+        pop     r5
+        pop     r4
+        pop     r3
+        pop     r2
+        ret
+
+; ACC = m32(x16(ACC), r21:r20): ACC clamped to +-2^25, times 16 (a tail call of the product)
+fp_x16_mul:
+        cpi     r22, 0x01       ; ACC > 2^25: 2^25
+        cpc     r23, r11
+        cpc     r24, r11
+        ldi     r18, 0x02
+        cpc     r25, r18
+        brlt    1f
+        ldi     r25, 0x02
+        rjmp    2f
+1:      cp      r22, r11        ; ACC < -2^25: -2^25
+        cpc     r23, r11
+        cpc     r24, r11
+        ldi     r18, 0xfe
+        cpc     r25, r18
+        brge    3f
+        ldi     r25, 0xfe
+2:      clr     r22
+        clr     r23
+        clr     r24
+3:      .rept   4
+        lsl     r22
+        rol     r23
+        rol     r24
+        rol     r25
+        .endr
+        rjmp    ctl_mul_s32_u16
+
+; r19:r18 = top16(2 v) for v = r19 r18 r27 r26 (the top half of v shifted left once, rounded)
+fp_top16_x2:
+        lsl     r26
+        rol     r27
+        rol     r18
+        rol     r19
+        subi    r27, 0x80
+        sbci    r18, 0xff
+        sbci    r19, 0xff
+        ret
+
+; A = r19:r18 + A / 2 (a row factor: its constant plus half a Q15 trig value, modulo 2^16)
+fp_row:
+        asr     r21
+        ror     r20
+        add     r20, r18
+        adc     r21, r19
+        ret
+
+; P = A B (signed 16 x 16 bits): the cross terms' sign extension by SBC after MULSU
+fp_mul16:
+        muls    r21, r19        ; AH BH at 2
+        movw    r30, r0
+        mul     r20, r18        ; AL BL at 0
+        movw    r26, r0
+        mulsu   r21, r18        ; AH BL at 1
+        sbc     r31, r11
+        add     r27, r0
+        adc     r30, r1
+        adc     r31, r11
+        mulsu   r19, r20        ; BH AL at 1
+        sbc     r31, r11
+        add     r27, r0
+        adc     r30, r1
+        adc     r31, r11
+        ret
+
+; ACC -= A B
+fp_msub16:
+        rcall   fp_mul16
+; ACC -= P
+fp_acc_sub:
+        sub     r22, r26
+        sbc     r23, r27
+        sbc     r24, r30
+        sbc     r25, r31
+        ret
+
+; ACC += (A B) / 4, rounding down
+fp_mac16_q:
+        rcall   fp_mul16
+        asr     r31
+        ror     r30
+        ror     r27
+        ror     r26
+        asr     r31
+        ror     r30
+        ror     r27
+        ror     r26
+        rjmp    fp_acc_add
+; ACC += A B
+fp_mac16:
+        rcall   fp_mul16
+; ACC += P
+fp_acc_add:
+        add     r22, r26
+        adc     r23, r27
+        adc     r24, r30
+        adc     r25, r31
+        ret
+
+; *Y = m32(ACC - *Y + tau_ff[the same index], r21:r20): Y = &p[i], tau_ff = r9:r8 (0: none)
+fp_pressure:
+        ld      r18, Y
+        sub     r22, r18
+        ldd     r18, Y+1
+        sbc     r23, r18
+        ldd     r18, Y+2
+        sbc     r24, r18
+        ldd     r18, Y+3
+        sbc     r25, r18
+        cp      r8, r11
+        cpc     r9, r11
+        breq    1f
+        movw    r26, r28        ; X = tau_ff + (Y - p)
+        sub     r26, r16
+        sbc     r27, r17
+        add     r26, r8
+        adc     r27, r9
+        ld      r18, X+
+        add     r22, r18
+        ld      r18, X+
+        adc     r23, r18
+        ld      r18, X+
+        adc     r24, r18
+        ld      r18, X
+        adc     r25, r18
+1:      rcall   ctl_mul_s32_u16
+        st      Y, r22
+        std     Y+1, r23
+        std     Y+2, r24
+        std     Y+3, r25
+        ret
+        .size   ctl_forces_pressures, .-ctl_forces_pressures
+
 ; uint16_t ctl_div_q16(uint32_t n /* r25..r22 */, uint16_t d /* r21:r20 */): 16 steps of
 ; n <<= 1, q <<= 1, and when n's top half >= d: n -= d 2^16, q |= 1 (as the C twin).
         .global ctl_div_q16
