@@ -2,6 +2,7 @@
  * firmware/hal/avr/ctl_kernels.S instead. */
 #include "control/ctl_kernels.h"
 #include "control/ctl_model_kernels.h"
+#include "control/integral.h"
 
 #include "control/ctl_tables.h"
 #include "core/float_bits.h"
@@ -199,4 +200,25 @@ int32_t ctl_lerp_row_at(const CTL_ROM int16_t *table, int32_t a, int16_t *out, u
   uint16_t f;
   const uint8_t row = table_row(a, &f);
   return ctl_lerp_row(table + (uint16_t)row * (2u * pairs + 2u), f, out, pairs);
+}
+
+void ctl_integral_step(ctl_integral_t *it, uint16_t gain_q16, const ctl_angle_t q[3],
+                       const ctl_angle_t q_d_now[3], const ctl_angle_t q_d_next[3],
+                       ctl_angle_t q_next[3]) {
+  const int32_t lim = CTL_INTEGRAL_LIMIT_ANGLE;
+  for (uint8_t i = 0; i < 3; ++i) {
+    /* the error in 2^-8 angle units (+-0.78 rad, saturated: the shift's clamp is 0.35 rad),
+     * a 16 x 16-bit product, back by a byte shift */
+    const int32_t e = ctl_angle_add(ctl_angle_sub(q_d_now[i], q[i]), 128) >> 8; /* rounded */
+    const int16_t e16 = (int16_t)(e > 32767 ? 32767 : (e < -32767 ? -32767 : e));
+    const int32_t step = ctl_mul_s16_u16(e16, gain_q16) >> 8;
+    /* more flexion wanted (step > 0) needs more pressure: not while the chamber sits at
+     * p_max (sat +1); less flexion not while it sits at 0 (sat -1) */
+    const int8_t dir = step == 0 ? 0 : (step < 0 ? -1 : 1);
+    if (dir != 0 && dir != it->sat[i]) {
+      const int32_t s = ctl_angle_add(it->shift[i], step); /* modulo 2^32, as the assembly */
+      it->shift[i] = s > lim ? lim : (s < -lim ? -lim : s);
+    }
+    q_next[i] = ctl_angle_add(q_d_next[i], it->shift[i]);
+  }
 }

@@ -2,10 +2,10 @@
  * and compares on float bit patterns: a soft-float operation is a library call on the AVR. */
 #include "control/integral.h"
 
+#include <stddef.h>
 #include <string.h>
 
 #include "core/float_bits.h"
-
 
 void ctl_integral_reset(ctl_integral_t *it) { memset(it, 0, sizeof *it); }
 
@@ -14,27 +14,12 @@ uint16_t ctl_integral_gain_q16(float gain) {
   return (uint16_t)((g + 1) >> 1);
 }
 
-#define LIMIT ((ctl_angle_t)(CTL_INTEGRAL_LIMIT_RAD * CTL_ANGLE_PER_RAD))
+_Static_assert(CTL_INTEGRAL_LIMIT_ANGLE == (ctl_angle_t)(CTL_INTEGRAL_LIMIT_RAD * CTL_ANGLE_PER_RAD),
+               "CTL_INTEGRAL_LIMIT_ANGLE is not CTL_INTEGRAL_LIMIT_RAD in table angle units");
 
-void ctl_integral_step(ctl_integral_t *it, uint16_t gain_q16, const ctl_angle_t q[3],
-                       const ctl_angle_t q_d_now[3], const ctl_angle_t q_d_next[3],
-                       ctl_angle_t q_next[3]) {
-  for (uint8_t i = 0; i < 3; ++i) {
-    /* the error in 2^-8 angle units (+-0.78 rad, saturated: the shift's clamp is 0.35 rad),
-     * a 16 x 16-bit product, back by a byte shift */
-    const int32_t e = ctl_angle_add(ctl_angle_sub(q_d_now[i], q[i]), 128) >> 8; /* rounded */
-    const int16_t e16 = (int16_t)(e > 32767 ? 32767 : (e < -32767 ? -32767 : e));
-    const int32_t step = ctl_mul_s16_u16(e16, gain_q16) >> 8;
-    /* more flexion wanted (step > 0) needs more pressure: not while the chamber sits at
-     * p_max (sat +1); less flexion not while it sits at 0 (sat -1) */
-    const int8_t dir = step == 0 ? 0 : (step < 0 ? -1 : 1);
-    if (dir != 0 && dir != it->sat[i]) {
-      const int32_t s = it->shift[i] + step; /* |shift| <= LIMIT, |step| < 2^23: no overflow */
-      it->shift[i] = s > LIMIT ? LIMIT : (s < -LIMIT ? -LIMIT : s);
-    }
-    q_next[i] = ctl_angle_add(q_d_next[i], it->shift[i]);
-  }
-}
+_Static_assert(offsetof(ctl_integral_t, sat) == 12, "hal/avr/ctl_kernels.S reads sat[] 12 bytes into the state");
+
+/* ctl_integral_step is a kernel (integral.h) */
 
 void ctl_integral_note_output(ctl_integral_t *it, const float p_cmd_pa[3], float p_max_pa) {
   for (uint8_t i = 0; i < 3; ++i) {

@@ -12,6 +12,11 @@
 #ifndef EXO_CTL_INTEGRAL_H
 #define EXO_CTL_INTEGRAL_H
 
+/* the shift's clamp CTL_INTEGRAL_LIMIT_RAD in table angle units (asserted in integral.c; also
+ * read by hal/avr/ctl_kernels.S: numbers only above __ASSEMBLER__) */
+#define CTL_INTEGRAL_LIMIT_ANGLE 3738247
+
+#ifndef __ASSEMBLER__
 #include <stdint.h>
 
 #include "control/ctl_math.h"
@@ -31,7 +36,8 @@ void ctl_integral_reset(ctl_integral_t *it);
 /* The gain (per tick, [0, 0.5] by the settings) as the step takes it, Q16. */
 uint16_t ctl_integral_gain_q16(float gain);
 /* shift += gain * (q_d_now - q), per joint, unless that pushes into a saturated chamber; then
- * q_next = q_d_next + shift, the knot the law steers to. Gain 0 leaves the shift at 0. */
+ * q_next = q_d_next + shift, the knot the law steers to. Gain 0 leaves the shift at 0.
+ * A kernel (control/ctl_kernels.h): AVR assembly in the image, the C twin in ctl_kernels.c. */
 void ctl_integral_step(ctl_integral_t *it, uint16_t gain_q16, const ctl_angle_t q[3],
                        const ctl_angle_t q_d_now[3], const ctl_angle_t q_d_next[3],
                        ctl_angle_t q_next[3]);
@@ -41,5 +47,7 @@ void ctl_integral_note_output(ctl_integral_t *it, const float p_cmd_pa[3], float
 #ifdef __cplusplus
 }
 #endif
+
+#endif /* __ASSEMBLER__ */
 
 #endif /* EXO_CTL_INTEGRAL_H */

@@ -12,6 +12,7 @@
 #include "control/ctl_kernels.h"
 #include "control/ctl_model_kernels.h"
 #include "control/ctl_tables.h"
+#include "control/integral.h"
 #include "avr_bench_io.h"
 
 /* the C twins under their own names, next to the assembly */
@@ -31,6 +32,10 @@
 #define ctl_div_q16 twin_div_q16
 #define ctl_lerp_row_at twin_lerp_row_at
 #define ctl_forces_pressures twin_forces_pressures
+#define ctl_integral_step twin_integral_step
+/* (integral.h holds a type as well: included once, its kernel's twin declared here) */
+void twin_integral_step(ctl_integral_t *it, uint16_t gain_q16, const ctl_angle_t q[3], const ctl_angle_t q_d_now[3],
+                        const ctl_angle_t q_d_next[3], ctl_angle_t q_next[3]);
 #include "control/ctl_kernels.c"
 #undef ctl_mul_s16_u16
 #undef ctl_mul_u16_u16
@@ -46,6 +51,7 @@
 #undef ctl_div_q16
 #undef ctl_lerp_row_at
 #undef ctl_forces_pressures
+#undef ctl_integral_step
 
 static uint32_t rng = 0x12345678UL;
 static uint32_t next_random(void) { /* xorshift32 */
@@ -325,6 +331,48 @@ static void check_forces_pressures(void) {
   report(&t);
 }
 
+/* the integral: errors around the +-32767 clamp of e / 2^8, shifts around +-the limit (and any
+ * int32), gains 0, 1, 65535 and random, sat -1 / 0 / +1 and any byte; state and outputs compared */
+static int32_t integral_angle(uint8_t kind) {
+  const int32_t lim = CTL_INTEGRAL_LIMIT_ANGLE;
+  static const int32_t edge[] = {0, 1, -1, 127, 128, -128, -129, 0x7fff7fL, 0x7fff80L, 0x7fff7fL - 256, -0x7fff80L,
+                                 -0x7fff81L, -0x7fff81L + 256, INT32_MAX, INT32_MIN, CTL_INTEGRAL_LIMIT_ANGLE,
+                                 -CTL_INTEGRAL_LIMIT_ANGLE, CTL_INTEGRAL_LIMIT_ANGLE + 1, -CTL_INTEGRAL_LIMIT_ANGLE - 1};
+  const uint32_t r = next_random();
+  if (kind == 0) return edge[(uint16_t)(r >> 8) % (sizeof edge / sizeof edge[0])];
+  if (kind == 1) return (int32_t)(r % (uint32_t)(2 * lim + 1)) - lim; /* a shift inside the clamp */
+  return (int32_t)r;
+}
+
+static void check_integral_step(void) {
+  tally_t t = {"ctl_integral_step", 0, 0};
+  static const uint16_t gains[] = {0, 1, 655, 0x8000, 65535};
+  for (uint16_t i = 0; i < 3000; ++i) {
+    ctl_integral_t a, b;
+    ctl_angle_t q[3], now[3], next[3], out1[3], out2[3];
+    const uint32_t r = next_random();
+    const uint16_t gain = (r & 1) ? gains[(r >> 1) % 5] : (uint16_t)(r >> 8);
+    for (uint8_t k = 0; k < 3; ++k) {
+      const uint8_t kind = (uint8_t)((r >> (4 + 2 * k)) % 3);
+      q[k] = integral_angle(2);
+      now[k] = (kind == 2) ? integral_angle(2) : (int32_t)((uint32_t)q[k] + (uint32_t)integral_angle(0) * (kind ? 256u : 1u));
+      next[k] = integral_angle(2);
+      a.shift[k] = integral_angle(kind);
+      const uint8_t s = (uint8_t)(next_random() >> 5);
+      a.sat[k] = (int8_t)(s < 200 ? (int8_t)(s % 3) - 1 : (int8_t)s);
+    }
+    b = a;
+    ctl_integral_step(&a, gain, q, now, next, out1);
+    twin_integral_step(&b, gain, q, now, next, out2);
+    ++t.checked;
+    for (uint8_t k = 0; k < 3; ++k) {
+      if (out1[k] != out2[k]) mismatch(&t, i, k, (uint32_t)out1[k], (uint32_t)out2[k]);
+      if (a.shift[k] != b.shift[k]) mismatch(&t, i, k | 0x10, (uint32_t)a.shift[k], (uint32_t)b.shift[k]);
+    }
+  }
+  report(&t);
+}
+
 int main(void) {
   bench_io_start();
   CHECK_PRODUCT(ctl_mul_s16_s16, twin_mul_s16_s16, int16_t, int16_t);
@@ -341,6 +389,7 @@ int main(void) {
   check_jr_offdiag();
   check_lerp_row_at();
   check_forces_pressures();
+  check_integral_step();
   bench_io_finish();
   return 0;
 }

@@ -5,6 +5,7 @@
 ; MULS takes r16-r31, MULSU and FMUL r16-r23: the operands are moved there first.
 
 #include "control/model_tables.h" /* the model tables' grid (numbers only) */
+#include "control/integral.h"     /* the integral's clamp (numbers only) */
 #if CTL_TABLE_STEP_SHIFT != 17 || CTL_TABLE_ROWS >= 256
 #error "ctl_lerp_row_at takes a row as 2^17 angle units and a row index as one byte"
 #endif
@@ -1310,3 +1311,178 @@ ctl_lerp_row_at:
         mov     r18, r16
         rjmp    ctl_lerp_row
         .size   ctl_lerp_row_at, .-ctl_lerp_row_at
+
+; Z = \base + the joint's offset 4 i (r2); r1 zero
+        .macro  AT base
+        movw    r30, \base
+        add     r30, r2
+        adc     r31, r1
+        .endm
+
+; void ctl_integral_step(ctl_integral_t *it /* r25:r24 */, uint16_t gain_q16 /* r23:r22 */,
+;                        const ctl_angle_t q[3] /* r21:r20 */, const ctl_angle_t q_d_now[3] /* r19:r18 */,
+;                        const ctl_angle_t q_d_next[3] /* r17:r16 */, ctl_angle_t q_next[3] /* r15:r14 */)
+; As the C twin (control/ctl_kernels.c), per joint i: e = (q_d_now - q + 128) / 2^8 clamped
+; to +-32767, step = (e gain) / 2^8 (floor); unless step is 0 or its sign is sat[i], shift[i]
+; += step clamped to +-CTL_INTEGRAL_LIMIT_ANGLE; q_next = q_d_next + shift[i] (modulo 2^32).
+; it: shift[3] (int32) then sat[3] (int8). Y = it, r2 = 4 i, e in r26:r25 (24 bits with r27),
+; step r5:r4:r3 (the product's bytes 1..3), the shift in r27..r24.
+#define LIM CTL_INTEGRAL_LIMIT_ANGLE
+        .global ctl_integral_step
+        .type   ctl_integral_step, @function
+ctl_integral_step:
+        push    r2
+        push    r3
+        push    r4
+        push    r5
+        push    r28
+        push    r29
+        movw    r28, r24
+        clr     r2
+ig_joint:
+        AT      r18             ; e = q_d_now - q + 128
+        ld      r24, Z
+        ldd     r25, Z+1
+        ldd     r26, Z+2
+        ldd     r27, Z+3
+        AT      r20
+        ld      r0, Z
+        sub     r24, r0
+        ldd     r0, Z+1
+        sbc     r25, r0
+        ldd     r0, Z+2
+        sbc     r26, r0
+        ldd     r0, Z+3
+        sbc     r27, r0
+        subi    r24, 0x80
+        sbci    r25, 0xff
+        sbci    r26, 0xff
+        sbci    r27, 0xff
+        cpi     r25, 0x00       ; e / 2^8 >= 2^15: 32767
+        ldi     r30, 0x80
+        cpc     r26, r30
+        cpc     r27, r1
+        brlt    1f
+        ldi     r25, 0xff
+        ldi     r26, 0x7f
+        rjmp    2f
+1:      cpi     r25, 0x01       ; below -32767: -32767
+        ldi     r30, 0x80
+        cpc     r26, r30
+        ldi     r30, 0xff
+        cpc     r27, r30
+        brge    2f
+        ldi     r25, 0x01
+        ldi     r26, 0x80
+2:      clr     r24             ; step: e (r26:r25, signed) times the gain, unsigned MULs
+        mul     r25, r22        ; eL gL: its high byte
+        mov     r3, r1
+        mul     r26, r23        ; eH gH at 2
+        movw    r4, r0
+        mul     r25, r23        ; eL gH at 1
+        add     r3, r0
+        adc     r4, r1
+        adc     r5, r24
+        mul     r26, r22        ; eH gL at 1
+        add     r3, r0
+        adc     r4, r1
+        adc     r5, r24
+        clr     r1
+        sbrs    r26, 7          ; e < 0: e = eU - 2^16, the gain off byte 2
+        rjmp    3f
+        sub     r4, r22
+        sbc     r5, r23
+3:      mov     r25, r3         ; step 0: the shift stays
+        or      r25, r4
+        or      r25, r5
+        breq    ig_keep
+        mov     r26, r2         ; sat[i] = it + 12 + i
+        lsr     r26
+        lsr     r26
+        movw    r30, r28
+        add     r30, r26
+        adc     r31, r1
+        ldd     r25, Z+12
+        ldi     r26, 1          ; the step's sign
+        sbrc    r5, 7
+        ldi     r26, 0xff
+        cp      r26, r25        ; towards a saturated chamber: the shift stays
+        breq    ig_keep
+        AT      r28             ; shift + step (sign-extended)
+        ld      r24, Z
+        ldd     r25, Z+1
+        ldd     r26, Z+2
+        ldd     r27, Z+3
+        add     r24, r3
+        adc     r25, r4
+        adc     r26, r5
+        adc     r27, r1
+        sbrc    r5, 7
+        dec     r27
+        cpi     r24, lo8(LIM + 1)       ; above LIM: LIM
+        ldi     r30, hi8(LIM + 1)
+        cpc     r25, r30
+        ldi     r30, hlo8(LIM + 1)
+        cpc     r26, r30
+        ldi     r30, hhi8(LIM + 1)
+        cpc     r27, r30
+        brlt    4f
+        ldi     r24, lo8(LIM)
+        ldi     r25, hi8(LIM)
+        ldi     r26, hlo8(LIM)
+        ldi     r27, hhi8(LIM)
+        rjmp    5f
+4:      cpi     r24, lo8(-(LIM))        ; below -LIM: -LIM
+        ldi     r30, hi8(-(LIM))
+        cpc     r25, r30
+        ldi     r30, hlo8(-(LIM))
+        cpc     r26, r30
+        ldi     r30, hhi8(-(LIM))
+        cpc     r27, r30
+        brge    5f
+        ldi     r24, lo8(-(LIM))
+        ldi     r25, hi8(-(LIM))
+        ldi     r26, hlo8(-(LIM))
+        ldi     r27, hhi8(-(LIM))
+5:      AT      r28
+        st      Z, r24
+        std     Z+1, r25
+        std     Z+2, r26
+        std     Z+3, r27
+        rjmp    ig_next
+ig_keep:
+        AT      r28
+        ld      r24, Z
+        ldd     r25, Z+1
+        ldd     r26, Z+2
+        ldd     r27, Z+3
+ig_next:
+        AT      r16             ; q_next = q_d_next + shift
+        ld      r0, Z
+        add     r24, r0
+        ldd     r0, Z+1
+        adc     r25, r0
+        ldd     r0, Z+2
+        adc     r26, r0
+        ldd     r0, Z+3
+        adc     r27, r0
+        AT      r14
+        st      Z, r24
+        std     Z+1, r25
+        std     Z+2, r26
+        std     Z+3, r27
+        ldi     r24, 4
+        add     r2, r24
+        mov     r24, r2
+        cpi     r24, 12
+        brsh    6f
+        rjmp    ig_joint
+6:      pop     r29
+        pop     r28
+        pop     r5
+        pop     r4
+        pop     r3
+        pop     r2
+        ret
+        .size   ctl_integral_step, .-ctl_integral_step
+#undef LIM
