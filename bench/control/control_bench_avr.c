@@ -55,7 +55,7 @@ int main(void) {
         for (uint8_t j = 0; j < 3; ++j) {
           m.q[j] = bench_q[i][j];
           m.qd[j] = 0.0f;
-          m.p_pa[j] = 20000.0f;
+          m.p_q9[j] = 20000L << 9;
           now.q_d[j] = bench_qd[i][j];
           next.q_d[j] = bench_qd[i + 1][j];
           next.tau_ff[j] = 1e-4f;
@@ -64,13 +64,13 @@ int main(void) {
         const uint32_t start = cycles_now();
         controller_step(&c, &s, &m, &now, &next, &out);
         const uint32_t cycles = cycles_now() - start - overhead;
-        sink = out.p_cmd_pa[0] + out.valve_demand[2];
+        sink = (float)(out.p_cmd_q9[0] + out.valve_demand_q15[2]);
         long dev_mpa = -1; /* against the double twin */
         if (config < 2) {
           const float *expected = config == 0 ? bench_p_expected_pa[law][i] : bench_p_expected_kv1_pa[law][i];
           float dev = 0.0f;
           for (uint8_t j = 0; j < 3; ++j) {
-            const float d = fabsf(out.p_cmd_pa[j] - expected[j]);
+            const float d = fabsf(ctrl_p_cmd_pa(&out, j) - expected[j]);
             if (!(d <= dev)) dev = d; /* NaN propagates as a huge deviation */
           }
           dev_mpa = dev < 1e6f ? (long)(dev * 1000.0f) : 999999999L;

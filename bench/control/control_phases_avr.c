@@ -125,12 +125,12 @@ int main(void) {
   settings_t st = {0};
   st.pressure_gain_per_pa = 5e-5f;
   st.p_max_pa = 100000.0f;
-  const float pm[3] = {20000.0f, 20000.0f, 20000.0f};
+  const int32_t pm[3] = {20000L << 9, 20000L << 9, 20000L << 9};
   ctrl_output_t o;
   ctl_loop_gains_t lg;
   TIME("ctl_loop_gains (on a settings change)", ctl_loop_gains(&st, &lg));
   TIME("ctl_pressure_loop_q9", ctl_pressure_loop_q9(&lg, out.p_q9, pm, &o));
-  sink = o.valve_demand[0];
+  sink = o.valve_demand_q15[0];
   {
     /* the controller around the law: the steady step of the bench's defaults */
     settings_t sd;
@@ -141,7 +141,7 @@ int main(void) {
     reference_knot_t now = {0}, next = {0};
     for (uint8_t i = 0; i < 3; ++i) {
       m.q[i] = bench_q[1][i];
-      m.p_pa[i] = 20000.0f;
+      m.p_q9[i] = 20000L << 9;
       now.q_d[i] = bench_qd[1][i];
       next.q_d[i] = bench_qd[2][i];
       next.tau_ff[i] = 1e-4f;

@@ -2,8 +2,8 @@
  * The controller of controller.h: the IOFL law selected by settings (paper / exact), the
  * RNEA feed-forward, then the inner pressure loop. Every input is checked before use and
  * every output after: a non-finite value anywhere vents all chambers (CTRL_FLAG_NONFINITE).
- * The floats are converted once on the way in (angles, torques, gains) and once on the way
- * out (pressures); the law in between is integer arithmetic (docs/control.md).
+ * The floats are converted once on the way in (angles, torques, gains); the law, the pressure
+ * loop, the measured pressures and the outputs are integers (docs/control.md).
  */
 #include "control/controller.h"
 
@@ -23,7 +23,7 @@ void controller_init(controller_t *c) {
 
 /* The per-tick inputs; the settings' floats are checked in update_gains, when they change. */
 static bool inputs_finite(const ctrl_measurement_t *m, const reference_knot_t *now, const reference_knot_t *next) {
-  return ctl_all_finite(m->q, 3) && ctl_all_finite(m->p_pa, 3) && ctl_all_finite(now->q_d, 3) &&
+  return ctl_all_finite(m->q, 3) && ctl_all_finite(now->q_d, 3) &&
          ctl_all_finite(next->q_d, 3) && ctl_all_finite(next->tau_ff, 3);
 }
 
@@ -138,8 +138,13 @@ void controller_step(controller_t *c, const settings_t *s, const ctrl_measuremen
   c->have_prev = 1;
 
   if (law.singular) out->flags |= CTRL_FLAG_SINGULAR;
-  /* the law's pressures are integers (finite by construction); the loop's outputs are
-   * clamped floats of finite inputs */
-  ctl_pressure_loop_q9(&c->loop, law.p_q9, m->p_pa, out);
-  ctl_integral_note_output(&c->integral, out->p_cmd_pa, c->loop.p_cmd_max_pa);
+  /* the law's pressures are integers (finite by construction), and so are the loop's outputs */
+  ctl_pressure_loop_q9(&c->loop, law.p_q9, m->p_q9, out);
+  ctl_integral_note_output(&c->integral, out->p_cmd_q9, c->loop.p_cmd_max_q9);
+}
+
+float ctrl_p_cmd_pa(const ctrl_output_t *out, uint8_t chamber) { return ctl_float(out->p_cmd_q9[chamber], 9); }
+
+float ctrl_valve_demand(const ctrl_output_t *out, uint8_t chamber) {
+  return ctl_float(out->valve_demand_q15[chamber], 15);
 }

@@ -3,8 +3,9 @@
  * pressure commands and signed valve demands out, once per control tick.
  *
  * Implemented in firmware/control/ (the IOFL law of the exo-digit paper, Eq. 12-21, plus the
- * inner pressure loop of its Section 4). Portable C, no AVR header: floats in and out, the
- * step itself in fixed point (docs/control.md).
+ * inner pressure loop of its Section 4). Portable C, no AVR header: float angles in, the
+ * pressures in fixed point as the sensors give them; the step in fixed point, and its outputs too, in the units the valve driver and the
+ * integral take (docs/control.md): floats only where a person reads them (ctrl_p_cmd_pa).
  */
 #ifndef EXO_CONTROLLER_H
 #define EXO_CONTROLLER_H
@@ -29,26 +30,31 @@ typedef struct {
 } reference_knot_t;
 
 typedef struct {
-  float q[3];    /* fused joint angles, rad */
-  float qd[3];   /* joint rates, rad/s */
-  float p_pa[3]; /* chamber gauge pressures, Pa */
+  float q[3];        /* fused joint angles, rad */
+  float qd[3];       /* joint rates, rad/s */
+  int32_t p_q9[3];   /* chamber gauge pressures, 2^-9 Pa (as the MPRLS driver gives them) */
 } ctrl_measurement_t;
 
 #define CTRL_FLAG_SINGULAR 0x01u  /* det L_G h (or the model Jacobian) too small: held */
 #define CTRL_FLAG_CLAMPED 0x02u   /* a pressure command hit 0 or p_max */
 #define CTRL_FLAG_NONFINITE 0x04u /* a non-finite intermediate was caught: vented */
 
+#define CTRL_DEMAND_FULL 32767 /* |valve_demand_q15| at a fully open valve */
+
 typedef struct {
-  float p_cmd_pa[3];     /* pressure the law asks for, within [0, p_max], Pa */
-  float valve_demand[3]; /* -1 (exhaust fully open) .. +1 (inflate fully open) */
-  uint8_t flags;         /* CTRL_FLAG_* */
+  int32_t p_cmd_q9[3];         /* pressure the law asks for, within [0, CTL_P_CMD_SHARE p_max], 2^-9 Pa */
+  int16_t valve_demand_q15[3]; /* -CTRL_DEMAND_FULL (exhaust fully open) .. +CTRL_DEMAND_FULL (inflate), 2^-15 */
+  uint8_t flags;               /* CTRL_FLAG_* */
 } ctrl_output_t;
+
+/* The outputs as a person reads them (status, tests): Pa, and the demand in [-1, 1]. */
+float ctrl_p_cmd_pa(const ctrl_output_t *out, uint8_t chamber);
+float ctrl_valve_demand(const ctrl_output_t *out, uint8_t chamber);
 
 /* The pressure loop's settings as the control step takes them (control/pressure_loop.h),
  * converted when the settings change. */
 typedef struct {
-  float p_cmd_max_pa;   /* CTL_P_CMD_SHARE p_max */
-  int32_t p_cmd_max_q9; /* the same in 2^-9 Pa */
+  int32_t p_cmd_max_q9; /* CTL_P_CMD_SHARE p_max, 2^-9 Pa */
   /* the pressure gain as an integer product: demand 2^-demand_frac = (dp 2^-9 Pa x gain_m) >> 16,
    * so gain = gain_m 2^-(demand_frac + 7) /Pa (gain_m rounded to 16 bits: <= 2^-16 relative) */
   uint16_t gain_m;

@@ -9,6 +9,7 @@
 
 #include <stdbool.h>
 #include <stdint.h>
+#include "core/float_bits.h"
 
 
 #ifdef __cplusplus
@@ -36,18 +37,8 @@ void ctl_sincos(float x, float *s, float *c);
 /* atan2(y, x) in (-pi, pi], |error| < 1.5e-6 rad; 0 for (0, 0) and NaN. */
 float ctl_atan2(float y, float x);
 
-/* v / 2^frac_bits as a float (frac_bits <= 60; v = 0 gives 0): the power of two comes off the
- * exponent field (inline, so a constant frac_bits folds: one int -> float conversion; a variable one
- * costs a 7-bit shift). */
-static inline float ctl_float(int32_t v, uint8_t frac_bits) {
-  union {
-    float f;
-    uint32_t b;
-  } u;
-  u.f = (float)v;
-  if (v != 0) u.b -= (uint32_t)((uint16_t)frac_bits << 7) << 16; /* << 23: a byte move, no 23-step loop */
-  return u.f;
-}
+/* v / 2^frac_bits as a float (core/float_bits.h) */
+static inline float ctl_float(int32_t v, uint8_t frac_bits) { return float_of_fixed(v, frac_bits); }
 
 #define CTL_POS_SHIFT 32 /* ctl_link_sincos: positions in 2^-32 m */
 

@@ -1,11 +1,8 @@
-/* Integral action on the joint error; see integral.h. Integer arithmetic on table angles,
- * and compares on float bit patterns: a soft-float operation is a library call on the AVR. */
+/* Integral action on the joint error; see integral.h. Integer arithmetic on table angles and
+ * pressures: a soft-float operation is a library call on the AVR. */
 #include "control/integral.h"
 
 #include <string.h>
-
-#include "core/float_bits.h"
-
 
 void ctl_integral_reset(ctl_integral_t *it) { memset(it, 0, sizeof *it); }
 
@@ -36,9 +33,7 @@ void ctl_integral_step(ctl_integral_t *it, uint16_t gain_q16, const ctl_angle_t 
   }
 }
 
-void ctl_integral_note_output(ctl_integral_t *it, const float p_cmd_pa[3], float p_max_pa) {
-  for (uint8_t i = 0; i < 3; ++i) {
-    const uint32_t b = float_bits(p_cmd_pa[i]); /* the pressure loop's clamp returns exactly 0 or p_max */
-    it->sat[i] = (int8_t)(b == float_bits(p_max_pa) ? 1 : ((b << 1) == 0 ? -1 : 0));
-  }
+void ctl_integral_note_output(ctl_integral_t *it, const int32_t p_cmd_q9[3], int32_t p_max_q9) {
+  for (uint8_t i = 0; i < 3; ++i) /* the pressure loop's clamp returns exactly 0 or p_max */
+    it->sat[i] = (int8_t)(p_cmd_q9[i] == p_max_q9 ? 1 : (p_cmd_q9[i] == 0 ? -1 : 0));
 }

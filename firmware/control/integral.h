@@ -35,8 +35,9 @@ uint16_t ctl_integral_gain_q16(float gain);
 void ctl_integral_step(ctl_integral_t *it, uint16_t gain_q16, const ctl_angle_t q[3],
                        const ctl_angle_t q_d_now[3], const ctl_angle_t q_d_next[3],
                        ctl_angle_t q_next[3]);
-/* Records which chambers the pressure loop left at 0 or p_max (anti-windup of the next tick). */
-void ctl_integral_note_output(ctl_integral_t *it, const float p_cmd_pa[3], float p_max_pa);
+/* Records which chambers the pressure loop left at 0 or p_max (anti-windup of the next tick):
+ * the commands and the limit in 2^-9 Pa. */
+void ctl_integral_note_output(ctl_integral_t *it, const int32_t p_cmd_q9[3], int32_t p_max_q9);
 
 #ifdef __cplusplus
 }

@@ -30,46 +30,44 @@ static void demand_gain(float gain, ctl_loop_gains_t *g) {
 }
 
 void ctl_loop_gains(const settings_t *s, ctl_loop_gains_t *g) {
-  g->p_cmd_max_pa = ctl_p_max(s) * CTL_P_CMD_SHARE;
-  g->p_cmd_max_q9 = ctl_fixed(g->p_cmd_max_pa, 9);
+  g->p_cmd_max_q9 = ctl_fixed(ctl_p_max(s) * CTL_P_CMD_SHARE, 9);
   uint32_t b; /* gain > 0 ? gain : 0 on the bits (NaN too gives 0) */
   memcpy(&b, &s->pressure_gain_per_pa, sizeof b);
   demand_gain(((b >> 31) || b > 0x7f800000UL) ? 0.0f : s->pressure_gain_per_pa, g);
 }
 
-#define ONE_TOP 0x3f80 /* 1.0f's top 16 bits (the low ones are 0) */
-
-/* g (p - p_meas) clamped into [-1, 1], in integers: the error in 2^-9 Pa (p >= 0: it wraps only
- * for a measured pressure far below -4 MPa, then saturated) times the 16-bit gain, then one
- * int -> float conversion whose exponent takes demand_frac off; clamped on the top 16 bits. */
-static float valve_demand(const ctl_loop_gains_t *g, int32_t p_q9, float p_meas) {
-  const int32_t pm = ctl_fixed(p_meas, 9);
+/* g (p - p_meas) in Q15, its magnitude clamped to CTRL_DEMAND_FULL, in integers: the error in
+ * 2^-9 Pa (p >= 0: it wraps only for a measured pressure far below -4 MPa, then saturated)
+ * times the 16-bit gain gives the demand in 2^-demand_frac, and a shift of its magnitude
+ * takes it to 2^-15 (truncated towards 0, as the valve driver's float input was). */
+static int16_t valve_demand_q15(const ctl_loop_gains_t *g, int32_t p_q9, int32_t pm) {
   int32_t dp = (int32_t)((uint32_t)p_q9 - (uint32_t)pm);
   if ((pm & dp) < 0) dp = INT32_MAX; /* a positive difference came out negative */
-  const uint32_t b = float_bits(ctl_float(ctl_mul_s32_u16(dp, g->gain_m), g->demand_frac));
-  const uint16_t top = (uint16_t)(b >> 16);
-  if ((top & 0x7fff) < ONE_TOP) return bits_float(b);
-  return bits_float((uint32_t)((top & 0x8000) | ONE_TOP) << 16); /* |demand| >= 1 */
+  const int32_t d = ctl_mul_s32_u16(dp, g->gain_m); /* |d| < 2^31: dp >= -INT32_MAX */
+  uint32_t m = d < 0 ? -(uint32_t)d : (uint32_t)d;
+  if (g->demand_frac >= 15) {
+    m >>= (uint8_t)(g->demand_frac - 15);
+  } else { /* gains above 2^-7 /Pa: a shift up, saturated first */
+    const uint8_t up = (uint8_t)(15 - g->demand_frac);
+    m = m > ((uint32_t)CTRL_DEMAND_FULL >> up) ? (uint32_t)CTRL_DEMAND_FULL : m << up;
+  }
+  const int16_t q = m > CTRL_DEMAND_FULL ? CTRL_DEMAND_FULL : (int16_t)m;
+  return d < 0 ? (int16_t)-q : q;
 }
 
-void ctl_pressure_loop_q9(const ctl_loop_gains_t *g, const int32_t p_law_q9[3], const float p_meas[3],
+void ctl_pressure_loop_q9(const ctl_loop_gains_t *g, const int32_t p_law_q9[3], const int32_t p_meas_q9[3],
                           ctrl_output_t *out) {
   for (uint8_t i = 0; i < 3; ++i) {
     int32_t q = p_law_q9[i];
-    float p;
     if (q > g->p_cmd_max_q9) { /* exactly the limit (the integral's anti-windup compares it) */
       q = g->p_cmd_max_q9;
-      p = g->p_cmd_max_pa;
       out->flags |= CTRL_FLAG_CLAMPED;
     } else if (q < 0) {
       q = 0;
-      p = 0.0f;
       out->flags |= CTRL_FLAG_CLAMPED;
-    } else {
-      p = ctl_float(q, 9);
     }
-    out->p_cmd_pa[i] = p;
-    out->valve_demand[i] = valve_demand(g, q, p_meas[i]);
+    out->p_cmd_q9[i] = q;
+    out->valve_demand_q15[i] = valve_demand_q15(g, q, p_meas_q9[i]);
   }
 }
 
@@ -77,14 +75,17 @@ void ctl_pressure_loop(const settings_t *s, const float p_law[3], const float p_
                        ctrl_output_t *out) {
   ctl_loop_gains_t g;
   ctl_loop_gains(s, &g);
-  int32_t q[3];
-  for (uint8_t i = 0; i < 3; ++i) q[i] = ctl_fixed(p_law[i], 9);
-  ctl_pressure_loop_q9(&g, q, p_meas, out);
+  int32_t q[3], m[3];
+  for (uint8_t i = 0; i < 3; ++i) {
+    q[i] = ctl_fixed(p_law[i], 9);
+    m[i] = ctl_fixed(p_meas[i], 9);
+  }
+  ctl_pressure_loop_q9(&g, q, m, out);
 }
 
 void ctl_vent(ctrl_output_t *out) {
   for (int i = 0; i < 3; ++i) {
-    out->p_cmd_pa[i] = 0.0f;
-    out->valve_demand[i] = -1.0f;
+    out->p_cmd_q9[i] = 0;
+    out->valve_demand_q15[i] = -CTRL_DEMAND_FULL;
   }
 }

@@ -13,15 +13,16 @@
 extern "C" {
 #endif
 
-/* p_law: the law's pressures (finite); p_meas: measured gauge pressures. Sets p_cmd_pa
- * (clamped into [0, CTL_P_CMD_SHARE p_max]), valve_demand and CTRL_FLAG_CLAMPED in out->flags. */
+/* p_law: the law's pressures (finite); p_meas: measured gauge pressures. Sets p_cmd_q9
+ * (clamped into [0, CTL_P_CMD_SHARE p_max]), valve_demand_q15 and CTRL_FLAG_CLAMPED in out->flags. */
 void ctl_pressure_loop(const settings_t *s, const float p_law[3], const float p_meas[3],
                        ctrl_output_t *out);
 
 /* The loop's settings as the control step takes them (ctl_loop_gains_t, controller.h). */
 void ctl_loop_gains(const settings_t *s, ctl_loop_gains_t *g);
-/* The same loop on the law's pressures in 2^-9 Pa (the fixed-point law's output). */
-void ctl_pressure_loop_q9(const ctl_loop_gains_t *g, const int32_t p_law_q9[3], const float p_meas[3],
+/* The same loop on the law's and the measured pressures in 2^-9 Pa (the fixed-point law's
+ * output, the MPRLS driver's). */
+void ctl_pressure_loop_q9(const ctl_loop_gains_t *g, const int32_t p_law_q9[3], const int32_t p_meas_q9[3],
                           ctrl_output_t *out);
 /* The valve demand's fraction bits at the smallest gains (the product stays within int32). */
 #define CTL_DEMAND_FRAC_MAX 30

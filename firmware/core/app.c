@@ -202,7 +202,7 @@ static void step_run(void) {
   for (uint8_t j = 0; j < 3; ++j) {
     m.q[j] = app.q[j];
     m.qd[j] = app.qd[j];
-    m.p_pa[j] = app.sensors.p_pa[j];
+    m.p_q9[j] = app.sensors.p_q9[j];
   }
   controller_step(&app.controller, &app.settings, &m, &app.knot, &next, &app.out);
   if (app.out.flags & CTRL_FLAG_NONFINITE) {
@@ -210,7 +210,7 @@ static void step_run(void) {
     return;
   }
   valves_shape_t shape = valve_shape();
-  valves_modulate(app.out.valve_demand, &shape, app.settings.loop_rate_hz);
+  valves_modulate(app.out.valve_demand_q15, &shape, app.settings.loop_rate_hz);
 }
 
 /* IDLE and RUN: read, fuse, supervise. */
@@ -354,7 +354,7 @@ void app_get_status(app_status_t *out) {
     out->q[j] = app.q[j];
     out->q_d[j] = app.have_knot ? app.knot.q_d[j] : 0.0f;
     out->p_pa[j] = app.sensors.p_pa[j];
-    out->p_cmd_pa[j] = app.state == APP_RUN ? app.out.p_cmd_pa[j] : 0.0f;
+    out->p_cmd_pa[j] = app.state == APP_RUN ? ctrl_p_cmd_pa(&app.out, j) : 0.0f;
   }
   valves_get(out->duty);
   out->loop_us = app.loop_us;

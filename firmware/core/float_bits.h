@@ -25,4 +25,13 @@ static inline float bits_float(uint32_t b) {
   return f;
 }
 
+/* v / 2^frac_bits as a float (frac_bits <= 60; v = 0 gives 0): the power of two comes off the
+ * exponent field (inline, so a constant frac_bits folds: one int -> float conversion; a variable
+ * one costs a 7-bit shift). */
+static inline float float_of_fixed(int32_t v, uint8_t frac_bits) {
+  uint32_t b = float_bits((float)v);
+  if (v != 0) b -= (uint32_t)((uint16_t)frac_bits << 7) << 16; /* << 23: a byte move, no 23-step loop */
+  return bits_float(b);
+}
+
 #endif /* EXO_FLOAT_BITS_H */

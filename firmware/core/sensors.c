@@ -1,5 +1,6 @@
 #include "core/sensors.h"
 
+#include "core/float_bits.h"
 #include "core/supervisor.h"
 #include "exo_params.h"
 
@@ -73,6 +74,7 @@ uint8_t sensors_begin(sensors_t *s, uint16_t loop_rate_hz) {
                EXO_SENSORS_MPRLS_P_MAX_PA, EXO_SENSORS_MPRLS_P_REF_PA,
                EXO_SENSORS_MPRLS_FROZEN_READS);
     s->p_valid[c] = false;
+    s->p_q9[c] = 0;
     s->p_pa[c] = 0.0f; /* nothing stale is supervised after a clear */
   }
   return FAULT_NONE;
@@ -198,11 +200,12 @@ uint8_t sensors_finish_imus(sensors_t *s) {
 static uint8_t pressure_done(sensors_t *s, uint8_t c, const hal_i2c_txn_t *x) {
   const uint8_t d = FAULT_DEVICE_PRS(c);
   sensor_status_t st = (sensor_status_t)x[0].status;
-  float p;
+  int32_t p;
   if (st == SENSOR_OK) st = mprls_read_done(&s->prs[c], s->queue.prs_raw[c], &p);
   if (st == SENSOR_BUSY && ++s->prs_busy[c] < EXO_SENSORS_MPRLS_BUSY_LIMIT) return FAULT_NONE;
   if (st != SENSOR_OK) return fail(s, st, d);
-  s->p_pa[c] = p;
+  s->p_q9[c] = p;
+  s->p_pa[c] = float_of_fixed(p, 9);
   s->p_valid[c] = true;
   st = (sensor_status_t)x[1].status; /* the next conversion's trigger */
   if (st != SENSOR_OK) return fail(s, st, d);

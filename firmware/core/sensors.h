@@ -56,7 +56,8 @@ typedef struct {
   mpu6050_t imu[SENSORS_IMUS];
   mprls_t prs[SENSORS_PRS];
   mpu6050_sample_t imu_sample[SENSORS_IMUS];
-  float p_pa[SENSORS_PRS];
+  int32_t p_q9[SENSORS_PRS]; /* gauge, 2^-9 Pa (the controller's input) */
+  float p_pa[SENSORS_PRS];   /* the same in Pa (the supervisor's and the reports') */
   bool p_valid[SENSORS_PRS];
   uint32_t prs_trigger_us[SENSORS_PRS]; /* the start of the list that triggered it */
   uint8_t prs_wait[SENSORS_PRS]; /* ticks left before the read */

@@ -1,17 +1,8 @@
 #include "drivers/mprls.h"
 
-#define COUNTS_MIN 1677722ul     /* 10 % of 2^24 */
-#define COUNTS_SPAN 13421772.0f  /* 80 % of 2^24 */
+#include "core/fixed_math.h"
 
-void mprls_init(mprls_t *dev, uint8_t addr, float p_min_pa, float p_max_pa, float p_ref_pa,
-                uint16_t frozen_reads) {
-  dev->addr = addr;
-  dev->p_offset_pa = p_min_pa - p_ref_pa;
-  dev->pa_per_count = (p_max_pa - p_min_pa) / COUNTS_SPAN;
-  dev->frozen_reads = frozen_reads;
-  dev->same_count = 0;
-  dev->last_count = 0xFFFFFFFFul;
-}
+#define COUNTS_MIN 1677722ul     /* 10 % of 2^24 */
 
 static const uint8_t trigger_cmd[3] = {0xAA, 0x00, 0x00};
 
@@ -35,7 +26,16 @@ static sensor_status_t check_status(uint8_t status) {
   return SENSOR_OK;
 }
 
-sensor_status_t mprls_read_done(mprls_t *dev, const uint8_t raw[MPRLS_READ_BYTES], float *p_pa) {
+/* offset + count above 10 % x the count's pressure: a 32 x 32-bit product's top half from two
+ * 32 x 16 ones (no soft-float multiply and add: ~400 cycles on the AVR). */
+static int32_t pressure_q9(const mprls_t *dev, int32_t counts_above_min) {
+  const int32_t x = counts_above_min * (int32_t)(1L << dev->per_count_shift); /* < 2^31 */
+  const int32_t hi = fixed_scale_u16(x, (uint16_t)(dev->per_count_m >> 16));
+  const int32_t lo = fixed_scale_u16(x, (uint16_t)dev->per_count_m) >> 16;
+  return dev->offset_q9 + hi + lo;
+}
+
+sensor_status_t mprls_read_done(mprls_t *dev, const uint8_t raw[MPRLS_READ_BYTES], int32_t *p_q9) {
   sensor_status_t st = check_status(raw[0]);
   if (st != SENSOR_OK) return st;
   uint32_t count = ((uint32_t)raw[1] << 16) | ((uint32_t)raw[2] << 8) | raw[3];
@@ -46,13 +46,13 @@ sensor_status_t mprls_read_done(mprls_t *dev, const uint8_t raw[MPRLS_READ_BYTES
     dev->last_count = count;
   }
   /* Signed difference first: a count below 10 % is a (slightly) negative pressure. */
-  *p_pa = (float)((int32_t)count - (int32_t)COUNTS_MIN) * dev->pa_per_count + dev->p_offset_pa;
+  *p_q9 = pressure_q9(dev, (int32_t)count - (int32_t)COUNTS_MIN);
   if (dev->frozen_reads && dev->same_count >= dev->frozen_reads) return SENSOR_FROZEN;
   return SENSOR_OK;
 }
 
-sensor_status_t mprls_read(mprls_t *dev, float *p_pa) {
+sensor_status_t mprls_read(mprls_t *dev, int32_t *p_q9) {
   uint8_t raw[MPRLS_READ_BYTES];
   sensor_status_t st = (sensor_status_t)hal_i2c_transfer(dev->addr, 0, 0, raw, MPRLS_READ_BYTES);
-  return st == SENSOR_OK ? mprls_read_done(dev, raw, p_pa) : st;
+  return st == SENSOR_OK ? mprls_read_done(dev, raw, p_q9) : st;
 }

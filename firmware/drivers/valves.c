@@ -61,6 +61,7 @@ typedef struct {
   bool valid;
   uint32_t deadband_bits; /* of max(deadband, 0) */
   uint16_t deadband_q15;
+  uint16_t closed_below_q15; /* the deadband rounded up: m < it <=> m / 2^15 < deadband */
   uint16_t duty_min;    /* HAL units */
   uint16_t duty_max;    /* HAL units */
   uint32_t slope_q16;   /* HAL duty units per Q15 step above the deadband, Q16 */
@@ -74,6 +75,15 @@ static __attribute__((noinline)) uint16_t to_duty_units(float fraction) {
   return (uint16_t)(fraction * (float)HAL_PWM_DUTY_FULL + 0.5f);
 }
 
+/* (uint16_t)(fminf(m, 1) * 32768) for a non-negative, finite m given by its bits. */
+static uint16_t q15_of(uint32_t abs_bits) {
+  const uint8_t exp = (uint8_t)(abs_bits >> 23);
+  if (exp >= F32_EXP_ONE) return Q15_ONE;
+  if (exp < F32_EXP_ONE - 15u) return 0; /* below 2^-15 */
+  const uint32_t mantissa = (abs_bits & 0x7FFFFFul) | 0x800000ul; /* m = mantissa 2^(exp-150) */
+  return (uint16_t)(mantissa >> (uint8_t)(135u - exp));
+}
+
 static const shape_int_t *integer_shape(const valves_shape_t *shape) {
   shape_int_t *q = &shape_int;
   if (q->valid && memcmp(&q->from, shape, sizeof *shape) == 0) return q;
@@ -82,6 +92,9 @@ static const shape_int_t *integer_shape(const valves_shape_t *shape) {
   float db = shape->deadband < 0.0f ? 0.0f : shape->deadband;
   q->deadband_bits = float_bits(db);
   q->deadband_q15 = db >= 1.0f ? Q15_ONE : (uint16_t)(db * (float)Q15_ONE + 0.5f);
+  const float closed_below = db >= 1.0f ? (float)Q15_ONE : db * (float)Q15_ONE;
+  q->closed_below_q15 = (uint16_t)closed_below; /* rounded up: */
+  if ((float)q->closed_below_q15 < closed_below) ++q->closed_below_q15;
   q->duty_min = to_duty_units(shape->duty_min);
   const uint16_t duty_max = to_duty_units(shape->duty_max);
   q->duty_max = duty_max;
@@ -89,15 +102,6 @@ static const shape_int_t *integer_shape(const valves_shape_t *shape) {
   uint16_t span = (uint16_t)(Q15_ONE - q->deadband_q15);
   q->slope_q16 = span ? ((uint32_t)rise << 16) / span : 0u;
   return q;
-}
-
-/* (uint16_t)(fminf(m, 1) * 32768) for a non-negative, finite m given by its bits. */
-static uint16_t q15_of(uint32_t abs_bits) {
-  const uint8_t exp = (uint8_t)(abs_bits >> 23);
-  if (exp >= F32_EXP_ONE) return Q15_ONE;
-  if (exp < F32_EXP_ONE - 15u) return 0; /* below 2^-15 */
-  const uint32_t mantissa = (abs_bits & 0x7FFFFFul) | 0x800000ul; /* m = mantissa 2^(exp-150) */
-  return (uint16_t)(mantissa >> (uint8_t)(135u - exp));
 }
 
 /* rise x 2^16 <= 10000 x 2^16 < 2^32: the product below cannot overflow. abs_bits: a
@@ -151,31 +155,25 @@ static void configure_modulator(uint16_t tick_hz) {
   modulator_tick_hz = tick_hz;
 }
 
-/* The demand in Q15 (+-32767 at most, 0 inside the deadband); a non-finite or huge one
- * (|d| > 1e30) as a full exhaust duty instead: that chamber vents at once. */
-static int16_t demand_q15(float demand, const shape_int_t *q, bool *vent) {
-  const uint32_t u = float_bits(demand);
-  const uint32_t abs_bits = u & FLOAT_ABS_BITS;
-  *vent = abs_bits > float_bits(1e30f);
-  if (*vent || abs_bits < q->deadband_bits) return 0;
-  uint16_t m = q15_of(abs_bits);
-  if (m > 32767u) m = 32767u;
-  return (u & FLOAT_SIGN_BIT) ? -(int16_t)m : (int16_t)m;
+/* The demand inside the deadband as 0 (|d| < deadband on the Q15 value itself), -32768 as
+ * -32767 (the modulator's range). */
+static int16_t outside_deadband(int16_t demand_q15, const shape_int_t *q) {
+  const uint16_t m = demand_q15 < 0 ? (uint16_t)-demand_q15 : (uint16_t)demand_q15;
+  if (m < q->closed_below_q15) return 0;
+  return demand_q15 == INT16_MIN ? -INT16_MAX : demand_q15;
 }
 
-void valves_modulate(const float demand[VALVES_CHAMBERS], const valves_shape_t *shape,
+void valves_modulate(const int16_t demand_q15[VALVES_CHAMBERS], const valves_shape_t *shape,
                      uint16_t tick_hz) {
   if (tick_hz == 0 || pwm_hz == 0) return;
   if (tick_hz != modulator_tick_hz) configure_modulator(tick_hz);
   const shape_int_t *q = integer_shape(shape);
   int16_t d[VALVES_CHAMBERS];
-  bool vent[VALVES_CHAMBERS];
-  for (uint8_t c = 0; c < VALVES_CHAMBERS; ++c) d[c] = demand_q15(demand[c], q, &vent[c]);
+  for (uint8_t c = 0; c < VALVES_CHAMBERS; ++c) d[c] = outside_deadband(demand_q15[c], q);
   int16_t duty[VALVES_CHAMBERS];
   valve_mod_step(&modulator, d, hal_pwm_phase_us(), q->duty_max, duty);
   for (uint8_t c = 0; c < VALVES_CHAMBERS; ++c) {
-    if (vent[c]) duty[c] = -(int16_t)HAL_PWM_DUTY_FULL;
-    else if (duty[c] == VALVE_MOD_KEEP) continue;
+    if (duty[c] == VALVE_MOD_KEEP) continue;
     set_chamber(c, duty[c] > 0 ? (uint16_t)duty[c] : 0u, duty[c] < 0 ? (uint16_t)-duty[c] : 0u);
   }
 }

@@ -22,10 +22,11 @@ typedef struct {
 void valves_init(uint16_t pwm_freq_hz); /* PWM on, then the safe state */
 void valves_safe(void);
 void valves_apply(const float demand[VALVES_CHAMBERS], const valves_shape_t *shape);
-/* The same demand as valve pulses, one per PWM period (drivers/valve_modulator.h): call once
- * per control tick at tick_hz. The deadband and duty_max apply; duty_min is replaced by the
- * modulator's smallest opening ([valves] min_open_s). Non-finite or huge demands vent at once. */
-void valves_modulate(const float demand[VALVES_CHAMBERS], const valves_shape_t *shape,
+/* A demand in Q15 (the controller's valve_demand_q15: -32767 exhaust .. +32767 inflate fully
+ * open) as valve pulses, one per PWM period (drivers/valve_modulator.h): call once per control
+ * tick at tick_hz. The deadband and duty_max apply; duty_min is replaced by the modulator's
+ * smallest opening ([valves] min_open_s). */
+void valves_modulate(const int16_t demand_q15[VALVES_CHAMBERS], const valves_shape_t *shape,
                      uint16_t tick_hz);
 /* Duty of a demand magnitude 0..1 in HAL units (0..HAL_PWM_DUTY_FULL). */
 uint16_t valves_duty(float magnitude, const valves_shape_t *shape);

@@ -63,8 +63,9 @@ TEST(Integral, ShiftIsClampedAndResetClearsIt) {
 TEST(Integral, DoesNotWindIntoASaturatedChamber) {
   ctl_integral_t it;
   ctl_integral_reset(&it);
-  const float p_cmd[3] = {100000.0f, 0.0f, 5000.0f};  // MCP at p_max, PIP at 0, DIP free
-  ctl_integral_note_output(&it, p_cmd, 100000.0f);
+  const int32_t p_max_q9 = 100000 << 9;
+  const int32_t p_cmd_q9[3] = {p_max_q9, 0, 5000 << 9};  // MCP at p_max, PIP at 0, DIP free
+  ctl_integral_note_output(&it, p_cmd_q9, p_max_q9);
   const float q_d[3] = {0.5f, 0.5f, 0.5f};
   const float below[3] = {0.4f, 0.6f, 0.4f};  // MCP wants more pressure, PIP less, DIP more
   step(&it, 0.1f, below, q_d);

@@ -224,11 +224,15 @@ class Mprls : public Drivers {
     mprls_init(&dev, 0x18, 0.0f, 172368.93f, 0.0f, 10);
   }
   // One conversion, read at least the conversion time later, as the main loop schedules it.
+  // in Pa (the driver gives 2^-9 Pa)
   sensor_status_t convert(float* p) {
     sensor_status_t st = mprls_trigger(&dev);
     if (st != SENSOR_OK) return st;
     wait_us(EXO_SENSORS_MPRLS_CONVERSION_US);
-    return mprls_read(&dev, p);
+    int32_t q9 = 0;
+    st = mprls_read(&dev, &q9);
+    *p = (float)q9 / 512.0f;
+    return st;
   }
   mprls_t dev;
 };
@@ -244,7 +248,7 @@ TEST_F(Mprls, TransferFunctionGivesGaugePascal) {
 }
 
 TEST_F(Mprls, ReadingBeforeTheConversionEndsIsBusy) {
-  float p;
+  int32_t p;
   ASSERT_EQ(mprls_trigger(&dev), SENSOR_OK);
   wait_us(1000);
   EXPECT_EQ(mprls_read(&dev, &p), SENSOR_BUSY);
@@ -263,17 +267,39 @@ TEST_F(Mprls, QueuedTriggerFollowsOnlyAFinishedConversion) {
   const uint32_t conversions = rig().prs[1].conversions;
   ASSERT_TRUE(hal_i2c_submit(x, 2));
   EXPECT_EQ(hal_i2c_wait(), 2u);
-  float p = -1.0f;
+  int32_t p = -1;
   EXPECT_EQ(mprls_read_done(&dev, raw, &p), SENSOR_BUSY);
   EXPECT_EQ(x[1].status, HAL_I2C_SKIPPED);
   wait_us(EXO_SENSORS_MPRLS_CONVERSION_US);
   ASSERT_TRUE(hal_i2c_submit(x, 2));
   EXPECT_EQ(hal_i2c_wait(), 2u);
   ASSERT_EQ(mprls_read_done(&dev, raw, &p), SENSOR_OK);
-  EXPECT_NEAR(p, 23456.0, 0.02);
+  EXPECT_NEAR(p / 512.0, 23456.0, 0.02);
   EXPECT_EQ(x[1].status, HAL_I2C_OK);
   EXPECT_EQ(rig().prs[1].conversions, conversions + 1u);  // only the first one has finished
   EXPECT_TRUE(rig().prs[1].busy);                          // the next one runs
+}
+
+// The integer transfer function against the datasheet's in double, over the whole 24-bit output
+// (below 10 %: negative gauge) and for two ranges (0-25 psi, the default, and -15..60 psi
+// against 101 kPa: another scale shift).
+TEST(MprlsTransfer, IntegerConversionMatchesTheDatasheetFormula) {
+  struct Range {
+    float p_min, p_max, p_ref;
+  };
+  for (const Range r : {Range{0.0f, 172368.93f, 0.0f}, Range{-103421.4f, 413685.6f, 101325.0f}}) {
+    mprls_t d;
+    mprls_init(&d, 0x18, r.p_min, r.p_max, r.p_ref, 0);
+    for (uint32_t count : {0u, 1677722u, 1677723u, 5000000u, 8388608u, 15099494u, 16777215u}) {
+      const uint8_t raw[MPRLS_READ_BYTES] = {MPRLS_STATUS_POWERED, uint8_t(count >> 16), uint8_t(count >> 8),
+                                             uint8_t(count)};
+      int32_t q9 = 0;
+      ASSERT_EQ(mprls_read_done(&d, raw, &q9), SENSOR_OK);
+      const double want = (double(count) - 1677722.0) * (double(r.p_max) - r.p_min) / 13421772.8 + r.p_min - r.p_ref;
+      // as close as the float formula it replaced: a float's resolution at that pressure
+      EXPECT_NEAR(q9 / 512.0, want, 0.02 + std::abs(want) * 0x1p-23) << "count " << count << " range " << r.p_max;
+    }
+  }
 }
 
 TEST_F(Mprls, StatusFlagsAreFaults) {

@@ -3,6 +3,7 @@
 // and the safe state.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <vector>
@@ -136,19 +137,22 @@ class ValveDrive : public BenchTest {
 // Through valves_modulate on hal/sim: a demand that swings between inflate and exhaust never
 // leaves both valves of a chamber with a non-zero duty, and valves_safe still closes every
 // inflate valve and opens every exhaust valve at once, forgetting what was owed.
+// A demand in [-1, 1] as valves_modulate takes it, Q15.
+static int16_t q15(float d) { return (int16_t)std::lround(d * 32767.0f); }
+
 TEST_F(ValveDrive, NeverInflateAndExhaustTogetherAndSafeStateAtOnce) {
   valves_init(25);
   const valves_shape_t shape = {0.02f, 0.05f, 1.0f};
   for (int k = 0; k < 400; ++k) {
     const float s = (k / 3) % 2 ? -1.0f : 1.0f;
-    const float demand[3] = {0.6f * s, -0.3f * s, 0.05f * s};
+    const int16_t demand[3] = {q15(0.6f * s), q15(-0.3f * s), q15(0.05f * s)};
     valves_modulate(demand, &shape, 200);
     uint16_t duty[6];
     valves_get(duty);
     for (int c = 0; c < 3; ++c) ASSERT_TRUE(duty[c] == 0 || duty[3 + c] == 0) << "tick " << k;
     hal_tick_wait();
   }
-  const float inflate[3] = {1.0f, 1.0f, 1.0f};
+  const int16_t inflate[3] = {32767, 32767, 32767};
   for (int k = 0; k < 8; ++k) {
     valves_modulate(inflate, &shape, 200);
     hal_tick_wait();
@@ -164,7 +168,7 @@ TEST_F(ValveDrive, NeverInflateAndExhaustTogetherAndSafeStateAtOnce) {
   // unless the safe state at tick 14 forgot the first 14 ticks' share
   const valves_shape_t no_deadband = {0.0f, 0.05f, 1.0f};
   const float share = float(EXO_VALVES_FIRE_AT_S) / 10.0f / 0.005f;
-  const float small[3] = {share, share, share};
+  const int16_t small[3] = {q15(share), q15(share), q15(share)};
   valves_init(25);
   while (hal_pwm_phase_us() != 0) hal_tick_wait();  // tick 0 of a period
   for (int k = 0; k < 16; ++k) {
@@ -196,22 +200,35 @@ TEST_F(ValveDrive, SimPhaseIsTheTicksStartInThePeriod) {
   }
 }
 
-// A non-finite or huge demand vents its chamber at the tick it arrives, whatever the phase;
-// the other chambers keep to the period's plan.
-TEST_F(ValveDrive, NonFiniteDemandVentsAtOnce) {
+// Duties of every channel over ten PWM periods of one constant demand, from valves_init.
+static std::vector<std::vector<uint16_t>> drive(const int16_t demand[3], const valves_shape_t& shape) {
+  std::vector<std::vector<uint16_t>> seen;
   valves_init(25);
-  const valves_shape_t shape = {0.02f, 0.05f, 1.0f};
-  const float inflate[3] = {0.5f, 0.5f, 0.5f};
-  for (int k = 0; k < 9; ++k) {  // a pulse decided and running on every chamber
-    valves_modulate(inflate, &shape, 200);
+  for (int k = 0; k < 40; ++k) {
+    valves_modulate(demand, &shape, 200);
+    uint16_t duty[6];
+    valves_get(duty);
+    seen.emplace_back(duty, duty + 6);
     hal_tick_wait();
   }
-  ASSERT_GT(hal_sim_pwm_duty(1), 0u);
-  const float bad[3] = {0.5f, NAN, -INFINITY};
-  valves_modulate(bad, &shape, 200);
-  EXPECT_GT(hal_sim_pwm_duty(0), 0u);
-  for (uint8_t c = 1; c < 3; ++c) {
-    EXPECT_EQ(hal_sim_pwm_duty(c), 0u);
-    EXPECT_EQ(hal_sim_pwm_duty(3 + c), HAL_PWM_DUTY_FULL);
-  }
+  return seen;
+}
+
+static std::vector<uint16_t> channel(const std::vector<std::vector<uint16_t>>& seen, int ch) {
+  std::vector<uint16_t> out;
+  for (const auto& d : seen) out.push_back(d[ch]);
+  return out;
+}
+
+// The deadband is |demand| < deadband on the Q15 value itself: 0.02 is 655.36 / 2^15, so +-655
+// drives a chamber as 0 does and 656 does not; -32768 drives as -32767.
+TEST_F(ValveDrive, DeadbandOnTheQ15Demand) {
+  const valves_shape_t shape = {0.02f, 0.05f, 1.0f};
+  const int16_t inside[3] = {655, -655, 0}, zero[3] = {0, 0, 0}, outside[3] = {656, -656, 0};
+  const auto in = drive(inside, shape), none = drive(zero, shape), out = drive(outside, shape);
+  for (int ch = 0; ch < 6; ++ch) EXPECT_EQ(channel(in, ch), channel(none, ch)) << "channel " << ch;
+  EXPECT_NE(channel(out, 0), channel(none, 0));  // MCP inflates
+  EXPECT_NE(channel(out, 4), channel(none, 4));  // PIP exhausts
+  const int16_t lowest[3] = {INT16_MIN, INT16_MIN, INT16_MIN}, full[3] = {-32767, -32767, -32767};
+  EXPECT_EQ(drive(lowest, shape), drive(full, shape));
 }

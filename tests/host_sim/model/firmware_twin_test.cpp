@@ -45,6 +45,9 @@ void to_float(const Vector3d& v, float out[3]) {
 }
 
 Vector3d to_double(const float v[3]) { return Vector3d(v[0], v[1], v[2]); }
+Vector3d p_cmd_pa(const ctrl_output_t& out) {
+  return Vector3d(ctrl_p_cmd_pa(&out, 0), ctrl_p_cmd_pa(&out, 1), ctrl_p_cmd_pa(&out, 2));
+}
 
 // Pressure agreement required by the issue: 1e-3 relative or 0.05 kPa absolute.
 void expect_pressures_close(const Vector3d& fw, const Vector3d& ref, const std::string& what) {
@@ -368,18 +371,17 @@ TEST(Controller, NeverEmitsNonFiniteValues) {
         reference_knot_t now{}, next{};
         for (int i = 0; i < 3; ++i) {
           m.q[i] = q[i];
-          m.p_pa[i] = 20000.0f;
+          m.p_q9[i] = 20000 << 9;
           now.q_d[i] = qd[i];
           next.q_d[i] = qd[i] + 0.01f;
         }
         ctrl_output_t out;
         controller_step(&c, &s, &m, &now, &next, &out);
         for (int i = 0; i < 3; ++i) {
-          ASSERT_TRUE(std::isfinite(out.p_cmd_pa[i]) && std::isfinite(out.valve_demand[i]));
-          EXPECT_GE(out.p_cmd_pa[i], 0.0f);
-          EXPECT_LE(out.p_cmd_pa[i], s.p_max_pa);
-          EXPECT_GE(out.valve_demand[i], -1.0f);
-          EXPECT_LE(out.valve_demand[i], 1.0f);
+          EXPECT_GE(out.p_cmd_q9[i], 0);  // integers: finite by their type
+          EXPECT_LE(ctrl_p_cmd_pa(&out, i), s.p_max_pa);
+          EXPECT_GE(out.valve_demand_q15[i], -CTRL_DEMAND_FULL);
+          EXPECT_LE(out.valve_demand_q15[i], CTRL_DEMAND_FULL);
         }
         const bool bad = !std::isfinite(q[0] + q[1] + q[2]) || !std::isfinite(qd[0] + qd[1] + qd[2]);
         EXPECT_EQ(bad, (out.flags & CTRL_FLAG_NONFINITE) != 0);
@@ -392,16 +394,16 @@ TEST(Controller, NonFiniteInputVentsAndReportsIt) {
   controller_init(&c);
   ctrl_measurement_t m{};
   reference_knot_t now{}, next{};
-  m.p_pa[1] = std::numeric_limits<float>::quiet_NaN();
+  m.q[1] = std::numeric_limits<float>::quiet_NaN();
   ctrl_output_t out;
   controller_step(&c, &s, &m, &now, &next, &out);
   EXPECT_EQ(out.flags, CTRL_FLAG_NONFINITE);
   for (int i = 0; i < 3; ++i) {
-    EXPECT_EQ(out.p_cmd_pa[i], 0.0f);
-    EXPECT_EQ(out.valve_demand[i], -1.0f);
+    EXPECT_EQ(out.p_cmd_q9[i], 0);
+    EXPECT_EQ(out.valve_demand_q15[i], -CTRL_DEMAND_FULL);
   }
   s.kv[2] = std::numeric_limits<float>::infinity();
-  m.p_pa[1] = 0.0f;
+  m.q[1] = 0.0f;
   controller_step(&c, &s, &m, &now, &next, &out);
   EXPECT_EQ(out.flags, CTRL_FLAG_NONFINITE);
 }
@@ -426,24 +428,24 @@ TEST(PressureLoop, DemandFollowsTheErrorAndClampsAtPmax) {
   const float p_meas[3] = {20000.0f, 46500.0f, 10000.0f};
   ctrl_output_t out{};
   ctl_pressure_loop(&s, p_law, p_meas, &out);
-  EXPECT_FLOAT_EQ(out.p_cmd_pa[0], 30000.0f);
-  // the demand is an integer product (the gain rounded to 16 bits): within one LSB of the
-  // valve modulator's Q15 input
+  EXPECT_FLOAT_EQ(ctrl_p_cmd_pa(&out, 0), 30000.0f);
+  // the demand is an integer product (the gain rounded to 16 bits) truncated to the valve
+  // modulator's Q15 input: within two of its LSBs
   const float lsb = 1.0f / 32767.0f;
-  EXPECT_NEAR(out.valve_demand[0], 0.5f, lsb);   // 10 kPa * 5e-5 /Pa
-  EXPECT_FLOAT_EQ(out.p_cmd_pa[1], 47500.0f);   // clamped to CTL_P_CMD_SHARE p_max
-  EXPECT_NEAR(out.valve_demand[1], 0.05f, lsb);
-  EXPECT_FLOAT_EQ(out.p_cmd_pa[2], 0.0f);
-  EXPECT_NEAR(out.valve_demand[2], -0.5f, lsb);  // exhaust
+  EXPECT_NEAR(ctrl_valve_demand(&out, 0), 0.5f, 2 * lsb);   // 10 kPa * 5e-5 /Pa
+  EXPECT_FLOAT_EQ(ctrl_p_cmd_pa(&out, 1), 47500.0f);         // clamped to CTL_P_CMD_SHARE p_max
+  EXPECT_NEAR(ctrl_valve_demand(&out, 1), 0.05f, 2 * lsb);
+  EXPECT_EQ(out.p_cmd_q9[2], 0);
+  EXPECT_NEAR(ctrl_valve_demand(&out, 2), -0.5f, 2 * lsb);  // exhaust
   EXPECT_TRUE(out.flags & CTRL_FLAG_CLAMPED);
   s.p_max_pa = 1e9f;  // above the compiled ceiling
   EXPECT_FLOAT_EQ(ctl_p_max(&s), SETTINGS_P_MAX_CEILING_PA);
 }
 
 TEST(PressureLoop, IntegerDemandIsTheFloatProductWithinOneModulatorLsb) {
-  // the demand's error budget: the gain's 16-bit rounding (<= 2^-16 relative) and the product's
-  // truncation, below one LSB of the valve modulator's Q15 input (1/32767), plus the measured
-  // pressure's step of 2^-9 Pa times the gain (at the default 2e-4 /Pa: 4e-7)
+  // the demand's error budget: the gain's 16-bit rounding (<= 2^-16 relative: half an LSB of
+  // the valve modulator's Q15 input at |d| = 1) and the truncation to that Q15 (one LSB), plus
+  // the measured pressure's step of 2^-9 Pa times the gain (at the default 2e-4 /Pa: 4e-7)
   settings_t s = test_settings(LAW_EXACT);
   s.p_max_pa = 100000.0f;
   const float gains[] = {0.0f, 1e-12f, 3.3e-7f, 5e-5f, 2e-4f, 7.77e-4f, 0.01f, 1.0f, 1000.0f};
@@ -461,8 +463,9 @@ TEST(PressureLoop, IntegerDemandIsTheFloatProductWithinOneModulatorLsb) {
       ctrl_output_t out{};
       ctl_pressure_loop(&s, p_law, p_meas, &out);
       for (int i = 0; i < 3; ++i) {
-        const double d = std::clamp((double)gain * ((double)out.p_cmd_pa[i] - p_meas[i]), -1.0, 1.0);
-        ASSERT_NEAR(out.valve_demand[i], d, 1.0 / 32767 + gain / 512.0) << "gain " << gain << " p " << out.p_cmd_pa[i]
+        const double p = ctrl_p_cmd_pa(&out, i);
+        const double d = std::clamp((double)gain * (p - p_meas[i]), -1.0, 1.0);
+        ASSERT_NEAR(ctrl_valve_demand(&out, i), d, 1.5 / 32767 + gain / 512.0) << "gain " << gain << " p " << p
                                                           << " p_meas " << p_meas[i];
       }
     }
@@ -471,9 +474,9 @@ TEST(PressureLoop, IntegerDemandIsTheFloatProductWithinOneModulatorLsb) {
   const float p_law[3] = {90000.0f, 0.0f, 20000.0f}, p_meas[3] = {0.0f, 1e9f, 20000.0f};
   ctrl_output_t out{};
   ctl_pressure_loop(&s, p_law, p_meas, &out);
-  EXPECT_EQ(out.valve_demand[0], 1.0f);
-  EXPECT_EQ(out.valve_demand[1], -1.0f);
-  EXPECT_EQ(out.valve_demand[2], 0.0f);
+  EXPECT_EQ(out.valve_demand_q15[0], CTRL_DEMAND_FULL);
+  EXPECT_EQ(out.valve_demand_q15[1], -CTRL_DEMAND_FULL);
+  EXPECT_EQ(out.valve_demand_q15[2], 0);
 }
 
 TEST(Controller, FloatExactLawClosesTheLoopOnTheQuasiStaticPlant) {
@@ -494,7 +497,7 @@ TEST(Controller, FloatExactLawClosesTheLoopOnTheQuasiStaticPlant) {
     ctrl_output_t out;
     controller_step(&c, &s, &m, &knot, &knot, &out);
     ASSERT_EQ(out.flags & ~CTRL_FLAG_CLAMPED, 0);
-    ASSERT_TRUE(equilibrium(twin(), to_double(out.p_cmd_pa), Vector3d::Zero(), q));
+    ASSERT_TRUE(equilibrium(twin(), p_cmd_pa(out), Vector3d::Zero(), q));
     const double err = (fk(twin(), q) - fk(twin(), q_goal)).norm();
     // float model vs double plant: about 2 Pa, i.e. a pose floor of a few 1e-5; above it the
     // error halves each tick
