@@ -46,7 +46,9 @@ _Static_assert(offsetof(settings_t, integral_gain) == offsetof(settings_t, kv) +
                "the gains' settings are no longer two runs of floats");
 
 static void angles(const float q[3], ctl_angle_t a[3]) {
-  for (uint8_t i = 0; i < 3; ++i) a[i] = ctl_angle(q[i]);
+  a[0] = ctl_angle(q[0]);
+  a[1] = ctl_angle(q[1]);
+  a[2] = ctl_angle(q[2]);
 }
 
 /* tau_ff in Q30 N·m, clamped to CTL_TAU_FF_MAX_Q30 (out of line: the step's own frame is
