@@ -286,7 +286,7 @@ static bool command_run(void) {
   if (app.state != APP_IDLE || app.stopped) return false;
   if (supervisor_check_joints(app.q, app.settings.joint_margin_rad)) return false;
   controller_init(&app.controller);
-  pneumatic_watch_reset(&app.pneu);
+  pneumatic_watch_reset(&app.pneu, app.settings.loop_rate_hz);
   app.have_knot = false;
   if (!take_knot()) hold_current_pose();
   app.state = APP_RUN;

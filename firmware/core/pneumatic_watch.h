@@ -18,16 +18,17 @@
 extern "C" {
 #endif
 
-#define PNEU_SETTLE_TICKS 3u       /* exhaust closed this long first (its release delay, 4-20 ms) */
-#define PNEU_WINDOW_TICKS 4u       /* then the drop is measured over windows of this many ticks */
-#define PNEU_DROP_LIMIT_PA 2000.0f /* per window: 100 kPa/s at 200 Hz */
-
 typedef struct {
   float content_start_pa[3]; /* the chamber's air at the start of the current window */
-  uint8_t closed_ticks[3]; /* ticks in a row with the exhaust valve closed (wraps to SETTLE) */
+  uint8_t closed_ticks[3]; /* ticks in a row with the exhaust valve closed (wraps to settle_ticks) */
+  /* [loop] leak_* of the parameter file in ticks of the loop rate the watch was reset for */
+  uint8_t settle_ticks;  /* exhaust closed this long first (its release delay) */
+  uint8_t window_ticks;  /* then the drop is measured over windows of this many ticks */
+  float drop_limit_pa;   /* per window */
 } pneumatic_watch_t;
 
-void pneumatic_watch_reset(pneumatic_watch_t *w);
+/* Starts the watch afresh for a loop at tick_hz (> 0). */
+void pneumatic_watch_reset(pneumatic_watch_t *w, uint16_t tick_hz);
 /* One tick: the chamber pressures and joint angles just measured and the exhaust duties that
  * were applied during the tick that led to them. FAULT_PNEUMATIC(c) for the first failing
  * chamber, else FAULT_NONE. */
