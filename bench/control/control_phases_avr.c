@@ -82,8 +82,10 @@ int main(void) {
   int32_t pq[3];
   TIME("ctl_pressures_fx (model + M x + B_R^-1)", ctl_pressures_fx(&k, qa, 0, pq));
   sink = (float)pq[0];
-  for (uint8_t i = 0; i < 3; ++i) pq[i] = tau[i];
-  TIME("ctl_forces_pressures (kernel: forces, M x, B_R^-1)", ctl_forces_pressures(&k.s2, jr, qa, 0, pq));
+  ctl_model_fx_terms_t mt;
+  for (uint8_t i = 0; i < 3; ++i) mt.j[i] = j[i];
+  for (uint8_t i = 0; i < 6; ++i) mt.jr[i] = jr[i];
+  TIME("ctl_forces_pressures (kernel: forces, M x, B_R^-1)", ctl_forces_pressures(&k.s2, &mt, qa, 0, pq));
   sink = (float)pq[0];
 
   ctl_fk_fx(qn, &yn);

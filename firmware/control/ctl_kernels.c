@@ -147,9 +147,10 @@ static int32_t pressure(uint32_t t, int32_t tau, const int32_t *ff, uint16_t kp)
   return ctl_mul_s32_u16((int32_t)(t - (uint32_t)tau + (ff ? (uint32_t)*ff : 0u)), kp);
 }
 
-void ctl_forces_pressures(const int16_t trig[6], const int16_t jr[6], const ctl_angle_t x[3], const int32_t *tau_ff,
-                          int32_t p[3]) {
+void ctl_forces_pressures(const int16_t trig[6], const ctl_model_fx_terms_t *m, const ctl_angle_t x[3],
+                          const int32_t *tau_ff, int32_t p[3]) {
   const CTL_ROM uint16_t *k = ctl_force_const;
+  const int16_t *jr = m->jr;
   const int16_t c2 = trig[1], c3 = trig[3], c23 = trig[5];
   const int32_t f3 = ctl_mul_s32_u16(x16(x[2]), k[0]);
   const int16_t f3s = top16((uint32_t)f3 << 2);
@@ -158,14 +159,14 @@ void ctl_forces_pressures(const int16_t trig[6], const int16_t jr[6], const ctl_
   const int16_t row13 = (int16_t)(uint16_t)((uint16_t)(ctl_mul_s16_s16(c3, (int16_t)k[6]) >> 16) + (uint16_t)row_sum(k[5], c23));
   const uint32_t f1 = (uint32_t)ctl_mul_s32_u16(x16(x[0]), k[2]) - (uint32_t)ctl_mul_s16_s16(row_sum(k[4], c2), f2s) * 2u -
                       (uint32_t)(ctl_mul_s16_s16(row13, f3s) >> 1);
-  const uint32_t t1 = (uint32_t)ctl_mul_s32_u16((int32_t)f1, (uint16_t)jr[0]) + (uint32_t)ctl_mul_s16_s16(jr[1], f2s) +
+  const uint32_t t1 = (uint32_t)ctl_mul_s32_u16((int32_t)f1, (uint16_t)m->j[0].e) + (uint32_t)ctl_mul_s16_s16(jr[1], f2s) +
                       (uint32_t)(ctl_mul_s16_s16(jr[2], f3s) >> 2);
-  const uint32_t t2 = (uint32_t)(ctl_mul_s32_u16((int32_t)f2, (uint16_t)jr[3]) >> 1) +
+  const uint32_t t2 = (uint32_t)(ctl_mul_s32_u16((int32_t)f2, (uint16_t)m->j[1].e) >> 1) +
                       (uint32_t)(ctl_mul_s16_s16(jr[4], f3s) >> 2);
-  const uint32_t t3 = (uint32_t)(ctl_mul_s32_u16(f3, (uint16_t)jr[5]) >> 2);
-  p[0] = pressure(t1, p[0], tau_ff, k[7]);
-  p[1] = pressure(t2, p[1], tau_ff ? tau_ff + 1 : 0, k[8]);
-  p[2] = pressure(t3, p[2], tau_ff ? tau_ff + 2 : 0, k[9]);
+  const uint32_t t3 = (uint32_t)(ctl_mul_s32_u16(f3, (uint16_t)m->j[2].e) >> 2);
+  p[0] = pressure(t1, m->j[0].tau, tau_ff, k[7]);
+  p[1] = pressure(t2, m->j[1].tau, tau_ff ? tau_ff + 1 : 0, k[8]);
+  p[2] = pressure(t3, m->j[2].tau, tau_ff ? tau_ff + 2 : 0, k[9]);
 }
 
 uint16_t ctl_div_q16(uint32_t n, uint16_t d) {

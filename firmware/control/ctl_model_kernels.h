@@ -5,6 +5,7 @@
 #ifndef EXO_CTL_MODEL_KERNELS_H
 #define EXO_CTL_MODEL_KERNELS_H
 
+#include <stddef.h>
 #include <stdint.h>
 
 #include "control/ctl_rom.h"
@@ -32,24 +33,26 @@ extern const CTL_ROM int16_t ctl_jr_const[3];
 /* The rest of ctl_pressures_fx (control/model.c) after the model: the contact forces from
  * (J_H*)^T f = K_H x by back substitution, M x = (J_R*)^T f and the pressures
  * p = B_R^-1 (M x - tau_s + tau_ff), sums modulo 2^32, divisions rounding down (m32 is
- * ctl_mul_s32_u16, m16 ctl_mul_s16_s16, top16(v) = (v + 2^15) / 2^16, x16 x clamped to
- * +-2^25 times 16, K the ctl_force_const entries):
- *   f3 = m32(x16(x3), K0),  f3s = top16(4 f3)
- *   f2 = m32(x16(x2), K1) - m16(K3 + c3 / 2, f3s),  f2s = top16(2 f2)
- *   f1 = m32(x16(x1), K2) - 2 m16(K4 + c2 / 2, f2s) - m16(K5 + m16(c3, K6) / 2^16 + c23 / 2, f3s) / 2
+ * ctl_mul_s32_u16, m16 ctl_mul_s16_s16, top16(v) = (v + 2^15) / 2^16, x16(a) = a clamped to
+ * +-2^25 times 16, K[] the ctl_force_const entries, e_ii = m->j[i].e, e12 = m->jr[1],
+ * e13 = m->jr[2], e23 = m->jr[4]):
+ *   f3 = m32(x16(x[2]), K[0]),  f3s = top16(4 f3)
+ *   f2 = m32(x16(x[1]), K[1]) - m16(K[3] + c3 / 2, f3s),  f2s = top16(2 f2)
+ *   f1 = m32(x16(x[0]), K[2]) - 2 m16(K[4] + c2 / 2, f2s) - m16(K[5] + m16(c3, K[6]) / 2^16 + c23 / 2, f3s) / 2
  *   t1 = m32(f1, e11) + m16(e12, f2s) + m16(e13, f3s) / 4
  *   t2 = m32(f2, e22) / 2 + m16(e23, f3s) / 4,  t3 = m32(f3, e33) / 4
- *   p_i = m32(t_i - tau_i + tau_ff_i, K(7 + i))
+ *   p[i] = m32(t_i - m->j[i].tau + tau_ff[i], K[7 + i])
  * (the row sums in 16 bits modulo 2^16). trig is the configuration's {s2, c2, s3, c3, s23,
- * c23} (Q15), jr (J_R*)^T as ctl_model_fx writes it, x the target angles; tau_ff may be 0
- * (none); p holds tau_s (Q30 N·m) on entry and the pressures (2^-9 Pa) on return. */
-void ctl_forces_pressures(const int16_t trig[6], const int16_t jr[6], const ctl_angle_t x[3], const int32_t *tau_ff,
-                          int32_t p[3]);
+ * c23} (Q15), x the target angles; tau_ff may be 0 (none); p in 2^-9 Pa. */
+void ctl_forces_pressures(const int16_t trig[6], const ctl_model_fx_terms_t *m, const ctl_angle_t x[3],
+                          const int32_t *tau_ff, int32_t p[3]);
 /* K_3/l_3, K_2/l_2, K_1/l_1 (the force scales, control/model.c), l3/l2, l2/l1, l3/l1 (Q13),
  * 2 l2/l1 (Q14), 1/(r_p A_p) for the three chambers */
 extern const CTL_ROM uint16_t ctl_force_const[10];
 #if defined(__AVR__)
 _Static_assert(sizeof(ctl_joint_fx_t) == 14, "hal/avr/ctl_kernels.S reads 14-byte joint terms");
+_Static_assert(offsetof(ctl_joint_fx_t, tau) == 10 && offsetof(ctl_model_fx_terms_t, jr) == 42,
+               "hal/avr/ctl_kernels.S reads tau 10 bytes into a joint's terms, jr 42 bytes into the model's");
 #endif
 
 #ifdef __cplusplus

@@ -177,7 +177,9 @@ const CTL_ROM uint16_t ctl_force_const[10] = {
     (uint16_t)Q(2.0 * L2 / L1, 14), KP(0), KP(1), KP(2)};
 
 void ctl_pressures_fx(const ctl_config_fx_t *k, const ctl_angle_t x[3], const int32_t tau_ff[3], int32_t p[3]) {
-  int16_t r[6];
-  ctl_model_fx(k, r, p); /* tau_s into p: the kernel turns it into the pressures */
-  ctl_forces_pressures(config_trig(k), r, x, tau_ff, p);
+  /* ctl_model_fx's work without its copies: the kernel reads the diagonal and tau_s in place */
+  ctl_model_fx_terms_t m;
+  ctl_all_joint_terms_fx(k->a, m.j);
+  ctl_jr_offdiag(config_trig(k), m.j, m.jr);
+  ctl_forces_pressures(config_trig(k), &m, x, tau_ff, p);
 }

@@ -310,20 +310,24 @@ static int32_t force_angle(uint16_t i, uint8_t k) {
 static void check_forces_pressures(void) {
   tally_t t = {"ctl_forces_pressures", 0, 0};
   for (uint16_t i = 0; i < 2500; ++i) {
-    int16_t trig[6], jr[6];
+    int16_t trig[6];
+    ctl_model_fx_terms_t m;
     int32_t x[3], ff[3], p1[3], p2[3];
     for (uint8_t k = 0; k < 6; ++k) {
       trig[k] = i < 8 ? (int16_t)((i & 1) ? 32767 : -32768) : random_s16(i + k);
-      jr[k] = i < 8 ? (int16_t)((i & 2) ? 32767 : -32768) : random_s16(i + k + 1);
+      m.jr[k] = i < 8 ? (int16_t)((i & 2) ? 32767 : -32768) : random_s16(i + k + 1);
     }
     for (uint8_t k = 0; k < 3; ++k) {
       x[k] = force_angle(i, (uint8_t)(i + k));
       ff[k] = (int32_t)next_random();
-      p1[k] = p2[k] = i < 8 ? ((i & 4) ? INT32_MAX : INT32_MIN) : (int32_t)next_random();
+      m.j[k].e = i < 8 ? (int16_t)((i & 2) ? 32767 : -32768) : random_s16(i + k + 2);
+      m.j[k].alpha = m.j[k].beta = m.j[k].gamma = m.j[k].nu = (int16_t)next_random(); /* not read */
+      m.j[k].tau = i < 8 ? ((i & 4) ? INT32_MAX : INT32_MIN) : (int32_t)next_random();
+      p1[k] = p2[k] = (int32_t)next_random(); /* output only */
     }
     const int32_t *f = (i & 3) == 3 ? 0 : ff; /* none now and then */
-    ctl_forces_pressures(trig, jr, x, f, p1);
-    twin_forces_pressures(trig, jr, x, f, p2);
+    ctl_forces_pressures(trig, &m, x, f, p1);
+    twin_forces_pressures(trig, &m, x, f, p2);
     ++t.checked;
     for (uint8_t k = 0; k < 3; ++k)
       if (p1[k] != p2[k]) mismatch(&t, i, k, (uint32_t)p1[k], (uint32_t)p2[k]);

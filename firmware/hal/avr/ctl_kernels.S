@@ -949,14 +949,15 @@ jr_q14_round_store:
         .endm
 
 ; void ctl_forces_pressures(const int16_t trig[6] /* r25:r24: s2 c2 s3 c3 s23 c23 */,
-;                           const int16_t jr[6] /* r23:r22 */, const ctl_angle_t x[3] /* r21:r20 */,
+;                           const ctl_model_fx_terms_t *m /* r23:r22 */, const ctl_angle_t x[3] /* r21:r20 */,
 ;                           const int32_t *tau_ff /* r19:r18, 0: none */, int32_t p[3] /* r17:r16 */)
 ; The contact forces, M x = (J_R*)^T f and p = B_R^-1 (M x - tau_s + tau_ff) as the C twin
-; (control/ctl_kernels.c) writes them, sums modulo 2^32; p holds tau_s on entry.
+; (control/ctl_kernels.c) writes them, sums modulo 2^32. m: three 14-byte joint terms (e at 0,
+; tau at 10), then jr (e12 at 44, e13 at 46, e23 at 50).
 ; Accumulator ACC r25..r22 (ctl_mul_s32_u16's operand and result), 16 x 16 products into
 ; P = r31 r30 r27 r26, their operands A r21:r20 and B r19:r18; r11 zero; kept: trig r3:r2,
-; jr r5:r4, x r7:r6, tau_ff r9:r8, p r17:r16 (never written), f3s r13:r12, f2s r15:r14;
-; Y points into one of the arrays.
+; m r5:r4, x r7:r6, tau_ff r9:r8, p r17:r16 (never written), f3s r13:r12, f2s r15:r14, r10 the
+; chamber's offset 4 i in tau_ff and p; Y points into one of the arrays.
         .global ctl_forces_pressures
         .type   ctl_forces_pressures, @function
 ctl_forces_pressures:
@@ -968,6 +969,7 @@ ctl_forces_pressures:
         push    r7
         push    r8
         push    r9
+        push    r10
         push    r11
         push    r12
         push    r13
@@ -998,13 +1000,13 @@ ctl_forces_pressures:
         movw    r12, r18
         ; t3 = m32(f3, e33) / 4 -> p[2]
         movw    r28, r4
-        ldd     r20, Y+10
-        ldd     r21, Y+11
+        ldd     r20, Y+28       ; e33
+        ldd     r21, Y+29
         rcall   ctl_mul_s32_u16
         rcall   jr_asr2
         LDK     r20, r21, 9
-        movw    r28, r16
-        adiw    r28, 8
+        adiw    r28, 38         ; tau3
+        ldi     r18, 8
         rcall   fp_pressure
         ; f2 = m32(x16(x[1]), K2/l2) - m16(l3/l2 + c3 / 2, f3s), f2s = top16(2 f2)
         LDK     r20, r21, 1
@@ -1027,20 +1029,20 @@ ctl_forces_pressures:
         movw    r14, r18
         ; t2 = m32(f2, e22) / 2 + m16(e23, f3s) / 4 -> p[1]
         movw    r28, r4
-        ldd     r20, Y+6
-        ldd     r21, Y+7
+        ldd     r20, Y+14       ; e22
+        ldd     r21, Y+15
         rcall   ctl_mul_s32_u16
         asr     r25
         ror     r24
         ror     r23
         ror     r22
-        ldd     r20, Y+8        ; e23
-        ldd     r21, Y+9
+        ldd     r20, Y+50       ; e23
+        ldd     r21, Y+51
         movw    r18, r12
         rcall   fp_mac16_q
         LDK     r20, r21, 8
-        movw    r28, r16
-        adiw    r28, 4
+        adiw    r28, 24         ; tau2
+        ldi     r18, 4
         rcall   fp_pressure
         ; f1 = m32(x16(x[0]), K1/l1) - 2 m16(l2/l1 + c2 / 2, f2s) - m16(row13, f3s) / 2
         LDK     r20, r21, 2
@@ -1078,19 +1080,20 @@ ctl_forces_pressures:
         rcall   fp_acc_sub
         ; t1 = m32(f1, e11) + m16(e12, f2s) + m16(e13, f3s) / 4 -> p[0]
         movw    r28, r4
-        ld      r20, Y
+        ld      r20, Y          ; e11
         ldd     r21, Y+1
         rcall   ctl_mul_s32_u16
-        ldd     r20, Y+2        ; e12
-        ldd     r21, Y+3
+        ldd     r20, Y+44       ; e12
+        ldd     r21, Y+45
         movw    r18, r14
         rcall   fp_mac16
-        ldd     r20, Y+4        ; e13
-        ldd     r21, Y+5
+        ldd     r20, Y+46       ; e13
+        ldd     r21, Y+47
         movw    r18, r12
         rcall   fp_mac16_q
         LDK     r20, r21, 7
-        movw    r28, r16
+        adiw    r28, 10         ; tau1
+        clr     r18
         rcall   fp_pressure
         clr     r1
         pop     r29
@@ -1100,6 +1103,7 @@ ctl_forces_pressures:
         pop     r13
         pop     r12
         pop     r11
+        pop     r10
         pop     r9
         pop     r8
         pop     r7
@@ -1209,8 +1213,9 @@ fp_acc_add:
         adc     r25, r31
         ret
 
-; *Y = m32(ACC - *Y + tau_ff[the same index], r21:r20): Y = &p[i], tau_ff = r9:r8 (0: none)
+; p[i] = m32(ACC - *Y + tau_ff[i], r21:r20): Y = &tau_i, r18 = 4 i, tau_ff = r9:r8 (0: none)
 fp_pressure:
+        mov     r10, r18
         ld      r18, Y
         sub     r22, r18
         ldd     r18, Y+1
@@ -1222,11 +1227,9 @@ fp_pressure:
         cp      r8, r11
         cpc     r9, r11
         breq    1f
-        movw    r26, r28        ; X = tau_ff + (Y - p)
-        sub     r26, r16
-        sbc     r27, r17
-        add     r26, r8
-        adc     r27, r9
+        movw    r26, r8         ; X = &tau_ff[i]
+        add     r26, r10
+        adc     r27, r11
         ld      r18, X+
         add     r22, r18
         ld      r18, X+
@@ -1236,10 +1239,13 @@ fp_pressure:
         ld      r18, X
         adc     r25, r18
 1:      rcall   ctl_mul_s32_u16
-        st      Y, r22
-        std     Y+1, r23
-        std     Y+2, r24
-        std     Y+3, r25
+        movw    r30, r16        ; Z = &p[i]
+        add     r30, r10
+        adc     r31, r11
+        st      Z, r22
+        std     Z+1, r23
+        std     Z+2, r24
+        std     Z+3, r25
         ret
         .size   ctl_forces_pressures, .-ctl_forces_pressures
 
