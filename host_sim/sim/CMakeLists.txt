@@ -8,7 +8,7 @@ if(TARGET exo_hal_sim)
 endif()
 
 if(TARGET exo_bench AND TARGET exo_fw AND TARGET exo_rnea)
-  add_library(exo_sim STATIC world.cpp faults.cpp lockstep.cpp pc_link.cpp pty_link.cpp session.cpp
+  add_library(exo_sim STATIC world.cpp faults.cpp lockstep.cpp pc_link.cpp pty_link.cpp pairing.cpp session.cpp
                              report.cpp feedforward.cpp accel_cal_routine.cpp)
   target_include_directories(exo_sim PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}" "${PROJECT_SOURCE_DIR}/firmware")
   target_link_libraries(exo_sim PUBLIC exo_plant exo_traj exo_bench exo_fw exo_rnea)

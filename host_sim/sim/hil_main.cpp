@@ -28,6 +28,8 @@ const char* kUsage =
     "                          unplug nack bus_low freeze mprls_integrity leak supply_loss\n"
     "  --realtime X            pace virtual time at X times real time (default: flat out)\n"
     "  --lead-in S             rest -> start pose before the trajectory (default 2)\n"
+    "  --start-at S            the PC's first line ($zero) not before S s of virtual time\n"
+    "  --run-at S              $run not before S s of virtual time (default 0: once primed)\n"
     "  --accel-cal on|off      the accelerometer calibration sweep before the run (default on)\n"
     "  --pty-link PATH         expose the firmware's UART as a pty, symlinked at PATH\n"
     "  --firmware PATH         native firmware (default: build/native/exo beside this binary)\n"
@@ -96,6 +98,8 @@ int main(int argc, char** argv) {
       }
     } else if (a == "--realtime") opt.realtime = number(a, value());
     else if (a == "--lead-in") opt.lead_in_s = number(a, value());
+    else if (a == "--run-at") opt.run_at_s = number(a, value());
+    else if (a == "--start-at") opt.start_at_s = number(a, value());
     else if (a == "--accel-cal") opt.accel_cal = on_off(a, value(), "off", "on") == 1;
     else if (a == "--pty-link") opt.pty_link = value();
     else if (a == "--firmware") opt.firmware = value();
@@ -106,8 +110,9 @@ int main(int argc, char** argv) {
       return 0;
     } else usage_error("unknown option " + a);
   }
-  if (opt.duration_s < 0.0 || opt.realtime < 0.0 || opt.lead_in_s < 0.0)
-    usage_error("--duration, --realtime and --lead-in must be >= 0");
+  if (opt.duration_s < 0.0 || opt.realtime < 0.0 || opt.lead_in_s < 0.0 || opt.run_at_s < 0.0 ||
+      opt.start_at_s < 0.0)
+    usage_error("--duration, --realtime, --lead-in, --start-at and --run-at must be >= 0");
   try {
     exo::Params params = exo::Params::load_default();
     for (const std::string& s : opt.sets) params.apply_override(s);  // fail before starting anything

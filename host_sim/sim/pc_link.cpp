@@ -10,16 +10,19 @@ void PcLink::receive(const std::vector<uint8_t>& bytes) {
       on_console_byte(b);
       continue;
     }
+    if (b == FRAME_SOF) frame_start_ = receive_calls_;
     if (frame_decoder_push(&dec_, b) != FRAME_OK) continue;
     if (dec_.type == MSG_TELEMETRY && dec_.len == MSG_TELEMETRY_SIZE) {
-      msg_telemetry_t t;
-      msg_telemetry_unpack(dec_.payload, &t);
+      ReceivedTelemetry t;
+      msg_telemetry_unpack(dec_.payload, &t.msg);
+      t.arrival = {t.msg.t_us, frame_start_, receive_calls_};
       telemetry_.push_back(t);
     } else if (dec_.type == MSG_FLOW && dec_.len == MSG_FLOW_SIZE) {
       msg_flow_unpack(dec_.payload, &flow_);
       have_flow_ = true;
     }
   }
+  ++receive_calls_;
 }
 
 void PcLink::on_console_byte(uint8_t b) {
@@ -81,8 +84,8 @@ bool PcLink::try_send_knot(uint16_t seq, const reference_knot_t& k) {
   return true;
 }
 
-std::vector<msg_telemetry_t> PcLink::take_telemetry() {
-  std::vector<msg_telemetry_t> t;
+std::vector<ReceivedTelemetry> PcLink::take_telemetry() {
+  std::vector<ReceivedTelemetry> t;
   t.swap(telemetry_);
   return t;
 }

@@ -14,12 +14,20 @@ extern "C" {
 #include "link/messages.h"
 }
 
+#include "pairing.hpp"
+
 namespace exo::sim {
+
+// A telemetry frame and when it came (ticks counted in receive() calls, one per control tick).
+struct ReceivedTelemetry {
+  msg_telemetry_t msg;
+  FrameArrival arrival;
+};
 
 class PcLink {
  public:
   PcLink();
-  // Bytes the firmware sent during one tick.
+  // Bytes the firmware sent during one tick (call it once every tick, with or without bytes).
   void receive(const std::vector<uint8_t>& bytes);
   // Up to cap bytes for the firmware this tick.
   std::vector<uint8_t> transmit(size_t cap);
@@ -40,7 +48,7 @@ class PcLink {
   bool have_flow() const { return have_flow_; }
   const msg_flow_t& flow() const { return flow_; }
   // Telemetry frames decoded since the last call.
-  std::vector<msg_telemetry_t> take_telemetry();
+  std::vector<ReceivedTelemetry> take_telemetry();
   uint32_t frame_errors() const;
 
  private:
@@ -55,7 +63,9 @@ class PcLink {
   bool have_flow_ = false;
   msg_flow_t flow_{};
   uint16_t reset_seq_ = 0;
-  std::vector<msg_telemetry_t> telemetry_;
+  std::vector<ReceivedTelemetry> telemetry_;
+  size_t receive_calls_ = 0;  // the tick of the bytes being read
+  size_t frame_start_ = 0;    // the tick the current frame's start byte came in
 };
 
 }  // namespace exo::sim

@@ -38,19 +38,22 @@ bool in_window(const Row& row, const RunResult& r) {
 
 Rmse compute_rmse(const RunResult& r) {
   Rmse e;
-  Eigen::Vector3d sq_j = Eigen::Vector3d::Zero(), sq_p = Eigen::Vector3d::Zero();
+  Eigen::Vector3d sq_j = Eigen::Vector3d::Zero(), sq_p = Eigen::Vector3d::Zero(), sq_e = Eigen::Vector3d::Zero();
   for (const Row& row : r.rows) {
     if (!in_window(row, r)) continue;
     sq_j += (row.q - row.q_d).cwiseAbs2();
     sq_p += (row.pose - row.pose_d).cwiseAbs2();
+    sq_e += (row.q_fw - row.q).cwiseAbs2();
     ++e.samples;
   }
   if (e.samples == 0) {
     e.joint_deg.setConstant(NAN);
+    e.estimate_deg.setConstant(NAN);
     e.tip_x_mm = e.tip_y_mm = e.theta_deg = NAN;
     return e;
   }
   e.joint_deg = (sq_j / e.samples).cwiseSqrt() * kDeg;
+  e.estimate_deg = (sq_e / e.samples).cwiseSqrt() * kDeg;
   e.tip_x_mm = std::sqrt(sq_p[0] / e.samples) * 1e3;
   e.tip_y_mm = std::sqrt(sq_p[1] / e.samples) * 1e3;
   e.theta_deg = std::sqrt(sq_p[2] / e.samples) * kDeg;
@@ -63,19 +66,19 @@ void write_telemetry_csv(const RunResult& r, const std::string& path) {
   f << "t_s,knot_t_s,state,fault,q1_deg,q2_deg,q3_deg,q1_d_deg,q2_d_deg,q3_d_deg,"
        "q1_fw_deg,q2_fw_deg,q3_fw_deg,x_mm,y_mm,theta_deg,x_d_mm,y_d_mm,theta_d_deg,"
        "p1_kpa,p2_kpa,p3_kpa,p1_fw_kpa,p2_fw_kpa,p3_fw_kpa,"
-       "duty_in1,duty_in2,duty_in3,duty_ex1,duty_ex2,duty_ex3,loop_us,ref_free\n";
+       "duty_in1,duty_in2,duty_in3,duty_ex1,duty_ex2,duty_ex3,loop_us,ref_free,t_fw_us,arrived_s\n";
   char b[1024];
   for (const Row& w : r.rows) {
     std::snprintf(b, sizeof b,
                   "%.4f,%.4f,%d,%d,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,"
                   "%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,"
-                  "%u,%u,%u,%u,%u,%u,%u,%u\n",
+                  "%u,%u,%u,%u,%u,%u,%u,%u,%u,%.4f\n",
                   w.t_s, w.knot_t_s, w.state, w.fault, w.q[0] * kDeg, w.q[1] * kDeg, w.q[2] * kDeg,
                   w.q_d[0] * kDeg, w.q_d[1] * kDeg, w.q_d[2] * kDeg, w.q_fw[0] * kDeg, w.q_fw[1] * kDeg,
                   w.q_fw[2] * kDeg, w.pose[0] * 1e3, w.pose[1] * 1e3, w.pose[2] * kDeg, w.pose_d[0] * 1e3,
                   w.pose_d[1] * 1e3, w.pose_d[2] * kDeg, w.p_pa[0] / 1e3, w.p_pa[1] / 1e3, w.p_pa[2] / 1e3,
                   w.p_fw_pa[0] / 1e3, w.p_fw_pa[1] / 1e3, w.p_fw_pa[2] / 1e3, w.duty[0], w.duty[1], w.duty[2],
-                  w.duty[3], w.duty[4], w.duty[5], w.loop_us, w.ref_free);
+                  w.duty[3], w.duty[4], w.duty[5], w.loop_us, w.ref_free, unsigned(w.t_us), w.arrived_s);
     f << b;
   }
 }
@@ -91,12 +94,19 @@ void write_summary_json(const RunResult& r, const Rmse& e, const std::string& pa
   f << "  \"feedforward\": \"" << (r.feedforward ? "on" : "off") << "\",\n";
   f << "  \"duration_s\": " << num(r.duration_s, 3) << ",\n";
   f << "  \"lead_in_s\": " << num(r.lead_in_s, 3) << ",\n";
+  f << "  \"run_start_s\": " << num(r.run_start_s, 3) << ",\n";
   f << "  \"accel_cal\": \"" << r.accel_cal << "\",\n";
   f << "  \"rmse_samples\": " << e.samples << ",\n";
   f << "  \"rmse_deg\": {\"mcp\": " << num(e.joint_deg[0]) << ", \"pip\": " << num(e.joint_deg[1])
     << ", \"dip\": " << num(e.joint_deg[2]) << "},\n";
   f << "  \"rmse_tip_mm\": {\"x\": " << num(e.tip_x_mm) << ", \"y\": " << num(e.tip_y_mm) << "},\n";
   f << "  \"rmse_theta_deg\": " << num(e.theta_deg) << ",\n";
+  f << "  \"estimate_rmse_deg\": {\"mcp\": " << num(e.estimate_deg[0]) << ", \"pip\": " << num(e.estimate_deg[1])
+    << ", \"dip\": " << num(e.estimate_deg[2]) << "},\n";
+  f << "  \"telemetry_clock_offset_us\": " << r.clock_offset_us << ",\n";
+  f << "  \"telemetry_late_ticks\": [";
+  for (size_t i = 0; i < r.frames_late_by.size(); ++i) f << (i ? ", " : "") << r.frames_late_by[i];
+  f << "],\n";
   f << "  \"max_pressure_kpa\": [" << num(r.max_p_pa[0] / 1e3, 2) << ", " << num(r.max_p_pa[1] / 1e3, 2)
     << ", " << num(r.max_p_pa[2] / 1e3, 2) << "],\n";
   f << "  \"realtime_factor\": " << num(r.wall_s > 0 ? r.virtual_s / r.wall_s : 0.0, 1) << ",\n";

@@ -11,6 +11,7 @@ namespace exo::sim {
 
 struct Rmse {
   Eigen::Vector3d joint_deg = Eigen::Vector3d::Zero();
+  Eigen::Vector3d estimate_deg = Eigen::Vector3d::Zero();  // the firmware's q against the world's
   double tip_x_mm = 0.0, tip_y_mm = 0.0, theta_deg = 0.0;
   int samples = 0;
 };

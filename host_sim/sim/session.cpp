@@ -10,6 +10,7 @@
 #include "accel_cal_routine.hpp"
 #include "exo_model.hpp"
 #include "feedforward.hpp"
+#include "pairing.hpp"
 #include "param_vec3.hpp"
 #include "pc_link.hpp"
 #include "pty_link.hpp"
@@ -23,6 +24,7 @@ using plant::param_vec3;
 
 constexpr int kStateIdle = 1, kStateRun = 2, kStateFault = 3;
 constexpr double kBootTimeoutS = 10.0;
+constexpr double kPrimeTimeoutS = 2.0;  // the first knots in the device's buffer, from REF_RESET
 constexpr double kVentedPa = 5000.0;
 
 struct Knot {
@@ -114,7 +116,37 @@ int match_knot(const std::vector<Knot>& knots, const Eigen::Vector3d& q_d, int l
   return best_err < 1e-8 ? best : -1;  // float rounding of q_d only
 }
 
-enum class Phase { Boot, Configure, Calibrate, CalibrateRefused, ResetRefs, Start, Run, Drain };
+// The world's state at every tick of the run (the session loop's iteration k: index k).
+struct WorldHistory {
+  std::vector<uint64_t> t_us;
+  std::vector<Eigen::Vector3d> q, p_pa;
+  void record(const World& w) {
+    t_us.push_back(w.now_us());
+    q.push_back(w.plant().state().q);
+    p_pa.push_back(w.plant().gauge_pa());
+  }
+};
+
+// Each row beside the world's state at the tick its frame's step measured (pairing.hpp),
+// replacing the state at the frame's arrival.
+void pair_rows(RunResult& res, const std::vector<FrameArrival>& arrivals, const WorldHistory& h,
+               const traj::FingerGeometry& geo) {
+  if (res.rows.empty()) return;
+  res.clock_offset_us = clock_offset_us(arrivals, h.t_us);
+  const std::vector<size_t> ticks = sample_ticks(arrivals, h.t_us, res.clock_offset_us);
+  for (size_t i = 0; i < res.rows.size(); ++i) {
+    const size_t k = ticks[i], late = arrivals[i].end_tick - k;
+    Row& r = res.rows[i];
+    r.t_s = h.t_us[k] * 1e-6;
+    r.q = h.q[k];
+    r.pose = traj::pose_of(geo, r.q);
+    r.p_pa = h.p_pa[k];
+    if (res.frames_late_by.size() <= late) res.frames_late_by.resize(late + 1);
+    ++res.frames_late_by[late];
+  }
+}
+
+enum class Phase { Boot, Configure, Calibrate, CalibrateRefused, ResetRefs, Prime, Start, Run, Drain };
 // A command refused during the calibration because the firmware had just faulted: its
 // telemetry shows the FAULT within a few telemetry periods.
 constexpr double kFaultReportGraceS = 0.5;
@@ -160,11 +192,18 @@ RunResult run_session(const RunOptions& opt, const Params& params_in) {
   Eigen::Vector3d q_fw = Eigen::Vector3d::Zero();
   res.accel_cal = opt.accel_cal ? "failed" : "off";
   std::vector<Knot> knots;
+  WorldHistory history;
+  std::vector<FrameArrival> arrivals;  // one per row
   int next_send = 0, run_ticks = 0, last_knot = 0;
-  double run_start_s = -1.0, end_s = 0.0, refused_s = 0.0;
+  double end_s = 0.0, refused_s = 0.0, primed_by_s = 0.0;
   bool fw_fault_seen = false;
   const double default_tick = 1.0 / params.scalar_or("loop.rate_hz", 200.0);
   const auto wall0 = std::chrono::steady_clock::now();
+  // The trajectory's knots as far as the device's credit allows.
+  const auto stream_knots = [&] {
+    while (next_send < int(knots.size()) && link.try_send_knot(uint16_t(next_send), knots[next_send].ref))
+      ++next_send;
+  };
 
   for (;;) {
     const TickMsg tick = server.recv_tick();
@@ -178,10 +217,14 @@ RunResult run_session(const RunOptions& opt, const Params& params_in) {
     }
     const double now = world.now_s();
     const plant::PlantState& st = world.plant().state();
+    history.record(world);
 
-    for (const msg_telemetry_t& t : link.take_telemetry()) {
+    for (const ReceivedTelemetry& received : link.take_telemetry()) {
+      const msg_telemetry_t& t = received.msg;
+      arrivals.push_back(received.arrival);
       Row r;
-      r.t_s = now;
+      r.t_s = r.arrived_s = now;  // t_s, q, pose, p_pa: at the frame's own tick after the run (pair_rows)
+      r.t_us = t.t_us;
       r.state = t.state;
       r.fault = t.fault;
       r.q = st.q;
@@ -207,8 +250,9 @@ RunResult run_session(const RunOptions& opt, const Params& params_in) {
       q_fw = r.q_fw;
       if (t.state == kStateRun && phase == Phase::Run) res.max_p_pa = res.max_p_pa.cwiseMax(r.p_pa);
       if (t.state == kStateFault && !fw_fault_seen) {
-        for (FaultOutcome& f : res.faults)
-          if (f.firmware_fault_s < 0.0 && now >= f.spec.t_s) {
+        // a fault counts once the world fired it (at its tick: now == t_s in exact arithmetic only)
+        for (size_t i = 0; i < res.faults.size(); ++i)
+          if (FaultOutcome& f = res.faults[i]; f.firmware_fault_s < 0.0 && world.faults()[i].fired) {
             f.firmware_fault_s = now;
             f.fault_code = t.fault;
           }
@@ -241,7 +285,7 @@ RunResult run_session(const RunOptions& opt, const Params& params_in) {
       case Phase::Configure:
         if (auto reply = link.take_reply(); reply && *reply != "ok")
           throw SessionError("firmware refused '" + config[config_next - 1] + "': " + *reply);
-        if (link.awaiting_reply()) break;
+        if (link.awaiting_reply() || now < opt.start_at_s) break;
         if (config_next < config.size()) {
           link.send_line(config[config_next++]);
         } else if (accel_cal) {
@@ -279,8 +323,25 @@ RunResult run_session(const RunOptions& opt, const Params& params_in) {
         break;
       case Phase::Drain: break;
       case Phase::ResetRefs:
+        // The buffer primed before $run, as pc_bridge streams, so the first RUN step takes knot 0
+        // however slow the line (at 250000 baud the AVR image took $run before its knots and
+        // held the pose for a few ticks: its trajectory ran those ticks behind the native one's).
         if (link.have_flow() && link.flow().next_seq == 0) {
+          stream_knots();
+          primed_by_s = now + kPrimeTimeoutS;
+          phase = Phase::Prime;
+        }
+        break;
+      case Phase::Prime:
+        // $run once the device holds the knots (its FLOW says so) and not before run_at_s: two
+        // builds given the same run_at_s start the trajectory on the same tick of the world.
+        if (link.flow().next_seq != uint16_t(next_send)) {
+          if (now > primed_by_s)
+            throw SessionError("the firmware took " + std::to_string(link.flow().next_seq) + " of the first " +
+                               std::to_string(next_send) + " knots within " + std::to_string(kPrimeTimeoutS) + " s");
+        } else if (now >= opt.run_at_s) {
           link.send_line("$run");
+          res.run_start_s = now;
           phase = Phase::Start;
         }
         break;
@@ -288,7 +349,6 @@ RunResult run_session(const RunOptions& opt, const Params& params_in) {
         if (auto reply = link.take_reply()) {
           if (*reply != "ok") throw SessionError("firmware refused $run: " + *reply);
           phase = Phase::Run;
-          run_start_s = now;
           end_s = now + opt.lead_in_s + res.duration_s + opt.tail_s;
         }
         break;
@@ -296,9 +356,7 @@ RunResult run_session(const RunOptions& opt, const Params& params_in) {
         ++run_ticks;
         break;
     }
-    if (phase == Phase::Start || phase == Phase::Run)
-      while (next_send < int(knots.size()) && link.try_send_knot(uint16_t(next_send), knots[next_send].ref))
-        ++next_send;
+    if (phase == Phase::Start || phase == Phase::Run) stream_knots();
 
     world.apply(tick);
     world.advance(dt);
@@ -311,7 +369,7 @@ RunResult run_session(const RunOptions& opt, const Params& params_in) {
   res.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   res.firmware_exit = server.finish(world.message({}));
   res.console = link.console_log();
-  (void)run_start_s;
+  pair_rows(res, arrivals, history, tr.geometry());
   return res;
 }
 

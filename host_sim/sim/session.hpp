@@ -23,6 +23,9 @@ struct RunOptions {
   std::vector<FaultSpec> faults;
   double realtime = 0.0;    // 0: as fast as possible; X: X times real time
   double lead_in_s = 2.0;   // rest -> start pose (min-jerk) and hold, before the trajectory
+  // Two builds' runs on one clock: the PC's first line ($zero) not before start_at_s, $run not
+  // before run_at_s (virtual time; 0: as soon as the firmware is ready).
+  double start_at_s = 0.0, run_at_s = 0.0;
   double tail_s = 0.5;      // after the last knot
   std::string out_dir;
   std::string firmware;
@@ -30,8 +33,12 @@ struct RunOptions {
   bool accel_cal = true;    // the accelerometer calibration sweep before the run ($acal)
 };
 
+// One telemetry frame beside the world's state at the tick its step measured (pairing.hpp):
+// t_s, q, pose and p_pa are the world's at that tick, arrived_s when the frame was complete.
 struct Row {
   double t_s = 0.0, knot_t_s = -1.0;  // knot_t_s: time on the trajectory (-1: none)
+  double arrived_s = 0.0;
+  uint32_t t_us = 0;                  // the frame's own time stamp (firmware clock)
   int state = 0, fault = 0;
   Eigen::Vector3d q, q_d, q_fw, pose, pose_d, p_pa, p_fw_pa;
   std::array<uint16_t, 6> duty{};
@@ -58,7 +65,10 @@ struct RunResult {
   std::string trajectory_name;
   int law = 0, feedforward = 0;
   double lead_in_s = 0.0, duration_s = 0.0, tick_s = 0.0;
+  double run_start_s = -1.0;  // when $run was sent (-1: never)
   std::string accel_cal;  // off, fitted, refused (old offsets kept), failed (a fault stopped it)
+  int64_t clock_offset_us = 0;      // firmware clock minus the world's (pairing.hpp)
+  std::vector<int> frames_late_by;  // [n]: frames complete n ticks after the tick they measured
 };
 
 class SessionError : public std::runtime_error {

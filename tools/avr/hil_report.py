@@ -58,6 +58,10 @@ def print_rmse(rows, native, avr):
     for r in rows:
         print(f"| {r['quantity']} | {fmt(r['native'])} | {fmt(r['avr'])} | {fmt(r['ratio'], 3)} |"
               f" {'yes' if r['within_10pct'] else 'NO'} |")
+    est = [" / ".join(fmt(s.get("estimate_rmse_deg", {}).get(j)) for j in ("mcp", "pip", "dip"))
+           for s in (native, avr)]
+    print(f"estimate error (firmware q against the world's at the frame's own tick): native {est[0]},"
+          f" AVR {est[1]} deg")
     print(f"final state: native {native['final_state']}, AVR {avr['final_state']};"
           f" AVR loop overruns seen in telemetry: {avr.get('loop_overruns', '?')}")
 
