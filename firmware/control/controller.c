@@ -21,12 +21,6 @@ void controller_init(controller_t *c) {
   ctl_integral_reset(&c->integral);
 }
 
-/* The per-tick inputs; the settings' floats are checked in update_gains, when they change. */
-static bool inputs_finite(const ctrl_measurement_t *m, const reference_knot_t *now, const reference_knot_t *next) {
-  return ctl_all_finite(m->q, 3) && ctl_all_finite(now->q_d, 3) &&
-         ctl_all_finite(next->q_d, 3) && ctl_all_finite(next->tau_ff, 3);
-}
-
 /* n bytes equal: memcmp without its call and early exits (one xor and or a byte) */
 static bool same_bytes(const void *a, const void *b, uint8_t n) {
   const uint8_t *pa = a, *pb = b;
@@ -66,6 +60,14 @@ static uint8_t knot_is_prev(const controller_t *c, const float q_d[3]) {
   return c->have_prev && same_bytes(q_d, c->q_d_prev, sizeof c->q_d_prev);
 }
 
+/* The per-tick inputs; the settings' floats are checked in update_gains, when they change, and
+ * this tick's knot only when it is not the last tick's `next` (checked then). */
+static bool inputs_finite(const ctrl_measurement_t *m, const reference_knot_t *now, bool now_is_prev,
+                          const reference_knot_t *next) {
+  return ctl_all_finite(m->q, 3) && (now_is_prev || ctl_all_finite(now->q_d, 3)) && ctl_all_finite(next->q_d, 3) &&
+         ctl_all_finite(next->tau_ff, 3);
+}
+
 /* The gains in fixed point, converted again only when the settings changed (bitwise): the
  * cached settings were finite, so equal ones are too. False (and the cache kept) for a
  * non-finite setting. */
@@ -93,7 +95,8 @@ static bool update_gains(controller_t *c, const settings_t *s) {
 void controller_step(controller_t *c, const settings_t *s, const ctrl_measurement_t *m,
                      const reference_knot_t *now, const reference_knot_t *next, ctrl_output_t *out) {
   out->flags = 0;
-  if (!inputs_finite(m, now, next) || !update_gains(c, s)) {
+  const bool now_is_prev = knot_is_prev(c, now->q_d);
+  if (!inputs_finite(m, now, now_is_prev, next) || !update_gains(c, s)) {
     ctl_vent(out);
     out->flags = CTRL_FLAG_NONFINITE;
     c->have_prev = 0;
@@ -101,22 +104,21 @@ void controller_step(controller_t *c, const settings_t *s, const ctrl_measuremen
   }
   ctl_law_in_t in;
   ctl_angle_t a_next[3];
-  int32_t tau_ff[3];
   angles(m->q, in.q);
   angles(next->q_d, a_next);
   /* this tick's knot is usually the last tick's `next`: its angles (and its pose, once
    * computed) are kept in c, and filled there in place when it is not */
   ctl_angle_t *a_now = c->a_d_prev;
   ctl_pose_fx_t *y_now = &c->y_d_prev;
-  if (!knot_is_prev(c, now->q_d)) {
+  if (!now_is_prev) {
     angles(now->q_d, a_now);
     c->y_valid = 0;
   }
   ctl_integral_step(&c->integral, c->gain_q16, in.q, a_now, a_next, in.knot);
   in.dead_beat = c->dead_beat;
   memcpy(in.keep, c->keep_q16, sizeof in.keep);
-  torques_q30(next->tau_ff, tau_ff);
-  in.tau_ff = s->feedforward ? tau_ff : 0;
+  torques_q30(next->tau_ff, c->tau_ff_q30);
+  in.tau_ff = s->feedforward ? c->tau_ff_q30 : 0;
   /* y_d_k = h(q_d at k): only the paper law and kv < 1 read it */
   in.knot_now = a_now;
   in.y_now = y_now;
@@ -125,23 +127,23 @@ void controller_step(controller_t *c, const settings_t *s, const ctrl_measuremen
     c->y_valid = 1;
   }
 
-  ctl_law_out_t law;
+  ctl_law_out_t *law = &c->law;
   if (s->law == LAW_PAPER)
-    ctl_law_paper(&in, &law);
+    ctl_law_paper(&in, law);
   else
-    ctl_law_exact(&in, &law);
+    ctl_law_exact(&in, law);
 
   /* next tick's `now` (the law has read this tick's from c): its angles, and its pose when
    * the law computed it for the same knot (no integral shift) */
   memcpy(c->q_d_prev, next->q_d, sizeof c->q_d_prev);
   memcpy(c->a_d_prev, a_next, sizeof a_next);
-  c->y_valid = law.y_next_valid && same_bytes(in.knot, a_next, sizeof a_next);
-  if (c->y_valid) c->y_d_prev = law.y_next;
+  c->y_valid = law->y_next_valid && same_bytes(in.knot, a_next, sizeof a_next);
+  if (c->y_valid) c->y_d_prev = law->y_next;
   c->have_prev = 1;
 
-  if (law.singular) out->flags |= CTRL_FLAG_SINGULAR;
+  if (law->singular) out->flags |= CTRL_FLAG_SINGULAR;
   /* the law's pressures are integers (finite by construction), and so are the loop's outputs */
-  ctl_pressure_loop_q9(&c->loop, law.p_q9, m->p_q9, out);
+  ctl_pressure_loop_q9(&c->loop, law->p_q9, m->p_q9, out);
   ctl_integral_note_output(&c->integral, out->p_cmd_q9, c->loop.p_cmd_max_q9);
 }
 

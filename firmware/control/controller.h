@@ -14,6 +14,7 @@
 
 #include "control/integral.h"
 #include "control/kinematics.h"
+#include "control/law.h"
 #include "core/settings.h"
 
 #ifdef __cplusplus
@@ -64,6 +65,11 @@ typedef struct {
 /* Per-run state of the law: the last `next` knot, reused as `now` (its angles, and its pose
  * once computed), and the integral action. */
 typedef struct {
+  /* the step's scratch: the law's output and tau_ff in Q30, here and not in the step's stack
+   * frame, which the AVR reaches directly for 63 bytes only (each access beyond costs a pointer
+   * adjustment) */
+  ctl_law_out_t law;
+  int32_t tau_ff_q30[3];
   float q_d_prev[3];         /* that knot's q_d, to recognise it (bitwise) */
   ctl_angle_t a_d_prev[3];   /* its table angles */
   ctl_pose_fx_t y_d_prev;    /* h(q_d_prev), when y_valid */
