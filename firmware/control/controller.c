@@ -103,12 +103,11 @@ void controller_step(controller_t *c, const settings_t *s, const ctrl_measuremen
     return;
   }
   ctl_law_in_t in;
-  ctl_angle_t a_next[3];
   angles(m->q, in.q);
-  angles(next->q_d, a_next);
   /* this tick's knot is usually the last tick's `next`: its angles (and its pose, once
    * computed) are kept in c, and filled there in place when it is not */
-  ctl_angle_t *a_now = c->a_d_prev;
+  ctl_angle_t *a_now = c->a_d[c->now_slot], *a_next = c->a_d[c->now_slot ^ 1];
+  angles(next->q_d, a_next);
   ctl_pose_fx_t *y_now = &c->y_d_prev;
   if (!now_is_prev) {
     angles(now->q_d, a_now);
@@ -136,8 +135,8 @@ void controller_step(controller_t *c, const settings_t *s, const ctrl_measuremen
   /* next tick's `now` (the law has read this tick's from c): its angles, and its pose when
    * the law computed it for the same knot (no integral shift) */
   memcpy(c->q_d_prev, next->q_d, sizeof c->q_d_prev);
-  memcpy(c->a_d_prev, a_next, sizeof a_next);
-  c->y_valid = law->y_next_valid && same_bytes(in.knot, a_next, sizeof a_next);
+  c->now_slot ^= 1;
+  c->y_valid = law->y_next_valid && same_bytes(in.knot, a_next, sizeof c->a_d[0]);
   if (c->y_valid) c->y_d_prev = law->y_next;
   c->have_prev = 1;
 

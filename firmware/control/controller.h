@@ -71,7 +71,9 @@ typedef struct {
   ctl_law_out_t law;
   int32_t tau_ff_q30[3];
   float q_d_prev[3];         /* that knot's q_d, to recognise it (bitwise) */
-  ctl_angle_t a_d_prev[3];   /* its table angles */
+  ctl_angle_t a_d[2][3];     /* its table angles in a_d[now_slot], the step's next knot's in the
+                              * other (the slots swap instead of a copy) */
+  uint8_t now_slot;
   ctl_pose_fx_t y_d_prev;    /* h(q_d_prev), when y_valid */
   uint8_t have_prev;
   uint8_t y_valid;
