@@ -927,11 +927,20 @@ jr_asr2:
         ror     r22
         ret
 
-; acc += A 2^14, then *X++ = (acc + 2^15) / 2^16 (the top half, rounded)
+; acc += A 2^14 (A 2^16 / 4 at bytes 1..3: r19 r18 r0), then *X++ = (acc + 2^15) / 2^16 (the
+; top half, rounded)
 jr_q14_round_store:
-        ldi     r18, 0
-        ldi     r19, 0x40
-        rcall   jr_smac
+        movw    r18, r20
+        clr     r0
+        asr     r19
+        ror     r18
+        ror     r0
+        asr     r19
+        ror     r18
+        ror     r0
+        add     r23, r0
+        adc     r24, r18
+        adc     r25, r19
         subi    r23, 0x80
         sbci    r24, 0xff
         sbci    r25, 0xff
