@@ -143,6 +143,17 @@ ctl_mul_s32_u16:
         ldi     r21, 0x7f
         .endm
 
+; *X = r21:r20, negated when bit \bit of \reg is set (r1 zero)
+        .macro  STORE_Q15 reg, bit
+        sbrs    \reg, \bit
+        rjmp    1f
+        neg     r21
+        neg     r20
+        sbc     r21, r1
+1:      st      X+, r20
+        st      X, r21
+        .endm
+
 ; void ctl_sincos_q15(ctl_angle_t a /* r25..r22 */, int16_t *s /* r21:r20 */, int16_t *c /* r19:r18 */)
 ; The table angle's top byte holds the quadrant (bits 0, 1), the next the sample k, the low
 ; 16 bits the fraction. First quadrant: sb = v[k] + d[k] f / 2^8, cb = v[256 - k] -
@@ -201,10 +212,7 @@ ctl_sincos_q15:
         mov     r16, r25        ; negate in quadrants 1, 2: bit 0 xor bit 1
         lsr     r16
         eor     r16, r25
-        sbrc    r16, 0
-        rcall   neg_store_x
-        sbrs    r16, 0
-        rcall   store_x
+        STORE_Q15 r16, 0
         com     r24             ; 255 - k: its d, then the v of row 256 - k
         ldi     r16, 6
         mul     r24, r16
@@ -243,25 +251,12 @@ ctl_sincos_q15:
         sbc     r21, r1
         SIN_TO_Q15
         movw    r26, r28
-        sbrc    r25, 1          ; negate in quadrants 2, 3
-        rcall   neg_store_x
-        sbrs    r25, 1
-        rcall   store_x
+        STORE_Q15 r25, 1        ; negated in quadrants 2, 3
         clr     r1
         pop     r29
         pop     r28
         pop     r17
         pop     r16
-        ret
-
-; *X = -(r21:r20) / *X = r21:r20
-neg_store_x:
-        neg     r21
-        neg     r20
-        sbc     r21, r1         ; r1 = 0
-store_x:
-        st      X+, r20
-        st      X, r21
         ret
         .size   ctl_sincos_q15, .-ctl_sincos_q15
 
