@@ -30,6 +30,17 @@ int32_t ctl_lerp_row_at(const CTL_ROM int16_t *table, int32_t a, int16_t *out, u
 void ctl_jr_offdiag(const int16_t trig[6], const ctl_joint_fx_t j[3], int16_t jr[6]);
 extern const CTL_ROM int16_t ctl_jr_const[3];
 
+#ifndef EXO_CTL_MODEL_FX_TERMS_T /* its own guard: tests/control/kernels_avr.c reads this header twice */
+#define EXO_CTL_MODEL_FX_TERMS_T
+/* The model's terms at one configuration as ctl_forces_pressures reads them: the joints' table
+ * terms (the diagonal e_ii of (J_R*)^T and tau_s among them) and the off-diagonal entries
+ * e12, e13, e23 in jr[1], jr[2], jr[4] (ctl_jr_offdiag's output; the other three unused). */
+typedef struct {
+  ctl_joint_fx_t j[3];
+  int16_t jr[6];
+} ctl_model_fx_terms_t;
+#endif
+
 /* The rest of ctl_pressures_fx (control/model.c) after the model: the contact forces from
  * (J_H*)^T f = K_H x by back substitution, M x = (J_R*)^T f and the pressures
  * p = B_R^-1 (M x - tau_s + tau_ff), sums modulo 2^32, divisions rounding down (m32 is

@@ -41,14 +41,6 @@ typedef struct {
   int32_t tau;
 } ctl_joint_fx_t;
 
-/* The model's terms at one configuration as ctl_forces_pressures reads them: the joints' table
- * terms (the diagonal e_ii of (J_R*)^T and tau_s among them) and the off-diagonal entries
- * e12, e13, e23 in jr[1], jr[2], jr[4] (ctl_jr_offdiag's output; the other three unused). */
-typedef struct {
-  ctl_joint_fx_t j[3];
-  int16_t jr[6];
-} ctl_model_fx_terms_t;
-
 /* The terms of joint i (0..2) at q (clamped into the table); absent terms are 0. */
 void ctl_joint_terms(int i, float q, ctl_joint_terms_t *t);
 /* The terms of the three joints at the angles a (ctl_angle); only the fields a joint has

@@ -952,6 +952,17 @@ jr_q14_round_store:
         lpm     \hi, Z
         .endm
 
+; r19:r18 = top16(2 v) for v = r19 r18 r27 r26 (the top half of v shifted left once, rounded)
+        .macro  TOP16_X2
+        lsl     r26
+        rol     r27
+        rol     r18
+        rol     r19
+        subi    r27, 0x80
+        sbci    r18, 0xff
+        sbci    r19, 0xff
+        .endm
+
 ; void ctl_forces_pressures(const int16_t trig[6] /* r25:r24: s2 c2 s3 c3 s23 c23 */,
 ;                           const ctl_model_fx_terms_t *m /* r23:r22 */, const ctl_angle_t x[3] /* r21:r20 */,
 ;                           const int32_t *tau_ff /* r19:r18, 0: none */, int32_t p[3] /* r17:r16 */)
@@ -1000,7 +1011,7 @@ ctl_forces_pressures:
         rol     r27
         rol     r18
         rol     r19
-        rcall   fp_top16_x2
+        TOP16_X2
         movw    r12, r18
         ; t3 = m32(f3, e33) / 4 -> p[2]
         movw    r28, r4
@@ -1029,7 +1040,7 @@ ctl_forces_pressures:
         rcall   fp_msub16
         movw    r26, r22
         movw    r18, r24
-        rcall   fp_top16_x2
+        TOP16_X2
         movw    r14, r18
         ; t2 = m32(f2, e22) / 2 + m16(e23, f3s) / 4 -> p[1]
         movw    r28, r4
@@ -1145,17 +1156,6 @@ fp_x16_mul:
         rol     r25
         .endr
         rjmp    ctl_mul_s32_u16
-
-; r19:r18 = top16(2 v) for v = r19 r18 r27 r26 (the top half of v shifted left once, rounded)
-fp_top16_x2:
-        lsl     r26
-        rol     r27
-        rol     r18
-        rol     r19
-        subi    r27, 0x80
-        sbci    r18, 0xff
-        sbci    r19, 0xff
-        ret
 
 ; A = r19:r18 + A / 2 (a row factor: its constant plus half a Q15 trig value, modulo 2^16)
 fp_row:
