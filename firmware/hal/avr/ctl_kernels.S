@@ -143,6 +143,17 @@ ctl_mul_s32_u16:
         ldi     r21, 0x7f
         .endm
 
+; *X = r21:r20, negated when bit \bit of \reg is set (r1 zero)
+        .macro  STORE_Q15 reg, bit
+        sbrs    \reg, \bit
+        rjmp    1f
+        neg     r21
+        neg     r20
+        sbc     r21, r1
+1:      st      X+, r20
+        st      X, r21
+        .endm
+
 ; void ctl_sincos_q15(ctl_angle_t a /* r25..r22 */, int16_t *s /* r21:r20 */, int16_t *c /* r19:r18 */)
 ; The table angle's top byte holds the quadrant (bits 0, 1), the next the sample k, the low
 ; 16 bits the fraction. First quadrant: sb = v[k] + d[k] f / 2^8, cb = v[256 - k] -
@@ -201,10 +212,7 @@ ctl_sincos_q15:
         mov     r16, r25        ; negate in quadrants 1, 2: bit 0 xor bit 1
         lsr     r16
         eor     r16, r25
-        sbrc    r16, 0
-        rcall   neg_store_x
-        sbrs    r16, 0
-        rcall   store_x
+        STORE_Q15 r16, 0
         com     r24             ; 255 - k: its d, then the v of row 256 - k
         ldi     r16, 6
         mul     r24, r16
@@ -243,25 +251,12 @@ ctl_sincos_q15:
         sbc     r21, r1
         SIN_TO_Q15
         movw    r26, r28
-        sbrc    r25, 1          ; negate in quadrants 2, 3
-        rcall   neg_store_x
-        sbrs    r25, 1
-        rcall   store_x
+        STORE_Q15 r25, 1        ; negated in quadrants 2, 3
         clr     r1
         pop     r29
         pop     r28
         pop     r17
         pop     r16
-        ret
-
-; *X = -(r21:r20) / *X = r21:r20
-neg_store_x:
-        neg     r21
-        neg     r20
-        sbc     r21, r1         ; r1 = 0
-store_x:
-        st      X+, r20
-        st      X, r21
         ret
         .size   ctl_sincos_q15, .-ctl_sincos_q15
 
@@ -927,11 +922,20 @@ jr_asr2:
         ror     r22
         ret
 
-; acc += A 2^14, then *X++ = (acc + 2^15) / 2^16 (the top half, rounded)
+; acc += A 2^14 (A 2^16 / 4 at bytes 1..3: r19 r18 r0), then *X++ = (acc + 2^15) / 2^16 (the
+; top half, rounded)
 jr_q14_round_store:
-        ldi     r18, 0
-        ldi     r19, 0x40
-        rcall   jr_smac
+        movw    r18, r20
+        clr     r0
+        asr     r19
+        ror     r18
+        ror     r0
+        asr     r19
+        ror     r18
+        ror     r0
+        add     r23, r0
+        adc     r24, r18
+        adc     r25, r19
         subi    r23, 0x80
         sbci    r24, 0xff
         sbci    r25, 0xff
@@ -946,6 +950,17 @@ jr_q14_round_store:
         ldi     r31, hi8(ctl_force_const + 2 * \i)
         lpm     \lo, Z+
         lpm     \hi, Z
+        .endm
+
+; r19:r18 = top16(2 v) for v = r19 r18 r27 r26 (the top half of v shifted left once, rounded)
+        .macro  TOP16_X2
+        lsl     r26
+        rol     r27
+        rol     r18
+        rol     r19
+        subi    r27, 0x80
+        sbci    r18, 0xff
+        sbci    r19, 0xff
         .endm
 
 ; void ctl_forces_pressures(const int16_t trig[6] /* r25:r24: s2 c2 s3 c3 s23 c23 */,
@@ -996,7 +1011,7 @@ ctl_forces_pressures:
         rol     r27
         rol     r18
         rol     r19
-        rcall   fp_top16_x2
+        TOP16_X2
         movw    r12, r18
         ; t3 = m32(f3, e33) / 4 -> p[2]
         movw    r28, r4
@@ -1025,7 +1040,7 @@ ctl_forces_pressures:
         rcall   fp_msub16
         movw    r26, r22
         movw    r18, r24
-        rcall   fp_top16_x2
+        TOP16_X2
         movw    r14, r18
         ; t2 = m32(f2, e22) / 2 + m16(e23, f3s) / 4 -> p[1]
         movw    r28, r4
@@ -1141,17 +1156,6 @@ fp_x16_mul:
         rol     r25
         .endr
         rjmp    ctl_mul_s32_u16
-
-; r19:r18 = top16(2 v) for v = r19 r18 r27 r26 (the top half of v shifted left once, rounded)
-fp_top16_x2:
-        lsl     r26
-        rol     r27
-        rol     r18
-        rol     r19
-        subi    r27, 0x80
-        sbci    r18, 0xff
-        sbci    r19, 0xff
-        ret
 
 ; A = r19:r18 + A / 2 (a row factor: its constant plus half a Q15 trig value, modulo 2^16)
 fp_row:
