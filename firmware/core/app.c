@@ -173,12 +173,15 @@ static void next_knots(reference_knot_t *next) {
   if (!refbuf_peek(next)) *next = app.knot;
 }
 
+/* The pose measured, within the anatomical ranges (a straight finger's noise reads a little
+ * below 0: the law would steer to the mirrored elbow of that pose, off the finger's branch). */
 static void hold_current_pose(void) {
   reference_knot_t *k = &app.knot;
   for (uint8_t j = 0; j < 3; ++j) {
     k->q_d[j] = app.q[j];
     k->qd_d[j] = k->qdd_d[j] = k->tau_ff[j] = 0.0f;
   }
+  supervisor_clamp_to_range(k->q_d);
   k->t_s = 0.0f;
   app.have_knot = true;
 }

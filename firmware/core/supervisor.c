@@ -29,9 +29,10 @@ static struct {
   int32_t lo[3], hi[3];
 } limits = {0xFFFFFFFFUL, {0, 0, 0}, {0, 0, 0}};
 
+static const CTL_ROM float q_min[3] = EXO_FINGER_JOINT_MIN_RAD_INIT;
+static const CTL_ROM float q_max[3] = EXO_FINGER_JOINT_MAX_RAD_INIT;
+
 uint8_t supervisor_check_joints(const float q[3], float margin_rad) {
-  static const CTL_ROM float q_min[3] = EXO_FINGER_JOINT_MIN_RAD_INIT;
-  static const CTL_ROM float q_max[3] = EXO_FINGER_JOINT_MAX_RAD_INIT;
   if (float_bits(margin_rad) != limits.margin_bits) {
     limits.margin_bits = float_bits(margin_rad);
     for (uint8_t j = 0; j < 3; ++j) {
@@ -44,4 +45,11 @@ uint8_t supervisor_check_joints(const float q[3], float margin_rad) {
     if (k < limits.lo[j] || k > limits.hi[j]) return FAULT_JOINT_RANGE(j);
   }
   return FAULT_NONE;
+}
+
+void supervisor_clamp_to_range(float q[3]) {
+  for (uint8_t j = 0; j < 3; ++j) {
+    if (order_key(q[j]) < order_key(q_min[j])) q[j] = q_min[j];
+    else if (order_key(q[j]) > order_key(q_max[j])) q[j] = q_max[j];
+  }
 }

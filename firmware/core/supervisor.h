@@ -38,6 +38,8 @@ uint8_t supervisor_check_pressure(const float p_pa[3], float p_max_pa);
 /* FAULT_JOINT_RANGE(j) for the first joint outside its anatomical range +- margin (or not
  * finite), else FAULT_NONE. */
 uint8_t supervisor_check_joints(const float q[3], float margin_rad);
+/* q clamped into the anatomical ranges (finite q). */
+void supervisor_clamp_to_range(float q[3]);
 
 #ifdef __cplusplus
 }

@@ -56,6 +56,22 @@ TEST_F(AppTest, RunDrivesTheValvesAndIdleVents) {
   EXPECT_FALSE(app_command(APP_CMD_CLEAR));  // nothing to clear
 }
 
+// RUN without a stream holds the pose it finds, within the anatomical ranges: a PIP a little
+// hyperextended is held at 0 (the law would steer to the mirrored elbow of that pose).
+TEST_F(AppTest, RunWithoutAStreamHoldsThePoseWithinTheRanges) {
+  boot_to_idle();
+  world.move({0.05, 0.35, 0.32, 0.52}, 0.5);  // MCP 0.3, PIP -0.03, DIP 0.2 rad
+  run(200);
+  ASSERT_LT(status().q[1], -0.02);
+  ASSERT_TRUE(app_command(APP_CMD_RUN));
+  run(1);
+  const app_status_t s = status();
+  EXPECT_EQ(s.state, APP_RUN);
+  EXPECT_NEAR(s.q_d[0], s.q[0], 0.01);
+  EXPECT_EQ(s.q_d[1], EXO_FINGER_JOINT_MIN_RAD_1);
+  EXPECT_NEAR(s.q_d[2], 0.2, 0.01);
+}
+
 TEST_F(AppTest, RunConsumesOneKnotATickAndHoldsTheLastOne) {
   boot_to_idle();
   refbuf_stats_t st0;
