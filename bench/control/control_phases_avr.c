@@ -82,6 +82,11 @@ int main(void) {
   int32_t pq[3];
   TIME("ctl_pressures_fx (model + M x + B_R^-1)", ctl_pressures_fx(&k, qa, 0, pq));
   sink = (float)pq[0];
+  ctl_model_fx_terms_t mt;
+  for (uint8_t i = 0; i < 3; ++i) mt.j[i] = j[i];
+  for (uint8_t i = 0; i < 6; ++i) mt.jr[i] = jr[i];
+  TIME("ctl_forces_pressures (kernel: forces, M x, B_R^-1)", ctl_forces_pressures(&k.s2, &mt, qa, 0, pq));
+  sink = (float)pq[0];
 
   ctl_fk_fx(qn, &yn);
   const int32_t ff[3] = {1L << 16, 1L << 16, 1L << 16};
@@ -125,12 +130,12 @@ int main(void) {
   settings_t st = {0};
   st.pressure_gain_per_pa = 5e-5f;
   st.p_max_pa = 100000.0f;
-  const float pm[3] = {20000.0f, 20000.0f, 20000.0f};
+  const int32_t pm[3] = {20000L << 9, 20000L << 9, 20000L << 9};
   ctrl_output_t o;
   ctl_loop_gains_t lg;
   TIME("ctl_loop_gains (on a settings change)", ctl_loop_gains(&st, &lg));
   TIME("ctl_pressure_loop_q9", ctl_pressure_loop_q9(&lg, out.p_q9, pm, &o));
-  sink = o.valve_demand[0];
+  sink = o.valve_demand_q15[0];
   {
     /* the controller around the law: the steady step of the bench's defaults */
     settings_t sd;
@@ -141,7 +146,7 @@ int main(void) {
     reference_knot_t now = {0}, next = {0};
     for (uint8_t i = 0; i < 3; ++i) {
       m.q[i] = bench_q[1][i];
-      m.p_pa[i] = 20000.0f;
+      m.p_q9[i] = 20000L << 9;
       now.q_d[i] = bench_qd[1][i];
       next.q_d[i] = bench_qd[2][i];
       next.tau_ff[i] = 1e-4f;

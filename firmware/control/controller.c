@@ -2,8 +2,8 @@
  * The controller of controller.h: the IOFL law selected by settings (paper / exact), the
  * RNEA feed-forward, then the inner pressure loop. Every input is checked before use and
  * every output after: a non-finite value anywhere vents all chambers (CTRL_FLAG_NONFINITE).
- * The floats are converted once on the way in (angles, torques, gains) and once on the way
- * out (pressures); the law in between is integer arithmetic (docs/control.md).
+ * The floats are converted once on the way in (angles, torques, gains); the law, the pressure
+ * loop, the measured pressures and the outputs are integers (docs/control.md).
  */
 #include "control/controller.h"
 
@@ -19,12 +19,6 @@
 void controller_init(controller_t *c) {
   memset(c, 0, sizeof *c);
   ctl_integral_reset(&c->integral);
-}
-
-/* The per-tick inputs; the settings' floats are checked in update_gains, when they change. */
-static bool inputs_finite(const ctrl_measurement_t *m, const reference_knot_t *now, const reference_knot_t *next) {
-  return ctl_all_finite(m->q, 3) && ctl_all_finite(m->p_pa, 3) && ctl_all_finite(now->q_d, 3) &&
-         ctl_all_finite(next->q_d, 3) && ctl_all_finite(next->tau_ff, 3);
 }
 
 /* n bytes equal: memcmp without its call and early exits (one xor and or a byte) */
@@ -46,7 +40,9 @@ _Static_assert(offsetof(settings_t, integral_gain) == offsetof(settings_t, kv) +
                "the gains' settings are no longer two runs of floats");
 
 static void angles(const float q[3], ctl_angle_t a[3]) {
-  for (uint8_t i = 0; i < 3; ++i) a[i] = ctl_angle(q[i]);
+  a[0] = ctl_angle(q[0]);
+  a[1] = ctl_angle(q[1]);
+  a[2] = ctl_angle(q[2]);
 }
 
 /* tau_ff in Q30 N·m, clamped to CTL_TAU_FF_MAX_Q30 (out of line: the step's own frame is
@@ -62,6 +58,14 @@ static __attribute__((noinline)) void torques_q30(const float tau[3], int32_t ou
  * stream advances by one knot per tick), compared bitwise (finite, checked). */
 static uint8_t knot_is_prev(const controller_t *c, const float q_d[3]) {
   return c->have_prev && same_bytes(q_d, c->q_d_prev, sizeof c->q_d_prev);
+}
+
+/* The per-tick inputs; the settings' floats are checked in update_gains, when they change, and
+ * this tick's knot only when it is not the last tick's `next` (checked then). */
+static bool inputs_finite(const ctrl_measurement_t *m, const reference_knot_t *now, bool now_is_prev,
+                          const reference_knot_t *next) {
+  return ctl_all_finite(m->q, 3) && (now_is_prev || ctl_all_finite(now->q_d, 3)) && ctl_all_finite(next->q_d, 3) &&
+         ctl_all_finite(next->tau_ff, 3);
 }
 
 /* The gains in fixed point, converted again only when the settings changed (bitwise): the
@@ -91,7 +95,8 @@ static bool update_gains(controller_t *c, const settings_t *s) {
 void controller_step(controller_t *c, const settings_t *s, const ctrl_measurement_t *m,
                      const reference_knot_t *now, const reference_knot_t *next, ctrl_output_t *out) {
   out->flags = 0;
-  if (!inputs_finite(m, now, next) || !update_gains(c, s)) {
+  const bool now_is_prev = knot_is_prev(c, now->q_d);
+  if (!inputs_finite(m, now, now_is_prev, next) || !update_gains(c, s)) {
     ctl_vent(out);
     out->flags = CTRL_FLAG_NONFINITE;
     c->have_prev = 0;
@@ -99,22 +104,21 @@ void controller_step(controller_t *c, const settings_t *s, const ctrl_measuremen
   }
   ctl_law_in_t in;
   ctl_angle_t a_next[3];
-  int32_t tau_ff[3];
   angles(m->q, in.q);
   angles(next->q_d, a_next);
   /* this tick's knot is usually the last tick's `next`: its angles (and its pose, once
    * computed) are kept in c, and filled there in place when it is not */
   ctl_angle_t *a_now = c->a_d_prev;
   ctl_pose_fx_t *y_now = &c->y_d_prev;
-  if (!knot_is_prev(c, now->q_d)) {
+  if (!now_is_prev) {
     angles(now->q_d, a_now);
     c->y_valid = 0;
   }
   ctl_integral_step(&c->integral, c->gain_q16, in.q, a_now, a_next, in.knot);
   in.dead_beat = c->dead_beat;
   memcpy(in.keep, c->keep_q16, sizeof in.keep);
-  torques_q30(next->tau_ff, tau_ff);
-  in.tau_ff = s->feedforward ? tau_ff : 0;
+  torques_q30(next->tau_ff, c->tau_ff_q30);
+  in.tau_ff = s->feedforward ? c->tau_ff_q30 : 0;
   /* y_d_k = h(q_d at k): only the paper law and kv < 1 read it */
   in.knot_now = a_now;
   in.y_now = y_now;
@@ -123,23 +127,28 @@ void controller_step(controller_t *c, const settings_t *s, const ctrl_measuremen
     c->y_valid = 1;
   }
 
-  ctl_law_out_t law;
+  ctl_law_out_t *law = &c->law;
   if (s->law == LAW_PAPER)
-    ctl_law_paper(&in, &law);
+    ctl_law_paper(&in, law);
   else
-    ctl_law_exact(&in, &law);
+    ctl_law_exact(&in, law);
 
   /* next tick's `now` (the law has read this tick's from c): its angles, and its pose when
    * the law computed it for the same knot (no integral shift) */
   memcpy(c->q_d_prev, next->q_d, sizeof c->q_d_prev);
   memcpy(c->a_d_prev, a_next, sizeof a_next);
-  c->y_valid = law.y_next_valid && same_bytes(in.knot, a_next, sizeof a_next);
-  if (c->y_valid) c->y_d_prev = law.y_next;
+  c->y_valid = law->y_next_valid && same_bytes(in.knot, a_next, sizeof a_next);
+  if (c->y_valid) c->y_d_prev = law->y_next;
   c->have_prev = 1;
 
-  if (law.singular) out->flags |= CTRL_FLAG_SINGULAR;
-  /* the law's pressures are integers (finite by construction); the loop's outputs are
-   * clamped floats of finite inputs */
-  ctl_pressure_loop_q9(&c->loop, law.p_q9, m->p_pa, out);
-  ctl_integral_note_output(&c->integral, out->p_cmd_pa, c->loop.p_cmd_max_pa);
+  if (law->singular) out->flags |= CTRL_FLAG_SINGULAR;
+  /* the law's pressures are integers (finite by construction), and so are the loop's outputs */
+  ctl_pressure_loop_q9(&c->loop, law->p_q9, m->p_q9, out);
+  ctl_integral_note_output(&c->integral, out->p_cmd_q9, c->loop.p_cmd_max_q9);
+}
+
+float ctrl_p_cmd_pa(const ctrl_output_t *out, uint8_t chamber) { return ctl_float(out->p_cmd_q9[chamber], 9); }
+
+float ctrl_valve_demand(const ctrl_output_t *out, uint8_t chamber) {
+  return ctl_float(out->valve_demand_q15[chamber], 15);
 }

@@ -2,6 +2,7 @@
  * firmware/hal/avr/ctl_kernels.S instead. */
 #include "control/ctl_kernels.h"
 #include "control/ctl_model_kernels.h"
+#include "control/integral.h"
 
 #include "control/ctl_tables.h"
 #include "core/float_bits.h"
@@ -134,6 +135,40 @@ void ctl_jr_offdiag(const int16_t trig[6], const ctl_joint_fx_t j[3], int16_t jr
                 q20_to_q34(j[2].gamma));
 }
 
+/* x clamped to +-pi (2^25 table angle units), times 16: the force scales' unit */
+static int32_t x16(int32_t x) {
+  const int32_t lim = 1L << 25;
+  return (x > lim ? lim : (x < -lim ? -lim : x)) * 16;
+}
+/* a + b / 2 in 16 bits, modulo 2^16 (a (J_H*)^T row factor: constant + trig / 2) */
+static int16_t row_sum(uint16_t a, int16_t b) { return (int16_t)(uint16_t)(a + (uint16_t)(b >> 1)); }
+/* t - tau + tau_ff (modulo 2^32) times 1 / (r_p A_p) */
+static int32_t pressure(uint32_t t, int32_t tau, const int32_t *ff, uint16_t kp) {
+  return ctl_mul_s32_u16((int32_t)(t - (uint32_t)tau + (ff ? (uint32_t)*ff : 0u)), kp);
+}
+
+void ctl_forces_pressures(const int16_t trig[6], const ctl_model_fx_terms_t *m, const ctl_angle_t x[3],
+                          const int32_t *tau_ff, int32_t p[3]) {
+  const CTL_ROM uint16_t *k = ctl_force_const;
+  const int16_t *jr = m->jr;
+  const int16_t c2 = trig[1], c3 = trig[3], c23 = trig[5];
+  const int32_t f3 = ctl_mul_s32_u16(x16(x[2]), k[0]);
+  const int16_t f3s = top16((uint32_t)f3 << 2);
+  const uint32_t f2 = (uint32_t)ctl_mul_s32_u16(x16(x[1]), k[1]) - (uint32_t)ctl_mul_s16_s16(row_sum(k[3], c3), f3s);
+  const int16_t f2s = top16(f2 << 1);
+  const int16_t row13 = (int16_t)(uint16_t)((uint16_t)(ctl_mul_s16_s16(c3, (int16_t)k[6]) >> 16) + (uint16_t)row_sum(k[5], c23));
+  const uint32_t f1 = (uint32_t)ctl_mul_s32_u16(x16(x[0]), k[2]) - (uint32_t)ctl_mul_s16_s16(row_sum(k[4], c2), f2s) * 2u -
+                      (uint32_t)(ctl_mul_s16_s16(row13, f3s) >> 1);
+  const uint32_t t1 = (uint32_t)ctl_mul_s32_u16((int32_t)f1, (uint16_t)m->j[0].e) + (uint32_t)ctl_mul_s16_s16(jr[1], f2s) +
+                      (uint32_t)(ctl_mul_s16_s16(jr[2], f3s) >> 2);
+  const uint32_t t2 = (uint32_t)(ctl_mul_s32_u16((int32_t)f2, (uint16_t)m->j[1].e) >> 1) +
+                      (uint32_t)(ctl_mul_s16_s16(jr[4], f3s) >> 2);
+  const uint32_t t3 = (uint32_t)(ctl_mul_s32_u16(f3, (uint16_t)m->j[2].e) >> 2);
+  p[0] = pressure(t1, m->j[0].tau, tau_ff, k[7]);
+  p[1] = pressure(t2, m->j[1].tau, tau_ff ? tau_ff + 1 : 0, k[8]);
+  p[2] = pressure(t3, m->j[2].tau, tau_ff ? tau_ff + 2 : 0, k[9]);
+}
+
 uint16_t ctl_div_q16(uint32_t n, uint16_t d) {
   uint16_t q = 0;
   for (uint8_t i = 0; i < 16; ++i) {
@@ -166,4 +201,25 @@ int32_t ctl_lerp_row_at(const CTL_ROM int16_t *table, int32_t a, int16_t *out, u
   uint16_t f;
   const uint8_t row = table_row(a, &f);
   return ctl_lerp_row(table + (uint16_t)row * (2u * pairs + 2u), f, out, pairs);
+}
+
+void ctl_integral_step(ctl_integral_t *it, uint16_t gain_q16, const ctl_angle_t q[3],
+                       const ctl_angle_t q_d_now[3], const ctl_angle_t q_d_next[3],
+                       ctl_angle_t q_next[3]) {
+  const int32_t lim = CTL_INTEGRAL_LIMIT_ANGLE;
+  for (uint8_t i = 0; i < 3; ++i) {
+    /* the error in 2^-8 angle units (+-0.78 rad, saturated: the shift's clamp is 0.35 rad),
+     * a 16 x 16-bit product, back by a byte shift */
+    const int32_t e = ctl_angle_add(ctl_angle_sub(q_d_now[i], q[i]), 128) >> 8; /* rounded */
+    const int16_t e16 = (int16_t)(e > 32767 ? 32767 : (e < -32767 ? -32767 : e));
+    const int32_t step = ctl_mul_s16_u16(e16, gain_q16) >> 8;
+    /* more flexion wanted (step > 0) needs more pressure: not while the chamber sits at
+     * p_max (sat +1); less flexion not while it sits at 0 (sat -1) */
+    const int8_t dir = step == 0 ? 0 : (step < 0 ? -1 : 1);
+    if (dir != 0 && dir != it->sat[i]) {
+      const int32_t s = ctl_angle_add(it->shift[i], step); /* modulo 2^32, as the assembly */
+      it->shift[i] = s > lim ? lim : (s < -lim ? -lim : s);
+    }
+    q_next[i] = ctl_angle_add(q_d_next[i], it->shift[i]);
+  }
 }

@@ -202,7 +202,7 @@ static void step_run(void) {
   for (uint8_t j = 0; j < 3; ++j) {
     m.q[j] = app.q[j];
     m.qd[j] = app.qd[j];
-    m.p_pa[j] = app.sensors.p_pa[j];
+    m.p_q9[j] = app.sensors.p_q9[j];
   }
   controller_step(&app.controller, &app.settings, &m, &app.knot, &next, &app.out);
   if (app.out.flags & CTRL_FLAG_NONFINITE) {
@@ -210,7 +210,7 @@ static void step_run(void) {
     return;
   }
   valves_shape_t shape = valve_shape();
-  valves_modulate(app.out.valve_demand, &shape, app.settings.loop_rate_hz);
+  valves_modulate(app.out.valve_demand_q15, &shape, app.settings.loop_rate_hz);
 }
 
 /* IDLE and RUN: read, fuse, supervise. */
@@ -225,8 +225,12 @@ static void note_sample_time(void) {
 
 static bool step_sensing(void) {
   note_sample_time();
-  const uint8_t accel_due = fusion_accel_due(&app.fusion), cal_due = accel_cal_due(&app.accel_cal);
-  uint8_t f = sensors_start(&app.sensors, (uint8_t)(accel_due | cal_due));
+  /* In the $acal sweep the fusion corrects the link the calibration samples: one accelerometer
+   * burst and one link-acceleration chain a tick, as outside the sweep. */
+  const uint8_t cal_due = accel_cal_due(&app.accel_cal);
+  fusion_correct_links(&app.fusion, cal_due);
+  const uint8_t accel_due = fusion_accel_due(&app.fusion); /* includes cal_due */
+  uint8_t f = sensors_start(&app.sensors, accel_due);
   if (!f) {
     link_prefetch(); /* the serial work that needs no samples, while the IMU reads run */
     f = sensors_finish_imus(&app.sensors);
@@ -236,8 +240,8 @@ static bool step_sensing(void) {
     return false;
   }
   fusion_fx_imu_t fx[FUSION_LINKS]; /* while the bus reads the pressures */
-  fusion_from_samples(fx, (uint8_t)(accel_due | cal_due));
-  fusion_remove_link_accel_fx(&app.fusion, fx, (uint8_t)(accel_due | cal_due));
+  fusion_from_samples(fx, accel_due);
+  fusion_remove_link_accel_fx(&app.fusion, fx, accel_due);
   fusion_update_fx(&app.fusion, fx);
   accel_cal_add_fx(&app.accel_cal, fx, app.fusion.dt_q20, cal_due);
   fusion_joints(&app.fusion, app.q, app.qd);
@@ -286,7 +290,7 @@ static bool command_run(void) {
   if (app.state != APP_IDLE || app.stopped) return false;
   if (supervisor_check_joints(app.q, app.settings.joint_margin_rad)) return false;
   controller_init(&app.controller);
-  pneumatic_watch_reset(&app.pneu);
+  pneumatic_watch_reset(&app.pneu, app.settings.loop_rate_hz);
   app.have_knot = false;
   if (!take_knot()) hold_current_pose();
   app.state = APP_RUN;
@@ -354,7 +358,7 @@ void app_get_status(app_status_t *out) {
     out->q[j] = app.q[j];
     out->q_d[j] = app.have_knot ? app.knot.q_d[j] : 0.0f;
     out->p_pa[j] = app.sensors.p_pa[j];
-    out->p_cmd_pa[j] = app.state == APP_RUN ? app.out.p_cmd_pa[j] : 0.0f;
+    out->p_cmd_pa[j] = app.state == APP_RUN ? ctrl_p_cmd_pa(&app.out, j) : 0.0f;
   }
   valves_get(out->duty);
   out->loop_us = app.loop_us;

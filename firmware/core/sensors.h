@@ -56,12 +56,14 @@ typedef struct {
   mpu6050_t imu[SENSORS_IMUS];
   mprls_t prs[SENSORS_PRS];
   mpu6050_sample_t imu_sample[SENSORS_IMUS];
-  float p_pa[SENSORS_PRS];
+  int32_t p_q9[SENSORS_PRS]; /* gauge, 2^-9 Pa (the controller's input) */
+  float p_pa[SENSORS_PRS];   /* the same in Pa (the supervisor's and the reports') */
   bool p_valid[SENSORS_PRS];
   uint32_t prs_trigger_us[SENSORS_PRS]; /* the start of the list that triggered it */
   uint8_t prs_wait[SENSORS_PRS]; /* ticks left before the read */
   uint8_t prs_busy[SENSORS_PRS]; /* reads in a row that found the conversion unfinished */
   uint8_t prs_ticks;
+  uint8_t prs_phase; /* the tick's place in the read cycle (0..prs_ticks - 1): its slot */
   bool verify_all;       /* bring-up: every mux select read back */
   uint8_t verify_device; /* in the loop: the device whose select is read back this tick */
   sensors_queue_t queue;
