@@ -11,7 +11,9 @@ same part of it), then the table of AVR / native per seed, and pooled over the s
 of all their samples together).
 `--shifts K` adds, per seed, K native runs whose `$zero` and `$run` are 1..K ticks later: how far the native
 loop's own RMSE moves when only the tick the trajectory starts on changes (the closed loop's
-noise; each AVR run costs 1-2 min here, a native one under a second). Writes DIR/seeds.json.
+noise; each AVR run costs 1-2 min here, a native one under a second), and a last row: the AVR
+runs pooled against every native run pooled (the image against the native loop's average rather
+than one sample of it). Writes DIR/seeds.json.
 Measures, asserts nothing: exit 0 unless a run fails or its output cannot be read.
 """
 import argparse
@@ -84,11 +86,15 @@ def table(seeds, native, avr, shifted):
                 cell["native_shifted_ratio"] = [min(others), max(others)]
             row[label] = cell
         rows.append(row)
-    total = {"seed": "pooled"}
-    for label, g, k in keys:
-        n, a = pooled(native, g, k), pooled(avr, g, k)
-        total[label] = {"native": n, "avr": a, "ratio": ratio(a, n)}
-    rows.append(total)
+    every_native = native + [s for runs in shifted for s in runs]
+    for name, natives in (("pooled", native), ("pooled, every native run", every_native)):
+        if name != "pooled" and len(natives) == len(native):
+            break  # no shifted runs: the same row again
+        total = {"seed": name}
+        for label, g, k in keys:
+            n, a = pooled(natives, g, k), pooled(avr, g, k)
+            total[label] = {"native": n, "avr": a, "ratio": ratio(a, n)}
+        rows.append(total)
     return rows
 
 

@@ -23,7 +23,7 @@ def test_ratios_per_seed_and_pooled_over_the_samples():
     avr = [summary(0.22, 0.36, samples=100), summary(0.4, 0.27, samples=300)]
     shifted = [[summary(0.18, 0.33), summary(0.21, 0.27)], []]
     rows = hil_seeds.table([1, 2], native, avr, shifted)
-    assert [r["seed"] for r in rows] == [1, 2, "pooled"]
+    assert [r["seed"] for r in rows] == [1, 2, "pooled", "pooled, every native run"]
     assert rows[0]["MCP deg"]["ratio"] == pytest.approx(1.1)
     assert rows[0]["tip y mm"]["ratio"] == pytest.approx(1.2)
     assert rows[0]["MCP deg"]["native_shifted_ratio"] == pytest.approx([0.9, 1.05])
@@ -32,6 +32,15 @@ def test_ratios_per_seed_and_pooled_over_the_samples():
     assert rows[2]["MCP deg"]["native"] == pytest.approx(math.sqrt((100 * 0.04 + 300 * 0.16) / 400))
     assert rows[2]["MCP deg"]["avr"] == pytest.approx(math.sqrt((100 * 0.0484 + 300 * 0.16) / 400))
     assert rows[2]["estimate MCP deg"]["ratio"] == pytest.approx(1.0)
+    # and against every native run, the shifted ones included
+    assert rows[3]["seed"] == "pooled, every native run"
+    assert rows[3]["MCP deg"]["native"] == pytest.approx(
+        math.sqrt((100 * 0.04 + 300 * 0.16 + 100 * 0.18 ** 2 + 100 * 0.21 ** 2) / 600))
+
+
+def test_without_shifted_runs_there_is_one_pooled_row():
+    rows = hil_seeds.table([1], [summary(0.2, 0.3)], [summary(0.2, 0.3)], [[]])
+    assert [r["seed"] for r in rows] == [1, "pooled"]
 
 
 def test_a_run_without_a_figure_has_no_ratio(capsys):
