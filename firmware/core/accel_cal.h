@@ -63,7 +63,7 @@ void accel_cal_begin(accel_cal_t *c, const fusion_t *f);
  * loop lets the fusion correct this same link during the sweep (fusion_correct_links): a sweep
  * tick reads one accelerometer burst and runs one link-acceleration chain, as any other tick.
  * Every moving link every tick cost the AVR image ~14 k cycles a tick more (over its 5 ms
- * tick); a third of the samples costs fit accuracy: 0.52 mg RMS against 0.44 (native, world
+ * tick); a third of the samples costs fit accuracy: 0.53 mg RMS against 0.43 (native, world
  * offsets 0, 32 seeds; the fusion's pattern 0.62; docs/avr_hil.md). */
 uint8_t accel_cal_due(const accel_cal_t *c);
 /* One tick: every moving link's gyro (its bias removed) over dt_q20 (2^-20 s) turns its psi;
