@@ -11,6 +11,12 @@ HIL_AVR_RUN    ?= paper
 HIL_AVR_TRAJ   ?= paper
 HIL_AVR_SEED   ?= 1
 HIL_AVR_ARGS   ?=
+# Both builds send $zero and $run on the same world tick (host_sim/sim --start-at/--run-at): the
+# image boots and streams on its own clock, so unaligned the two runs would play the trajectory a
+# few ticks apart against different noise (docs/hil.md). $run goes after the world's
+# accelerometer sweep (over by 13 s), or at 1.5 s without it.
+HIL_AVR_RUN_AT ?= $(if $(findstring --accel-cal off,$(HIL_AVR_ARGS)),1.5,13.5)
+HIL_AVR_ALIGN  ?= --start-at 1.3 --run-at $(HIL_AVR_RUN_AT)
 HIL_AVR_OUT    := $(BUILD)/hil-avr/$(HIL_AVR_RUN)
 AVR_HIL_RUNNER := $(BUILD)/host/hil
 AVR_EXO        := $(BUILD)/host/avr_exo
@@ -22,9 +28,9 @@ avr_exo_env = EXO_AVR_ELF=$(abspath $(BUILD)/avr/exo.elf) \
 hil-avr: host firmware deps-venv
 	@mkdir -p $(HIL_AVR_OUT)/native
 	$(AVR_HIL_RUNNER) --traj $(HIL_AVR_TRAJ) --seed $(HIL_AVR_SEED) --quiet \
-	  --out $(HIL_AVR_OUT)/native $(HIL_AVR_ARGS)
+	  --out $(HIL_AVR_OUT)/native $(HIL_AVR_ALIGN) $(HIL_AVR_ARGS)
 	$(call avr_exo_env,$(HIL_AVR_OUT)) $(AVR_HIL_RUNNER) --firmware $(AVR_EXO) \
-	  --traj $(HIL_AVR_TRAJ) --seed $(HIL_AVR_SEED) --quiet --out $(HIL_AVR_OUT) $(HIL_AVR_ARGS)
+	  --traj $(HIL_AVR_TRAJ) --seed $(HIL_AVR_SEED) --quiet --out $(HIL_AVR_OUT) $(HIL_AVR_ALIGN) $(HIL_AVR_ARGS)
 	$(PYTHON) tools/hil_plots.py $(HIL_AVR_OUT)/native
 	$(PYTHON) tools/hil_plots.py $(HIL_AVR_OUT)
 	$(PYTHON) tools/avr/hil_report.py --native $(HIL_AVR_OUT)/native --avr $(HIL_AVR_OUT) --plots

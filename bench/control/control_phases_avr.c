@@ -91,10 +91,12 @@ int main(void) {
   ctl_fk_fx(qn, &yn);
   const int32_t ff[3] = {1L << 16, 1L << 16, 1L << 16};
   ctl_law_in_t in;
+  uint16_t keep[3];
+  in.keep = keep;
   for (uint8_t i = 0; i < 3; ++i) {
     in.q[i] = qa[i];
     in.knot[i] = qx[i];
-    in.keep[i] = ctl_keep_q16(0.5f);
+    keep[i] = ctl_keep_q16(0.5f);
   }
   in.knot_now = qn;
   in.y_now = &yn;
@@ -123,7 +125,7 @@ int main(void) {
     TIME("ctl_div_q16", an = ctl_div_q16(683565275UL + (uint32_t)(an & 1), 20000));
     sink = (float)an;
   }
-  for (uint8_t i = 0; i < 3; ++i) in.keep[i] = 0;
+  for (uint8_t i = 0; i < 3; ++i) keep[i] = 0;
   in.dead_beat = 1;
   TIME("ctl_law_paper (kv 1)", ctl_law_paper(&in, &out));
   TIME("ctl_law_exact (kv 1)", ctl_law_exact(&in, &out));

@@ -115,7 +115,7 @@ void controller_step(controller_t *c, const settings_t *s, const ctrl_measuremen
   }
   ctl_integral_step(&c->integral, c->gain_q16, in.q, a_now, a_next, in.knot);
   in.dead_beat = c->dead_beat;
-  memcpy(in.keep, c->keep_q16, sizeof in.keep);
+  in.keep = c->keep_q16;
   torques_q30(next->tau_ff, c->tau_ff_q30);
   in.tau_ff = s->feedforward ? c->tau_ff_q30 : 0;
   /* y_d_k = h(q_d at k): only the paper law and kv < 1 read it */

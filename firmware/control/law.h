@@ -22,7 +22,7 @@ typedef struct {
   ctl_angle_t knot[3];        /* q_d of the knot at k + 1: y_d_{k+1} = h(knot) */
   const ctl_angle_t *knot_now; /* q_d at k: the exact law's Newton start knot + keep (q - knot_now) */
   const ctl_pose_fx_t *y_now; /* y_d_k = h(knot_now); not read by the exact law when dead_beat */
-  uint16_t keep[3];           /* 1 - kv per output, Q16 (65535 for kv = 0) */
+  const uint16_t *keep;       /* [3]: 1 - kv per output, Q16 (65535 for kv = 0) */
   uint8_t dead_beat;          /* every kv is 1: keep is all 0 */
   const int32_t *tau_ff;      /* Q30 N·m (|.| <= CTL_TAU_FF_MAX_Q30), or NULL */
 } ctl_law_in_t;

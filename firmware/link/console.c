@@ -239,7 +239,9 @@ static void run_line(void) {
 
 static void step_job(void) {
   if (con.job == JOB_LIST) {
-    while (con.job_index < settings_table_count() && out_room() >= REPLY_ROOM)
+    /* one line a tick: a line's four soft-float formats are a large share of a tick on the AVR,
+     * and the listing must not overrun the loop in RUN (docs/avr_hil.md) */
+    if (con.job_index < settings_table_count() && out_room() >= REPLY_ROOM)
       send_setting(settings_table_entry(con.job_index++));
     if (con.job_index == settings_table_count() && out_room() >= REPLY_ROOM) {
       reply_ok();

@@ -259,10 +259,11 @@ TEST(FirmwareFixedPoint, DeadBeatShortcutIsTheGeneralPathWithKvOne) {
   for (const Vector3d& q : grid(5)) {
     if (std::sin(q[1]) < 0.1) continue;
     ctl_law_in_t in{};
+    static const uint16_t no_keep[3] = {0, 0, 0};
+    in.keep = no_keep;
     for (int i = 0; i < 3; ++i) {
       in.q[i] = angle_of(q[i] + 0.02);
       in.knot[i] = angle_of(q[i]);
-      in.keep[i] = 0;
     }
     ctl_pose_fx_t y_now;
     ctl_fk_fx(in.knot, &y_now);
@@ -325,10 +326,12 @@ TEST_P(LawAgreement, FloatLawMatchesTheDoubleTwinOverTheWorkspace) {
     ctl_law_in_t fin;
     ctl_pose_fx_t y_now;
     int32_t ff_q30[3];
+    uint16_t keep[3];
+    fin.keep = keep;
     for (int i = 0; i < 3; ++i) {
       fin.q[i] = ctl_angle(qf[i]);
       fin.knot[i] = ctl_angle(kx[i]);
-      fin.keep[i] = ctl_keep_q16(static_cast<float>(in.kv[i]));
+      keep[i] = ctl_keep_q16(static_cast<float>(in.kv[i]));
       ff_q30[i] = ctl_fixed(ff[i], 30);
     }
     ctl_angle_t a_now[3] = {ctl_angle(kn[0]), ctl_angle(kn[1]), ctl_angle(kn[2])};
