@@ -748,6 +748,16 @@ ctl_all_finite:
         ret
         .size   ctl_all_finite, .-ctl_all_finite
 
+; acc (r25..r22) /= 4, rounding down
+        .macro  ASR2_ACC
+        .rept   2
+        asr     r25
+        ror     r24
+        ror     r23
+        ror     r22
+        .endr
+        .endm
+
 ; void ctl_jr_offdiag(const int16_t trig[6] /* r25:r24: s2 c2 s3 c3 s23 c23 */,
 ;                     const ctl_joint_fx_t j[3] /* r23:r22, 14 bytes each */,
 ;                     int16_t jr[6] /* r21:r20: writes e12, e13, e23 */)
@@ -799,7 +809,7 @@ ctl_jr_offdiag:
         ldd     r18, Z+4
         ldd     r19, Z+5
         rcall   jr_smac
-        rcall   jr_asr2
+        ASR2_ACC
         ldd     r20, Y+2        ; c2 2d1
         ldd     r21, Y+3
         movw    r18, r12
@@ -831,7 +841,7 @@ ctl_jr_offdiag:
         ldd     r18, Z+4
         ldd     r19, Z+5
         rcall   jr_smac
-        rcall   jr_asr2
+        ASR2_ACC
         pop     r21             ; + s3 nu2 / 2
         pop     r20
         pop     r19
@@ -863,7 +873,7 @@ ctl_jr_offdiag:
         ldd     r18, Z+18
         ldd     r19, Z+19
         rcall   jr_smac
-        rcall   jr_asr2
+        ASR2_ACC
         ldd     r20, Y+6        ; c3 2d2
         ldd     r21, Y+7
         movw    r18, r14
@@ -910,17 +920,6 @@ jr_smac:
         adc     r25, r11
         ret
 
-; acc /= 4, rounding down
-jr_asr2:
-        asr     r25
-        ror     r24
-        ror     r23
-        ror     r22
-        asr     r25
-        ror     r24
-        ror     r23
-        ror     r22
-        ret
 
 ; acc += A 2^14 (A 2^16 / 4 at bytes 1..3: r19 r18 r0), then *X++ = (acc + 2^15) / 2^16 (the
 ; top half, rounded)
@@ -1018,7 +1017,7 @@ ctl_forces_pressures:
         ldd     r20, Y+28       ; e33
         ldd     r21, Y+29
         rcall   ctl_mul_s32_u16
-        rcall   jr_asr2
+        ASR2_ACC
         LDK     r20, r21, 9
         adiw    r28, 38         ; tau3
         ldi     r18, 8
@@ -1131,6 +1130,10 @@ ctl_forces_pressures:
 
 ; ACC = m32(x16(ACC), r21:r20): ACC clamped to +-2^25, times 16 (a tail call of the product)
 fp_x16_mul:
+        mov     r18, r25        ; the top byte 0xfe..0x01 (ACC in [-2^25, 2^25)): inside
+        subi    r18, 0xfe
+        cpi     r18, 4
+        brlo    3f
         cpi     r22, 0x01       ; ACC > 2^25: 2^25
         cpc     r23, r11
         cpc     r24, r11
@@ -1338,6 +1341,9 @@ ctl_lerp_row_at:
 ; it: shift[3] (int32) then sat[3] (int8). Y = it, r2 = 4 i, e in r26:r25 (24 bits with r27),
 ; step r5:r4:r3 (the product's bytes 1..3), the shift in r27..r24.
 #define LIM CTL_INTEGRAL_LIMIT_ANGLE
+#if LIM >= (1L << 24) || ((-(LIM) >> 16) & 0xff) == 0xff
+#error "ctl_integral_step's fast range checks take the clamp below 2^24 with -LIM's byte 2 below 0xff"
+#endif
         .global ctl_integral_step
         .type   ctl_integral_step, @function
 ctl_integral_step:
@@ -1368,7 +1374,16 @@ ig_joint:
         sbci    r25, 0xff
         sbci    r26, 0xff
         sbci    r27, 0xff
-        cpi     r25, 0x00       ; e / 2^8 >= 2^15: 32767
+        mov     r30, r26        ; fast: e's top byte the sign of r26 and e not -2^15: inside
+        lsl     r30
+        sbc     r30, r30
+        cp      r30, r27
+        brne    9f
+        cpi     r25, 0x00
+        ldi     r30, 0x80
+        cpc     r26, r30
+        brne    2f
+9:      cpi     r25, 0x00       ; e / 2^8 >= 2^15: 32767
         ldi     r30, 0x80
         cpc     r26, r30
         cpc     r27, r1
@@ -1405,7 +1420,9 @@ ig_joint:
 3:      mov     r25, r3         ; step 0: the shift stays
         or      r25, r4
         or      r25, r5
-        breq    ig_keep
+        brne    0f
+        rjmp    ig_keep
+0:
         mov     r26, r2         ; sat[i] = it + 12 + i
         lsr     r26
         lsr     r26
@@ -1417,7 +1434,9 @@ ig_joint:
         sbrc    r5, 7
         ldi     r26, 0xff
         cp      r26, r25        ; towards a saturated chamber: the shift stays
-        breq    ig_keep
+        brne    0f
+        rjmp    ig_keep
+0:
         AT      r28             ; shift + step (sign-extended)
         ld      r24, Z
         ldd     r25, Z+1
@@ -1429,7 +1448,16 @@ ig_joint:
         adc     r27, r1
         sbrc    r5, 7
         dec     r27
-        cpi     r24, lo8(LIM + 1)       ; above LIM: LIM
+        tst     r27             ; fast: 0 <= s < (LIM's top two bytes) 2^16, inside
+        brne    7f
+        cpi     r26, hlo8(LIM)
+        brlo    5f
+        rjmp    8f
+7:      cpi     r27, 0xff       ; fast: s >= 0xff 2^24 + (-LIM's byte 2 + 1) 2^16 > -LIM, inside
+        brne    8f
+        cpi     r26, ((-(LIM) >> 16) & 0xff) + 1
+        brsh    5f
+8:      cpi     r24, lo8(LIM + 1)       ; above LIM: LIM
         ldi     r30, hi8(LIM + 1)
         cpc     r25, r30
         ldi     r30, hlo8(LIM + 1)
