@@ -386,6 +386,23 @@ lerp32_sub:
         ret
         .size   ctl_lerp_row, .-ctl_lerp_row
 
+; *X = r19..r16, negated when bit \bit of \reg is set
+        .macro  STORE32_X reg, bit
+        sbrs    \reg, \bit
+        rjmp    1f
+        com     r19
+        com     r18
+        com     r17
+        neg     r16
+        sbci    r17, 0xff
+        sbci    r18, 0xff
+        sbci    r19, 0xff
+1:      st      X+, r16
+        st      X+, r17
+        st      X+, r18
+        st      X, r19
+        .endm
+
 ; void ctl_link_sincos(uint8_t link /* r24 */, ctl_angle_t a /* r23..r20 */,
 ;                      int32_t *s /* r19:r18 */, int32_t *c /* r17:r16 */)
 ; Table link of ctl_link_tab (257 int32 samples each); first quadrant sb = lerp of samples
@@ -439,9 +456,7 @@ ctl_link_sincos:
         mov     r24, r15        ; negate in quadrants 1, 2
         lsr     r24
         eor     r24, r15
-        sbrc    r24, 0
-        rcall   neg32
-        rcall   store32_x
+        STORE32_X r24, 0
         com     r25             ; Z = sample 255 - k
         ldi     r18, 4
         mul     r25, r18
@@ -466,9 +481,7 @@ ctl_link_sincos:
         sbci    r20, 0xff
         rcall   lerp32_sub
         movw    r26, r28
-        sbrc    r15, 1          ; negate in quadrants 2, 3
-        rcall   neg32
-        rcall   store32_x
+        STORE32_X r15, 1        ; negated in quadrants 2, 3
         clr     r1
         pop     r29
         pop     r28
@@ -478,25 +491,6 @@ ctl_link_sincos:
         pop     r14
         pop     r13
         pop     r12
-        ret
-
-; r19..r16 = -(r19..r16)
-neg32:
-        com     r19
-        com     r18
-        com     r17
-        neg     r16
-        sbci    r17, 0xff
-        sbci    r18, 0xff
-        sbci    r19, 0xff
-        ret
-
-; *X = r19..r16
-store32_x:
-        st      X+, r16
-        st      X+, r17
-        st      X+, r18
-        st      X, r19
         ret
         .size   ctl_link_sincos, .-ctl_link_sincos
 
