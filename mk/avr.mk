@@ -67,13 +67,13 @@ TEST_TARGETS += firmware
 .PHONY: bench-fw
 AVR_CYCLES_SRC := firmware/bench/cycles.c firmware/core/fusion.c firmware/core/fixed_math.c firmware/core/settings.c \
                   firmware/drivers/valves.c firmware/drivers/valve_modulator.c firmware/hal/avr/hal_avr_pwm.c \
-                  firmware/hal/avr/hal_avr_time.c
+                  firmware/hal/avr/hal_avr_time.c firmware/link/text.c
 $(AVR_DIR)/cycles.elf: $(AVR_CYCLES_SRC) $(AVR_PARAMS_H) | deps-apt
 	$(AVR_CC) $(AVR_CFLAGS) $(AVR_LDFLAGS) $(AVR_CYCLES_SRC) -o $@ -lm
 
 bench-fw: $(AVR_DIR)/cycles.elf
 	@mkdir -p $(BUILD)/bench
-	timeout 60 simavr -m $(AVR_MCU) -f 16000000 $< 2>&1 | tr -d '\r' | sed -n 's/^.*\(cycles at\|fusion\|one IMU\|valves\)/\1/p' | sed 's/\.$$//' \
+	timeout 60 simavr -m $(AVR_MCU) -f 16000000 $< 2>&1 | tr -d '\r' | sed -n 's/^.*\(cycles at\|fusion\|one IMU\|valves\|text_float\)/\1/p' | sed 's/\.$$//' \
 	  | tee $(BUILD)/bench/fw_cycles.txt
 
 BENCH_TARGETS += bench-fw

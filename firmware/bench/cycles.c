@@ -12,6 +12,7 @@
 #include "core/settings.h"
 #include "drivers/valves.h"
 #include "hal/hal.h"
+#include "link/text.h"
 
 static int uart_putc(char c, FILE *f) {
   (void)f;
@@ -90,6 +91,23 @@ static void bench_scaling(void) {
   report("one IMU burst scaled to SI", t, t, 1);
 }
 
+static void bench_text(void) {
+  /* the console's numbers ($$ lists four a setting, 6 decimals asked) */
+  static const float values[] = {250000.0f, 0.2f, 47.5f, 150.0f, 0.0001f, 1.0f};
+  char num[TEXT_NUM_MAX];
+  uint32_t sum = 0;
+  uint16_t worst = 0;
+  for (uint8_t i = 0; i < sizeof values / sizeof values[0]; ++i) {
+    timer_start();
+    text_float(num, values[i], 6);
+    const uint16_t t = (uint16_t)(timer_stop() - overhead);
+    sum += t;
+    if (t > worst) worst = t;
+  }
+  sink = (float)num[0];
+  report("text_float, 6 decimals", sum, worst, sizeof values / sizeof values[0]);
+}
+
 int main(void) {
   UCSR0A = _BV(U2X0);
   UBRR0 = 16;
@@ -102,6 +120,7 @@ int main(void) {
   bench_fusion(1, "fusion_update, accel every tick");
   bench_scaling();
   bench_valves();
+  bench_text();
   cli();
   sleep_cpu();
   return 0;

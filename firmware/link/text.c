@@ -19,21 +19,34 @@ static uint8_t put_str(char *out, const char *s) {
   return n;
 }
 
-/* n / 10^decimals in fixed notation, trailing zeros of the fraction trimmed. */
-static __attribute__((noinline)) uint8_t scaled(char *out, uint32_t n, uint8_t decimals) {
-  while (decimals > 0u && n % 10u == 0u) {
-    n /= 10u;
-    --decimals;
+/* The four decimal digits of x < 10^4, least significant first: x / 10 as (x 6554) >> 16, exact
+ * below 10^4, a 16 x 16-bit product instead of a division (a 32-bit one costs ~600 cycles on the
+ * AVR, and every digit took two). */
+static void four_digits(char rev[4], uint16_t x) {
+  for (uint8_t i = 0; i < 4u; ++i) {
+    const uint16_t q = (uint16_t)(((uint32_t)x * 6554u) >> 16);
+    rev[i] = (char)('0' + (uint8_t)(x - q * 10u));
+    x = q;
   }
-  char rev[11];
-  uint8_t k = 0;
-  do {
-    rev[k++] = (char)('0' + (uint8_t)(n % 10u));
-    n /= 10u;
-  } while (n != 0u || k <= decimals); /* at least one digit before the point */
+}
+
+/* n / 10^decimals in fixed notation, trailing zeros of the fraction trimmed: n in three chunks of
+ * four digits (two 32-bit divisions), each chunk by products. */
+static __attribute__((noinline)) uint8_t scaled(char *out, uint32_t n, uint8_t decimals) {
+  char rev[12];
+  const uint32_t hi = n / 10000u;
+  const uint16_t top = (uint16_t)(hi / 10000u); /* < 430 */
+  four_digits(rev, (uint16_t)(n - hi * 10000u));
+  four_digits(rev + 4, (uint16_t)(hi - (uint32_t)top * 10000u));
+  four_digits(rev + 8, top);
+  uint8_t k = 12; /* digits, without the leading zeros but one before the point */
+  while (k > decimals + 1u && rev[k - 1u] == '0') --k;
+  uint8_t low = 0; /* the fraction's trailing zeros */
+  while (low < decimals && rev[low] == '0') ++low;
+  decimals = (uint8_t)(decimals - low);
   uint8_t len = 0;
-  while (k > 0u) {
-    if (k == decimals) out[len++] = '.';
+  while (k > low) {
+    if (k - low == decimals) out[len++] = '.';
     out[len++] = rev[--k];
   }
   out[len] = '\0';
@@ -42,9 +55,10 @@ static __attribute__((noinline)) uint8_t scaled(char *out, uint32_t n, uint8_t d
 
 /* v >= 0 rounded to `decimals` decimals, as scaled() writes it; v * 10^decimals < 2^32. The
  * integer part is split off before scaling, so it keeps its precision. */
-static uint8_t fixed(char *out, float v, uint8_t decimals) {
-  uint32_t scale = 1;
-  for (uint8_t i = 0; i < decimals; ++i) scale *= 10u;
+static const ROM uint32_t pow10_u32[7] = {1ul, 10ul, 100ul, 1000ul, 10000ul, 100000ul, 1000000ul};
+
+static uint8_t fixed(char *out, float v, uint8_t decimals) { /* decimals <= 6 */
+  const uint32_t scale = pow10_u32[decimals];
   const uint32_t ip = (uint32_t)v;
   const uint32_t fp = (uint32_t)((v - (float)ip) * (float)scale + 0.5f);
   return scaled(out, ip * scale + fp, decimals);
