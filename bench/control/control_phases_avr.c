@@ -138,6 +138,10 @@ int main(void) {
   TIME("ctl_loop_gains (on a settings change)", ctl_loop_gains(&st, &lg));
   TIME("ctl_pressure_loop_q9", ctl_pressure_loop_q9(&lg, out.p_q9, pm, &o));
   sink = o.valve_demand_q15[0];
+  settings_defaults(&st); /* its gain's shift to Q15 is not a whole byte */
+  ctl_loop_gains(&st, &lg);
+  TIME("ctl_pressure_loop_q9 (the default gain)", ctl_pressure_loop_q9(&lg, out.p_q9, pm, &o));
+  sink = o.valve_demand_q15[0];
   {
     /* the controller around the law: the steady step of the bench's defaults */
     settings_t sd;

@@ -9,6 +9,18 @@
 #ifndef EXO_CTL_KERNELS_H
 #define EXO_CTL_KERNELS_H
 
+/* ctl_pressure_loop_q9 (declared in control/pressure_loop.h) is a kernel too: the assembly
+ * reads its structs at these offsets and sets this flag (numbers only above __ASSEMBLER__;
+ * asserted against control/controller.h in ctl_kernels.c) */
+#define CTL_GAINS_P_MAX_OFFSET 0  /* ctl_loop_gains_t.p_cmd_max_q9 */
+#define CTL_GAINS_GAIN_M_OFFSET 4 /* .gain_m */
+#define CTL_GAINS_FRAC_OFFSET 6   /* .demand_frac */
+#define CTL_OUT_P_CMD_OFFSET 0    /* ctrl_output_t.p_cmd_q9 */
+#define CTL_OUT_DEMAND_OFFSET 12  /* .valve_demand_q15 */
+#define CTL_OUT_FLAGS_OFFSET 18   /* .flags */
+#define CTL_OUT_FLAG_CLAMPED 0x02 /* CTRL_FLAG_CLAMPED */
+
+#ifndef __ASSEMBLER__
 #include <stdbool.h>
 #include <stdint.h>
 
@@ -61,5 +73,7 @@ int32_t ctl_lerp_row(const CTL_ROM int16_t *row, uint16_t f, int16_t *out, uint8
 #ifdef __cplusplus
 }
 #endif
+
+#endif /* __ASSEMBLER__ */
 
 #endif /* EXO_CTL_KERNELS_H */

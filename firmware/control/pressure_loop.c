@@ -36,40 +36,8 @@ void ctl_loop_gains(const settings_t *s, ctl_loop_gains_t *g) {
   demand_gain(((b >> 31) || b > 0x7f800000UL) ? 0.0f : s->pressure_gain_per_pa, g);
 }
 
-/* g (p - p_meas) in Q15, its magnitude clamped to CTRL_DEMAND_FULL, in integers: the error in
- * 2^-9 Pa (p >= 0: it wraps only for a measured pressure far below -4 MPa, then saturated)
- * times the 16-bit gain gives the demand in 2^-demand_frac, and a shift of its magnitude
- * takes it to 2^-15 (truncated towards 0, as the valve driver's float input was). */
-static int16_t valve_demand_q15(const ctl_loop_gains_t *g, int32_t p_q9, int32_t pm) {
-  int32_t dp = (int32_t)((uint32_t)p_q9 - (uint32_t)pm);
-  if ((pm & dp) < 0) dp = INT32_MAX; /* a positive difference came out negative */
-  const int32_t d = ctl_mul_s32_u16(dp, g->gain_m); /* |d| < 2^31: dp >= -INT32_MAX */
-  uint32_t m = d < 0 ? -(uint32_t)d : (uint32_t)d;
-  if (g->demand_frac >= 15) {
-    m >>= (uint8_t)(g->demand_frac - 15);
-  } else { /* gains above 2^-7 /Pa: a shift up, saturated first */
-    const uint8_t up = (uint8_t)(15 - g->demand_frac);
-    m = m > ((uint32_t)CTRL_DEMAND_FULL >> up) ? (uint32_t)CTRL_DEMAND_FULL : m << up;
-  }
-  const int16_t q = m > CTRL_DEMAND_FULL ? CTRL_DEMAND_FULL : (int16_t)m;
-  return d < 0 ? (int16_t)-q : q;
-}
-
-void ctl_pressure_loop_q9(const ctl_loop_gains_t *g, const int32_t p_law_q9[3], const int32_t p_meas_q9[3],
-                          ctrl_output_t *out) {
-  for (uint8_t i = 0; i < 3; ++i) {
-    int32_t q = p_law_q9[i];
-    if (q > g->p_cmd_max_q9) { /* exactly the limit (the integral's anti-windup compares it) */
-      q = g->p_cmd_max_q9;
-      out->flags |= CTRL_FLAG_CLAMPED;
-    } else if (q < 0) {
-      q = 0;
-      out->flags |= CTRL_FLAG_CLAMPED;
-    }
-    out->p_cmd_q9[i] = q;
-    out->valve_demand_q15[i] = valve_demand_q15(g, q, p_meas_q9[i]);
-  }
-}
+/* ctl_pressure_loop_q9 is a kernel (control/ctl_kernels.h): AVR assembly in the image, the C
+ * twin in ctl_kernels.c. */
 
 void ctl_pressure_loop(const settings_t *s, const float p_law[3], const float p_meas[3],
                        ctrl_output_t *out) {

@@ -13,6 +13,7 @@
 #include "control/ctl_model_kernels.h"
 #include "control/ctl_tables.h"
 #include "control/integral.h"
+#include "control/pressure_loop.h"
 #include "avr_bench_io.h"
 
 /* the C twins under their own names, next to the assembly */
@@ -33,9 +34,13 @@
 #define ctl_lerp_row_at twin_lerp_row_at
 #define ctl_forces_pressures twin_forces_pressures
 #define ctl_integral_step twin_integral_step
+#define ctl_pressure_loop_q9 twin_pressure_loop_q9
 /* (integral.h holds a type as well: included once, its kernel's twin declared here) */
 void twin_integral_step(ctl_integral_t *it, uint16_t gain_q16, const ctl_angle_t q[3], const ctl_angle_t q_d_now[3],
                         const ctl_angle_t q_d_next[3], ctl_angle_t q_next[3]);
+/* (pressure_loop.h too) */
+void twin_pressure_loop_q9(const ctl_loop_gains_t *g, const int32_t p_law_q9[3], const int32_t p_meas_q9[3],
+                           ctrl_output_t *out);
 #include "control/ctl_kernels.c"
 #undef ctl_mul_s16_u16
 #undef ctl_mul_u16_u16
@@ -52,6 +57,7 @@ void twin_integral_step(ctl_integral_t *it, uint16_t gain_q16, const ctl_angle_t
 #undef ctl_lerp_row_at
 #undef ctl_forces_pressures
 #undef ctl_integral_step
+#undef ctl_pressure_loop_q9
 
 static uint32_t rng = 0x12345678UL;
 static uint32_t next_random(void) { /* xorshift32 */
@@ -377,6 +383,64 @@ static void check_integral_step(void) {
   report(&t);
 }
 
+/* a pressure for the loop: the int32 extremes, 0 and the limit with their neighbours, small
+ * and random values */
+static int32_t loop_pressure(int32_t p_max) {
+  static const int32_t edge[] = {0, 1, -1, INT32_MAX, INT32_MIN, INT32_MIN + 1, INT32_MAX - 1, 0x40000000L, -0x40000000L};
+  const uint32_t r = next_random();
+  switch (r & 7) {
+    case 0: return edge[(uint16_t)(r >> 8) % (sizeof edge / sizeof edge[0])];
+    case 1: return p_max + (int32_t)((r >> 8) % 5) - 2; /* both sides of the limit (wraps at the extremes) */
+    case 2: return (int32_t)(r >> 12) - (int32_t)(1UL << 19); /* within +-2^19: small errors */
+    case 3: return (int32_t)(r % (52UL << 19)); /* 0 .. ~52 kPa, the working range */
+    default: return (int32_t)next_random();
+  }
+}
+
+/* the pressure loop: every demand_frac 0..30, gains 0, 1, 65535, powers of two and random,
+ * limits 0, 300 kPa, INT32_MAX, negative and random; commands, demands and every flag compared */
+#define N_POWERS (31 * 24)
+static void check_pressure_loop(void) {
+  tally_t t = {"ctl_pressure_loop_q9", 0, 0};
+  static const uint16_t gains[] = {0, 1, 65535, 0x8000};
+  static const int32_t limits[] = {0, 1, INT32_MAX, -1, 300000L << 9 /* 300 kPa */};
+  for (uint16_t i = 0; i < N_POWERS + 4000; ++i) {
+    const uint32_t r = next_random();
+    ctl_loop_gains_t g;
+    g.demand_frac = (uint8_t)(i % (CTL_DEMAND_FRAC_MAX + 1));
+    g.gain_m = (r & 1) ? gains[(r >> 1) & 3] : (uint16_t)(r >> 8);
+    g.p_cmd_max_q9 = (r & 0x30) ? limits[(r >> 24) % 5] : (int32_t)next_random();
+    int32_t law[3], meas[3];
+    for (uint8_t k = 0; k < 3; ++k) {
+      law[k] = loop_pressure(g.p_cmd_max_q9);
+      meas[k] = (next_random() & 3) == 0 ? law[k] + (int32_t)(next_random() % 9) - 4 : loop_pressure(g.p_cmd_max_q9);
+    }
+    if (i < N_POWERS) { /* products that are powers of two (d = -+2^n: carries through whole bytes) */
+      g.gain_m = (uint16_t)(1u << (i % 16));
+      g.p_cmd_max_q9 = INT32_MAX;
+      for (uint8_t k = 0; k < 3; ++k) {
+        const int32_t p = (int32_t)(1UL << (8 + (i / 7 + 5 * k) % 24));
+        law[k] = k == 2 ? p : 0;
+        meas[k] = k == 0 ? p : (k == 1 ? -p : 0);
+      }
+    }
+    ctrl_output_t a, b;
+    memset(&a, 0x5a, sizeof a); /* outputs only, but the flags keep their other bits */
+    a.flags = (uint8_t)(r >> 16) & (uint8_t)~CTRL_FLAG_CLAMPED;
+    b = a;
+    ctl_pressure_loop_q9(&g, law, meas, &a);
+    twin_pressure_loop_q9(&g, law, meas, &b);
+    ++t.checked;
+    for (uint8_t k = 0; k < 3; ++k) {
+      if (a.p_cmd_q9[k] != b.p_cmd_q9[k]) mismatch(&t, i, k, (uint32_t)a.p_cmd_q9[k], (uint32_t)b.p_cmd_q9[k]);
+      if (a.valve_demand_q15[k] != b.valve_demand_q15[k])
+        mismatch(&t, i, k | 0x10, (uint16_t)a.valve_demand_q15[k], (uint16_t)b.valve_demand_q15[k]);
+    }
+    if (a.flags != b.flags) mismatch(&t, i, 0x20, a.flags, b.flags);
+  }
+  report(&t);
+}
+
 int main(void) {
   bench_io_start();
   CHECK_PRODUCT(ctl_mul_s16_s16, twin_mul_s16_s16, int16_t, int16_t);
@@ -394,6 +458,7 @@ int main(void) {
   check_lerp_row_at();
   check_forces_pressures();
   check_integral_step();
+  check_pressure_loop();
   bench_io_finish();
   return 0;
 }

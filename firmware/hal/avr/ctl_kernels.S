@@ -6,6 +6,7 @@
 
 #include "control/model_tables.h" /* the model tables' grid (numbers only) */
 #include "control/integral.h"     /* the integral's clamp (numbers only) */
+#include "control/ctl_kernels.h"  /* the pressure loop's struct offsets (numbers only) */
 #if CTL_TABLE_STEP_SHIFT != 17 || CTL_TABLE_ROWS >= 256
 #error "ctl_lerp_row_at takes a row as 2^17 angle units and a row index as one byte"
 #endif
@@ -88,44 +89,51 @@ ctl_mul_u16_u16:
         ret
         .size   ctl_mul_u16_u16, .-ctl_mul_u16_u16
 
+; Bytes 2..5 of the 48-bit product a3..a0 (a3 signed, in MULSU's range r16-r23) times b1:b0
+; (unsigned, r16-r23) into x5..x2 (x2:x3 and x4:x5 register pairs), x1 byte 1's scratch, z zero;
+; r1:r0 clobbered (r1 not cleared).
+        .macro  MUL_S32_U16 a0, a1, a2, a3, b0, b1, x1, x2, x3, x4, x5, z
+        mul     \a0, \b0      ; a0 b0 at 0: only its high byte matters
+        mov     \x1, r1
+        mul     \a1, \b1      ; a1 b1 at 2
+        movw    \x2, r0
+        mul     \a0, \b1      ; a0 b1 at 1
+        add     \x1, r0
+        adc     \x2, r1
+        adc     \x3, \z       ; no carry out: hi(a1 b1) <= 0xfe
+        mulsu   \a3, \b1      ; a3 (signed) b1 at 4: bytes 4, 5
+        movw    \x4, r0
+        mul     \a1, \b0      ; a1 b0 at 1
+        add     \x1, r0
+        adc     \x2, r1
+        adc     \x3, \z
+        adc     \x4, \z
+        adc     \x5, \z
+        mul     \a2, \b0      ; a2 b0 at 2
+        add     \x2, r0
+        adc     \x3, r1
+        adc     \x4, \z
+        adc     \x5, \z
+        mul     \a2, \b1      ; a2 b1 at 3
+        add     \x3, r0
+        adc     \x4, r1
+        adc     \x5, \z
+        mulsu   \a3, \b0      ; a3 (signed) b0 at 3
+        sbc     \x5, \z       ; its sign extension into byte 5
+        add     \x3, r0
+        adc     \x4, r1
+        adc     \x5, \z
+        .endm
+
 ; int32_t ctl_mul_s32_u16(int32_t a /* r25..r22 */, uint16_t b /* r21:r20 */)
-; Bytes 2..5 of the 48-bit product. Accumulator: byte 1 r18, 2 r26, 3 r27, 4 r30, 5 r31;
-; r19 zero; a3 goes to r22 (MULSU's range) once a0 has been used.
+; Accumulator: byte 1 r18, 2 r26, 3 r27, 4 r30, 5 r31; a3 moves to r19 (MULSU's range), r25
+; is then the zero.
         .global ctl_mul_s32_u16
         .type   ctl_mul_s32_u16, @function
 ctl_mul_s32_u16:
-        clr     r19
-        mul     r22, r20        ; a0 b0 at 0: only its high byte matters
-        mov     r18, r1
-        mul     r23, r21        ; a1 b1 at 2
-        movw    r26, r0
-        mul     r22, r21        ; a0 b1 at 1
-        mov     r22, r25        ; a3
-        add     r18, r0
-        adc     r26, r1
-        adc     r27, r19        ; no carry out: hi(a1 b1) <= 0xfe
-        mulsu   r22, r21        ; a3 (signed) b1 at 4: bytes 4, 5
-        movw    r30, r0
-        mul     r23, r20        ; a1 b0 at 1
-        add     r18, r0
-        adc     r26, r1
-        adc     r27, r19
-        adc     r30, r19
-        adc     r31, r19
-        mul     r24, r20        ; a2 b0 at 2
-        add     r26, r0
-        adc     r27, r1
-        adc     r30, r19
-        adc     r31, r19
-        mul     r24, r21        ; a2 b1 at 3
-        add     r27, r0
-        adc     r30, r1
-        adc     r31, r19
-        mulsu   r22, r20        ; a3 (signed) b0 at 3
-        sbc     r31, r19        ; its sign extension into byte 5
-        add     r27, r0
-        adc     r30, r1
-        adc     r31, r19
+        mov     r19, r25
+        clr     r25
+        MUL_S32_U16 r22, r23, r24, r19, r20, r21, r18, r26, r27, r30, r31, r25
         clr     r1
         movw    r22, r26
         movw    r24, r30
@@ -761,9 +769,8 @@ ctl_all_finite:
 ;   e23 = top16((c3 al2 + s3 be2) / 4 + c3 2d2 + ga3 2^14)
 ; (divisions rounding down; the constants 2d1, 2d2, d2 from ctl_jr_const in flash).
 ; Accumulator r25..r22, product operands A = r21:r20 and B = r19:r18, r11 zero.
-        .global ctl_jr_offdiag
-        .type   ctl_jr_offdiag, @function
-ctl_jr_offdiag:
+; the prologue of the kernels that end at restore_r11_r17_y (ctl_jr_offdiag's epilogue)
+        .macro  SAVE_R11_R17_Y
         push    r11
         push    r12
         push    r13
@@ -773,6 +780,12 @@ ctl_jr_offdiag:
         push    r17
         push    r28
         push    r29
+        .endm
+
+        .global ctl_jr_offdiag
+        .type   ctl_jr_offdiag, @function
+ctl_jr_offdiag:
+        SAVE_R11_R17_Y
         clr     r11
         movw    r28, r24        ; Y = trig
         movw    r26, r20        ; X = jr[1]
@@ -875,6 +888,7 @@ ctl_jr_offdiag:
         ldd     r20, Z+34       ; ga3 2^14
         ldd     r21, Z+35
         rcall   jr_q14_round_store
+restore_r11_r17_y:              ; (ctl_pressure_loop_q9 ends here too: the same registers saved)
         clr     r1
         pop     r29
         pop     r28
@@ -1518,3 +1532,151 @@ ig_next:
         ret
         .size   ctl_integral_step, .-ctl_integral_step
 #undef LIM
+
+; void ctl_pressure_loop_q9(const ctl_loop_gains_t *g /* r25:r24 */, const int32_t p_law_q9[3] /* r23:r22 */,
+;                           const int32_t p_meas_q9[3] /* r21:r20 */, ctrl_output_t *out /* r19:r18 */)
+; As the C twin (control/ctl_kernels.c), in two passes over the chambers. First the commands:
+; q = p_law clamped to p_max (the larger first, then below 0: CTRL_FLAG_CLAMPED in the T flag,
+; OR-ed into out->flags once), stored to out->p_cmd_q9. Then the demands, reading the commands
+; back: dp = q - p_meas (INT32_MAX when both p_meas and the difference are negative),
+; d = (dp gain_m) / 2^16 floor (ctl_mul_s32_u16's products inline), |d| shifted by
+; demand_frac - 15, at most 32767, d's sign restored. Down: a byte, then the bits below a byte
+; as a product by 2^(8 - bits) (r11, from the prologue) and a byte down; up (gains above
+; 2^-7 /Pa): bit by bit, saturated once a bit passes 2^15. demand_frac <= CTL_DEMAND_FRAC_MAX.
+; Pass 1: X = p_law, Y = out, r19:r18:r13:r12 = p_max, r25..r22 = q, r16 counts.
+; Pass 2: X = out->p_cmd_q9, Y = out->valve_demand_q15, Z = p_meas; dp bytes 0..3 in r24, r25,
+; r23, r22 (byte 3 in MULSU's range), product byte 1 r12, bytes 2..5 r18..r21 (then |d|, then
+; the demand), r13 zero, r15 demand_frac - 15, r14 X's end, r17:r16 gain_m.
+#if CTL_OUT_P_CMD_OFFSET != 0 || CTL_OUT_DEMAND_OFFSET != 12 || CTL_GAINS_P_MAX_OFFSET != 0
+#error "ctl_pressure_loop_q9 takes the demands right after the commands, p_max at the gains' start"
+#endif
+        .global ctl_pressure_loop_q9
+        .type   ctl_pressure_loop_q9, @function
+ctl_pressure_loop_q9:
+        SAVE_R11_R17_Y
+        movw    r28, r18        ; Y = out
+        movw    r26, r22        ; X = p_law
+        movw    r30, r24        ; Z = g
+        ldd     r12, Z+0        ; p_max
+        ldd     r13, Z+1
+        ldd     r18, Z+2
+        ldd     r19, Z+3
+        ldi     r16, 3
+        clt                     ; T: a command clamped
+1:      ld      r22, X+         ; q = p_law[i]
+        ld      r23, X+
+        ld      r24, X+
+        ld      r25, X+
+        cp      r12, r22        ; p_max - q (signed)
+        cpc     r13, r23
+        cpc     r18, r24
+        cpc     r19, r25
+        brge    2f
+        movw    r22, r12        ; above p_max: exactly p_max
+        movw    r24, r18
+        set
+        rjmp    3f
+2:      sbrs    r25, 7
+        rjmp    3f
+        clr     r22             ; below 0: 0
+        clr     r23
+        movw    r24, r22
+        set
+3:      st      Y+, r22
+        st      Y+, r23
+        st      Y+, r24
+        st      Y+, r25
+        dec     r16
+        brne    1b
+        brtc    4f
+        ldd     r19, Y+CTL_OUT_FLAGS_OFFSET-CTL_OUT_DEMAND_OFFSET
+        ori     r19, CTL_OUT_FLAG_CLAMPED
+        std     Y+CTL_OUT_FLAGS_OFFSET-CTL_OUT_DEMAND_OFFSET, r19
+4:      ldd     r16, Z+CTL_GAINS_GAIN_M_OFFSET
+        ldd     r17, Z+CTL_GAINS_GAIN_M_OFFSET+1
+        ldd     r19, Z+CTL_GAINS_FRAC_OFFSET
+        subi    r19, 15
+        mov     r15, r19        ; demand_frac - 15: < 0 shifts up
+        clr     r11             ; a shift down's bits below a byte as a factor 2^(8 - bits)
+        andi    r19, 7          ; (0: none; unused when shifting up)
+        breq    22f
+        ldi     r18, 0x80
+20:     dec     r19
+        breq    21f
+        lsr     r18
+        rjmp    20b
+21:     mov     r11, r18
+22:     movw    r26, r28        ; X = out->p_cmd_q9
+        sbiw    r26, 12
+        mov     r14, r28        ; X's end: the demands
+        movw    r30, r20        ; Z = p_meas
+        clr     r13
+5:      ld      r24, X+         ; q
+        ld      r25, X+
+        ld      r23, X+
+        ld      r22, X+
+        ld      r18, Z+         ; p_meas
+        ld      r19, Z+
+        ld      r20, Z+
+        ld      r21, Z+
+        sub     r24, r18        ; dp = q - p_meas (modulo 2^32)
+        sbc     r25, r19
+        sbc     r23, r20
+        sbc     r22, r21
+        and     r21, r22        ; both negative: a positive difference wrapped
+        brpl    6f
+        ldi     r24, 0xff
+        ldi     r25, 0xff
+        ldi     r23, 0xff
+        ldi     r22, 0x7f
+6:      MUL_S32_U16 r24, r25, r23, r22, r16, r17, r12, r18, r19, r20, r21, r13 ; d = (dp gain_m) / 2^16
+        bst     r21, 7          ; T: d < 0; r21..r18 = |d|
+        brtc    7f
+        com     r21
+        com     r20
+        com     r19
+        neg     r18
+        sbci    r19, 0xff
+        sbci    r20, 0xff
+        sbci    r21, 0xff
+7:      sbrc    r15, 7
+        rjmp    12f
+        sbrs    r15, 3          ; shift down by demand_frac - 15 (0..15): a byte,
+        rjmp    9f
+        mov     r18, r19
+        mov     r19, r20
+        mov     r20, r21
+        clr     r21
+9:      tst     r11             ; then the bits: the product by 2^(8 - bits), a byte down
+        breq    10f             ; (each byte's high part ORs into the next one's low bits;
+        mul     r18, r11        ; byte 3 is left as it is: nonzero exactly when its bits land
+        mov     r18, r1         ; in bytes 3 or 2 of the result, which then saturates: all
+        mul     r19, r11        ; the check at 10 asks)
+        or      r18, r0
+        mov     r19, r1
+        mul     r20, r11
+        or      r19, r0
+        mov     r20, r1
+10:     or      r21, r20        ; at most 32767
+        brne    11f
+        sbrs    r19, 7
+        rjmp    14f
+11:     ldi     r18, 0xff
+        ldi     r19, 0x7f
+14:     brtc    15f             ; d's sign
+        neg     r19
+        neg     r18
+        sbc     r19, r13
+15:     st      Y+, r18
+        st      Y+, r19
+        cpse    r26, r14        ; (beyond a branch's reach)
+        rjmp    5b
+        rjmp    restore_r11_r17_y ; ctl_jr_offdiag's epilogue: r1 cleared, r11-r17 and Y restored
+12:     mov     r24, r15        ; shift up by 15 - demand_frac (1..15), saturated once a bit
+16:     lsl     r18             ; passes 2^16 (the top bytes and 2^15 are checked at 10)
+        rol     r19
+        brcs    11b
+        inc     r24
+        brne    16b
+        rjmp    10b
+        .size   ctl_pressure_loop_q9, .-ctl_pressure_loop_q9
