@@ -14,8 +14,9 @@ CTL_SOURCES   := $(filter-out $(CTL_KERNEL_TWIN),$(wildcard firmware/control/*.c
 # the settings' defaults (params/exo_digit.toml) for the bench's default configuration
 CTL_BENCH_SOURCES := $(CTL_SOURCES) firmware/core/settings.c
 CTL_HEADERS   := $(wildcard firmware/control/*.h) firmware/core/settings.h
+# as the image is compiled (mk/avr.mk's AVR_CFLAGS: -mcall-prologues changes the cycles too)
 CTL_AVR_FLAGS := -mmcu=atmega2560 -DF_CPU=16000000UL -Os -std=gnu11 -Wall -Wextra -Werror \
-                 -ffunction-sections -fdata-sections -Wl,--gc-sections
+                 -mcall-prologues -ffunction-sections -fdata-sections -Wl,--gc-sections
 
 $(CTL_BENCH_GEN)/exo_params.h: params/exo_digit.toml tools/gen_params.py
 	python3 tools/gen_params.py $< $@
