@@ -129,6 +129,10 @@ int main(void) {
   in.dead_beat = 1;
   TIME("ctl_law_paper (kv 1)", ctl_law_paper(&in, &out));
   TIME("ctl_law_exact (kv 1)", ctl_law_exact(&in, &out));
+  in.knot[1] = -qx[1]; /* the knot's elbow bent backwards: the mirrored-knot path */
+  TIME("ctl_law_exact (kv 1, knot q2 < 0)", ctl_law_exact(&in, &out));
+  printf("ph exact_mirror_fallback %u\n", out.ik_fallback);
+  in.knot[1] = qx[1];
   settings_t st = {0};
   st.pressure_gain_per_pa = 5e-5f;
   st.p_max_pa = 100000.0f;

@@ -94,6 +94,12 @@ void ctl_sincos_angle(ctl_angle_t a, float *s, float *c) {
 
 void ctl_sincos(float x, float *s, float *c) { ctl_sincos_angle(ctl_angle(x), s, c); }
 
+/* atan(r), Q30 rad, for r 2^24 < 2^24: table row = the top 8 bits, fraction = the low 16
+ * (one copy for the float and the integer atan: flash) */
+static __attribute__((noinline)) int32_t atan_q24(uint32_t r) {
+  return tab_between(&atan_tab[(uint8_t)(r >> 16)], (uint16_t)r);
+}
+
 /* atan(r) for r = ratio in [0, 1], Q29 rad: the ratio's mantissa shifted by its exponent is
  * r * 2^24 (a fixed-point index: row = top 8 bits, fraction = low 16), then the table. */
 static int32_t atan_unit_q29(float ratio) {
@@ -103,9 +109,7 @@ static int32_t atan_unit_q29(float ratio) {
   if (e < 127 - 24) return 0; /* r < 2^-24: atan r < 6e-8 rad */
   uint32_t fixed = (b & 0x7fffffUL) | 0x800000UL; /* r * 2^(150 - e) */
   for (uint8_t sh = 126 - e; sh; --sh) fixed >>= 1; /* to r * 2^24 (at most 23 steps) */
-  const uint8_t k = (uint8_t)(fixed >> 16);
-  const uint16_t frac = (uint16_t)fixed;
-  return tab_between(&atan_tab[k], frac) >> 1;
+  return atan_q24(fixed) >> 1;
 }
 
 float ctl_atan2(float y, float x) {
@@ -120,6 +124,13 @@ float ctl_atan2(float y, float x) {
   if (steep) a = PI_2_Q29 - a;
   if (bx >> 31) a = PI_Q29 - a;
   return bits_float(float_bits(ctl_float(a, 29)) | (by & ~ABS_BITS)); /* the sign of y */
+}
+
+ctl_angle_t ctl_atan_q16(uint16_t r) {
+  ENSURE_TABLES();
+  /* Q30 rad times 2^25 / pi per rad = 2^-5 / pi = 41722 / 2^22 (relative error 1.2e-5) */
+  const int32_t t = ctl_mul_s32_u16(atan_q24((uint32_t)r << 8), 41722u);
+  return t >> 6; /* truncated: below 1e-7 rad */
 }
 
 float ctl_clamp_0_max(float x, float max) {

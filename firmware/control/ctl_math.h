@@ -36,6 +36,10 @@ float ctl_q30_to_float(int32_t v);
 void ctl_sincos(float x, float *s, float *c);
 /* atan2(y, x) in (-pi, pi], |error| < 1.5e-6 rad; 0 for (0, 0) and NaN. */
 float ctl_atan2(float y, float x);
+/* atan(r / 2^16) for a Q16 ratio r in [0, 1) as a table angle in [0, pi/4), from the atan
+ * table and one 32 x 16-bit product, no float: |error| < 1.2e-5 rad (with a ratio by
+ * ctl_div_q16, an integer atan2 in the first octant: law.c's mirrored knot). */
+ctl_angle_t ctl_atan_q16(uint16_t r);
 
 /* v / 2^frac_bits as a float (core/float_bits.h) */
 static inline float ctl_float(int32_t v, uint8_t frac_bits) { return float_of_fixed(v, frac_bits); }

@@ -9,6 +9,11 @@
 
 #define A1 (2.0f * EXO_FINGER_LINK_HALF_LENGTH_M_0) /* full link lengths of the IK's two-link part */
 #define A2 (2.0f * EXO_FINGER_LINK_HALF_LENGTH_M_1)
+#define A1_FIXED ((int32_t)(A1 * 4294967296.0 + 0.5)) /* in 2^-32 m, as ctl_link_sincos */
+/* mirrored_knot: (A1 + A2) 2^18 < 2^15 for ctl_div_q16, and its ratio (A2 sin q2) /
+ * (A1 + A2 cos q2), at most A2 / sqrt(A1^2 - A2^2), below 1 */
+_Static_assert((long)((A1 + A2) * 8.0f) < 1L, "mirrored_knot needs 2 (l1 + l2) < 0.125 m");
+_Static_assert((long)(2.0f * A2 * A2 / (A1 * A1)) < 1L, "mirrored_knot needs l2 < l1 / sqrt 2");
 
 uint16_t ctl_keep_q16(float kv) {
   const int32_t keep = 65536 - ctl_fixed(ctl_clamp_0_max(kv, 1.0f), 16);
@@ -51,10 +56,14 @@ static uint8_t on_branch(const ctl_angle_t q[3]) {
  * the branch either. */
 static uint8_t mirrored_knot(const ctl_angle_t q[3], ctl_angle_t x[3]) {
   if (q[1] >= 0 || q[1] <= -HALF_TURN) return 0;
-  int16_t s2, c2;
-  ctl_sincos_q15(q[1], &s2, &c2);
-  const float s = ctl_float(s2, 15), c = ctl_float(c2, 15);
-  const ctl_angle_t twice_delta = 2 * ctl_angle(ctl_atan2(A2 * s, A1 + A2 * c));
+  /* atan2(-A2 sin q2, A1 + A2 cos q2) in integers: A2 (sin, cos) q2 from the link table in
+   * 2^-32 m, the Q16 ratio of -A2 sin q2 (times 4) to A1 + A2 cos q2 (over 2^14, rounded:
+   * below 2^15 for ctl_div_q16), below 1 for any q2 */
+  int32_t s2, c2;
+  ctl_link_sincos(1, q[1], &s2, &c2);
+  const uint16_t along = (uint16_t)(((uint32_t)(A1_FIXED + c2) * 4u + 0x8000u) >> 16); /* byte shift */
+  const uint32_t across = ((uint32_t)-s2 << 2) + (along >> 1); /* rounds the quotient */
+  const ctl_angle_t twice_delta = -2 * ctl_atan_q16(ctl_div_q16(across, along));
   x[0] = ctl_angle_add(q[0], twice_delta);
   x[1] = -q[1];
   x[2] = ctl_angle_sub(ctl_angle_add(q[2], q[1]), ctl_angle_add(twice_delta, x[1])); /* theta kept */
