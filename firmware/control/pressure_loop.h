@@ -21,7 +21,8 @@ void ctl_pressure_loop(const settings_t *s, const float p_law[3], const float p_
 /* The loop's settings as the control step takes them (ctl_loop_gains_t, controller.h). */
 void ctl_loop_gains(const settings_t *s, ctl_loop_gains_t *g);
 /* The same loop on the law's and the measured pressures in 2^-9 Pa (the fixed-point law's
- * output, the MPRLS driver's). */
+ * output, the MPRLS driver's). A kernel (control/ctl_kernels.h): AVR assembly in the image, the
+ * C twin in ctl_kernels.c. */
 void ctl_pressure_loop_q9(const ctl_loop_gains_t *g, const int32_t p_law_q9[3], const int32_t p_meas_q9[3],
                           ctrl_output_t *out);
 /* The valve demand's fraction bits at the smallest gains (the product stays within int32). */
