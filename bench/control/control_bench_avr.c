@@ -48,7 +48,7 @@ int main(void) {
     for (uint8_t config = 0; config < CONFIGS; ++config) {
       settings_t s = bench_settings(law, config);
       controller_t c;
-      controller_init(&c);
+      controller_init(&c, &s);
       for (uint8_t i = 0; i + 1 < BENCH_N; ++i) {
         ctrl_measurement_t m;
         reference_knot_t now = {0}, next = {0};

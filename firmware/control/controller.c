@@ -7,7 +7,6 @@
  */
 #include "control/controller.h"
 
-#include <stddef.h>
 #include <string.h>
 
 #include "control/ctl_math.h"
@@ -16,11 +15,6 @@
 #include "control/model.h"
 #include "control/pressure_loop.h"
 
-void controller_init(controller_t *c) {
-  memset(c, 0, sizeof *c);
-  ctl_integral_reset(&c->integral);
-}
-
 /* n bytes equal: memcmp without its call and early exits (one xor and or a byte) */
 static bool same_bytes(const void *a, const void *b, uint8_t n) {
   const uint8_t *pa = a, *pb = b;
@@ -28,16 +22,6 @@ static bool same_bytes(const void *a, const void *b, uint8_t n) {
   for (uint8_t i = 0; i < n; ++i) diff |= pa[i] ^ pb[i];
   return diff == 0;
 }
-
-/* update_gains compares the settings it converts as two runs of floats, laid out alike in
- * settings_t and controller_t */
-#define GAINS_RUN_BYTES (4 * sizeof(float)) /* kv[3], integral_gain */
-#define LOOP_RUN_BYTES (2 * sizeof(float))  /* p_max_pa, pressure_gain_per_pa */
-_Static_assert(offsetof(settings_t, integral_gain) == offsetof(settings_t, kv) + 3 * sizeof(float) &&
-                   offsetof(controller_t, integral_gain) == offsetof(controller_t, kv) + 3 * sizeof(float) &&
-                   offsetof(settings_t, pressure_gain_per_pa) == offsetof(settings_t, p_max_pa) + sizeof(float) &&
-                   offsetof(controller_t, pressure_gain_per_pa) == offsetof(controller_t, p_max_pa) + sizeof(float),
-               "the gains' settings are no longer two runs of floats");
 
 static void angles(const float q[3], ctl_angle_t a[3]) {
   a[0] = ctl_angle(q[0]);
@@ -68,19 +52,13 @@ static bool inputs_finite(const ctrl_measurement_t *m, const reference_knot_t *n
          ctl_all_finite(next->tau_ff, 3);
 }
 
-/* The gains in fixed point, converted again only when the settings changed (bitwise): the
- * cached settings were finite, so equal ones are too. False (and the cache kept) for a
- * non-finite setting. */
+/* The gains in fixed point from s, and where they came from. False (and the cache left
+ * invalid) for a non-finite setting: each step tries again, and vents, until it is fixed. */
 static bool update_gains(controller_t *c, const settings_t *s) {
-  if (c->gains_valid && same_bytes(c->kv, s->kv, GAINS_RUN_BYTES) && same_bytes(&c->p_max_pa, &s->p_max_pa, LOOP_RUN_BYTES))
-    return true;
+  c->gains_valid = 0;
   if (!ctl_all_finite(s->kv, 3) || !ctl_all_finite(&s->integral_gain, 1) ||
       !ctl_all_finite(&s->pressure_gain_per_pa, 1) || !ctl_all_finite(&s->p_max_pa, 1))
     return false;
-  memcpy(c->kv, s->kv, sizeof c->kv);
-  c->integral_gain = s->integral_gain;
-  c->p_max_pa = s->p_max_pa;
-  c->pressure_gain_per_pa = s->pressure_gain_per_pa;
   ctl_loop_gains(s, &c->loop);
   c->dead_beat = 1;
   for (uint8_t i = 0; i < 3; ++i) {
@@ -88,15 +66,28 @@ static bool update_gains(controller_t *c, const settings_t *s) {
     if (c->keep_q16[i]) c->dead_beat = 0;
   }
   c->gain_q16 = ctl_integral_gain_q16(s->integral_gain);
+  c->gains_from = s;
+  c->gains_revision = s->revision;
   c->gains_valid = 1;
   return true;
+}
+
+/* The cached gains are s's as it is now: converted from s, and no write since. */
+static bool gains_current(const controller_t *c, const settings_t *s) {
+  return c->gains_valid && c->gains_from == s && c->gains_revision == s->revision;
+}
+
+void controller_init(controller_t *c, const settings_t *s) {
+  memset(c, 0, sizeof *c);
+  ctl_integral_reset(&c->integral);
+  update_gains(c, s);
 }
 
 void controller_step(controller_t *c, const settings_t *s, const ctrl_measurement_t *m,
                      const reference_knot_t *now, const reference_knot_t *next, ctrl_output_t *out) {
   out->flags = 0;
   const bool now_is_prev = knot_is_prev(c, now->q_d);
-  if (!inputs_finite(m, now, now_is_prev, next) || !update_gains(c, s)) {
+  if (!inputs_finite(m, now, now_is_prev, next) || (!gains_current(c, s) && !update_gains(c, s))) {
     ctl_vent(out);
     out->flags = CTRL_FLAG_NONFINITE;
     c->have_prev = 0;

@@ -78,19 +78,25 @@ typedef struct {
   uint8_t have_prev;
   uint8_t y_valid;
   ctl_integral_t integral;   /* joint-error integral (control/integral.h) */
-  /* the gains as the fixed-point step takes them, converted when the settings change */
-  float kv[3], integral_gain; /* the settings they came from (bitwise) */
+  /* the gains as the fixed-point step takes them, converted by controller_init and again when
+   * the settings' revision moves (a live write, settings.h) */
+  const settings_t *gains_from; /* the settings they came from, and its revision then */
+  uint8_t gains_revision;
+  uint8_t gains_valid;
   uint16_t keep_q16[3];       /* 1 - kv */
   uint16_t gain_q16;          /* integral gain */
   uint8_t dead_beat;          /* every kv is 1 */
-  float p_max_pa, pressure_gain_per_pa; /* the settings the loop's gains came from */
   ctl_loop_gains_t loop;      /* control/pressure_loop.h */
-  uint8_t gains_valid;
 } controller_t;
 
-void controller_init(controller_t *c);
+/* A new run (every entry into RUN): no knot, no integral, the gains converted from s (off the
+ * control step; a non-finite setting leaves them invalid and the first step vents). */
+void controller_init(controller_t *c, const settings_t *s);
 /* One step. `now` is the knot for this tick, `next` the knot for the next tick (y_d_{k+1});
  * the feed-forward used is next->tau_ff (the torque for the configuration being reached).
+ * The gains are converted again when s is not the settings they came from or its revision
+ * moved: a write of s's gains between steps must go through the settings module (or call
+ * settings_changed), or the step keeps the old gains.
  * Never writes a non-finite value to `out`: a non-finite input or intermediate vents. */
 void controller_step(controller_t *c, const settings_t *s, const ctrl_measurement_t *m,
                      const reference_knot_t *now, const reference_knot_t *next,

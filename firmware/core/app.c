@@ -292,7 +292,7 @@ void app_step(void) {
 static bool command_run(void) {
   if (app.state != APP_IDLE || app.stopped) return false;
   if (supervisor_check_joints(app.q, app.settings.joint_margin_rad)) return false;
-  controller_init(&app.controller);
+  controller_init(&app.controller, &app.settings);
   pneumatic_watch_reset(&app.pneu, app.settings.loop_rate_hz);
   app.have_knot = false;
   if (!take_knot()) hold_current_pose();
@@ -315,7 +315,7 @@ static bool command_resume(void) {
   app.resume_to_run = false;
   if (!back) return true;
   app.state = APP_RUN;
-  controller_init(&app.controller);
+  controller_init(&app.controller, &app.settings);
   hold_current_pose();
   return true;
 }

@@ -1,6 +1,10 @@
 /* Run-time settings: defaults from params/exo_digit.toml (exo_params.h), range checks. */
 #include "core/settings.h"
 
+#include <stddef.h>
+#include <string.h>
+
+#include "core/rom.h"
 #include "exo_params.h"
 
 void settings_defaults(settings_t *s) {
@@ -23,6 +27,14 @@ void settings_defaults(settings_t *s) {
   s->fusion_tau_s = EXO_SENSORS_FUSION_TAU_S;
   s->joint_margin_rad = EXO_LOOP_JOINT_MARGIN_RAD;
   for (uint8_t i = 0; i < SETTINGS_IMUS; ++i) s->imu_accel_offset[i][0] = s->imu_accel_offset[i][1] = 0.0f;
+  settings_changed(s);
+}
+
+void settings_assign(settings_t *dst, const settings_t *src) {
+  const uint8_t revision = dst->revision;
+  *dst = *src;
+  dst->revision = revision;
+  settings_changed(dst);
 }
 
 /* lo <= x <= hi, and false for NaN. */
@@ -43,10 +55,52 @@ static settings_field_t check_loop(const settings_t *s) {
   return SETTINGS_FIELD_NONE;
 }
 
+/* The float fields with fixed ranges, checked in this order by a loop over ROM tables (each
+ * in_range() inline cost about 34 B of flash; an entry is 10 B). */
+typedef struct {
+  uint8_t offset; /* of the float in settings_t */
+  uint8_t field;  /* settings_field_t */
+  float lo, hi;
+} float_range_t;
+#define RANGE(member, field, lo, hi) {offsetof(settings_t, member), SETTINGS_FIELD_##field, lo, hi}
+#define OFFSET_RANGES(i) RANGE(imu_accel_offset[i][0], IMU_ACCEL_OFFSET, -SETTINGS_ACCEL_OFFSET_MAX_M_S2, \
+                               SETTINGS_ACCEL_OFFSET_MAX_M_S2), \
+                         RANGE(imu_accel_offset[i][1], IMU_ACCEL_OFFSET, -SETTINGS_ACCEL_OFFSET_MAX_M_S2, \
+                               SETTINGS_ACCEL_OFFSET_MAX_M_S2)
+
+static const ROM float_range_t valve_ranges[] = {
+    RANGE(valve_deadband, VALVE_DEADBAND, 0.0f, 0.5f),
+    RANGE(valve_duty_min, VALVE_DUTY_MIN, 0.0f, 1.0f),
+};
+static const ROM float_range_t loop_gain_ranges[] = {
+    RANGE(p_max_pa, P_MAX_PA, 1000.0f, SETTINGS_P_MAX_CEILING_PA),
+    RANGE(pressure_gain_per_pa, PRESSURE_GAIN, 0.0f, 1.0f),
+};
+static const ROM float_range_t law_ranges[] = {
+    RANGE(kv[0], KV, 0.0f, 1.0f), RANGE(kv[1], KV, 0.0f, 1.0f), RANGE(kv[2], KV, 0.0f, 1.0f),
+    RANGE(integral_gain, INTEGRAL_GAIN, 0.0f, 0.5f),
+    RANGE(fusion_tau_s, FUSION_TAU_S, 0.02f, 20.0f),
+    RANGE(joint_margin_rad, JOINT_MARGIN_RAD, 0.0f, 0.5f),
+    OFFSET_RANGES(0), OFFSET_RANGES(1), OFFSET_RANGES(2), OFFSET_RANGES(3),
+};
+_Static_assert(SETTINGS_IMUS == 4, "law_ranges lists four IMUs' offsets");
+_Static_assert(sizeof(settings_t) < 256, "float_range_t's offsets are bytes");
+
+/* The first of n ranges whose float is outside it (or NaN). */
+static settings_field_t first_out_of_range(const settings_t *s, const ROM float_range_t *r, uint8_t n) {
+  for (uint8_t i = 0; i < n; ++i, ++r) {
+    float v;
+    memcpy(&v, (const uint8_t *)s + r->offset, sizeof v);
+    if (!in_range(v, r->lo, r->hi)) return (settings_field_t)r->field;
+  }
+  return SETTINGS_FIELD_NONE;
+}
+#define FIRST_OUT_OF_RANGE(s, table) first_out_of_range(s, table, sizeof table / sizeof table[0])
+
 static settings_field_t check_valves(const settings_t *s) {
   if (s->pwm_freq_hz < 10 || s->pwm_freq_hz > 100) return SETTINGS_FIELD_PWM_FREQ_HZ;
-  if (!in_range(s->valve_deadband, 0.0f, 0.5f)) return SETTINGS_FIELD_VALVE_DEADBAND;
-  if (!in_range(s->valve_duty_min, 0.0f, 1.0f)) return SETTINGS_FIELD_VALVE_DUTY_MIN;
+  const settings_field_t f = FIRST_OUT_OF_RANGE(s, valve_ranges);
+  if (f != SETTINGS_FIELD_NONE) return f;
   if (!in_range(s->valve_duty_max, s->valve_duty_min, 1.0f) || s->valve_duty_max <= 0.0f) {
     return SETTINGS_FIELD_VALVE_DUTY_MAX;
   }
@@ -54,25 +108,11 @@ static settings_field_t check_valves(const settings_t *s) {
 }
 
 static settings_field_t check_control(const settings_t *s) {
-  if (!in_range(s->p_max_pa, 1000.0f, SETTINGS_P_MAX_CEILING_PA)) return SETTINGS_FIELD_P_MAX_PA;
-  if (!in_range(s->pressure_gain_per_pa, 0.0f, 1.0f)) return SETTINGS_FIELD_PRESSURE_GAIN;
+  const settings_field_t f = FIRST_OUT_OF_RANGE(s, loop_gain_ranges);
+  if (f != SETTINGS_FIELD_NONE) return f;
   if (s->law > LAW_EXACT) return SETTINGS_FIELD_LAW;
   if (s->feedforward > 1) return SETTINGS_FIELD_FEEDFORWARD;
-  for (uint8_t i = 0; i < 3; ++i) {
-    if (!in_range(s->kv[i], 0.0f, 1.0f)) return SETTINGS_FIELD_KV;
-  }
-  if (!in_range(s->integral_gain, 0.0f, 0.5f)) return SETTINGS_FIELD_INTEGRAL_GAIN;
-  if (!in_range(s->fusion_tau_s, 0.02f, 20.0f)) return SETTINGS_FIELD_FUSION_TAU_S;
-  if (!in_range(s->joint_margin_rad, 0.0f, 0.5f)) return SETTINGS_FIELD_JOINT_MARGIN_RAD;
-  for (uint8_t i = 0; i < SETTINGS_IMUS; ++i) {
-    for (uint8_t a = 0; a < 2; ++a) {
-      const float d = s->imu_accel_offset[i][a];
-      if (!in_range(d, -SETTINGS_ACCEL_OFFSET_MAX_M_S2, SETTINGS_ACCEL_OFFSET_MAX_M_S2)) {
-        return SETTINGS_FIELD_IMU_ACCEL_OFFSET;
-      }
-    }
-  }
-  return SETTINGS_FIELD_NONE;
+  return FIRST_OUT_OF_RANGE(s, law_ranges);
 }
 
 settings_field_t settings_validate(const settings_t *s) {

@@ -38,6 +38,9 @@ typedef struct {
   /* control law */
   uint8_t law;                /* control_law_t */
   uint8_t feedforward;        /* 0 off, 1 add the streamed tau_ff */
+  uint8_t revision;           /* moved on by every write (settings_changed): whoever caches a
+                               * conversion of these settings (the controller's gains) converts
+                               * again when it moves; not a setting (no table entry, not saved) */
   float kv[3];                /* IOFL error gains (x, y, theta), see docs/control.md */
   float integral_gain;        /* joint-error integral per tick, 0 off (control/integral.h) */
   /* fusion */
@@ -48,8 +51,14 @@ typedef struct {
   float joint_margin_rad;     /* tolerance beyond the anatomical range before FAULT, rad */
 } settings_t;
 
-/* Fills s with the documented defaults. */
+/* Fills s with the documented defaults (a write: the revision moves on). */
 void settings_defaults(settings_t *s);
+/* Records a write of s (revision + 1): every writer calls it, settings_defaults and
+ * settings_assign here, and code (a test) that writes a field of a live settings_t itself. */
+static inline void settings_changed(settings_t *s) { s->revision = (uint8_t)(s->revision + 1u); }
+/* *dst = *src as a write of dst (the console's validated trial, the EEPROM image): dst's
+ * revision moves on from its own, whatever src's is. */
+void settings_assign(settings_t *dst, const settings_t *src);
 
 /* Which field a validation refused (SETTINGS_FIELD_NONE: all in range). */
 typedef enum {

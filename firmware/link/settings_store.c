@@ -76,7 +76,7 @@ static store_load_t parse(const uint8_t *img, settings_t *s) {
     at = (uint16_t)(at + size);
   }
   if (!settings_table_valid(&trial)) return STORE_CORRUPT;
-  *s = trial;
+  settings_assign(s, &trial);
   return STORE_LOADED;
 }
 

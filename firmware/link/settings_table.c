@@ -137,7 +137,7 @@ setting_result_t settings_table_set_si(const ROM setting_entry_t *e, settings_t 
   settings_t trial = *s;
   store(e, &trial, si);
   if (!consistent(&trial)) return SETTING_INCONSISTENT;
-  *s = trial;
+  settings_assign(s, &trial);
   return SETTING_OK;
 }
 

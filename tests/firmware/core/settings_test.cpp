@@ -7,6 +7,7 @@
 extern "C" {
 #include "core/settings.h"
 #include "exo_params.h"
+#include "link/settings_table.h"
 }
 
 TEST(Settings, DefaultsComeFromTheParameterFileAndValidate) {
@@ -65,4 +66,30 @@ TEST(Settings, SlowBusIsFineAtALowerLoopRate) {
   EXPECT_EQ(settings_validate(&s), SETTINGS_FIELD_NONE);
   s.loop_rate_hz = 100;
   EXPECT_EQ(settings_validate(&s), SETTINGS_FIELD_I2C_HZ);
+}
+
+// Every write through the settings module moves the revision on (the controller converts its
+// gains again when it moves); a refused write leaves s, revision included, as it was.
+TEST(Settings, EveryWriteMovesTheRevisionOn) {
+  settings_t s;
+  s.revision = 41;
+  settings_defaults(&s);
+  EXPECT_EQ(s.revision, 42);
+  settings_t other;
+  settings_defaults(&other);
+  other.revision = 42;  // the same revision as s: assign still moves s on from its own
+  other.kv[0] = 0.5f;
+  settings_assign(&s, &other);
+  EXPECT_EQ(s.revision, 43);
+  EXPECT_FLOAT_EQ(s.kv[0], 0.5f);
+  const setting_entry_t* kv = settings_table_find("kv_y", 4);
+  ASSERT_NE(kv, nullptr);
+  EXPECT_EQ(settings_table_set_console(kv, &s, 0.25f), SETTING_OK);
+  EXPECT_EQ(s.revision, 44);
+  const settings_t copy = s;
+  EXPECT_NE(settings_table_set_console(kv, &s, 7.0f), SETTING_OK);  // out of range
+  EXPECT_EQ(memcmp(&copy, &s, sizeof s), 0);
+  s.revision = 255;
+  settings_changed(&s);
+  EXPECT_EQ(s.revision, 0);
 }

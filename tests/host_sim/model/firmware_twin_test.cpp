@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <iostream>
 #include <limits>
 
@@ -369,7 +370,7 @@ TEST(Controller, NeverEmitsNonFiniteValues) {
       for (const auto& qd : qs) {
         settings_t s = test_settings(law);
         controller_t c;
-        controller_init(&c);
+        controller_init(&c, &s);
         ctrl_measurement_t m{};
         reference_knot_t now{}, next{};
         for (int i = 0; i < 3; ++i) {
@@ -394,7 +395,7 @@ TEST(Controller, NeverEmitsNonFiniteValues) {
 TEST(Controller, NonFiniteInputVentsAndReportsIt) {
   settings_t s = test_settings(LAW_EXACT);
   controller_t c;
-  controller_init(&c);
+  controller_init(&c, &s);
   ctrl_measurement_t m{};
   reference_knot_t now{}, next{};
   m.q[1] = std::numeric_limits<float>::quiet_NaN();
@@ -406,15 +407,62 @@ TEST(Controller, NonFiniteInputVentsAndReportsIt) {
     EXPECT_EQ(out.valve_demand_q15[i], -CTRL_DEMAND_FULL);
   }
   s.kv[2] = std::numeric_limits<float>::infinity();
+  settings_changed(&s);  // a write of the gains around the settings module
   m.q[1] = 0.0f;
   controller_step(&c, &s, &m, &now, &next, &out);
   EXPECT_EQ(out.flags, CTRL_FLAG_NONFINITE);
+  s.kv[2] = 0.5f;  // fixed: the gains are converted again, the step runs
+  settings_changed(&s);
+  controller_step(&c, &s, &m, &now, &next, &out);
+  EXPECT_EQ(out.flags & CTRL_FLAG_NONFINITE, 0);
+}
+
+// The gains are converted by controller_init and again when the settings' revision moves: a
+// live write (settings_changed, or another settings_t) gives the step a fresh controller's
+// outputs; the same values written without it keep the cached gains.
+TEST(Controller, GainsFollowTheSettingsRevision) {
+  settings_t s = test_settings(LAW_EXACT);
+  ctrl_measurement_t m{};
+  reference_knot_t now{}, next{};
+  const float q[3] = {0.3f, 0.6f, 0.4f};
+  for (int i = 0; i < 3; ++i) {
+    m.q[i] = q[i];
+    m.p_q9[i] = 20000 << 9;
+    now.q_d[i] = next.q_d[i] = q[i] + 0.05f;
+  }
+  auto step_of_fresh = [&](const settings_t& with) {
+    controller_t f;
+    controller_init(&f, &with);
+    ctrl_output_t o;
+    controller_step(&f, &with, &m, &now, &next, &o);
+    return o;
+  };
+  controller_t c;
+  controller_init(&c, &s);
+  ctrl_output_t out, before = step_of_fresh(s);
+  controller_step(&c, &s, &m, &now, &next, &out);
+  EXPECT_EQ(memcmp(&out, &before, sizeof out), 0);
+
+  s.kv[0] = s.kv[1] = s.kv[2] = 1.0f;  // not recorded: the cached kv 0.5 stays
+  s.pressure_gain_per_pa = 2e-4f;
+  controller_step(&c, &s, &m, &now, &next, &out);
+  EXPECT_EQ(memcmp(&out, &before, sizeof out), 0);
+  settings_changed(&s);
+  const ctrl_output_t after = step_of_fresh(s);
+  EXPECT_NE(memcmp(&after, &before, sizeof out), 0);
+  controller_step(&c, &s, &m, &now, &next, &out);
+  EXPECT_EQ(memcmp(&out, &after, sizeof out), 0);
+
+  settings_t other = test_settings(LAW_EXACT);  // another settings_t, whatever its revision
+  other.revision = s.revision;
+  controller_step(&c, &other, &m, &now, &next, &out);
+  EXPECT_EQ(memcmp(&out, &before, sizeof out), 0);
 }
 
 TEST(Controller, SingularityAtQ2ZeroIsFlaggedAndFinite) {
   settings_t s = test_settings(LAW_PAPER);
   controller_t c;
-  controller_init(&c);
+  controller_init(&c, &s);
   ctrl_measurement_t m{};
   reference_knot_t now{}, next{};
   next.q_d[1] = 0.05f;
@@ -487,7 +535,7 @@ TEST(Controller, FloatExactLawClosesTheLoopOnTheQuasiStaticPlant) {
   s.kv[0] = s.kv[1] = s.kv[2] = 0.5f;
   s.p_max_pa = 150000.0f;
   controller_t c;
-  controller_init(&c);
+  controller_init(&c, &s);
   const Vector3d q_goal(0.5, 0.9, 0.6);
   Vector3d q(0.35, 0.7, 0.45);
   reference_knot_t knot{};
