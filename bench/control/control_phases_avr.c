@@ -179,6 +179,11 @@ int main(void) {
     TIME("ctl_integral_step", ctl_integral_step(&it, 655, a3, qn, qx, qa));
     sink = (float)qa[0];
   }
+  /* appended rows (stepcut): the mirrored elbow's series, a straight finger's knot */
+  in.knot[1] = -ctl_angle(0.02f);
+  TIME("ctl_law_exact (kv 1, knot q2 = -0.02 rad: the mirrored series)", ctl_law_exact(&in, &out));
+  printf("ph exact_mirror_series_fallback %u\n", out.ik_fallback);
+  in.knot[1] = qx[1];
   bench_io_finish();
   return 0;
 }

@@ -50,20 +50,56 @@ static uint8_t on_branch(const ctl_angle_t q[3]) {
   return q[1] >= 0 && q[1] < HALF_TURN && q[0] > -HALF_TURN && q[0] <= HALF_TURN;
 }
 
+/* 2 atan2(A2 sin q2, A1 + A2 cos q2) for q2 in (-MIRROR_SERIES_LIMIT, 0]: its odd series
+ * (Im log(1 + u e^(i q2)), u = A2 / A1) to q2^5, 2 rho q2 + C3 q2^3 + C5 q2^5 with rho = u / (1 + u),
+ * C3 = -u (1 - u) / (3 (1 + u)^3), C5 = u (1 - 11 u + 11 u^2 - u^3) / (60 (1 + u)^5): the rest is
+ * 2.3e-7 rad at the limit, 1.4e-11 at 0.1 rad. In integers q2 - q2 m, m = 1 - 2 rho - C3 q2^2 -
+ * C5 q2^4 in 2^-18 (below 0.2), the powers from q2 / 2^8, each term rounded: within 5e-6 |q2|
+ * (the table atan: 1.1e-5 rad near 0, 9.6e-5 in all); every shift a whole number of bytes. */
+#define MIRROR_SERIES_LIMIT ((ctl_angle_t)(0.4 * CTL_ANGLE_PER_RAD)) /* above the integral's 0.35 rad */
+#define MIRROR_U ((double)A2 / A1)
+#define MIRROR_M0 ((uint16_t)((1.0 - 2.0 * MIRROR_U / (1.0 + MIRROR_U)) * 262144.0 + 0.5))
+#define MIRROR_ANGLE2 ((double)CTL_ANGLE_PER_RAD * CTL_ANGLE_PER_RAD)
+/* -C3 q2^2 2^18 from s = (q2 / 2^8)^2: s (-C3) 2^34 / angle^2, as s K / 2^32 */
+#define MIRROR_C3_K                                                                                        \
+  ((uint16_t)(MIRROR_U * (1.0 - MIRROR_U) / (3.0 * (1.0 + MIRROR_U) * (1.0 + MIRROR_U) * (1.0 + MIRROR_U)) * \
+                  17179869184.0 / MIRROR_ANGLE2 * 4294967296.0 + 0.5))
+/* -C5 q2^4 2^18 from t = (s / 2^16)^2: t (-C5) 2^82 / angle^4, as t K / 2^32 */
+#define MIRROR_C5_K                                                                                          \
+  ((uint16_t)(-MIRROR_U * (1.0 - 11.0 * MIRROR_U + 11.0 * MIRROR_U * MIRROR_U - MIRROR_U * MIRROR_U * MIRROR_U) / \
+                  (60.0 * (1.0 + MIRROR_U) * (1.0 + MIRROR_U) * (1.0 + MIRROR_U) * (1.0 + MIRROR_U) * (1.0 + MIRROR_U)) * \
+                  4835703278458516698824704.0 / (MIRROR_ANGLE2 * MIRROR_ANGLE2) * 4294967296.0 + 0.5))
+_Static_assert(MIRROR_M0 > 32768u && MIRROR_C3_K > 4096u && MIRROR_C5_K > 1024u && MIRROR_SERIES_LIMIT < (1L << 23),
+               "mirrored_knot's series constants out of their ranges");
+
+/* out of line: inlined, its temporaries went beyond the law's frame reach */
+static __attribute__((noinline)) ctl_angle_t twice_delta_series(ctl_angle_t q2) {
+  const int16_t qs = (int16_t)(q2 >> 8);              /* > -2^14.1 below the limit */
+  const int32_t sq = ctl_mul_s16_s16(qs, qs);         /* q2^2 2^-16 */
+  const int16_t s1 = (int16_t)(sq >> 16);             /* q2^2 2^-32 */
+  const uint16_t m = MIRROR_M0 + (uint16_t)((ctl_mul_s32_u16(sq, MIRROR_C3_K) + 0x8000) >> 16) +
+                     (uint16_t)((ctl_mul_s32_u16(ctl_mul_s16_s16(s1, s1), MIRROR_C5_K) + 0x8000) >> 16);
+  return q2 - ((ctl_mul_s32_u16(q2, m) + 2) >> 2);
+}
+
+/* the same for any q2 in (-pi, 0): atan2(-A2 sin q2, A1 + A2 cos q2) in integers: A2 (sin, cos)
+ * q2 from the link table in 2^-32 m, the Q16 ratio of -A2 sin q2 (times 4) to A1 + A2 cos q2
+ * (over 2^14, rounded: below 2^15 for ctl_div_q16), below 1 for any q2 */
+static ctl_angle_t twice_delta_atan(ctl_angle_t q2) {
+  int32_t s2, c2;
+  ctl_link_sincos(1, q2, &s2, &c2);
+  const uint16_t along = (uint16_t)(((uint32_t)(A1_FIXED + c2) * 4u + 0x8000u) >> 16); /* byte shift */
+  const uint32_t across = ((uint32_t)-s2 << 2) + (along >> 1); /* rounds the quotient */
+  return -2 * ctl_atan_q16(ctl_div_q16(across, along));
+}
+
 /* The same wrist on the finger's branch for a knot with q2 in (-pi, 0) (a straight finger's
  * noise, the hold pose on entering RUN): the elbow mirrored about the line to the wrist,
  * q2' = -q2, q1' = q1 + 2 atan2(A2 sin q2, A1 + A2 cos q2), theta kept; 0 when that is not on
  * the branch either. */
 static uint8_t mirrored_knot(const ctl_angle_t q[3], ctl_angle_t x[3]) {
   if (q[1] >= 0 || q[1] <= -HALF_TURN) return 0;
-  /* atan2(-A2 sin q2, A1 + A2 cos q2) in integers: A2 (sin, cos) q2 from the link table in
-   * 2^-32 m, the Q16 ratio of -A2 sin q2 (times 4) to A1 + A2 cos q2 (over 2^14, rounded:
-   * below 2^15 for ctl_div_q16), below 1 for any q2 */
-  int32_t s2, c2;
-  ctl_link_sincos(1, q[1], &s2, &c2);
-  const uint16_t along = (uint16_t)(((uint32_t)(A1_FIXED + c2) * 4u + 0x8000u) >> 16); /* byte shift */
-  const uint32_t across = ((uint32_t)-s2 << 2) + (along >> 1); /* rounds the quotient */
-  const ctl_angle_t twice_delta = -2 * ctl_atan_q16(ctl_div_q16(across, along));
+  const ctl_angle_t twice_delta = q[1] > -MIRROR_SERIES_LIMIT ? twice_delta_series(q[1]) : twice_delta_atan(q[1]);
   x[0] = ctl_angle_add(q[0], twice_delta);
   x[1] = -q[1];
   x[2] = ctl_angle_sub(ctl_angle_add(q[2], q[1]), ctl_angle_add(twice_delta, x[1])); /* theta kept */

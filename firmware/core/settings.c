@@ -7,26 +7,34 @@
 #include "core/rom.h"
 #include "exo_params.h"
 
+/* The defaults as one ROM image (copied, not written field by field: 280 B of code on the AVR) */
+static const ROM settings_t defaults = {
+    .loop_rate_hz = EXO_LOOP_RATE_HZ,
+    .overrun_limit = EXO_LOOP_OVERRUN_LIMIT,
+    .telemetry_div = EXO_LOOP_TELEMETRY_DIV,
+    .baud = EXO_LOOP_BAUD,
+    .i2c_hz = EXO_SENSORS_I2C_HZ,
+    .pwm_freq_hz = EXO_VALVES_PWM_FREQ_HZ,
+    .valve_deadband = EXO_VALVES_DEADBAND,
+    .valve_duty_min = EXO_VALVES_DUTY_MIN,
+    .valve_duty_max = EXO_VALVES_DUTY_MAX,
+    .p_max_pa = EXO_CONTROLLER_P_MAX_PA,
+    .pressure_gain_per_pa = EXO_CONTROLLER_PRESSURE_GAIN_PER_PA,
+    .law = EXO_CONTROLLER_LAW,
+    .feedforward = EXO_CONTROLLER_FEEDFORWARD,
+    .kv = EXO_CONTROLLER_KV_INIT,
+    .integral_gain = EXO_CONTROLLER_INTEGRAL_GAIN,
+    .fusion_tau_s = EXO_SENSORS_FUSION_TAU_S,
+    .imu_accel_offset = {{0.0f, 0.0f}},
+    .joint_margin_rad = EXO_LOOP_JOINT_MARGIN_RAD,
+};
+
 void settings_defaults(settings_t *s) {
-  static const float kv[3] = EXO_CONTROLLER_KV_INIT;
-  s->loop_rate_hz = EXO_LOOP_RATE_HZ;
-  s->overrun_limit = EXO_LOOP_OVERRUN_LIMIT;
-  s->telemetry_div = EXO_LOOP_TELEMETRY_DIV;
-  s->baud = EXO_LOOP_BAUD;
-  s->i2c_hz = EXO_SENSORS_I2C_HZ;
-  s->pwm_freq_hz = EXO_VALVES_PWM_FREQ_HZ;
-  s->valve_deadband = EXO_VALVES_DEADBAND;
-  s->valve_duty_min = EXO_VALVES_DUTY_MIN;
-  s->valve_duty_max = EXO_VALVES_DUTY_MAX;
-  s->p_max_pa = EXO_CONTROLLER_P_MAX_PA;
-  s->pressure_gain_per_pa = EXO_CONTROLLER_PRESSURE_GAIN_PER_PA;
-  s->law = EXO_CONTROLLER_LAW;
-  s->feedforward = EXO_CONTROLLER_FEEDFORWARD;
-  for (uint8_t i = 0; i < 3; ++i) s->kv[i] = kv[i];
-  s->integral_gain = EXO_CONTROLLER_INTEGRAL_GAIN;
-  s->fusion_tau_s = EXO_SENSORS_FUSION_TAU_S;
-  s->joint_margin_rad = EXO_LOOP_JOINT_MARGIN_RAD;
-  for (uint8_t i = 0; i < SETTINGS_IMUS; ++i) s->imu_accel_offset[i][0] = s->imu_accel_offset[i][1] = 0.0f;
+  const uint8_t revision = s->revision;
+  const ROM uint8_t *from = (const ROM uint8_t *)&defaults;
+  uint8_t *to = (uint8_t *)s;
+  for (uint8_t i = 0; i < sizeof defaults; ++i) to[i] = from[i]; /* a loop: a struct copy from ROM is unrolled */
+  s->revision = revision;
   settings_changed(s);
 }
 

@@ -1,7 +1,8 @@
 // The exact law's mirrored-knot path in integers (firmware/control/law.c, mirrored_knot):
 // the table atan of a Q16 ratio (ctl_atan_q16) against atan, and the mirrored elbow of a
 // knot with q2 in (-pi, 0) against the double formula q1' = q1 + 2 atan2(A2 sin q2,
-// A1 + A2 cos q2), q2' = -q2, theta kept.
+// A1 + A2 cos q2), q2' = -q2, theta kept; above q2 = -0.4 rad (a straight finger's noise and
+// the integral's shift) the elbow is the formula's odd series in integers, below it the table atan.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -82,9 +83,37 @@ TEST(MirroredKnot, NearAStraightFingerTheErrorIsSmall) {
     ctl_law_out_t out;
     mirrored_target(0.3, q2, 0.2, &out);
     const double q1m = 0.3 + 2.0 * std::atan2(a2 * std::sin(q2), a1 + a2 * std::cos(q2));
-    EXPECT_NEAR(rad(out.q_target[0]), q1m, 2e-5) << q2;  // measured 1.1e-5 (at -1e-4: the ratio in Q16)
+    EXPECT_NEAR(rad(out.q_target[0]), q1m, 2e-5) << q2;  // the table atan at -0.5: 1.1e-5; the series above -0.4 rad
     EXPECT_GT(out.q_target[1], 0) << q2;
   }
+}
+
+// q2 in (-0.4, 0): the series, within 5e-6 |q2| plus a table step (9.4e-8 rad) of the formula
+// (the table atan: 1.1e-5 rad near q2 = 0), and continuous with the table atan at its limit
+TEST(MirroredKnot, SeriesAboveMinusFourTenthsWithin5e6OfQ2) {
+  const double a1 = 2.0 * EXO_FINGER_LINK_HALF_LENGTH_M_0, a2 = 2.0 * EXO_FINGER_LINK_HALF_LENGTH_M_1;
+  const double step = kPi / 2 / (256.0 * 65536.0);
+  double worst = 0, worst_small = 0;  // relative to |q2|; all of q2 > -0.02 in table steps
+  int checked = 0;
+  for (int k = 1; k < 40000; ++k) {
+    const double q2 = rad(angle(-0.4 * k / 40000.0));
+    ctl_law_out_t out;
+    mirrored_target(0.3, q2, 0.2, &out);
+    ASSERT_EQ(out.ik_fallback, 0) << q2;
+    const double q1m = 0.3 + 2.0 * std::atan2(a2 * std::sin(q2), a1 + a2 * std::cos(q2));
+    const double err = std::fabs(wrapped(rad(out.q_target[0]) - q1m));
+    EXPECT_LT(err, 5e-6 * std::fabs(q2) + step) << q2;
+    worst = std::max(worst, (err - step) / std::fabs(q2));
+    if (q2 > -0.02) worst_small = std::max(worst_small, err);
+    ++checked;
+  }
+  std::printf("mirrored q1, q2 in (-0.4, 0): worst %.3g |q2| + a step; above -0.02 rad %.3g rad (%.2f steps)\n",
+              worst, worst_small, worst_small / step);
+  EXPECT_EQ(checked, 39999);
+  ctl_law_out_t inside, outside;  // the two forms at the limit agree within the table atan's error
+  mirrored_target(0.3, -0.4 + 1e-7, 0.2, &inside);
+  mirrored_target(0.3, -0.4 - 1e-7, 0.2, &outside);
+  EXPECT_NEAR(rad(inside.q_target[0]), rad(outside.q_target[0]), 2e-5);
 }
 
 }  // namespace
