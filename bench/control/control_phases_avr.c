@@ -183,6 +183,8 @@ int main(void) {
   in.knot[1] = -ctl_angle(0.02f);
   TIME("ctl_law_exact (kv 1, knot q2 = -0.02 rad: the mirrored series)", ctl_law_exact(&in, &out));
   printf("ph exact_mirror_series_fallback %u\n", out.ik_fallback);
+  in.knot[1] = -ctl_angle(0.3f); /* the integral's shift at its clamp on a straight finger */
+  TIME("ctl_law_exact (kv 1, knot q2 = -0.3 rad: the series with its q2^5 term)", ctl_law_exact(&in, &out));
   in.knot[1] = qx[1];
   bench_io_finish();
   return 0;

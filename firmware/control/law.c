@@ -54,7 +54,8 @@ static uint8_t on_branch(const ctl_angle_t q[3]) {
  * (Im log(1 + u e^(i q2)), u = A2 / A1) to q2^5, 2 rho q2 + C3 q2^3 + C5 q2^5 with rho = u / (1 + u),
  * C3 = -u (1 - u) / (3 (1 + u)^3), C5 = u (1 - 11 u + 11 u^2 - u^3) / (60 (1 + u)^5): the rest is
  * 2.3e-7 rad at the limit, 1.4e-11 at 0.1 rad. In integers q2 - q2 m, m = 1 - 2 rho - C3 q2^2 -
- * C5 q2^4 in 2^-18 (below 0.2), the powers from q2 / 2^8, each term rounded: within 5e-6 |q2|
+ * C5 q2^4 in 2^-18 (below 0.2; C5 from -0.15 rad down), the powers from q2 / 2^8, each term
+ * rounded: within 5e-6 |q2|
  * (the table atan: 1.1e-5 rad near 0, 9.6e-5 in all); every shift a whole number of bytes. */
 #define MIRROR_SERIES_LIMIT ((ctl_angle_t)(0.4 * CTL_ANGLE_PER_RAD)) /* above the integral's 0.35 rad */
 #define MIRROR_U ((double)A2 / A1)
@@ -73,12 +74,17 @@ _Static_assert(MIRROR_M0 > 32768u && MIRROR_C3_K > 4096u && MIRROR_C5_K > 1024u 
                "mirrored_knot's series constants out of their ranges");
 
 /* out of line: inlined, its temporaries went beyond the law's frame reach */
+/* above it the C5 term is below 1.1e-7 rad and left out (two products less) */
+#define MIRROR_QUINTIC_FROM ((ctl_angle_t)(0.15 * CTL_ANGLE_PER_RAD))
+
 static __attribute__((noinline)) ctl_angle_t twice_delta_series(ctl_angle_t q2) {
   const int16_t qs = (int16_t)(q2 >> 8);              /* > -2^14.1 below the limit */
   const int32_t sq = ctl_mul_s16_s16(qs, qs);         /* q2^2 2^-16 */
-  const int16_t s1 = (int16_t)(sq >> 16);             /* q2^2 2^-32 */
-  const uint16_t m = MIRROR_M0 + (uint16_t)((ctl_mul_s32_u16(sq, MIRROR_C3_K) + 0x8000) >> 16) +
-                     (uint16_t)((ctl_mul_s32_u16(ctl_mul_s16_s16(s1, s1), MIRROR_C5_K) + 0x8000) >> 16);
+  uint16_t m = MIRROR_M0 + (uint16_t)((ctl_mul_s32_u16(sq, MIRROR_C3_K) + 0x8000) >> 16);
+  if (q2 < -MIRROR_QUINTIC_FROM) {
+    const int16_t s1 = (int16_t)(sq >> 16);           /* q2^2 2^-32 */
+    m += (uint16_t)((ctl_mul_s32_u16(ctl_mul_s16_s16(s1, s1), MIRROR_C5_K) + 0x8000) >> 16);
+  }
   return q2 - ((ctl_mul_s32_u16(q2, m) + 2) >> 2);
 }
 
