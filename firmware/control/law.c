@@ -73,11 +73,10 @@ static uint8_t on_branch(const ctl_angle_t q[3]) {
 _Static_assert(MIRROR_M0 > 32768u && MIRROR_C3_K > 4096u && MIRROR_C5_K > 1024u && MIRROR_SERIES_LIMIT < (1L << 23),
                "mirrored_knot's series constants out of their ranges");
 
-/* out of line: inlined, its temporaries went beyond the law's frame reach */
 /* above it the C5 term is below 1.1e-7 rad and left out (two products less) */
 #define MIRROR_QUINTIC_FROM ((ctl_angle_t)(0.15 * CTL_ANGLE_PER_RAD))
 
-static __attribute__((noinline)) ctl_angle_t twice_delta_series(ctl_angle_t q2) {
+static ctl_angle_t twice_delta_series(ctl_angle_t q2) {
   const int16_t qs = (int16_t)(q2 >> 8);              /* > -2^14.1 below the limit */
   const int32_t sq = ctl_mul_s16_s16(qs, qs);         /* q2^2 2^-16 */
   uint16_t m = MIRROR_M0 + (uint16_t)((ctl_mul_s32_u16(sq, MIRROR_C3_K) + 0x8000) >> 16);
