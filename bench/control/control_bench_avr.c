@@ -48,7 +48,9 @@ int main(void) {
     for (uint8_t config = 0; config < CONFIGS; ++config) {
       settings_t s = bench_settings(law, config);
       controller_t c;
-      controller_init(&c, &s);
+      reference_knot_t first = {0}; /* as the app's RUN entry: the first step's `now` is known */
+      for (uint8_t j = 0; j < 3; ++j) first.q_d[j] = bench_qd[0][j];
+      controller_init(&c, &s, &first);
       for (uint8_t i = 0; i + 1 < BENCH_N; ++i) {
         ctrl_measurement_t m;
         reference_knot_t now = {0}, next = {0};

@@ -151,7 +151,7 @@ int main(void) {
     settings_t sd;
     settings_defaults(&sd);
     controller_t c;
-    controller_init(&c, &sd);
+    controller_init(&c, &sd, 0);
     ctrl_measurement_t m;
     reference_knot_t now = {0}, next = {0};
     for (uint8_t i = 0; i < 3; ++i) {

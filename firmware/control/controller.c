@@ -77,10 +77,15 @@ static bool gains_current(const controller_t *c, const settings_t *s) {
   return c->gains_valid && c->gains_from == s && c->gains_revision == s->revision;
 }
 
-void controller_init(controller_t *c, const settings_t *s) {
+void controller_init(controller_t *c, const settings_t *s, const reference_knot_t *first) {
   memset(c, 0, sizeof *c);
   ctl_integral_reset(&c->integral);
   update_gains(c, s);
+  if (first && ctl_all_finite(first->q_d, 3)) { /* what a step does with its `next` */
+    angles(first->q_d, c->a_d[c->now_slot]);
+    memcpy(c->q_d_prev, first->q_d, sizeof c->q_d_prev);
+    c->have_prev = 1;
+  }
 }
 
 void controller_step(controller_t *c, const settings_t *s, const ctrl_measurement_t *m,

@@ -89,9 +89,12 @@ typedef struct {
   ctl_loop_gains_t loop;      /* control/pressure_loop.h */
 } controller_t;
 
-/* A new run (every entry into RUN): no knot, no integral, the gains converted from s (off the
- * control step; a non-finite setting leaves them invalid and the first step vents). */
-void controller_init(controller_t *c, const settings_t *s);
+/* A new run (every entry into RUN): no integral, the gains converted from s (off the control
+ * step; a non-finite setting leaves them invalid and the first step vents), and the knot the
+ * first step will take as `now` (first, when known; NULL: none) converted as a last step's
+ * `next` would have been, so the first step costs what the others do. A different `now` (or a
+ * non-finite `first`) is converted by the step, as without it. */
+void controller_init(controller_t *c, const settings_t *s, const reference_knot_t *first);
 /* One step. `now` is the knot for this tick, `next` the knot for the next tick (y_d_{k+1});
  * the feed-forward used is next->tau_ff (the torque for the configuration being reached).
  * The gains are converted again when s is not the settings they came from or its revision

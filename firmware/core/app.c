@@ -289,13 +289,20 @@ void app_step(void) {
   if (app.loop_us > app.loop_us_max) app.loop_us_max = app.loop_us;
 }
 
+/* A new run of the controller; the knot its first step takes as `now` is the one next_knots()
+ * pops then (the queue's head now), or the knot held when none is queued. */
+static void start_controller(void) {
+  reference_knot_t head;
+  controller_init(&app.controller, &app.settings, refbuf_peek(&head) ? &head : &app.knot);
+}
+
 static bool command_run(void) {
   if (app.state != APP_IDLE || app.stopped) return false;
   if (supervisor_check_joints(app.q, app.settings.joint_margin_rad)) return false;
-  controller_init(&app.controller, &app.settings);
   pneumatic_watch_reset(&app.pneu, app.settings.loop_rate_hz);
   app.have_knot = false;
   if (!take_knot()) hold_current_pose();
+  start_controller();
   app.state = APP_RUN;
   return true;
 }
@@ -315,8 +322,8 @@ static bool command_resume(void) {
   app.resume_to_run = false;
   if (!back) return true;
   app.state = APP_RUN;
-  controller_init(&app.controller, &app.settings);
   hold_current_pose();
+  start_controller();
   return true;
 }
 

@@ -370,7 +370,7 @@ TEST(Controller, NeverEmitsNonFiniteValues) {
       for (const auto& qd : qs) {
         settings_t s = test_settings(law);
         controller_t c;
-        controller_init(&c, &s);
+        controller_init(&c, &s, nullptr);
         ctrl_measurement_t m{};
         reference_knot_t now{}, next{};
         for (int i = 0; i < 3; ++i) {
@@ -395,7 +395,7 @@ TEST(Controller, NeverEmitsNonFiniteValues) {
 TEST(Controller, NonFiniteInputVentsAndReportsIt) {
   settings_t s = test_settings(LAW_EXACT);
   controller_t c;
-  controller_init(&c, &s);
+  controller_init(&c, &s, nullptr);
   ctrl_measurement_t m{};
   reference_knot_t now{}, next{};
   m.q[1] = std::numeric_limits<float>::quiet_NaN();
@@ -424,6 +424,46 @@ bool same_output(const ctrl_output_t& a, const ctrl_output_t& b) {
   return a.flags == b.flags;
 }
 
+// controller_init with the first step's `now` (the app's RUN entry) converts it ahead: the
+// step's outputs are those of a controller started without it, for that knot, for another
+// one, and a non-finite `first` is not taken (the step checks its `now` and vents).
+TEST(Controller, FirstKnotConvertedAtInitGivesTheSameSteps) {
+  const settings_t s = test_settings(LAW_EXACT);
+  ctrl_measurement_t m{};
+  reference_knot_t other{};
+  for (int i = 0; i < 3; ++i) {
+    m.q[i] = 0.3f + 0.1f * i;
+    m.p_q9[i] = 20000 << 9;
+    other.q_d[i] = m.q[i] - 0.02f;
+  }
+  for (bool primed_with_now : {true, false}) {
+    reference_knot_t now{}, next{};
+    for (int i = 0; i < 3; ++i) {
+      now.q_d[i] = m.q[i] + 0.05f;
+      next.q_d[i] = m.q[i] + 0.06f;
+    }
+    const reference_knot_t first = primed_with_now ? now : other;
+    controller_t plain, primed;
+    controller_init(&plain, &s, nullptr);
+    controller_init(&primed, &s, &first);
+    for (int k = 0; k < 3; ++k) {  // the first step and two after it
+      ctrl_output_t a, b;
+      controller_step(&plain, &s, &m, &now, &next, &a);
+      controller_step(&primed, &s, &m, &now, &next, &b);
+      ASSERT_TRUE(same_output(a, b)) << k << " primed with now " << primed_with_now;
+      now = next;
+      next.q_d[0] += 0.01f;
+    }
+  }
+  reference_knot_t bad{}, next{};
+  bad.q_d[1] = std::numeric_limits<float>::quiet_NaN();
+  controller_t c;
+  controller_init(&c, &s, &bad);
+  ctrl_output_t out;
+  controller_step(&c, &s, &m, &bad, &next, &out);
+  EXPECT_EQ(out.flags, CTRL_FLAG_NONFINITE);
+}
+
 // The gains are converted by controller_init and again when the settings' revision moves: a
 // live write (settings_changed, or another settings_t) gives the step a fresh controller's
 // outputs; the same values written without it keep the cached gains.
@@ -439,13 +479,13 @@ TEST(Controller, GainsFollowTheSettingsRevision) {
   }
   auto step_of_fresh = [&](const settings_t& with) {
     controller_t f;
-    controller_init(&f, &with);
+    controller_init(&f, &with, nullptr);
     ctrl_output_t o;
     controller_step(&f, &with, &m, &now, &next, &o);
     return o;
   };
   controller_t c;
-  controller_init(&c, &s);
+  controller_init(&c, &s, nullptr);
   ctrl_output_t out, before = step_of_fresh(s);
   controller_step(&c, &s, &m, &now, &next, &out);
   EXPECT_TRUE(same_output(out, before));
@@ -469,7 +509,7 @@ TEST(Controller, GainsFollowTheSettingsRevision) {
 TEST(Controller, SingularityAtQ2ZeroIsFlaggedAndFinite) {
   settings_t s = test_settings(LAW_PAPER);
   controller_t c;
-  controller_init(&c, &s);
+  controller_init(&c, &s, nullptr);
   ctrl_measurement_t m{};
   reference_knot_t now{}, next{};
   next.q_d[1] = 0.05f;
@@ -542,7 +582,7 @@ TEST(Controller, FloatExactLawClosesTheLoopOnTheQuasiStaticPlant) {
   s.kv[0] = s.kv[1] = s.kv[2] = 0.5f;
   s.p_max_pa = 150000.0f;
   controller_t c;
-  controller_init(&c, &s);
+  controller_init(&c, &s, nullptr);
   const Vector3d q_goal(0.5, 0.9, 0.6);
   Vector3d q(0.35, 0.7, 0.45);
   reference_knot_t knot{};
