@@ -1,10 +1,21 @@
 #include "accel_cal_routine.hpp"
 
+#include <cmath>
+
 namespace exo::sim {
 namespace {
 constexpr int kStateBoot = 0, kStateIdle = 1, kStateFault = 3;
 constexpr double kEndAfterSweepS = 0.3;  // the last knot reached and held before $acal_end
 constexpr double kSettleS = 1.0;         // vented finger back at rest before the gyro window
+// $cal goes on the next whole half second of virtual time after the settle: the gyro
+// calibration restarts the fusion, and with it the tick its one-link-in-N accelerometer
+// pattern counts from, i.e. which phase of the valves' PWM period (4 ticks at 50 Hz) each link's
+// accelerometer reads (and the valve ringing it aliases). Two builds whose replies come a few
+// ticks apart (the AVR image answers the sweep's commands up to 6 ticks after the native
+// firmware) then restart their fusion on the same tick, as --start-at / --run-at put their
+// $zero and $run on one (docs/hil.md).
+constexpr double kCalGridS = 0.5;
+double next_on_grid(double t_s) { return std::ceil(t_s / kCalGridS - 1e-9) * kCalGridS; }
 }  // namespace
 
 AccelCalRoutine::AccelCalRoutine(std::vector<reference_knot_t> sweep, double tick_s)
@@ -65,12 +76,13 @@ AccelCalRoutine::Status AccelCalRoutine::step(PcLink& link, double now_s, int st
     }
     case Step::Idle: {
       const Status s = send_and_wait(link, "$idle", Step::Settle);
-      if (step_ == Step::Settle) until_s_ = now_s + kSettleS;
+      if (step_ == Step::Settle) until_s_ = next_on_grid(now_s + kSettleS);
       return s;
     }
     case Step::Settle:
-      if (now_s >= until_s_) step_ = Step::Gyro;
-      return Status::Busy;
+      if (now_s < until_s_) return Status::Busy;
+      step_ = Step::Gyro;  // and $cal on this very tick
+      [[fallthrough]];
     case Step::Gyro: return send_and_wait(link, "$cal", Step::WaitIdle);
     case Step::WaitIdle:
       seen_boot_ |= state == kStateBoot;
