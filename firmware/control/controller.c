@@ -110,6 +110,7 @@ void controller_step(controller_t *c, const settings_t *s, const ctrl_measuremen
     c->y_valid = 0;
   }
   ctl_integral_step(&c->integral, c->gain_q16, in.q, a_now, a_next, in.knot);
+  ctl_integral_keep_on_branch(&c->integral, a_next, in.knot);
   in.dead_beat = c->dead_beat;
   in.keep = c->keep_q16;
   torques_q30(next->tau_ff, c->tau_ff_q30);

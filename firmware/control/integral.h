@@ -41,6 +41,12 @@ uint16_t ctl_integral_gain_q16(float gain);
 void ctl_integral_step(ctl_integral_t *it, uint16_t gain_q16, const ctl_angle_t q[3],
                        const ctl_angle_t q_d_now[3], const ctl_angle_t q_d_next[3],
                        ctl_angle_t q_next[3]);
+/* Keeps the shifted knot q_next on the finger's branch, q2 >= 0 (or >= q_d_next's own q2 when
+ * the stream's knot is below it): the shift on q2 is cut back to land there. Below q2 = 0 the
+ * exact law steers to the mirrored elbow (+|q2|), which turns the integral's push on q2 around:
+ * a bent finger held at a straight knot would wind the shift to its clamp and be held at
+ * +CTL_INTEGRAL_LIMIT_RAD (back-calculation anti-windup; docs/control.md, "Integral action"). */
+void ctl_integral_keep_on_branch(ctl_integral_t *it, const ctl_angle_t q_d_next[3], ctl_angle_t q_next[3]);
 /* Records which chambers the pressure loop left at 0 or p_max (anti-windup of the next tick):
  * the commands and the limit in 2^-9 Pa. */
 void ctl_integral_note_output(ctl_integral_t *it, const int32_t p_cmd_q9[3], int32_t p_max_q9);

@@ -77,3 +77,32 @@ TEST(Integral, DoesNotWindIntoASaturatedChamber) {
   EXPECT_NEAR(rad(it.shift[0]), -0.01, 1e-6);
   EXPECT_NEAR(rad(it.shift[1]), 0.01, 1e-6);
 }
+
+// The shift never takes the knot below q2 = 0 (the exact law's mirrored elbow would turn the
+// push around); a stream knot already below 0 is not pushed further down, only back up.
+TEST(Integral, ShiftedKnotStaysOnTheFingersBranch) {
+  ctl_integral_t it;
+  ctl_integral_reset(&it);
+  const ctl_angle_t straight[3] = {0, 0, 0}, bent[3] = {ctl_angle(0.2f), ctl_angle(0.35f), ctl_angle(0.1f)};
+  ctl_angle_t aim[3];
+  for (int k = 0; k < 200; ++k) {  // a finger held bent at a straight knot
+    ctl_integral_step(&it, ctl_integral_gain_q16(0.03f), bent, straight, straight, aim);
+    ctl_integral_keep_on_branch(&it, straight, aim);
+    ASSERT_GE(aim[1], 0) << k;
+    ASSERT_EQ(aim[1], ctl_angle_add(straight[1], it.shift[1])) << k;  // the shift is what was cut back
+  }
+  EXPECT_EQ(it.shift[1], 0);
+  EXPECT_LT(rad(it.shift[0]), -0.1);  // MCP and DIP integrate as before
+  EXPECT_LT(rad(it.shift[2]), -0.05);
+  const ctl_angle_t below[3] = {0, ctl_angle(-0.05f), 0};
+  aim[1] = ctl_angle(-0.08f);
+  it.shift[1] = ctl_angle(-0.03f);
+  ctl_integral_keep_on_branch(&it, below, aim);
+  EXPECT_EQ(aim[1], below[1]);
+  EXPECT_EQ(it.shift[1], 0);
+  aim[1] = ctl_angle(-0.01f);  // above the stream's knot: left alone
+  it.shift[1] = ctl_angle(0.04f);
+  ctl_integral_keep_on_branch(&it, below, aim);
+  EXPECT_EQ(aim[1], ctl_angle(-0.01f));
+  EXPECT_EQ(it.shift[1], ctl_angle(0.04f));
+}

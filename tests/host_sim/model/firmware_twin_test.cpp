@@ -464,6 +464,25 @@ TEST(Controller, FirstKnotConvertedAtInitGivesTheSameSteps) {
   EXPECT_EQ(out.flags, CTRL_FLAG_NONFINITE);
 }
 
+// A finger held bent at a straight knot (the sweep's final rest): the integral does not wind
+// the knot below q2 = 0, where the exact law's mirrored elbow would steer to +|shift| and hold
+// the finger bent (it did: PIP 20 deg, the shift at its clamp).
+TEST(Controller, IntegralDoesNotHoldAStraightKnotBent) {
+  settings_t s = test_settings(LAW_EXACT);
+  s.kv[0] = s.kv[1] = s.kv[2] = 1.0f;
+  s.integral_gain = 0.03f;
+  controller_t c;
+  controller_init(&c, &s, nullptr);
+  ctrl_measurement_t m{};
+  m.q[1] = 0.35f;
+  const reference_knot_t straight{};
+  ctrl_output_t out;
+  for (int k = 0; k < 400; ++k) controller_step(&c, &s, &m, &straight, &straight, &out);
+  EXPECT_EQ(out.flags & CTRL_FLAG_NONFINITE, 0);
+  EXPECT_EQ(c.integral.shift[1], 0);
+  EXPECT_EQ(c.law.q_target[1], 0);
+}
+
 // The gains are converted by controller_init and again when the settings' revision moves: a
 // live write (settings_changed, or another settings_t) gives the step a fresh controller's
 // outputs; the same values written without it keep the cached gains.
