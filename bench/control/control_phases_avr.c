@@ -186,6 +186,28 @@ int main(void) {
   in.knot[1] = -ctl_angle(0.3f); /* the integral's shift at its clamp on a straight finger */
   TIME("ctl_law_exact (kv 1, knot q2 = -0.3 rad: the series with its q2^5 term)", ctl_law_exact(&in, &out));
   in.knot[1] = qx[1];
+  {
+    /* appended rows (lead): the sweep's rest, a straight knot with the finger bent a few degrees
+     * (the AVR run's slowest steps): the law at a straight knot, the step with the integral's
+     * shift cut back on q2 */
+    for (uint8_t i = 0; i < 3; ++i) in.knot[i] = ctl_angle(2e-4f);
+    TIME("ctl_law_exact (kv 1, a straight knot)", ctl_law_exact(&in, &out));
+    settings_t sd;
+    settings_defaults(&sd);
+    controller_t c;
+    controller_init(&c, &sd, 0);
+    ctrl_measurement_t m;
+    reference_knot_t knot = {0};
+    for (uint8_t i = 0; i < 3; ++i) {
+      m.q[i] = 0.06f;
+      m.p_q9[i] = 5000L << 9;
+      knot.q_d[i] = 2e-4f;
+      knot.tau_ff[i] = 1e-5f;
+    }
+    ctrl_output_t o2;
+    for (uint8_t k = 0; k < 20; ++k) controller_step(&c, &sd, &m, &knot, &knot, &o2);
+    TIME("controller_step (defaults, a straight knot, the finger bent 3.4 deg)", controller_step(&c, &sd, &m, &knot, &knot, &o2));
+  }
   bench_io_finish();
   return 0;
 }

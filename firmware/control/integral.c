@@ -19,14 +19,6 @@ _Static_assert(offsetof(ctl_integral_t, sat) == 12, "hal/avr/ctl_kernels.S reads
 
 /* ctl_integral_step is a kernel (integral.h) */
 
-void ctl_integral_keep_on_branch(ctl_integral_t *it, const ctl_angle_t q_d_next[3], ctl_angle_t q_next[3]) {
-  const ctl_angle_t floor = q_d_next[1] < 0 ? q_d_next[1] : 0;
-  if (q_next[1] < floor) {
-    it->shift[1] = ctl_angle_sub(floor, q_d_next[1]);
-    q_next[1] = floor;
-  }
-}
-
 void ctl_integral_note_output(ctl_integral_t *it, const int32_t p_cmd_q9[3], int32_t p_max_q9) {
   for (uint8_t i = 0; i < 3; ++i) /* the pressure loop's clamp returns exactly 0 or p_max */
     it->sat[i] = (int8_t)(p_cmd_q9[i] == p_max_q9 ? 1 : (p_cmd_q9[i] == 0 ? -1 : 0));

@@ -46,7 +46,14 @@ void ctl_integral_step(ctl_integral_t *it, uint16_t gain_q16, const ctl_angle_t 
  * exact law steers to the mirrored elbow (+|q2|), which turns the integral's push on q2 around:
  * a bent finger held at a straight knot would wind the shift to its clamp and be held at
  * +CTL_INTEGRAL_LIMIT_RAD (back-calculation anti-windup; docs/control.md, "Integral action"). */
-void ctl_integral_keep_on_branch(ctl_integral_t *it, const ctl_angle_t q_d_next[3], ctl_angle_t q_next[3]);
+static inline void ctl_integral_keep_on_branch(ctl_integral_t *it, const ctl_angle_t q_d_next[3],
+                                               ctl_angle_t q_next[3]) {
+  const ctl_angle_t floor = q_d_next[1] < 0 ? q_d_next[1] : 0;
+  if (q_next[1] < floor) {
+    it->shift[1] = ctl_angle_sub(floor, q_d_next[1]);
+    q_next[1] = floor;
+  }
+}
 /* Records which chambers the pressure loop left at 0 or p_max (anti-windup of the next tick):
  * the commands and the limit in 2^-9 Pa. */
 void ctl_integral_note_output(ctl_integral_t *it, const int32_t p_cmd_q9[3], int32_t p_max_q9);
