@@ -63,6 +63,7 @@ bool avrh_machine_open(avrh_machine_t *m, const avrh_config_t *cfg, char *err, u
   }
   m->prof.flash = m->avr->flash;
   m->prof.flash_size = m->avr->flashend + 1u;
+  avrh_profile_map_vectors(&m->prof, AVRH_VECTORS, AVRH_VECTOR_BYTES);
   avrh_twi_attach(&m->twi, m->avr, &cfg->bus, !cfg->stock_twi);
   avrh_uart_attach(&m->uart, m->avr, '0');
   avrh_tifr_attach(m->avr);

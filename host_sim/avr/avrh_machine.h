@@ -24,6 +24,8 @@ extern "C" {
 #endif
 
 #define AVRH_F_CPU 16000000u
+#define AVRH_VECTORS 57u       /* ATmega2560: reset and 56 interrupts */
+#define AVRH_VECTOR_BYTES 4u   /* each a JMP */
 #define AVRH_PAINT 0xC5u /* stack paint; any byte still equal to it was never written */
 
 typedef struct {

@@ -212,6 +212,34 @@ static void close_step(avrh_profile_t *p, uint64_t now_cycle) {
   memset(&p->current, 0, sizeof p->current);
 }
 
+void avrh_profile_map_vectors(avrh_profile_t *p, uint32_t vectors, uint32_t vector_bytes) {
+  if (!p->flash)
+    return;
+  for (uint32_t v = 0; v < vectors; v++) {
+    const uint32_t at = v * vector_bytes;
+    if (at + 3 >= p->flash_size)
+      return;
+    const uint16_t w1 = (uint16_t)(p->flash[at] | (p->flash[at + 1] << 8)),
+                   w2 = (uint16_t)(p->flash[at + 2] | (p->flash[at + 3] << 8));
+    if ((w1 & 0xFE0Eu) != 0x940Cu) /* not a JMP */
+      continue;
+    const uint32_t target = ((uint32_t)((w1 >> 4) & 0x1Fu) << 17) | ((uint32_t)(w1 & 1u) << 16) | w2;
+    if (target >= p->words || at / 2 + 1 >= p->words)
+      continue;
+    const uint8_t phase = p->word_info[target] & AVRH_PHASE_MASK;
+    if (phase == AVRH_INHERIT)
+      continue;
+    p->word_info[at / 2] = phase; /* the JMP's cycles, not an entry: the handler opens the frame */
+    p->word_info[at / 2 + 1] = phase;
+  }
+}
+
+int avrh_profile_phase_at(const avrh_profile_t *p, uint32_t pc) {
+  const uint32_t w = pc / 2;
+  const uint8_t phase = (w < p->words ? p->word_info[w] : AVRH_INHERIT) & AVRH_PHASE_MASK;
+  return phase == AVRH_INHERIT ? -1 : phase;
+}
+
 /* Whether the instruction at pc (byte address) is RET or RETI; true without the image. */
 static bool returns(const avrh_profile_t *p, uint32_t pc) {
   if (!p->flash || pc + 1 >= p->flash_size)

@@ -92,6 +92,11 @@ bool avrh_profile_init(avrh_profile_t *p, const avrh_elf_t *elf, uint32_t flash_
                        const char *map_path, const char *step_symbol, uint16_t ramend,
                        char *err, unsigned errlen);
 void avrh_profile_free(avrh_profile_t *p);
+/* Gives each interrupt vector's JMP (in the image, p->flash) the phase of the handler it jumps
+ * to: taken from the interrupted function, its cycles counted for that function's phase. */
+void avrh_profile_map_vectors(avrh_profile_t *p, uint32_t vectors, uint32_t vector_bytes);
+/* The phase the instruction at pc (byte address) counts for; -1: its caller's (unmapped). */
+int avrh_profile_phase_at(const avrh_profile_t *p, uint32_t pc);
 
 /* One simulator step: `cycles` elapsed with the PC at pc_before (byte address), asleep or
  * not; then the core is at pc_after with stack pointer sp_after. */

@@ -189,6 +189,17 @@ TEST_F(Harness, CyclesSplitByPhaseAndIdle) {
   EXPECT_EQ(m.prof.frame_overflows, 0u);
 }
 
+// An interrupt enters through its vector's JMP: those cycles are the handler's, not those of
+// the function it interrupted (they counted for the control law while bytes arrived).
+TEST_F(Harness, VectorJumpsCountForTheirHandlersPhase) {
+  const uint32_t usart0_rx = 25 * AVRH_VECTOR_BYTES, timer1_compa = 17 * AVRH_VECTOR_BYTES,
+                 int0 = 1 * AVRH_VECTOR_BYTES;  // no handler: __bad_interrupt, unmapped
+  EXPECT_EQ(avrh_profile_phase_at(&m.prof, usart0_rx), AVRH_PHASE_SERIAL);  // __vector_25
+  EXPECT_EQ(avrh_profile_phase_at(&m.prof, usart0_rx + 2), AVRH_PHASE_SERIAL);
+  EXPECT_EQ(avrh_profile_phase_at(&m.prof, timer1_compa), AVRH_PHASE_OTHER);  // __vector_17
+  EXPECT_EQ(avrh_profile_phase_at(&m.prof, int0), -1);
+}
+
 TEST_F(Harness, PaintedStackSeesTheDeepFrame) {
   run_s(0.02);  // before tick 10
   uint32_t shallow = avrh_machine_peak_stack(&m);
