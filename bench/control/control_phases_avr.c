@@ -89,6 +89,7 @@ int main(void) {
   sink = (float)pq[0];
 
   ctl_fk_fx(qn, &yn);
+  const ctl_angle_t qfar[3] = {ctl_angle_add(qx[0], 1L << 20), qx[1], qx[2]};
   const int32_t ff[3] = {1L << 16, 1L << 16, 1L << 16};
   ctl_law_in_t in;
   uint16_t keep[3];
@@ -112,11 +113,11 @@ int main(void) {
     ctl_pose_fx_t w = out.y_next;
     ctl_angle_t xs[3];
     TIME("ctl_fk_terms", ctl_fk_terms(qx, &t));
-    TIME("ctl_ik_newton (converged start)", ctl_ik_newton(qx, &t, &w, xs));
-    w.x += 1L << 20;
-    TIME("ctl_ik_newton (0.24 mm off)", ctl_ik_newton(qx, &t, &w, xs));
-    w.x += 1L << 23;
-    TIME("ctl_ik_newton (2 mm off)", ctl_ik_newton(qx, &t, &w, xs));
+    uint8_t so;
+    TIME("ctl_ik_second_order (kv 0.5)", so = ctl_ik_second_order(qx, &t, qn, qa, keep[0], xs));
+    printf("ph second_order_declined %u\n", so);
+    TIME("ctl_ik_second_order (kv 0.5, declines: q 0.1 rad off)", so = ctl_ik_second_order(qx, &t, qx, qfar, keep[0], xs));
+    printf("ph second_order_far_declined %u\n", so);
     ctl_pose_fx_t yq;
     ctl_fk_pose(&t, &yq);
     TIME("ctl_paper_target", ctl_paper_target(qx, &t, &yq, &w, xs));

@@ -172,6 +172,12 @@ void ctl_forces_pressures(const int16_t trig[6], const ctl_model_fx_terms_t *m, 
   p[2] = pressure(t3, m->j[2].tau, tau_ff ? tau_ff + 2 : 0, k[9]);
 }
 
+int32_t ctl_dot_s16(const int16_t *a, const int16_t *b, uint8_t n) {
+  uint32_t s = 0;
+  for (uint8_t i = 0; i < n; ++i) s += (uint32_t)((int32_t)a[i] * b[i]);
+  return (int32_t)s;
+}
+
 uint16_t ctl_div_q16(uint32_t n, uint16_t d) {
   uint16_t q = 0;
   for (uint8_t i = 0; i < 16; ++i) {

@@ -36,6 +36,8 @@ uint32_t ctl_mul_u16_u16(uint16_t a, uint16_t b);
 int32_t ctl_mul_s16_s16(int16_t a, int16_t b);
 /* The top 32 bits of the 48-bit product a b, i.e. (a b) / 2^16 rounded down. */
 int32_t ctl_mul_s32_u16(int32_t a, uint16_t b);
+/* sum a_i b_i for i < n (0 for n = 0), modulo 2^32: a dot product without a call per term. */
+int32_t ctl_dot_s16(const int16_t *a, const int16_t *b, uint8_t n);
 
 /* x rad as a table angle (ctl_angle_t): (int32_t)(x * CTL_ANGLE_PER_RAD) exactly as IEEE-754
  * single precision computes it (the product rounded to nearest even, then truncated toward

@@ -1,6 +1,8 @@
 /* The fixed-point kinematics of the control step; see kinematics.h. */
 #include "control/kinematics.h"
 
+#include <stddef.h>
+
 #include "control/law.h"
 #include "exo_params.h"
 
@@ -81,9 +83,9 @@ static void set_reciprocal(uint32_t d, wrist_inv_t *j) {
   j->rec = ctl_div_q16(REC_NUM, dn);
 }
 
-/* Returns 1 in the singular band |sin q2| < CTL_PAPER_DAMPING_SIN; damped selects the
- * paper law's 1/D -> D/(D^2 + eps^2) there (else the band is only reported). */
-static uint8_t wrist_inverse(const ctl_fk_terms_t *t, uint8_t damped, wrist_inv_t *j) {
+/* Returns 1 in the singular band |sin q2| < CTL_PAPER_DAMPING_SIN, where the paper law's
+ * 1/D -> D/(D^2 + eps^2) takes over. */
+static uint8_t wrist_inverse(const ctl_fk_terms_t *t, wrist_inv_t *j) {
   j->c1 = top16(t->c1);
   j->s1 = top16(t->s1);
   j->c12 = top16(t->c12);
@@ -92,7 +94,7 @@ static uint8_t wrist_inverse(const ctl_fk_terms_t *t, uint8_t damped, wrist_inv_
   j->neg = det < 0;
   const uint32_t ad = abs32(det);
   const uint8_t singular = ad < (uint32_t)DET_EPS;
-  if (singular && damped) {
+  if (singular) {
     /* D + eps^2 / D: the band is rare (a straight finger), float is fine there */
     const float df = (float)ad, eps = (float)DET_EPS;
     const float d = df + eps * eps / (df > 1.0f ? df : 1.0f);
@@ -140,7 +142,7 @@ uint8_t ctl_paper_target(const ctl_angle_t q[3], const ctl_fk_terms_t *t, const 
   const int32_t r1 = (w->x - y->x) + link3_times(t->s123, r3);
   const int32_t r2 = (w->y - y->y) - link3_times(t->c123, r3);
   wrist_inv_t j;
-  const uint8_t singular = wrist_inverse(t, 1, &j);
+  const uint8_t singular = wrist_inverse(t, &j);
   int32_t a, b;
   wrist_step(&j, r1, r2, &a, &b);
   x[0] = ctl_angle_add(q[0], a);
@@ -149,39 +151,95 @@ uint8_t ctl_paper_target(const ctl_angle_t q[3], const ctl_fk_terms_t *t, const 
   return singular;
 }
 
-/* the FK terms of the two-link wrist (c1, s1, c12, s12) */
-static void wrist_terms(ctl_angle_t q1, ctl_angle_t q2, ctl_fk_terms_t *k) {
-  ctl_link_sincos(0, q1, &k->s1, &k->c1);
-  ctl_link_sincos(1, ctl_angle_add(q1, q2), &k->s12, &k->c12);
-}
+/* ---- the exact law's IK for equal keeps: the first-order start and its second-order correction ----
+ * With k = 1 - kv for every output, d = q - knot_now, l = knot - knot_now and D, L, K their
+ * running sums (the links' absolute angles; K that of k d), the start s = knot + k d leaves the
+ * wrist residual
+ *   h(s) - w = sum_i rho_i T_i(knot) + O(3),   rho_i = K_i ((D_i - K_i) / 2 - L_i)
+ * (T_i the FK's link terms: to second order each link's residual lies along the link), which one
+ * step with J at the knot (whose terms the law has for y_next) removes: no FK of q or of s, no
+ * Newton iteration. With the dot products P_ij = T_i . T_j and det = T_1 x T_2 = A1 A2 sin q2,
+ *   E1 = -(rho_1 P_12 + rho_2 A2^2 + rho_3 P_23) / det,  E2 = (rho_1 A1^2 + rho_2 P_12 + rho_3 P_13) / det
+ * are the step's absolute angles. What it leaves out (docs/control.md, "Second-order start") is
+ * bounded by
+ *   sum_{i=1,2} |K_i| m_i^2 + (|K_3| m_3^2 A3 (A1 + A2) + max|K_i| |E| (A1 + A2)^2) / det
+ * (m_i = |D_i| + |L_i|, taken as max m_i; the constant checked against the exact IK in
+ * FirmwareFixedPoint.SecondOrderStartIsTheIkWithinItsBound), each part against half of
+ * SO_TOL_RAD; |sin q2| >= SO_MIN_SIN at the knot. */
+#define SO_TOL_RAD (1.0 / 4096.0) /* 2.4e-4 rad: about 25 Pa at the steepest 1e5 Pa/rad */
+#define SO_MIN_SIN 0.25
+#define U_RAD (3.14159265358979323846 / 131072.0) /* the 16-bit angle unit u, 2^-18 turn */
+#define A3 EXO_FINGER_LINK_HALF_LENGTH_M_2
+#define DET_SO ((int32_t)(SO_MIN_SIN * 4.0 * L1 * L2 * POS_PER_M))
+/* P in 2^9 2^-32 m^2 (the Q16 m terms' products over 2^9: |P| <= A1 A2 < 2^14.2) */
+#define SO_A1SQ ((int16_t)(4.0 * L1 * L1 * POS_PER_M / 512.0 + 0.5))
+#define SO_A2SQ ((int16_t)(4.0 * L2 * L2 * POS_PER_M / 512.0 + 0.5))
+_Static_assert(4.0 * L1 * L1 * POS_PER_M / 512.0 < 32767.0, "the second-order step's constants need 2 l1 < 0.0625 m");
+/* E in angle units = rho (2^10 u^2) P (2^9 2^-32 m^2) / det (Q32 m^2) C_ANG = 2^19 u^2 C_ANG num / det:
+ * num rec / 2^24 with rec = SO_NUM / (det / 2^9), det / 2^9 in [2^12, 2^15) */
+#define SO_NUM ((uint32_t)(524288.0 * U_RAD * U_RAD * C_ANG * 32768.0 + 0.5))
+_Static_assert(SO_NUM < (uint32_t)(DET_SO >> 9) * 65536UL && 4.0 * L1 * L2 * POS_PER_M / 512.0 < 32768.0,
+               "ctl_div_q16 needs n < d 2^16, d < 2^15");
+/* the bound's weights against det (Q32 m^2) TOL, 2^8 too large for the products' scale:
+ * |K| + 1 in u times m2 in 2^16 u^2 (W12: det <= A1 A2), and (max|K| + 1) |E| in u^2 (WE) */
+#define SO_W12_D (65536.0 * U_RAD * U_RAD * U_RAD * 4.0 * L1 * L2 * POS_PER_M / SO_TOL_RAD * 256.0)
+#define SO_W3_D (65536.0 * U_RAD * U_RAD * U_RAD * A3 * 2.0 * (L1 + L2) * POS_PER_M / SO_TOL_RAD * 256.0)
+#define SO_WE_D (U_RAD * U_RAD * 4.0 * (L1 + L2) * (L1 + L2) * POS_PER_M / SO_TOL_RAD * 256.0)
+_Static_assert(SO_W12_D < 65535.0 && SO_W3_D < 65535.0 && SO_WE_D < 65535.0, "the second-order bound's weights");
+#define SO_W12 ((uint16_t)(SO_W12_D + 1.0))
+#define SO_W3 ((uint16_t)(SO_W3_D + 1.0))
+#define SO_WE ((uint16_t)(SO_WE_D + 1.0))
 
-uint8_t ctl_ik_newton(const ctl_angle_t start[3], const ctl_fk_terms_t *t, const ctl_pose_fx_t *w,
-                      ctl_angle_t x[3]) {
-  /* the wrist target: theta is reached exactly by q3 = theta - q1 - q2 */
-  int32_t l3s, l3c;
-  ctl_link_sincos(2, w->th, &l3s, &l3c);
-  const int32_t xw = w->x - l3c, yw = w->y - l3s;
-  ctl_angle_t q1 = start[0], q2 = start[1];
-  ctl_fk_terms_t k;
-  if (t)
-    k = *t;
-  else
-    wrist_terms(q1, q2, &k);
-  for (uint8_t it = 0; it < CTL_IK_NEWTON_MAX; ++it) {
-    const int32_t r1 = xw - (k.c1 + k.c12), r2 = yw - (k.s1 + k.s12);
-    if (abs32(r1) < CTL_IK_TOL_POS && abs32(r2) < CTL_IK_TOL_POS) {
-      x[0] = q1;
-      x[1] = q2;
-      x[2] = ctl_angle_sub(w->th, ctl_angle_add(q1, q2));
-      return 0;
-    }
-    wrist_inv_t j;
-    if (wrist_inverse(&k, 0, &j) || j.neg) return 1; /* near or across q2 = 0 */
-    int32_t a, b;
-    wrist_step(&j, r1, r2, &a, &b);
-    q1 = ctl_angle_add(q1, a);
-    q2 = ctl_angle_add(q2, ctl_angle_sub(b, a));
-    wrist_terms(q1, q2, &k);
+static uint16_t abs16(int16_t v) { return v < 0 ? (uint16_t)-v : (uint16_t)v; }
+/* |v| < 2^20: one compare of the offset value */
+#define WITHIN_2_20(v) ((uint32_t)((uint32_t)(v) + (UINT32_C(1) << 20)) < (UINT32_C(2) << 20))
+
+uint8_t ctl_ik_second_order(const ctl_angle_t knot[3], const ctl_fk_terms_t *t, const ctl_angle_t now[3],
+                            const ctl_angle_t q[3], uint16_t keep, ctl_angle_t x[3]) {
+  /* the running sums in u = 2^-18 turn (each joint's value rounded down, 3 u at most in all):
+   * |K| <= |D| < 2^12, |L| < 2^12 (0.1 rad; the bound decides within) */
+  int16_t D = 0, K = 0, L = 0, rho[3];
+  uint16_t kabs[3], kmax = 0, mmax = 0;
+  for (uint8_t i = 0; i < 3; ++i) {
+    const int32_t d = ctl_angle_sub(q[i], now[i]), l = ctl_angle_sub(knot[i], now[i]);
+    if (!WITHIN_2_20(d) || !WITHIN_2_20(l)) return 1; /* 0.1 rad a joint */
+    x[i] = ctl_mul_s32_u16(d, keep); /* k d, full precision: the start's offset */
+    D = (int16_t)(D + (int16_t)(d >> 8)); /* byte moves */
+    K = (int16_t)(K + (int16_t)(x[i] >> 8));
+    L = (int16_t)(L + (int16_t)(l >> 8));
+    if ((uint16_t)(D + 4096) >= 8192u || (uint16_t)(L + 4096) >= 8192u) return 1;
+    rho[i] = (int16_t)(ctl_mul_s16_s16(K, (int16_t)((D - K) / 2 - L)) >> 10); /* 2^10 u^2 */
+    const uint16_t m = (uint16_t)(abs16(D) + abs16(L) + 4u), k = (uint16_t)(abs16(K) + 3u); /* + roundings */
+    if (m > mmax) mmax = m;
+    if (k > kmax) kmax = k;
+    kabs[i] = k;
   }
-  return 1;
+  /* the links' terms (c, s) as Q16 m, then (s2, -c2) for the cross product */
+  _Static_assert(offsetof(ctl_fk_terms_t, s123) == 5 * sizeof(int32_t), "the FK terms are six int32 first");
+  const int32_t *tv = (const int32_t *)(const void *)t;
+  int16_t tt[8];
+  for (uint8_t i = 0; i < 6; ++i) tt[i] = top16(tv[i]);
+  tt[6] = tt[3];
+  tt[7] = (int16_t)-tt[2];
+  const int32_t det = ctl_dot_s16(tt, tt + 6, 2);
+  if (det < DET_SO) return 1; /* near q2 = 0, or across it */
+  const int16_t p12 = (int16_t)(ctl_dot_s16(tt, tt + 2, 2) >> 9);
+  const int16_t ca[3] = {(int16_t)-p12, -SO_A2SQ, (int16_t)-(ctl_dot_s16(tt + 2, tt + 4, 2) >> 9)};
+  const int16_t cb[3] = {SO_A1SQ, p12, (int16_t)(ctl_dot_s16(tt, tt + 4, 2) >> 9)};
+  const uint16_t rec = ctl_div_q16(SO_NUM, (uint16_t)(det >> 9));
+  const int32_t a = ctl_mul_s32_u16(ctl_dot_s16(rho, ca, 3), rec) >> 8, b = ctl_mul_s32_u16(ctl_dot_s16(rho, cb, 3), rec) >> 8;
+  /* the bound, with det <= A1 A2 in the first part: m_i^2 <= mmax^2 <= m2 2^16 u^2, and
+   *   m2 ((|K_1| + |K_2|) W12 + |K_3| W3) + max|K| |E| WE <= det */
+  const uint32_t e = abs32(a) | abs32(b); /* >= max(|a|, |b|) */
+  if (e >= (1UL << 23)) return 1;
+  const uint16_t m2 = (uint16_t)((uint16_t)(ctl_mul_u16_u16(mmax, mmax) >> 16) + 1u);
+  const uint32_t kw = ctl_mul_u16_u16((uint16_t)(kabs[0] + kabs[1]), SO_W12) + ctl_mul_u16_u16(kabs[2], SO_W3);
+  const uint32_t r = ctl_mul_u16_u16(kmax, (uint16_t)((uint16_t)(e >> 8) + 1u));
+  if (kw >= (1UL << 23) || r >= (1UL << 22) ||
+      (uint32_t)ctl_mul_s32_u16((int32_t)(kw << 8), m2) + (uint32_t)ctl_mul_s32_u16((int32_t)(r << 8), SO_WE) > (uint32_t)det)
+    return 1;
+  x[0] = ctl_angle_add(ctl_angle_add(knot[0], x[0]), a);
+  x[1] = ctl_angle_add(ctl_angle_add(knot[1], x[1]), ctl_angle_sub(b, a));
+  x[2] = ctl_angle_sub(ctl_angle_add(knot[2], x[2]), b);
+  return 0;
 }

@@ -1,9 +1,8 @@
 /*
  * The finger's kinematics in fixed point, for the control step (docs/control.md, "Fixed-point
- * step"): forward kinematics Eq. 1-3 from the link-scaled sine tables, and the 2 x 2 solve
- * with the position rows of J = dh/dq (Eq. 7) that both laws need: the paper law's
- * linearised step and the exact law's inverse kinematics by Newton iterations from the
- * streamed knot.
+ * step"): forward kinematics Eq. 1-3 from the link-scaled sine tables, the paper law's
+ * linearised step (a 2 x 2 solve with the position rows of J = dh/dq, Eq. 7) and the exact
+ * law's inverse kinematics for kv < 1 as a second-order step from the streamed knot.
  *
  * Units: positions in 2^-32 m (CTL_POS_SHIFT), angles as ctl_angle_t (2^26 per turn).
  */
@@ -40,14 +39,14 @@ void ctl_fk_fx(const ctl_angle_t q[3], ctl_pose_fx_t *y);
 uint8_t ctl_paper_target(const ctl_angle_t q[3], const ctl_fk_terms_t *t, const ctl_pose_fx_t *y,
                          const ctl_pose_fx_t *w, ctl_angle_t x[3]);
 
-/* Exact law: IK(w) on the branch of the start configuration by Newton iterations on the wrist
- * (theta is exact: q3 = theta - q1 - q2), at most CTL_IK_NEWTON_MAX of them. t: the FK terms
- * of `start`, or NULL (computed here). Returns 0 and x when the wrist residual fell below CTL_IK_TOL_POS, 1 when it
- * did not (near q2 = 0, or w far from the start: the caller uses the analytic IK). */
-#define CTL_IK_NEWTON_MAX 5
-#define CTL_IK_TOL_POS 256 /* 2^-24 m = 0.06 um: about 5e-6 rad at |sin q2| = 0.2 */
-uint8_t ctl_ik_newton(const ctl_angle_t start[3], const ctl_fk_terms_t *t, const ctl_pose_fx_t *w,
-                      ctl_angle_t x[3]);
+/* Exact law, kv < 1 and the same for every output (keep = 1 - kv, Q16): IK(w) for
+ * w = h(knot) + keep (h(q) - h(now)) as the first-order start knot + keep (q - now) and one
+ * second-order correction with J at the knot (t: the knot's FK terms), no FK of q, no Newton
+ * iteration. Returns 0 and x when the bound of what it leaves out is below 2.4e-4 rad, 1 when it
+ * is not (or the offsets are beyond 0.025 / 0.1 rad, or |sin q2| < 0.25 at the knot): the
+ * caller takes the analytic IK. */
+uint8_t ctl_ik_second_order(const ctl_angle_t knot[3], const ctl_fk_terms_t *t, const ctl_angle_t now[3],
+                            const ctl_angle_t q[3], uint16_t keep, ctl_angle_t x[3]);
 
 #ifdef __cplusplus
 }

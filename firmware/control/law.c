@@ -20,12 +20,17 @@ uint16_t ctl_keep_q16(float kv) {
   return keep > 65535 ? 65535 : (uint16_t)keep;
 }
 
-/* y_next + (I - K_v) (y - y_now): the pose wanted at k + 1 */
+/* y_next + (I - K_v) (y - y_now): the pose wanted at k + 1 (x, y and the angle theta alike:
+ * sums modulo 2^32, as ctl_angle_add) */
+_Static_assert(sizeof(ctl_pose_fx_t) == 3 * sizeof(int32_t), "wanted_pose reads a pose as three int32");
 static void wanted_pose(const ctl_law_in_t *in, const ctl_pose_fx_t *y, const ctl_pose_fx_t *next,
                         ctl_pose_fx_t *w) {
-  w->x = next->x + ctl_mul_s32_u16(y->x - in->y_now->x, in->keep[0]);
-  w->y = next->y + ctl_mul_s32_u16(y->y - in->y_now->y, in->keep[1]);
-  w->th = ctl_angle_add(next->th, ctl_mul_s32_u16(ctl_angle_sub(y->th, in->y_now->th), in->keep[2]));
+  /* from the structs' addresses (not the first fields': those are 4-byte objects) */
+  const int32_t *py = (const int32_t *)(const void *)y, *pn = (const int32_t *)(const void *)next,
+                *pnow = (const int32_t *)(const void *)in->y_now;
+  int32_t *pw = (int32_t *)(void *)w;
+  for (uint8_t i = 0; i < 3; ++i)
+    pw[i] = ctl_angle_add(pn[i], ctl_mul_s32_u16(ctl_angle_sub(py[i], pnow[i]), in->keep[i]));
 }
 
 void ctl_law_paper(const ctl_law_in_t *in, ctl_law_out_t *out) {
@@ -70,6 +75,19 @@ static uint8_t mirrored_knot(const ctl_angle_t q[3], ctl_angle_t x[3]) {
   return on_branch(x);
 }
 
+/* x* = IK(w) by the analytic IK, when the second-order start declines (kv differs between the
+ * outputs, a large tracking error or knot step, q2 near 0) or a kv = 1 knot is on neither branch;
+ * w = y_next + keep (y - y_now) (w = h(knot) for kv = 1) */
+static void analytic_target(const ctl_law_in_t *in, ctl_law_out_t *out) {
+  ctl_pose_fx_t y, w = out->y_next;
+  if (!in->dead_beat) {
+    ctl_fk_fx(in->q, &y);
+    wanted_pose(in, &y, &out->y_next, &w);
+  }
+  out->ik_fallback = 1;
+  out->singular = ctl_ik_analytic(&w, out->q_target);
+}
+
 void ctl_law_exact(const ctl_law_in_t *in, ctl_law_out_t *out) {
   out->singular = 0;
   out->ik_fallback = 0;
@@ -81,32 +99,14 @@ void ctl_law_exact(const ctl_law_in_t *in, ctl_law_out_t *out) {
     /* the analytic IK's answer for h(knot), without the FK and the IK */
   } else {
     ctl_fk_terms_t t;
-    ctl_pose_fx_t y, w;
     ctl_fk_terms(in->knot, &t);
     ctl_fk_pose(&t, &out->y_next);
     out->y_next_valid = 1;
-    if (in->dead_beat) {
-      w = out->y_next;
-    } else {
-      ctl_fk_fx(in->q, &y);
-      wanted_pose(in, &y, &out->y_next, &w);
-    }
-    /* Newton from the first-order solution knot + keep (q - knot_now) (exact for equal
-     * keeps and a linear h): its residual is second order in the tracking error, one step
-     * usually reaches the tolerance */
-    ctl_angle_t start[3];
-    const ctl_fk_terms_t *start_terms = &t;
-    if (in->dead_beat) {
-      for (uint8_t i = 0; i < 3; ++i) start[i] = in->knot[i];
-    } else {
-      for (uint8_t i = 0; i < 3; ++i)
-        start[i] = ctl_angle_add(in->knot[i], ctl_mul_s32_u16(ctl_angle_sub(in->q[i], in->knot_now[i]), in->keep[2]));
-      start_terms = 0;
-    }
-    if (!on_branch(start) || ctl_ik_newton(start, start_terms, &w, out->q_target)) {
-      out->ik_fallback = 1;
-      out->singular = ctl_ik_analytic(&w, out->q_target);
-    }
+    /* one kv for every output: the second-order start is the IK (no FK of q, no iteration) */
+    const uint8_t one_keep = !in->dead_beat && in->keep[0] == in->keep[2] && in->keep[1] == in->keep[2];
+    if (!one_keep || ctl_ik_second_order(in->knot, &t, in->knot_now, in->q, in->keep[2], out->q_target) ||
+        !on_branch(out->q_target))
+      analytic_target(in, out);
   }
   ctl_config_fx_t k;
   ctl_config_fx(out->q_target, &k);

@@ -20,7 +20,7 @@ extern "C" {
 typedef struct {
   ctl_angle_t q[3];           /* measured joint angles */
   ctl_angle_t knot[3];        /* q_d of the knot at k + 1: y_d_{k+1} = h(knot) */
-  const ctl_angle_t *knot_now; /* q_d at k: the exact law's Newton start knot + keep (q - knot_now) */
+  const ctl_angle_t *knot_now; /* q_d at k: the exact law's start knot + keep (q - knot_now) */
   const ctl_pose_fx_t *y_now; /* y_d_k = h(knot_now); not read by the exact law when dead_beat */
   const uint16_t *keep;       /* [3]: 1 - kv per output, Q16 (65535 for kv = 0) */
   uint8_t dead_beat;          /* every kv is 1: keep is all 0 */
@@ -33,7 +33,7 @@ typedef struct {
   ctl_pose_fx_t y_next;       /* h(knot), when y_next_valid */
   uint8_t y_next_valid;
   uint8_t singular;           /* paper: damped near q2 = 0; exact: target projected into reach */
-  uint8_t ik_fallback;        /* exact: Newton did not converge, the analytic IK was used */
+  uint8_t ik_fallback;        /* exact: the second-order start declined, the analytic IK was used */
 } ctl_law_out_t;
 
 /* Damping of the paper law's inverse near q2 = 0 (|sin q2| below this): 1/D -> D/(D^2+eps^2). */
@@ -45,7 +45,7 @@ uint16_t ctl_keep_q16(float kv);
 void ctl_law_paper(const ctl_law_in_t *in, ctl_law_out_t *out);
 void ctl_law_exact(const ctl_law_in_t *in, ctl_law_out_t *out);
 /* The analytic IK of the exact law on the finger's branch (q2 >= 0), the fallback of the
- * Newton iterations; a pose out of reach is projected onto the workspace boundary (returns 1). */
+ * second-order start; a pose out of reach is projected onto the workspace boundary (returns 1). */
 uint8_t ctl_ik_analytic(const ctl_pose_fx_t *w, ctl_angle_t q[3]);
 
 #ifdef __cplusplus

@@ -31,6 +31,7 @@
 #define ctl_all_finite twin_all_finite
 #define ctl_jr_offdiag twin_jr_offdiag
 #define ctl_div_q16 twin_div_q16
+#define ctl_dot_s16 twin_dot_s16
 #define ctl_lerp_row_at twin_lerp_row_at
 #define ctl_forces_pressures twin_forces_pressures
 #define ctl_integral_step twin_integral_step
@@ -54,6 +55,7 @@ void twin_pressure_loop_q9(const ctl_loop_gains_t *g, const int32_t p_law_q9[3],
 #undef ctl_all_finite
 #undef ctl_jr_offdiag
 #undef ctl_div_q16
+#undef ctl_dot_s16
 #undef ctl_lerp_row_at
 #undef ctl_forces_pressures
 #undef ctl_integral_step
@@ -441,6 +443,24 @@ static void check_pressure_loop(void) {
   report(&t);
 }
 
+/* dot products of n = 0..4 terms: every edge value in every slot (the int16 extremes, whose
+ * products and sums wrap), then random arrays */
+static void check_dot(void) {
+  tally_t t = {"ctl_dot_s16", 0, 0};
+  for (uint16_t i = 0; i < N_CASES; ++i) {
+    int16_t a[4], b[4];
+    for (uint8_t j = 0; j < 4; ++j) {
+      a[j] = (int16_t)operand((uint16_t)(i + j * 7u), 0);
+      b[j] = (int16_t)operand((uint16_t)(i + j * 13u), 1);
+    }
+    const uint8_t n = (uint8_t)(i % 5);
+    const uint32_t got = (uint32_t)ctl_dot_s16(a, b, n), want = (uint32_t)twin_dot_s16(a, b, n);
+    ++t.checked;
+    if (got != want) mismatch(&t, ((uint32_t)(uint16_t)a[0] << 16) | (uint16_t)b[0], n, got, want);
+  }
+  report(&t);
+}
+
 int main(void) {
   bench_io_start();
   CHECK_PRODUCT(ctl_mul_s16_s16, twin_mul_s16_s16, int16_t, int16_t);
@@ -448,6 +468,7 @@ int main(void) {
   CHECK_PRODUCT(ctl_mul_u16_u16, twin_mul_u16_u16, uint16_t, uint16_t);
   CHECK_PRODUCT(ctl_mul_s32_u16, twin_mul_s32_u16, int32_t, uint16_t);
   CHECK_PRODUCT(ctl_div_q16, twin_div_q16, uint32_t, uint16_t);
+  check_dot();
   check_sincos_q15();
   check_link_sincos();
   check_lerp_row();

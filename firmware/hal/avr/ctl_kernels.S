@@ -41,6 +41,53 @@ ctl_mul_s16_s16:
         ret
         .size   ctl_mul_s16_s16, .-ctl_mul_s16_s16
 
+; int32_t ctl_dot_s16(const int16_t *a /* r25:r24 */, const int16_t *b /* r23:r22 */, uint8_t n /* r20 */)
+; sum a_i b_i modulo 2^32, each product as in ctl_mul_s16_s16 added into the sum in place:
+; X walks a, Z walks b, the sum in r25..r22, r16 counts, r17 is zero.
+        .global ctl_dot_s16
+        .type   ctl_dot_s16, @function
+ctl_dot_s16:
+        push    r16
+        push    r17
+        movw    r26, r24        ; X = a
+        movw    r30, r22        ; Z = b
+        mov     r16, r20
+        clr     r17
+        clr     r22
+        clr     r23
+        movw    r24, r22
+        tst     r16
+        breq    2f
+1:      ld      r18, X+         ; aL, aH
+        ld      r19, X+
+        ld      r20, Z+         ; bL, bH
+        ld      r21, Z+
+        muls    r19, r21        ; aH bH at byte 2
+        add     r24, r0
+        adc     r25, r1
+        mul     r18, r20        ; aL bL at byte 0
+        add     r22, r0
+        adc     r23, r1
+        adc     r24, r17
+        adc     r25, r17
+        mulsu   r19, r20        ; aH bL at byte 1, signed: its sign into byte 3
+        sbc     r25, r17
+        add     r23, r0
+        adc     r24, r1
+        adc     r25, r17
+        mulsu   r21, r18        ; bH aL at byte 1
+        sbc     r25, r17
+        add     r23, r0
+        adc     r24, r1
+        adc     r25, r17
+        dec     r16
+        brne    1b
+2:      clr     r1
+        pop     r17
+        pop     r16
+        ret
+        .size   ctl_dot_s16, .-ctl_dot_s16
+
 ; int32_t ctl_mul_s16_u16(int16_t a /* r25:r24 */, uint16_t b /* r23:r22 */)
         .global ctl_mul_s16_u16
         .type   ctl_mul_s16_u16, @function

@@ -228,30 +228,73 @@ TEST(FirmwareFixedPoint, KinematicsAndModelMatchTheTwin) {
   std::cout << "fixed point: largest |FK - twin| = " << worst_pos << " m, |(J_R*)^T - twin| = " << worst_jr << " m\n";
 }
 
-TEST(FirmwareFixedPoint, NewtonIkConvergesOnTheBranchOrDeclines) {
-  int converged = 0;
-  for (const Vector3d& q : grid(6)) {
-    if (std::sin(q[1]) < 0.1) continue;
-    const ctl_angle_t a[3] = {angle_of(q[0]), angle_of(q[1]), angle_of(q[2])};
-    ctl_pose_fx_t w;
-    ctl_fk_fx(a, &w);
-    const ctl_angle_t start[3] = {angle_of(q[0] + 0.05), angle_of(q[1] - 0.04), angle_of(q[2] + 0.03)};
-    ctl_angle_t x[3];
-    ASSERT_EQ(ctl_ik_newton(start, nullptr, &w, x), 0) << q.transpose();
-    for (int i = 0; i < 3; ++i) EXPECT_NEAR(rad_of(x[i]), rad_of(a[i]), 2e-5) << q.transpose() << " joint " << i;
-    ++converged;
+// The exact law's IK for one kv: the second-order step from knot + keep (q - knot_now) against
+// the twin's IK of w = h(knot) + keep (h(q) - h(knot_now)), when it accepts, within its bound's
+// tolerance (2.4e-4 rad) plus the fixed point's; it declines near q2 = 0 and for large offsets.
+TEST(FirmwareFixedPoint, SecondOrderStartIsTheIkWithinItsBound) {
+  const ExoModel& m = twin();
+  uint32_t seed = 12345u;
+  auto uniform = [&seed](double lo, double hi) {
+    seed = seed * 1664525u + 1013904223u;
+    return lo + (hi - lo) * ((seed >> 8) / 16777216.0);
+  };
+  int accepted = 0, declined = 0;
+  double worst = 0.0, worst_start = 0.0;
+  for (int n = 0; n < 4000; ++n) {
+    const Vector3d now(uniform(-0.35, 1.55), uniform(0.0, 2.5), uniform(-0.35, 1.55));
+    const double ds = n % 3 == 0 ? 0.002 : (n % 3 == 1 ? 0.01 : 0.035), ls = n % 2 == 0 ? 0.005 : 0.04;
+    const Vector3d d(uniform(-ds, ds), uniform(-ds, ds), uniform(-ds, ds));
+    const Vector3d l(uniform(-ls, ls), uniform(-ls, ls), uniform(-ls, ls));
+    const double kv = uniform(0.0, 1.0);
+    const uint16_t keep = ctl_keep_q16(static_cast<float>(kv));
+    const double k = keep / 65536.0;
+    ctl_angle_t a_now[3], a_knot[3], a_q[3], x[3];
+    for (int i = 0; i < 3; ++i) {
+      a_now[i] = angle_of(now[i]);
+      a_knot[i] = angle_of(now[i] + l[i]);
+      a_q[i] = angle_of(now[i] + d[i]);
+    }
+    ctl_fk_terms_t t;
+    ctl_fk_terms(a_knot, &t);
+    if (ctl_ik_second_order(a_knot, &t, a_now, a_q, keep, x)) {
+      ++declined;
+      continue;
+    }
+    EXPECT_GE(std::fabs(std::sin(now[1] + l[1])), 0.249) << now.transpose();
+    auto q_of = [](const ctl_angle_t* v) { return Vector3d(rad_of(v[0]), rad_of(v[1]), rad_of(v[2])); };
+    const Vector3d w = fk(m, q_of(a_knot)) + k * (fk(m, q_of(a_q)) - fk(m, q_of(a_now)));
+    Vector3d q_ref;
+    ASSERT_TRUE(ik(m, w, q_ref)) << now.transpose();
+    double err = 0.0;
+    for (int i = 0; i < 3; ++i)
+      err = std::max(err, std::fabs(std::remainder(rad_of(x[i]) - q_ref[i], 2.0 * M_PI)));
+    EXPECT_LE(err, 2.44e-4 + 2e-5) << now.transpose() << " d " << d.transpose() << " l " << l.transpose() << " kv " << kv;
+    worst = std::max(worst, err);
+    // the correction matters: the first-order start alone is off by more
+    const Vector3d start = q_of(a_knot) + k * (q_of(a_q) - q_of(a_now));
+    worst_start = std::max(worst_start, (start - q_ref).cwiseAbs().maxCoeff());
+    ++accepted;
   }
-  EXPECT_GT(converged, 150);
-  // started across q2 = 0 (the other branch) or at it: declined, the caller uses the analytic IK
-  const ctl_angle_t q[3] = {angle_of(0.3), angle_of(0.6), angle_of(0.2)};
-  ctl_pose_fx_t w;
-  ctl_fk_fx(q, &w);
-  const ctl_angle_t mirrored[3] = {angle_of(0.9), angle_of(-0.6), angle_of(0.2)}, straight[3] = {q[0], 0, q[2]};
+  EXPECT_GT(accepted, 1500);
+  EXPECT_GT(declined, 300);
+  std::cout << "second-order start: " << accepted << " accepted, " << declined << " declined; largest |x - IK(w)| = "
+            << worst << " rad (the first-order start: " << worst_start << " rad)\n";
+  EXPECT_GT(worst_start, 10.0 * worst);
+  // declined: at q2 = 0 (the straight finger), across it, and for a tracking error beyond 0.1 rad
+  const ctl_angle_t straight[3] = {angle_of(0.3), 0, angle_of(0.2)}, across[3] = {angle_of(0.9), angle_of(-0.6), angle_of(0.2)};
+  for (const ctl_angle_t* kn : {straight, across}) {
+    ctl_fk_terms_t t;
+    ctl_fk_terms(kn, &t);
+    ctl_angle_t x[3];
+    EXPECT_EQ(ctl_ik_second_order(kn, &t, kn, kn, 32768, x), 1);
+  }
+  const ctl_angle_t kn[3] = {angle_of(0.3), angle_of(0.6), angle_of(0.2)}, far[3] = {angle_of(0.42), angle_of(0.6), angle_of(0.2)};
+  ctl_fk_terms_t t;
+  ctl_fk_terms(kn, &t);
   ctl_angle_t x[3];
-  EXPECT_EQ(ctl_ik_newton(mirrored, nullptr, &w, x), 1);
-  EXPECT_EQ(ctl_ik_newton(straight, nullptr, &w, x), 1);
-  ASSERT_EQ(ctl_ik_analytic(&w, x), 0);
-  for (int i = 0; i < 3; ++i) EXPECT_NEAR(rad_of(x[i]), rad_of(q[i]), 2e-5) << "joint " << i;
+  EXPECT_EQ(ctl_ik_second_order(kn, &t, kn, far, 32768, x), 1);
+  EXPECT_EQ(ctl_ik_second_order(kn, &t, kn, kn, 32768, x), 0);  // no tracking error: x is the knot
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(x[i], kn[i]);
 }
 
 TEST(FirmwareFixedPoint, DeadBeatShortcutIsTheGeneralPathWithKvOne) {
@@ -305,9 +348,10 @@ TEST(FirmwareFixedPoint, DeadBeatShortcutIsTheGeneralPathWithKvOne) {
 
 class LawAgreement : public ::testing::TestWithParam<int> {};
 
+// 0: paper, 1: exact with kv per output (the analytic IK), 2: exact with one kv (the second-order start)
 TEST_P(LawAgreement, FloatLawMatchesTheDoubleTwinOverTheWorkspace) {
   const Law which = GetParam() == 0 ? Law::Paper : Law::Exact;
-  int checked = 0;
+  int checked = 0, second_order = 0;
   double worst_pa = 0.0;
   for (const Vector3d& q : grid(7)) {
     if (std::fabs(std::sin(q[1])) < 0.05) continue;  // damped region compared separately
@@ -320,7 +364,7 @@ TEST_P(LawAgreement, FloatLawMatchesTheDoubleTwinOverTheWorkspace) {
     to_float(q + Vector3d(0.015, -0.01, 0.02), kx);
     in.y_d_now = fk(twin(), to_double(kn));
     in.y_d_next = fk(twin(), to_double(kx));
-    in.kv = Vector3d(0.4, 0.5, 0.6);
+    in.kv = GetParam() == 2 ? Vector3d(0.5, 0.5, 0.5) : Vector3d(0.4, 0.5, 0.6);
     in.tau_ff = Vector3d(1e-3, -2e-3, 5e-4);
     to_float(in.tau_ff, ff);
     ctl_law_in_t fin;
@@ -352,13 +396,17 @@ TEST_P(LawAgreement, FloatLawMatchesTheDoubleTwinOverTheWorkspace) {
                                                         std::to_string(q[1]) + "," + std::to_string(q[2]));
     worst_pa = std::max(worst_pa, (p_fw - ref.p).cwiseAbs().maxCoeff());
     ++checked;
+    if (which == Law::Exact && !out.ik_fallback) ++second_order;
   }
   EXPECT_GT(checked, 300);
-  std::cout << (which == Law::Paper ? "paper" : "exact") << " law: " << checked
-            << " configurations, largest |p_float - p_double| = " << worst_pa << " Pa\n";
+  if (GetParam() == 2) EXPECT_GT(second_order, checked * 3 / 4);  // the rest: |sin q2| < 0.25
+  if (GetParam() == 1) EXPECT_EQ(second_order, 0);
+  std::cout << (which == Law::Paper ? "paper" : (GetParam() == 1 ? "exact (kv per output)" : "exact (one kv)"))
+            << " law: " << checked << " configurations (" << second_order
+            << " by the second-order start), largest |p_float - p_double| = " << worst_pa << " Pa\n";
 }
 
-INSTANTIATE_TEST_SUITE_P(Laws, LawAgreement, ::testing::Values(0, 1));
+INSTANTIATE_TEST_SUITE_P(Laws, LawAgreement, ::testing::Values(0, 1, 2));
 
 TEST(Controller, NeverEmitsNonFiniteValues) {
   const float nan = std::numeric_limits<float>::quiet_NaN(), inf = std::numeric_limits<float>::infinity();
