@@ -61,7 +61,7 @@ static uint8_t shifts_below_2_15(uint32_t m) {
  * which the step's 1e-4 relative accuracy needs, no more), and 1/det in the form rec 2^-e
  * (det = A1 A2 sin q2 = dn 2^e in Q32 m^2, dn in [2^14, 2^15)). */
 typedef struct {
-  int16_t c1, s1, c12, s12;
+  int16_t tt[8]; /* link_terms16: c1, s1, c12, s12, c123, s123, s12, -c12 */
   uint16_t rec; /* C_ANG 2^6 / dn: the angle units per rad are folded in */
   int8_t e;
   uint8_t neg;  /* det < 0 */
@@ -73,6 +73,18 @@ typedef struct {
 #define DET_EPS ((int32_t)(CTL_PAPER_DAMPING_SIN * 4.0 * L1 * L2 * POS_PER_M))
 
 static int16_t top16(int32_t v) { return (int16_t)(v >> 16); }
+
+/* The FK terms (c, s) of the three links as Q16 m (their top halves: 12 bits, which the steps'
+ * 1e-4 relative accuracy needs, no more), then (s12, -c12); returns det = T_1 x T_2 =
+ * A1 A2 sin q2 in Q32 m^2 */
+static __attribute__((noinline)) int32_t link_terms16(const ctl_fk_terms_t *t, int16_t tt[8]) {
+  _Static_assert(offsetof(ctl_fk_terms_t, s123) == 5 * sizeof(int32_t), "the FK terms are six int32 first");
+  const int32_t *tv = (const int32_t *)(const void *)t;
+  for (uint8_t i = 0; i < 6; ++i) tt[i] = top16(tv[i]);
+  tt[6] = tt[3];
+  tt[7] = (int16_t)-tt[2];
+  return ctl_dot_s16(tt, tt + 6, 2);
+}
 
 /* the reciprocal of a positive det (Q32) as mantissa and exponent */
 static void set_reciprocal(uint32_t d, wrist_inv_t *j) {
@@ -86,11 +98,7 @@ static void set_reciprocal(uint32_t d, wrist_inv_t *j) {
 /* Returns 1 in the singular band |sin q2| < CTL_PAPER_DAMPING_SIN, where the paper law's
  * 1/D -> D/(D^2 + eps^2) takes over. */
 static uint8_t wrist_inverse(const ctl_fk_terms_t *t, wrist_inv_t *j) {
-  j->c1 = top16(t->c1);
-  j->s1 = top16(t->s1);
-  j->c12 = top16(t->c12);
-  j->s12 = top16(t->s12);
-  const int32_t det = ctl_mul_s16_s16(j->c1, j->s12) - ctl_mul_s16_s16(j->s1, j->c12);
+  const int32_t det = link_terms16(t, j->tt);
   j->neg = det < 0;
   const uint32_t ad = abs32(det);
   const uint8_t singular = ad < (uint32_t)DET_EPS;
@@ -111,8 +119,8 @@ static void wrist_step(const wrist_inv_t *j, int32_t r1, int32_t r2, int32_t *a,
   const int16_t x = (int16_t)shift32(r1, -(int8_t)sh), y = (int16_t)shift32(r2, -(int8_t)sh);
   /* value (num) = num 2^(sh - 48) m^2, a = num 2^(sh - 16) / det rad: with det = dn 2^e,
    * a C_ANG = (num rec / 2^16) 2^(sh - 6 - e) */
-  const int32_t na = ctl_mul_s16_s16(j->c12, x) + ctl_mul_s16_s16(j->s12, y);
-  const int32_t nb = ctl_mul_s16_s16(j->c1, x) + ctl_mul_s16_s16(j->s1, y);
+  const int16_t xy[2] = {x, y};
+  const int32_t na = ctl_dot_s16(j->tt + 2, xy, 2), nb = ctl_dot_s16(j->tt, xy, 2);
   const int8_t n = (int8_t)((int8_t)sh - 6 - j->e);
   int32_t sa = shift32(ctl_mul_s32_u16(na, j->rec), n);
   int32_t sb = -shift32(ctl_mul_s32_u16(nb, j->rec), n);
@@ -125,24 +133,23 @@ static void wrist_step(const wrist_inv_t *j, int32_t r1, int32_t r2, int32_t *a,
 }
 
 /* l3 (sin, cos) theta (Q16 m, the top half of the FK term) times the angle r3, in 2^-32 m:
- * the paper law's linearised last link. r3 in 2^-8 angle units (+-0.78 rad, saturated: the
+ * the paper law's linearised last link. rs: r3 in 2^-8 angle units (+-0.78 rad, saturated: the
  * linearisation means nothing beyond) */
-static int32_t link3_times(int32_t l3trig, int32_t r3) {
-  const int32_t r = r3 >> 8;
-  const int16_t rs = (int16_t)(r > 32767 ? 32767 : (r < -32767 ? -32767 : r));
+static int32_t link3_times(int16_t l3trig, int16_t rs) {
   /* Q16 m * angle / 256 in 2^-32 m: prod 2^24 / C_ANG = prod pi/2 */
-  return ctl_mul_s32_u16(ctl_mul_s16_s16(top16(l3trig), rs), (uint16_t)(3.14159265358979323846 / 4.0 * 65536.0 + 0.5)) * 2;
+  return ctl_mul_s32_u16(ctl_mul_s16_s16(l3trig, rs), (uint16_t)(3.14159265358979323846 / 4.0 * 65536.0 + 0.5)) * 2;
 }
 
 uint8_t ctl_paper_target(const ctl_angle_t q[3], const ctl_fk_terms_t *t, const ctl_pose_fx_t *y,
                          const ctl_pose_fx_t *w, ctl_angle_t x[3]) {
   /* J dq = w - y; with a = dq1, b = dq1 + dq2 and dq1 + dq2 + dq3 = r3 the position rows
    * are the wrist's 2 x 2 system */
-  const int32_t r3 = ctl_angle_sub(w->th, y->th);
-  const int32_t r1 = (w->x - y->x) + link3_times(t->s123, r3);
-  const int32_t r2 = (w->y - y->y) - link3_times(t->c123, r3);
   wrist_inv_t j;
   const uint8_t singular = wrist_inverse(t, &j);
+  const int32_t r3 = ctl_angle_sub(w->th, y->th), r = r3 >> 8;
+  const int16_t rs = (int16_t)(r > 32767 ? 32767 : (r < -32767 ? -32767 : r));
+  const int32_t r1 = (w->x - y->x) + link3_times(j.tt[5], rs);
+  const int32_t r2 = (w->y - y->y) - link3_times(j.tt[4], rs);
   int32_t a, b;
   wrist_step(&j, r1, r2, &a, &b);
   x[0] = ctl_angle_add(q[0], a);
@@ -180,12 +187,12 @@ _Static_assert(4.0 * L1 * L1 * POS_PER_M / 512.0 < 32767.0, "the second-order st
 #define SO_NUM ((uint32_t)(524288.0 * U_RAD * U_RAD * C_ANG * 32768.0 + 0.5))
 _Static_assert(SO_NUM < (uint32_t)(DET_SO >> 9) * 65536UL && 4.0 * L1 * L2 * POS_PER_M / 512.0 < 32768.0,
                "ctl_div_q16 needs n < d 2^16, d < 2^15");
-/* the bound's weights against det (Q32 m^2) TOL, 2^8 too large for the products' scale:
- * |K| + 1 in u times m2 in 2^16 u^2 (W12: det <= A1 A2), and (max|K| + 1) |E| in u^2 (WE) */
-#define SO_W12_D (65536.0 * U_RAD * U_RAD * U_RAD * 4.0 * L1 * L2 * POS_PER_M / SO_TOL_RAD * 256.0)
-#define SO_W3_D (65536.0 * U_RAD * U_RAD * U_RAD * A3 * 2.0 * (L1 + L2) * POS_PER_M / SO_TOL_RAD * 256.0)
+/* the bound's weights against det (Q32 m^2) TOL: |K| + 3 in u times m2 in 2^16 u^2 (W12: det
+ * <= A1 A2), and (max|K| + 3) |E| in u^2 (WE, 2^8 too large for the product's scale) */
+#define SO_W12_D (65536.0 * U_RAD * U_RAD * U_RAD * 4.0 * L1 * L2 * POS_PER_M / SO_TOL_RAD)
+#define SO_W3_D (65536.0 * U_RAD * U_RAD * U_RAD * A3 * 2.0 * (L1 + L2) * POS_PER_M / SO_TOL_RAD)
 #define SO_WE_D (U_RAD * U_RAD * 4.0 * (L1 + L2) * (L1 + L2) * POS_PER_M / SO_TOL_RAD * 256.0)
-_Static_assert(SO_W12_D < 65535.0 && SO_W3_D < 65535.0 && SO_WE_D < 65535.0, "the second-order bound's weights");
+_Static_assert(SO_W12_D < 255.0 && SO_W3_D < 255.0 && SO_WE_D < 65535.0, "the second-order bound's weights");
 #define SO_W12 ((uint16_t)(SO_W12_D + 1.0))
 #define SO_W3 ((uint16_t)(SO_W3_D + 1.0))
 #define SO_WE ((uint16_t)(SO_WE_D + 1.0))
@@ -198,8 +205,10 @@ uint8_t ctl_ik_second_order(const ctl_angle_t knot[3], const ctl_fk_terms_t *t, 
                             const ctl_angle_t q[3], uint16_t keep, ctl_angle_t x[3]) {
   /* the running sums in u = 2^-18 turn (each joint's value rounded down, 3 u at most in all):
    * |K| <= |D| < 2^12, |L| < 2^12 (0.1 rad; the bound decides within) */
+  static const CTL_ROM uint16_t wk[3] = {SO_W12, SO_W12, SO_W3};
   int16_t D = 0, K = 0, L = 0, rho[3];
-  uint16_t kabs[3], kmax = 0, mmax = 0;
+  uint16_t kmax = 0, mmax = 0;
+  uint32_t kw = 0;
   for (uint8_t i = 0; i < 3; ++i) {
     const int32_t d = ctl_angle_sub(q[i], now[i]), l = ctl_angle_sub(knot[i], now[i]);
     if (!WITHIN_2_20(d) || !WITHIN_2_20(l)) return 1; /* 0.1 rad a joint */
@@ -208,36 +217,27 @@ uint8_t ctl_ik_second_order(const ctl_angle_t knot[3], const ctl_fk_terms_t *t, 
     K = (int16_t)(K + (int16_t)(x[i] >> 8));
     L = (int16_t)(L + (int16_t)(l >> 8));
     if ((uint16_t)(D + 4096) >= 8192u || (uint16_t)(L + 4096) >= 8192u) return 1;
-    rho[i] = (int16_t)(ctl_mul_s16_s16(K, (int16_t)((D - K) / 2 - L)) >> 10); /* 2^10 u^2 */
+    rho[i] = (int16_t)(ctl_mul_s16_s16(K, (int16_t)(((D - K) >> 1) - L)) >> 10); /* 2^10 u^2 */
     const uint16_t m = (uint16_t)(abs16(D) + abs16(L) + 4u), k = (uint16_t)(abs16(K) + 3u); /* + roundings */
     if (m > mmax) mmax = m;
     if (k > kmax) kmax = k;
-    kabs[i] = k;
+    kw += ctl_mul_u16_u16(k, wk[i]);
   }
-  /* the links' terms (c, s) as Q16 m, then (s2, -c2) for the cross product */
-  _Static_assert(offsetof(ctl_fk_terms_t, s123) == 5 * sizeof(int32_t), "the FK terms are six int32 first");
-  const int32_t *tv = (const int32_t *)(const void *)t;
   int16_t tt[8];
-  for (uint8_t i = 0; i < 6; ++i) tt[i] = top16(tv[i]);
-  tt[6] = tt[3];
-  tt[7] = (int16_t)-tt[2];
-  const int32_t det = ctl_dot_s16(tt, tt + 6, 2);
+  const int32_t det = link_terms16(t, tt);
   if (det < DET_SO) return 1; /* near q2 = 0, or across it */
   const int16_t p12 = (int16_t)(ctl_dot_s16(tt, tt + 2, 2) >> 9);
   const int16_t ca[3] = {(int16_t)-p12, -SO_A2SQ, (int16_t)-(ctl_dot_s16(tt + 2, tt + 4, 2) >> 9)};
   const int16_t cb[3] = {SO_A1SQ, p12, (int16_t)(ctl_dot_s16(tt, tt + 4, 2) >> 9)};
   const uint16_t rec = ctl_div_q16(SO_NUM, (uint16_t)(det >> 9));
   const int32_t a = ctl_mul_s32_u16(ctl_dot_s16(rho, ca, 3), rec) >> 8, b = ctl_mul_s32_u16(ctl_dot_s16(rho, cb, 3), rec) >> 8;
-  /* the bound, with det <= A1 A2 in the first part: m_i^2 <= mmax^2 <= m2 2^16 u^2, and
-   *   m2 ((|K_1| + |K_2|) W12 + |K_3| W3) + max|K| |E| WE <= det */
+  /* the bound, with det <= A1 A2 in the first part (m_i^2 <= mmax^2 <= m2 2^16 u^2):
+   *   m2 sum |K_i| W_i + max|K| |E| WE <= det,  |E| < 2^16 angle units (6e-3 rad), sum |K_i| W_i < 2^16 */
   const uint32_t e = abs32(a) | abs32(b); /* >= max(|a|, |b|) */
-  if (e >= (1UL << 23)) return 1;
+  if (e >= 0x10000UL || kw >= 0x10000UL) return 1;
   const uint16_t m2 = (uint16_t)((uint16_t)(ctl_mul_u16_u16(mmax, mmax) >> 16) + 1u);
-  const uint32_t kw = ctl_mul_u16_u16((uint16_t)(kabs[0] + kabs[1]), SO_W12) + ctl_mul_u16_u16(kabs[2], SO_W3);
-  const uint32_t r = ctl_mul_u16_u16(kmax, (uint16_t)((uint16_t)(e >> 8) + 1u));
-  if (kw >= (1UL << 23) || r >= (1UL << 22) ||
-      (uint32_t)ctl_mul_s32_u16((int32_t)(kw << 8), m2) + (uint32_t)ctl_mul_s32_u16((int32_t)(r << 8), SO_WE) > (uint32_t)det)
-    return 1;
+  const uint16_t we = (uint16_t)((ctl_mul_u16_u16((uint16_t)(((uint16_t)e >> 8) + 1u), SO_WE) >> 8) + 1u);
+  if (ctl_mul_u16_u16((uint16_t)kw, m2) + ctl_mul_u16_u16(kmax, we) > (uint32_t)det) return 1;
   x[0] = ctl_angle_add(ctl_angle_add(knot[0], x[0]), a);
   x[1] = ctl_angle_add(ctl_angle_add(knot[1], x[1]), ctl_angle_sub(b, a));
   x[2] = ctl_angle_sub(ctl_angle_add(knot[2], x[2]), b);

@@ -468,6 +468,13 @@ TEST(Controller, NonFiniteInputVentsAndReportsIt) {
 // The gains are converted by controller_init and again when the settings' revision moves: a
 // live write (settings_changed, or another settings_t) gives the step a fresh controller's
 // outputs; the same values written without it keep the cached gains.
+// the outputs' fields (a memcmp would read the struct's padding byte too)
+static int differs(const ctrl_output_t& a, const ctrl_output_t& b) {
+  for (int i = 0; i < 3; ++i)
+    if (a.p_cmd_q9[i] != b.p_cmd_q9[i] || a.valve_demand_q15[i] != b.valve_demand_q15[i]) return 1;
+  return a.flags != b.flags;
+}
+
 TEST(Controller, GainsFollowTheSettingsRevision) {
   settings_t s = test_settings(LAW_EXACT);
   ctrl_measurement_t m{};
@@ -489,22 +496,22 @@ TEST(Controller, GainsFollowTheSettingsRevision) {
   controller_init(&c, &s);
   ctrl_output_t out, before = step_of_fresh(s);
   controller_step(&c, &s, &m, &now, &next, &out);
-  EXPECT_EQ(memcmp(&out, &before, sizeof out), 0);
+  EXPECT_EQ(differs(out, before), 0);
 
   s.kv[0] = s.kv[1] = s.kv[2] = 1.0f;  // not recorded: the cached kv 0.5 stays
   s.pressure_gain_per_pa = 2e-4f;
   controller_step(&c, &s, &m, &now, &next, &out);
-  EXPECT_EQ(memcmp(&out, &before, sizeof out), 0);
+  EXPECT_EQ(differs(out, before), 0);
   settings_changed(&s);
   const ctrl_output_t after = step_of_fresh(s);
-  EXPECT_NE(memcmp(&after, &before, sizeof out), 0);
+  EXPECT_NE(differs(after, before), 0);
   controller_step(&c, &s, &m, &now, &next, &out);
-  EXPECT_EQ(memcmp(&out, &after, sizeof out), 0);
+  EXPECT_EQ(differs(out, after), 0);
 
   settings_t other = test_settings(LAW_EXACT);  // another settings_t, whatever its revision
   other.revision = s.revision;
   controller_step(&c, &other, &m, &now, &next, &out);
-  EXPECT_EQ(memcmp(&out, &before, sizeof out), 0);
+  EXPECT_EQ(differs(out, before), 0);
 }
 
 TEST(Controller, SingularityAtQ2ZeroIsFlaggedAndFinite) {
