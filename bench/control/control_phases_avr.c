@@ -114,7 +114,9 @@ int main(void) {
     ctl_angle_t xs[3];
     TIME("ctl_fk_terms", ctl_fk_terms(qx, &t));
     uint8_t so;
-    TIME("ctl_ik_second_order (kv 0.5)", so = ctl_ik_second_order(qx, &t, qn, qa, keep[0], xs));
+    ctl_angle_t q_now[3]; /* qn, which ctl_ik_analytic above overwrote */
+    for (uint8_t i = 0; i < 3; ++i) q_now[i] = ctl_angle(bench_qd[1][i]);
+    TIME("ctl_ik_second_order (kv 0.5)", so = ctl_ik_second_order(qx, &t, q_now, qa, keep[0], xs));
     printf("ph second_order_declined %u\n", so);
     TIME("ctl_ik_second_order (kv 0.5, declines: q 0.1 rad off)", so = ctl_ik_second_order(qx, &t, qx, qfar, keep[0], xs));
     printf("ph second_order_far_declined %u\n", so);
@@ -123,6 +125,10 @@ int main(void) {
     TIME("ctl_paper_target", ctl_paper_target(qx, &t, &yq, &w, xs));
     TIME("ctl_mul_s32_u16", an = ctl_mul_s32_u16(an, 12345));
     TIME("ctl_mul_s16_s16", an = ctl_mul_s16_s16((int16_t)an, 12345));
+    {
+      const int16_t da[3] = {(int16_t)an, -12345, 321}, db[3] = {-7, 23456, (int16_t)(an >> 3)};
+      TIME("ctl_dot_s16 (3 terms)", an = ctl_dot_s16(da, db, 3));
+    }
     TIME("ctl_div_q16", an = ctl_div_q16(683565275UL + (uint32_t)(an & 1), 20000));
     sink = (float)an;
   }
