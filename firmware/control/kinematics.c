@@ -226,9 +226,16 @@ uint8_t ctl_ik_second_order(const ctl_angle_t knot[3], const ctl_fk_terms_t *t, 
   int16_t tt[8];
   const int32_t det = link_terms16(t, tt);
   if (det < DET_SO) return 1; /* near q2 = 0, or across it */
-  const int16_t p12 = (int16_t)(ctl_dot_s16(tt, tt + 2, 2) >> 9);
-  const int16_t ca[3] = {(int16_t)-p12, -SO_A2SQ, (int16_t)-(ctl_dot_s16(tt + 2, tt + 4, 2) >> 9)};
-  const int16_t cb[3] = {SO_A1SQ, p12, (int16_t)(ctl_dot_s16(tt, tt + 4, 2) >> 9)};
+  const int16_t p12 = (int16_t)(ctl_dot_s16(tt, tt + 2, 2) >> 9), p23 = (int16_t)(ctl_dot_s16(tt + 2, tt + 4, 2) >> 9),
+                p13 = (int16_t)(ctl_dot_s16(tt, tt + 4, 2) >> 9);
+  /* the numerators' coefficients in tt's place (the frame stays below 64 bytes) */
+  int16_t *ca = tt, *cb = tt + 3;
+  ca[0] = (int16_t)-p12;
+  ca[1] = -SO_A2SQ;
+  ca[2] = (int16_t)-p23;
+  cb[0] = SO_A1SQ;
+  cb[1] = p12;
+  cb[2] = p13;
   const uint16_t rec = ctl_div_q16(SO_NUM, (uint16_t)(det >> 9));
   const int32_t a = ctl_mul_s32_u16(ctl_dot_s16(rho, ca, 3), rec) >> 8, b = ctl_mul_s32_u16(ctl_dot_s16(rho, cb, 3), rec) >> 8;
   /* the bound, with det <= A1 A2 in the first part (m_i^2 <= mmax^2 <= m2 2^16 u^2):
