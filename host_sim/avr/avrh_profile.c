@@ -21,10 +21,14 @@ const char *avrh_phase_name(avrh_phase_t phase) {
   return phase < AVRH_PHASE_COUNT ? phase_names[phase] : "?";
 }
 
+/* A phase's name, or `caller`: functions that count for the phase of whoever calls them
+ * (helpers that two phases share), as the functions the map does not name. */
 static int phase_by_name(const char *name) {
   for (int i = 0; i < AVRH_PHASE_COUNT; i++)
     if (strcmp(name, phase_names[i]) == 0)
       return i;
+  if (strcmp(name, "caller") == 0)
+    return AVRH_INHERIT;
   return -1;
 }
 

@@ -200,6 +200,33 @@ TEST_F(Harness, VectorJumpsCountForTheirHandlersPhase) {
   EXPECT_EQ(avrh_profile_phase_at(&m.prof, int0), -1);
 }
 
+// `caller` in the phase map: a helper two phases share (the fusion calls control's sin/cos
+// kernel) counts for whoever calls it instead of all for its own prefix's phase.
+TEST_F(Harness, CallerLineLeavesAHelperToItsCallersPhase) {
+  const avrh_func_t *deep = avrh_elf_find(&m.elf, "control_deep_frame"),
+                    *compute = avrh_elf_find(&m.elf, "control_compute");
+  ASSERT_TRUE(deep && compute);
+  EXPECT_EQ(avrh_profile_phase_at(&m.prof, deep->addr), AVRH_PHASE_CONTROL);
+  const std::string map = ::testing::TempDir() + "caller_phases.map";
+  FILE *f = fopen(map.c_str(), "w");
+  ASSERT_TRUE(f);
+  fputs("caller control_deep_frame\ncontrol control_\nother __vector_\n", f);
+  fclose(f);
+  avrh_machine_close(&m);
+  opened = false;
+  avrh_config_t cfg{};
+  cfg.elf_path = HARNESS_FW_ELF;
+  cfg.phase_map_path = map.c_str();
+  cfg.bus = fake.bus();
+  char err[256] = "";
+  opened = avrh_machine_open(&m, &cfg, err, sizeof err);
+  ASSERT_TRUE(opened) << err;
+  deep = avrh_elf_find(&m.elf, "control_deep_frame");
+  compute = avrh_elf_find(&m.elf, "control_compute");
+  EXPECT_EQ(avrh_profile_phase_at(&m.prof, deep->addr), -1);
+  EXPECT_EQ(avrh_profile_phase_at(&m.prof, compute->addr), AVRH_PHASE_CONTROL);
+}
+
 TEST_F(Harness, PaintedStackSeesTheDeepFrame) {
   run_s(0.02);  // before tick 10
   uint32_t shallow = avrh_machine_peak_stack(&m);
