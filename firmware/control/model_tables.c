@@ -10,12 +10,24 @@
 
 #include "control/ctl_model_kernels.h"
 #include "control/ctl_rom.h"
+#include "control/integral.h"
 
 #if EXO_ACTUATOR_TAU_NUM_MCP_LEN != 3 || EXO_ACTUATOR_TAU_DEN_MCP_LEN != 1 ||               \
     EXO_ACTUATOR_TAU_NUM_PIP_LEN != 3 || EXO_ACTUATOR_TAU_DEN_PIP_LEN != 1 ||               \
     EXO_ACTUATOR_TAU_NUM_DIP_LEN != 3 || EXO_ACTUATOR_TAU_DEN_DIP_LEN != 1
 #error "tau_s fit orders changed in params/exo_digit.toml: update TAU() in model_tables.c"
 #endif
+
+/* The grid's top covers every angle a step can look up in RUN: the widest joint range, the
+ * supervisor's margin beyond it (FAULT), the integral's shift and the exact law's kv < 1 step
+ * (0.1 rad) on top; beyond, the tables clamp (as they did above 2.602 rad before). */
+#define TAB_MAX2(a, b) ((a) > (b) ? (a) : (b))
+#define TAB_Q_REACH                                                                             \
+  (TAB_MAX2(TAB_MAX2(EXO_FINGER_JOINT_MAX_RAD_0, EXO_FINGER_JOINT_MAX_RAD_1), EXO_FINGER_JOINT_MAX_RAD_2) + \
+   EXO_LOOP_JOINT_MARGIN_RAD + CTL_INTEGRAL_LIMIT_RAD + 0.1)
+_Static_assert((long)(TAB_Q_REACH / ((CTL_TABLE_ROWS + CTL_TABLE_Q0_STEPS) * CTL_TABLE_STEP_RAD)) < 1L,
+               "the model tables' grid ends below the joint range + margin + integral clamp + 0.1 rad");
+_Static_assert(EXO_FINGER_JOINT_MAX_RAD_LEN == 3, "three joints");
 
 /* grid point k, rad (double) */
 #define QK(k) (((k) + CTL_TABLE_Q0_STEPS) * CTL_TABLE_STEP_RAD)
@@ -95,17 +107,17 @@ typedef struct {
 #define R1(M, k) M(k),
 #define R5(M, b) R1(M, b) R1(M, (b) + 1) R1(M, (b) + 2) R1(M, (b) + 3) R1(M, (b) + 4)
 #define R25(M, b) R5(M, b) R5(M, (b) + 5) R5(M, (b) + 10) R5(M, (b) + 15) R5(M, (b) + 20)
-#define R242(M)                                                                              \
+#define R220(M)                                                                              \
   R25(M, 0) R25(M, 25) R25(M, 50) R25(M, 75) R25(M, 100) R25(M, 125) R25(M, 150) R25(M, 175) \
-      R25(M, 200) R5(M, 225) R5(M, 230) R5(M, 235) R1(M, 240) R1(M, 241) R1(M, 242)
-#if CTL_TABLE_ROWS != 242
-#error "CTL_TABLE_ROWS changed: update R242"
+      R5(M, 200) R5(M, 205) R5(M, 210) R5(M, 215) R1(M, 220)
+#if CTL_TABLE_ROWS != 220
+#error "CTL_TABLE_ROWS changed: update R220"
 #endif
 
 /* CTL_TABLE_ROWS intervals, plus the end point (where q clamps at the top) */
-static const CTL_ROM row1_t table1[CTL_TABLE_ROWS + 1] = {R242(ROW1)};
-static const CTL_ROM row2_t table2[CTL_TABLE_ROWS + 1] = {R242(ROW2)};
-static const CTL_ROM row3_t table3[CTL_TABLE_ROWS + 1] = {R242(ROW3)};
+static const CTL_ROM row1_t table1[CTL_TABLE_ROWS + 1] = {R220(ROW1)};
+static const CTL_ROM row2_t table2[CTL_TABLE_ROWS + 1] = {R220(ROW2)};
+static const CTL_ROM row3_t table3[CTL_TABLE_ROWS + 1] = {R220(ROW3)};
 #define ENSURE_TABLES() ((void)0)
 #else
 /* A compiler that cannot fold __builtin_sin in an initialiser (clang, host builds only):

@@ -5,8 +5,9 @@
  *   e12 = c2 alpha1 + s2 beta1 + gamma2
  *   e13 = c23 alpha1 + s23 beta1 + c3 (gamma2 + d2) + s3 nu2 + gamma3
  *   e23 = c3 alpha2 + s3 beta2 + gamma3
- * Linear interpolation on a pi/256 rad grid over [-0.368, 2.602] rad (q is clamped into
- * it). One grid step is 2^17 units of ctl_angle_t, so a row and its fraction are a shift and
+ * Linear interpolation on a pi/256 rad grid over [-0.368, 2.332] rad (q is clamped into
+ * it: the widest joint range, its FAULT margin, the integral's clamp and the exact law's
+ * step beyond it, asserted in model_tables.c). One grid step is 2^17 units of ctl_angle_t, so a row and its fraction are a shift and
  * a mask of the angle the sine table already uses.
  */
 #ifndef EXO_CTL_MODEL_TABLES_H
@@ -16,7 +17,7 @@
 #define CTL_TABLE_STEP_SHIFT 17 /* one row = 2^17 angle units = pi/256 rad */
 #define CTL_TABLE_STEP_RAD (3.14159265358979323846 / 256.0)
 #define CTL_TABLE_Q0_STEPS (-30) /* the first row: -30 pi/256 = -0.368 rad */
-#define CTL_TABLE_ROWS 242       /* intervals: q up to (242 - 30) pi/256 = 2.602 rad */
+#define CTL_TABLE_ROWS 220       /* intervals: q up to (220 - 30) pi/256 = 2.332 rad */
 
 #ifndef __ASSEMBLER__
 #include "control/ctl_math.h"
