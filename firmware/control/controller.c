@@ -7,6 +7,7 @@
  */
 #include "control/controller.h"
 
+#include <stddef.h>
 #include <string.h>
 
 #include "control/ctl_math.h"
@@ -52,13 +53,15 @@ static bool inputs_finite(const ctrl_measurement_t *m, const reference_knot_t *n
          ctl_all_finite(next->tau_ff, 3);
 }
 
+_Static_assert(offsetof(settings_t, integral_gain) == offsetof(settings_t, kv) + 3 * sizeof(float) &&
+                   offsetof(settings_t, pressure_gain_per_pa) == offsetof(settings_t, p_max_pa) + sizeof(float),
+               "update_gains checks kv and integral_gain, p_max_pa and pressure_gain_per_pa as two float runs");
+
 /* The gains in fixed point from s, and where they came from. False (and the cache left
  * invalid) for a non-finite setting: each step tries again, and vents, until it is fixed. */
 static bool update_gains(controller_t *c, const settings_t *s) {
   c->gains_valid = 0;
-  if (!ctl_all_finite(s->kv, 3) || !ctl_all_finite(&s->integral_gain, 1) ||
-      !ctl_all_finite(&s->pressure_gain_per_pa, 1) || !ctl_all_finite(&s->p_max_pa, 1))
-    return false;
+  if (!ctl_all_finite(s->kv, 4) || !ctl_all_finite(&s->p_max_pa, 2)) return false; /* two runs of floats */
   ctl_loop_gains(s, &c->loop);
   c->dead_beat = 1;
   for (uint8_t i = 0; i < 3; ++i) {
@@ -109,19 +112,25 @@ void controller_step(controller_t *c, const settings_t *s, const ctrl_measuremen
     angles(now->q_d, a_now);
     c->y_valid = 0;
   }
+  /* The error z_k = y_k - h(q_d,k + s_k), against the pose the last step aimed at (its
+   * shifted knot, and its y_next, cached): read with kv < 1 only (docs/control.md, "The
+   * shifted reference"). s_k is the shift before this step's update. */
+  ctl_angle_t k_now[3]; /* filled where it is read: the exact law's kv < 1 paths */
+  in.knot_now = k_now;
+  if (!c->dead_beat && (s->law != LAW_PAPER || !c->y_valid)) { /* kv = 1: neither is read */
+    for (uint8_t i = 0; i < 3; ++i) k_now[i] = ctl_angle_add(a_now[i], c->integral.shift[i]);
+    if (!c->y_valid) {
+      ctl_fk_fx(k_now, y_now);
+      c->y_valid = 1;
+    }
+  }
+  in.y_now = y_now;
   ctl_integral_step(&c->integral, c->gain_q16, in.q, a_now, a_next, in.knot);
   ctl_integral_keep_on_branch(&c->integral, a_next, in.knot);
   in.dead_beat = c->dead_beat;
   in.keep = c->keep_q16;
   torques_q30(next->tau_ff, c->tau_ff_q30);
   in.tau_ff = s->feedforward ? c->tau_ff_q30 : 0;
-  /* y_d_k = h(q_d at k): only the paper law and kv < 1 read it */
-  in.knot_now = a_now;
-  in.y_now = y_now;
-  if ((s->law == LAW_PAPER || !in.dead_beat) && !c->y_valid) {
-    ctl_fk_fx(a_now, y_now);
-    c->y_valid = 1;
-  }
 
   ctl_law_out_t *law = &c->law;
   if (s->law == LAW_PAPER)
@@ -129,11 +138,12 @@ void controller_step(controller_t *c, const settings_t *s, const ctrl_measuremen
   else
     ctl_law_exact(&in, law);
 
-  /* next tick's `now` (the law has read this tick's from c): its angles, and its pose when
-   * the law computed it for the same knot (no integral shift) */
+  /* next tick's `now` (the law has read this tick's from c): its angles, and the pose this
+   * step aimed at, h(in.knot) = h(a_next + s_k+1), when the law computed it: the next step's
+   * shifted reference (in.knot is a_next plus the shift exactly, branch clamp included) */
   memcpy(c->q_d_prev, next->q_d, sizeof c->q_d_prev);
   c->now_slot ^= 1;
-  c->y_valid = law->y_next_valid && same_bytes(in.knot, a_next, sizeof c->a_d[0]);
+  c->y_valid = law->y_next_valid;
   if (c->y_valid) c->y_d_prev = law->y_next;
   c->have_prev = 1;
 

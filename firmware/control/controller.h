@@ -62,8 +62,8 @@ typedef struct {
   uint8_t demand_frac; /* <= CTL_DEMAND_FRAC_MAX */
 } ctl_loop_gains_t;
 
-/* Per-run state of the law: the last `next` knot, reused as `now` (its angles, and its pose
- * once computed), and the integral action. */
+/* Per-run state of the law: the last `next` knot, reused as `now` (its angles, and the pose
+ * the last step aimed at, once computed), and the integral action. */
 typedef struct {
   /* the step's scratch: the law's output and tau_ff in Q30, here and not in the step's stack
    * frame, which the AVR reaches directly for 63 bytes only (each access beyond costs a pointer
@@ -74,7 +74,8 @@ typedef struct {
   ctl_angle_t a_d[2][3];     /* its table angles in a_d[now_slot], the step's next knot's in the
                               * other (the slots swap instead of a copy) */
   uint8_t now_slot;
-  ctl_pose_fx_t y_d_prev;    /* h(q_d_prev), when y_valid */
+  ctl_pose_fx_t y_d_prev;    /* h(q_d_prev + integral shift), the pose the last step aimed at
+                              * (its y_next), when y_valid */
   uint8_t have_prev;
   uint8_t y_valid;
   ctl_integral_t integral;   /* joint-error integral (control/integral.h) */

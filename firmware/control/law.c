@@ -40,8 +40,12 @@ void ctl_law_paper(const ctl_law_in_t *in, ctl_law_out_t *out) {
   ctl_fk_pose(&t, &y);
   ctl_fk_fx(in->knot, &out->y_next);
   out->y_next_valid = 1;
-  wanted_pose(in, &y, &out->y_next, &w);
-  out->singular = ctl_paper_target(in->q, &t, &y, &w, out->q_target);
+  const ctl_pose_fx_t *pw = &out->y_next; /* kv = 1: w = y_next (keep 0 takes nothing of z) */
+  if (!in->dead_beat) {
+    wanted_pose(in, &y, &out->y_next, &w);
+    pw = &w;
+  }
+  out->singular = ctl_paper_target(in->q, &t, &y, pw, out->q_target);
   out->ik_fallback = 0;
   ctl_config_fx_t k;
   ctl_config_fx(in->q, &k); /* f and G at x_k */

@@ -20,8 +20,10 @@ extern "C" {
 typedef struct {
   ctl_angle_t q[3];           /* measured joint angles */
   ctl_angle_t knot[3];        /* q_d of the knot at k + 1: y_d_{k+1} = h(knot) */
-  const ctl_angle_t *knot_now; /* q_d at k: the exact law's start knot + keep (q - knot_now) */
-  const ctl_pose_fx_t *y_now; /* y_d_k = h(knot_now); not read by the exact law when dead_beat */
+  /* the reference at k, z_k = y_k - h(knot_now): the knot the last step aimed at, q_d,k plus
+   * the integral's shift s_k (controller.c); the exact law's start knot + keep (q - knot_now) */
+  const ctl_angle_t *knot_now;
+  const ctl_pose_fx_t *y_now; /* h(knot_now); neither law reads it (nor knot_now) when dead_beat */
   const uint16_t *keep;       /* [3]: 1 - kv per output, Q16 (65535 for kv = 0) */
   uint8_t dead_beat;          /* every kv is 1: keep is all 0 */
   const int32_t *tau_ff;      /* Q30 N·m (|.| <= CTL_TAU_FF_MAX_Q30), or NULL */

@@ -308,6 +308,12 @@ LawOutput law_exact(const ExoModel& m, const LawInput& in) {
   return out;
 }
 
+void set_shifted_references(const ExoModel& m, const Eigen::Vector3d& q_d_now, const Eigen::Vector3d& s_now,
+                            const Eigen::Vector3d& q_d_next, const Eigen::Vector3d& s_next, LawInput& in) {
+  in.y_d_now = fk(m, q_d_now + s_now);
+  in.y_d_next = fk(m, q_d_next + s_next);
+}
+
 LawOutput law(const ExoModel& m, Law which, const LawInput& in) {
   return which == Law::Paper ? law_paper(m, in) : law_exact(m, in);
 }

@@ -85,7 +85,8 @@ enum class Law { Paper = 0, Exact = 1 };
 
 struct LawInput {
   Eigen::Vector3d q;                  // measured joint angles
-  Eigen::Vector3d y_d_now, y_d_next;  // desired pose at k and k+1
+  // desired pose at k and k+1; with the integral's shift, set_shifted_references
+  Eigen::Vector3d y_d_now, y_d_next;
   // Fraction of the output error removed per step: z_{k+1} = (I - K_v) z_k, 0 < kv <= 1
   // (the paper's v = -K_v' z with K_v' = K_v - I; docs/control.md says why).
   Eigen::Vector3d kv = Eigen::Vector3d::Constant(0.5);
@@ -106,6 +107,13 @@ LawOutput law_paper(const ExoModel& m, const LawInput& in);
 // Exact discrete inversion: x* = IK(y_d_next + (I - K_v) z), p from Eq. 10 at x*.
 LawOutput law_exact(const ExoModel& m, const LawInput& in);
 LawOutput law(const ExoModel& m, Law which, const LawInput& in);
+// The desired poses of a step with the integral action (firmware/control/integral.h), which
+// shifts each knot by s: y_d_next = h(q_d_next + s_next), and the error z_k measured against
+// the pose the previous step aimed at, y_d_now = h(q_d_now + s_now) with s_now the shift
+// before this step's update (docs/control.md, "The shifted reference"). Zero shifts give the
+// unshifted references.
+void set_shifted_references(const ExoModel& m, const Eigen::Vector3d& q_d_now, const Eigen::Vector3d& s_now,
+                            const Eigen::Vector3d& q_d_next, const Eigen::Vector3d& s_next, LawInput& in);
 
 // The desired fingertip pose of the paper's Section 5.3 experiment at time t, in this model's
 // flexion-positive frame (y and theta mirrored), m and rad.

@@ -671,3 +671,91 @@ TEST(Controller, FloatExactLawClosesTheLoopOnTheQuasiStaticPlant) {
   }
   EXPECT_LT(prev, 1e-3 * initial);  // 0.5^12 = 2.4e-4 of the initial error
 }
+
+Vector3d shift_rad(const controller_t& c) {
+  return Vector3d(rad_of(c.integral.shift[0]), rad_of(c.integral.shift[1]), rad_of(c.integral.shift[2]));
+}
+
+// With the integral on, each step's law is the twin's law for the shifted references: the error
+// against the pose the previous step aimed at, h(q_d,k + s_k), and the target h(q_d,k+1 + s_k+1)
+// (docs/control.md, "The shifted reference"). Against the unshifted h(q_d,k) the pressures
+// differ by keep J s dp/dq, several hundred Pa once the shift has grown.
+TEST(Controller, IntegralShiftsTheReferenceTheErrorIsMeasuredAgainst) {
+  for (uint8_t law_sel : {uint8_t(LAW_PAPER), uint8_t(LAW_EXACT)}) {
+    settings_t s = test_settings(law_sel);
+    s.feedforward = 0;
+    s.integral_gain = 0.03f;
+    s.p_max_pa = 150000.0f;
+    controller_t c;
+    controller_init(&c, &s, nullptr);
+    const Vector3d lag(-0.02, 0.015, -0.012);  // a finger lagging its knots: the shift grows
+    double worst_pa = 0.0, largest_shift = 0.0;
+    reference_knot_t now{}, next{};
+    to_float(Vector3d(0.40, 0.80, 0.50), now.q_d);
+    for (int k = 0; k < 40; ++k) {
+      to_float(to_double(now.q_d) + Vector3d(0.004, 0.003, 0.002), next.q_d);
+      ctrl_measurement_t m{};
+      to_float(to_double(now.q_d) + lag, m.q);
+      const Vector3d s_now = shift_rad(c);
+      ctrl_output_t out;
+      controller_step(&c, &s, &m, &now, &next, &out);
+      ASSERT_EQ(out.flags & ~CTRL_FLAG_CLAMPED, 0) << k;
+      LawInput in;
+      in.q = to_double(m.q);
+      in.kv = Vector3d::Constant(0.5);
+      set_shifted_references(twin(), to_double(now.q_d), s_now, to_double(next.q_d), shift_rad(c), in);
+      const LawOutput ref = law(twin(), law_sel == LAW_PAPER ? Law::Paper : Law::Exact, in);
+      const Vector3d p_fw = Vector3d(c.law.p_q9[0], c.law.p_q9[1], c.law.p_q9[2]) / double(1 << CTL_P_SHIFT);
+      expect_pressures_close(p_fw, ref.p, "law " + std::to_string(law_sel) + " step " + std::to_string(k));
+      worst_pa = std::max(worst_pa, (p_fw - ref.p).cwiseAbs().maxCoeff());
+      largest_shift = std::max(largest_shift, shift_rad(c).cwiseAbs().maxCoeff());
+      EXPECT_TRUE(c.y_valid) << k;  // the pose this step aimed at is the next step's reference
+      now = next;
+    }
+    EXPECT_GT(largest_shift, 0.01);  // the shift mattered: 0.01 rad is ~500 Pa here
+    std::cout << (law_sel == LAW_PAPER ? "paper" : "exact") << " law with the integral: largest shift "
+              << largest_shift << " rad, largest |p_fw - p_twin| " << worst_pa << " Pa\n";
+  }
+}
+
+// The integral's outer loop on the quasi-static plant with a model error (the finger 3 % stiffer
+// than the model): with the error measured against the shifted reference the inner loop keeps
+// its rate (1 - kv) for the model error alone and the integral sees the shift one to one, so the
+// two loops' poles are 1 - kv and 1 - ki, real: the error decays without changing sign even for a
+// small kv. (Measured against the unshifted knot they are the roots of
+// z^2 - (2 - kv - ki) z + (1 - kv): complex for kv 0.1, ki 0.03, an overshoot of ~40 %.)
+TEST(Controller, IntegralRemovesAModelErrorWithoutOvershootAtSmallKv) {
+  ExoModel plant = twin();
+  plant.k_h *= 1.03;
+  settings_t s = test_settings(LAW_EXACT);
+  s.feedforward = 0;
+  s.kv[0] = s.kv[1] = s.kv[2] = 0.1f;
+  s.integral_gain = 0.03f;
+  s.p_max_pa = 150000.0f;
+  controller_t c;
+  controller_init(&c, &s, nullptr);
+  const Vector3d q_d(0.5, 0.9, 0.6);
+  reference_knot_t knot{};
+  to_float(q_d, knot.q_d);
+  Vector3d q = q_d, peak = Vector3d::Zero(), overshoot = Vector3d::Zero();
+  for (int k = 0; k < 400; ++k) {
+    ctrl_measurement_t m{};
+    to_float(q, m.q);
+    ctrl_output_t out;
+    controller_step(&c, &s, &m, &knot, &knot, &out);
+    ASSERT_EQ(out.flags & ~CTRL_FLAG_CLAMPED, 0) << k;
+    ASSERT_TRUE(equilibrium(plant, p_cmd_pa(out), Vector3d::Zero(), q)) << k;
+    const Vector3d e = q - q_d;  // the stiffer finger lags: e < 0 while the integral catches up
+    for (int i = 0; i < 3; ++i) {
+      peak[i] = std::max(peak[i], -e[i]);
+      overshoot[i] = std::max(overshoot[i], e[i]);
+    }
+  }
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_GT(peak[i], 2e-3) << "joint " << i;  // the model error mattered
+    EXPECT_LT(std::fabs(q[i] - q_d[i]), 2e-3 * peak[i] + 2e-5) << "joint " << i;  // removed
+    EXPECT_LT(overshoot[i], 0.02 * peak[i]) << "joint " << i << " peak " << peak[i];
+  }
+  std::cout << "kv 0.1, ki 0.03, K_H x1.03: peak joint error " << peak.transpose() << " rad, overshoot "
+            << overshoot.transpose() << " rad\n";
+}
