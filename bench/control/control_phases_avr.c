@@ -215,6 +215,47 @@ int main(void) {
     for (uint8_t k = 0; k < 20; ++k) controller_step(&c, &sd, &m, &knot, &knot, &o2);
     TIME("controller_step (defaults, a straight knot, the finger bent 3.4 deg)", controller_step(&c, &sd, &m, &knot, &knot, &o2));
   }
+  {
+    /* appended rows (papercut): the steady step of the other configurations the bench runs, as
+     * control_bench_avr.c sets them (the defaults with the law forced; kv 0.5 / 1, integral 0) */
+    static const struct {
+      const char *name;
+      uint8_t law, defaults;
+      float kv;
+    } cfg[] = {{"controller_step (paper, defaults, steady)", LAW_PAPER, 1, 1.0f},
+               {"controller_step (paper, kv 1, steady)", LAW_PAPER, 0, 1.0f},
+               {"controller_step (paper, kv 0.5, steady)", LAW_PAPER, 0, 0.5f},
+               {"controller_step (exact, kv 0.5, steady)", LAW_EXACT, 0, 0.5f}};
+    for (uint8_t n = 0; n < sizeof cfg / sizeof cfg[0]; ++n) {
+      settings_t sd;
+      settings_defaults(&sd);
+      sd.law = cfg[n].law;
+      if (!cfg[n].defaults) {
+        sd.integral_gain = 0.0f;
+        for (uint8_t i = 0; i < 3; ++i) sd.kv[i] = cfg[n].kv;
+      }
+      settings_changed(&sd);
+      controller_t c;
+      ctrl_measurement_t m;
+      reference_knot_t now = {0}, next = {0};
+      for (uint8_t i = 0; i < 3; ++i) {
+        m.q[i] = bench_q[1][i];
+        m.p_q9[i] = 20000L << 9;
+        now.q_d[i] = bench_qd[1][i];
+        next.q_d[i] = bench_qd[2][i];
+        next.tau_ff[i] = 1e-4f;
+      }
+      controller_init(&c, &sd, &now);
+      ctrl_output_t o2;
+      controller_step(&c, &sd, &m, &now, &next, &o2);
+      for (uint8_t i = 0; i < 3; ++i) {
+        m.q[i] = bench_q[2][i];
+        now.q_d[i] = bench_qd[2][i];
+        next.q_d[i] = bench_qd[3][i];
+      }
+      TIME(cfg[n].name, controller_step(&c, &sd, &m, &now, &next, &o2));
+    }
+  }
   bench_io_finish();
   return 0;
 }
