@@ -24,6 +24,11 @@ static bool same_bytes(const void *a, const void *b, uint8_t n) {
   return diff == 0;
 }
 
+/* a == b for three angles (word compares: no loop) */
+static bool same_angles(const ctl_angle_t a[3], const ctl_angle_t b[3]) {
+  return a[0] == b[0] && a[1] == b[1] && a[2] == b[2];
+}
+
 static void angles(const float q[3], ctl_angle_t a[3]) {
   a[0] = ctl_angle(q[0]);
   a[1] = ctl_angle(q[1]);
@@ -112,15 +117,20 @@ void controller_step(controller_t *c, const settings_t *s, const ctrl_measuremen
     angles(now->q_d, a_now);
     c->y_valid = 0;
   }
-  /* The error z_k = y_k - h(q_d,k + s_k), against the pose the last step aimed at (its
-   * shifted knot, and its y_next, cached): read with kv < 1 only (docs/control.md, "The
-   * shifted reference"). s_k is the shift before this step's update. */
+  /* The reference of z_k (read with kv < 1 only; docs/control.md, "The shifted reference"):
+   * the exact law's is the pose the last step aimed at, h(q_d,k + s_k) (its shifted knot, and
+   * its y_next, cached), s_k the shift before this step's update; the paper law's stays
+   * h(q_d,k): its linearised step passes only part of a shift on each tick. */
   ctl_angle_t k_now[3]; /* filled where it is read: the exact law's kv < 1 paths */
   in.knot_now = k_now;
-  if (!c->dead_beat && (s->law != LAW_PAPER || !c->y_valid)) { /* kv = 1: neither is read */
-    for (uint8_t i = 0; i < 3; ++i) k_now[i] = ctl_angle_add(a_now[i], c->integral.shift[i]);
+  if (!c->dead_beat) { /* kv = 1: neither is read */
+    const ctl_angle_t *ref = a_now;
+    if (s->law != LAW_PAPER) {
+      for (uint8_t i = 0; i < 3; ++i) k_now[i] = ctl_angle_add(a_now[i], c->integral.shift[i]);
+      ref = k_now;
+    }
     if (!c->y_valid) {
-      ctl_fk_fx(k_now, y_now);
+      ctl_fk_fx(ref, y_now);
       c->y_valid = 1;
     }
   }
@@ -139,11 +149,12 @@ void controller_step(controller_t *c, const settings_t *s, const ctrl_measuremen
     ctl_law_exact(&in, law);
 
   /* next tick's `now` (the law has read this tick's from c): its angles, and the pose this
-   * step aimed at, h(in.knot) = h(a_next + s_k+1), when the law computed it: the next step's
-   * shifted reference (in.knot is a_next plus the shift exactly, branch clamp included) */
+   * step aimed at, h(in.knot) = h(a_next + s_k+1), when the law computed it: the exact law's
+   * next reference (in.knot is a_next plus the shift exactly, branch clamp included), the
+   * paper law's when there is no shift; kv = 1 never reads it */
   memcpy(c->q_d_prev, next->q_d, sizeof c->q_d_prev);
   c->now_slot ^= 1;
-  c->y_valid = law->y_next_valid;
+  c->y_valid = law->y_next_valid && !c->dead_beat && (s->law != LAW_PAPER || same_angles(in.knot, a_next));
   if (c->y_valid) c->y_d_prev = law->y_next;
   c->have_prev = 1;
 

@@ -74,8 +74,9 @@ typedef struct {
   ctl_angle_t a_d[2][3];     /* its table angles in a_d[now_slot], the step's next knot's in the
                               * other (the slots swap instead of a copy) */
   uint8_t now_slot;
-  ctl_pose_fx_t y_d_prev;    /* h(q_d_prev + integral shift), the pose the last step aimed at
-                              * (its y_next), when y_valid */
+  ctl_pose_fx_t y_d_prev;    /* the reference pose of this tick's knot when y_valid: exact law
+                              * h(q_d_prev + integral shift), the pose the last step aimed at
+                              * (its y_next); paper law h(q_d_prev) */
   uint8_t have_prev;
   uint8_t y_valid;
   ctl_integral_t integral;   /* joint-error integral (control/integral.h) */

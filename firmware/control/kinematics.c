@@ -52,7 +52,8 @@ static uint32_t abs32(int32_t v) { return v < 0 ? (uint32_t)0 - (uint32_t)v : (u
 static uint8_t shifts_below_2_15(uint32_t m) {
   uint8_t n = 0;
   while (m >= (1UL << 23)) { m >>= 8; n += 8; }
-  while (m >= (1UL << 15)) { m >>= 1; ++n; }
+  /* m < 2^23: m >> n < 2^15 exactly when (m / 2^8) >> n < 2^7, a 16-bit loop */
+  for (uint16_t h = (uint16_t)(m >> 8); h >= 0x80u; h >>= 1) ++n;
   return n;
 }
 

@@ -20,8 +20,9 @@ extern "C" {
 typedef struct {
   ctl_angle_t q[3];           /* measured joint angles */
   ctl_angle_t knot[3];        /* q_d of the knot at k + 1: y_d_{k+1} = h(knot) */
-  /* the reference at k, z_k = y_k - h(knot_now): the knot the last step aimed at, q_d,k plus
-   * the integral's shift s_k (controller.c); the exact law's start knot + keep (q - knot_now) */
+  /* the reference at k, z_k = y_k - h(knot_now): for the exact law the knot the last step
+   * aimed at, q_d,k plus the integral's shift s_k (controller.c), its start knot + keep
+   * (q - knot_now); the paper law reads y_now only (h(q_d,k), unshifted) */
   const ctl_angle_t *knot_now;
   const ctl_pose_fx_t *y_now; /* h(knot_now); neither law reads it (nor knot_now) when dead_beat */
   const uint16_t *keep;       /* [3]: 1 - kv per output, Q16 (65535 for kv = 0) */

@@ -676,10 +676,11 @@ Vector3d shift_rad(const controller_t& c) {
   return Vector3d(rad_of(c.integral.shift[0]), rad_of(c.integral.shift[1]), rad_of(c.integral.shift[2]));
 }
 
-// With the integral on, each step's law is the twin's law for the shifted references: the error
-// against the pose the previous step aimed at, h(q_d,k + s_k), and the target h(q_d,k+1 + s_k+1)
-// (docs/control.md, "The shifted reference"). Against the unshifted h(q_d,k) the pressures
-// differ by keep J s dp/dq, several hundred Pa once the shift has grown.
+// With the integral on, each step's law is the twin's law for the shifted references: the target
+// h(q_d,k+1 + s_k+1), and for the exact law the error against the pose the previous step aimed
+// at, h(q_d,k + s_k) (for the paper law against h(q_d,k); docs/control.md, "The shifted
+// reference"). With the other reference the pressures differ by keep J s dp/dq, several hundred
+// Pa once the shift has grown.
 TEST(Controller, IntegralShiftsTheReferenceTheErrorIsMeasuredAgainst) {
   for (uint8_t law_sel : {uint8_t(LAW_PAPER), uint8_t(LAW_EXACT)}) {
     settings_t s = test_settings(law_sel);
@@ -696,7 +697,7 @@ TEST(Controller, IntegralShiftsTheReferenceTheErrorIsMeasuredAgainst) {
       to_float(to_double(now.q_d) + Vector3d(0.004, 0.003, 0.002), next.q_d);
       ctrl_measurement_t m{};
       to_float(to_double(now.q_d) + lag, m.q);
-      const Vector3d s_now = shift_rad(c);
+      const Vector3d s_now = law_sel == LAW_EXACT ? shift_rad(c) : Vector3d::Zero();
       ctrl_output_t out;
       controller_step(&c, &s, &m, &now, &next, &out);
       ASSERT_EQ(out.flags & ~CTRL_FLAG_CLAMPED, 0) << k;
@@ -709,7 +710,8 @@ TEST(Controller, IntegralShiftsTheReferenceTheErrorIsMeasuredAgainst) {
       expect_pressures_close(p_fw, ref.p, "law " + std::to_string(law_sel) + " step " + std::to_string(k));
       worst_pa = std::max(worst_pa, (p_fw - ref.p).cwiseAbs().maxCoeff());
       largest_shift = std::max(largest_shift, shift_rad(c).cwiseAbs().maxCoeff());
-      EXPECT_TRUE(c.y_valid) << k;  // the pose this step aimed at is the next step's reference
+      // the exact law: the pose this step aimed at is the next step's reference, cached
+      if (law_sel == LAW_EXACT) EXPECT_TRUE(c.y_valid) << k;
       now = next;
     }
     EXPECT_GT(largest_shift, 0.01);  // the shift mattered: 0.01 rad is ~500 Pa here
