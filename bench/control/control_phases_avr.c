@@ -33,6 +33,32 @@ static uint32_t overhead;
     printf("ph %s %lu\n", name, (unsigned long)(cycles_now() - t0 - overhead));       \
   } while (0)
 
+/* One controller_step timed at the bench trajectory's third knot after a step at the second (the
+ * steady case: this knot was the last step's `next`); the measured q of the timed step is
+ * bench_q[q_at]; first_known: controller_init takes the first step's knot, as the app does. */
+static void steady_step(const char *name, const settings_t *sd, uint8_t first_known, uint8_t q_at) {
+  controller_t c;
+  ctrl_measurement_t m;
+  reference_knot_t now = {0}, next = {0};
+  for (uint8_t i = 0; i < 3; ++i) {
+    m.q[i] = bench_q[1][i];
+    m.p_q9[i] = 20000L << 9;
+    now.q_d[i] = bench_qd[1][i];
+    next.q_d[i] = bench_qd[2][i];
+    next.tau_ff[i] = 1e-4f;
+  }
+  controller_init(&c, sd, first_known ? &now : 0);
+  ctrl_output_t o;
+  controller_step(&c, sd, &m, &now, &next, &o);
+  for (uint8_t i = 0; i < 3; ++i) {
+    m.q[i] = bench_q[q_at][i];
+    now.q_d[i] = bench_qd[2][i];
+    next.q_d[i] = bench_qd[3][i];
+  }
+  TIME(name, controller_step(&c, sd, &m, &now, &next, &o));
+  sink = (float)o.p_cmd_q9[0];
+}
+
 int main(void) {
   overhead = bench_io_start();
 
@@ -157,24 +183,9 @@ int main(void) {
     /* the controller around the law: the steady step of the bench's defaults */
     settings_t sd;
     settings_defaults(&sd);
-    controller_t c;
-    controller_init(&c, &sd, 0);
+    steady_step("controller_step (defaults, exact, steady)", &sd, 0, 1);
     ctrl_measurement_t m;
-    reference_knot_t now = {0}, next = {0};
-    for (uint8_t i = 0; i < 3; ++i) {
-      m.q[i] = bench_q[1][i];
-      m.p_q9[i] = 20000L << 9;
-      now.q_d[i] = bench_qd[1][i];
-      next.q_d[i] = bench_qd[2][i];
-      next.tau_ff[i] = 1e-4f;
-    }
-    ctrl_output_t o2;
-    controller_step(&c, &sd, &m, &now, &next, &o2);
-    for (uint8_t i = 0; i < 3; ++i) {
-      now.q_d[i] = bench_qd[2][i];
-      next.q_d[i] = bench_qd[3][i];
-    }
-    TIME("controller_step (defaults, exact, steady)", controller_step(&c, &sd, &m, &now, &next, &o2));
+    for (uint8_t i = 0; i < 3; ++i) m.q[i] = bench_q[1][i];
     bool fin;
     TIME("ctl_all_finite (3 floats)", fin = ctl_all_finite(m.q, 3));
     sink = fin;
@@ -235,25 +246,7 @@ int main(void) {
         for (uint8_t i = 0; i < 3; ++i) sd.kv[i] = cfg[n].kv;
       }
       settings_changed(&sd);
-      controller_t c;
-      ctrl_measurement_t m;
-      reference_knot_t now = {0}, next = {0};
-      for (uint8_t i = 0; i < 3; ++i) {
-        m.q[i] = bench_q[1][i];
-        m.p_q9[i] = 20000L << 9;
-        now.q_d[i] = bench_qd[1][i];
-        next.q_d[i] = bench_qd[2][i];
-        next.tau_ff[i] = 1e-4f;
-      }
-      controller_init(&c, &sd, &now);
-      ctrl_output_t o2;
-      controller_step(&c, &sd, &m, &now, &next, &o2);
-      for (uint8_t i = 0; i < 3; ++i) {
-        m.q[i] = bench_q[2][i];
-        now.q_d[i] = bench_qd[2][i];
-        next.q_d[i] = bench_qd[3][i];
-      }
-      TIME(cfg[n].name, controller_step(&c, &sd, &m, &now, &next, &o2));
+      steady_step(cfg[n].name, &sd, 1, 2);
     }
   }
   bench_io_finish();
