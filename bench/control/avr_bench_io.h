@@ -1,7 +1,10 @@
 /*
  * What the AVR control benchmarks share (one program each, run in simavr): a 32-bit cycle
- * counter on Timer1 at clk/1 with its overflows counted in an ISR, and stdout on USART0 at
- * 1 Mbaud (U2X). Include it in exactly one translation unit of a benchmark program.
+ * counter on Timer1 at clk/1 whose overflows are counted by polling its flag, and stdout on
+ * USART0 at 1 Mbaud (U2X). Include it in exactly one translation unit of a benchmark program.
+ * No interrupt runs: an overflow ISR landing inside a timed step added its ~45 cycles to that
+ * step, so a configuration's max moved whenever code elsewhere in the run changed length. Every
+ * timed region starts with cycles_start() and is shorter than 32 768 cycles.
  */
 #ifndef EXO_AVR_BENCH_IO_H
 #define EXO_AVR_BENCH_IO_H
@@ -12,17 +15,26 @@
 #include <stdint.h>
 #include <stdio.h>
 
-static volatile uint16_t overflows;
-ISR(TIMER1_OVF_vect) { ++overflows; }
+static uint16_t overflows;
 
+/* The counter when TCNT1 is read. A wrap found pending came before t when t is in the lower
+ * half, just after it otherwise: exact for a region shorter than 32 768 cycles that starts with
+ * cycles_start() (every timed step and block is). */
 static uint32_t cycles_now(void) {
-  uint8_t sreg = SREG;
-  cli();
-  uint16_t t = TCNT1;
+  const uint16_t t = TCNT1;
   uint16_t o = overflows;
-  if ((TIFR1 & _BV(TOV1)) && t < 0x8000u) ++o; /* overflow pending, not yet counted */
-  SREG = sreg;
+  if (TIFR1 & _BV(TOV1)) {
+    TIFR1 = _BV(TOV1);
+    overflows = (uint16_t)(o + 1u);
+    if (t < 0x8000u) o = overflows;
+  }
   return ((uint32_t)o << 16) | t;
+}
+
+/* The start of a timed region: a first reading takes any wrap pending from before it. */
+static uint32_t cycles_start(void) {
+  (void)cycles_now();
+  return cycles_now();
 }
 
 static int uart_putc(char ch, FILE *f) {
@@ -42,9 +54,8 @@ static uint32_t bench_io_start(void) {
   stdout = &uart_out;
   TCCR1A = 0;
   TCCR1B = _BV(CS10); /* clk/1 */
-  TIMSK1 = _BV(TOIE1);
-  sei();
-  const uint32_t t0 = cycles_now();
+  TIMSK1 = 0;
+  const uint32_t t0 = cycles_start();
   return cycles_now() - t0;
 }
 

@@ -3,8 +3,9 @@
  *   simavr -m atmega2560 -f 16000000 control_bench.elf   (USART0 on stderr)
  * It also checks its pressures against the double twin's (bench_p_expected_pa, kv 0.5, and
  * bench_p_expected_kv1_pa, kv 1, both without the integral action).
- * Timer1 runs at clk/1; its overflows are counted in an ISR, so a step of any length is
- * timed exactly (the empty-call overhead is measured and subtracted). Configurations, for
+ * Timer1 runs at clk/1; its overflows are counted by polling (avr_bench_io.h: no interrupt
+ * adds to a step), so a step below 32 768 cycles is timed exactly (the empty-call overhead is
+ * measured and subtracted). Configurations, for
  * each law: 0 = kv 0.5, 1 = kv 1, both integral gain 0 and checked against the twin;
  * 2 = the settings' defaults (settings_defaults(): kv 1, integral gain 0.03) with the law
  * forced, not checked (the integral shifts the target). One line per step:
@@ -63,7 +64,7 @@ int main(void) {
           next.tau_ff[j] = 1e-4f;
         }
         ctrl_output_t out;
-        const uint32_t start = cycles_now();
+        const uint32_t start = cycles_start();
         controller_step(&c, &s, &m, &now, &next, &out);
         const uint32_t cycles = cycles_now() - start - overhead;
         sink = (float)(out.p_cmd_q9[0] + out.valve_demand_q15[2]);

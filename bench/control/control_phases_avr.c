@@ -28,7 +28,7 @@ static uint32_t overhead;
 
 #define TIME(name, stmt)                                                              \
   do {                                                                                \
-    const uint32_t t0 = cycles_now();                                                 \
+    const uint32_t t0 = cycles_start();                                               \
     stmt;                                                                             \
     printf("ph %s %lu\n", name, (unsigned long)(cycles_now() - t0 - overhead));       \
   } while (0)
