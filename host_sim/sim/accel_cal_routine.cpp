@@ -1,6 +1,7 @@
 #include "accel_cal_routine.hpp"
 
 #include <cmath>
+#include <cstdlib>
 
 namespace exo::sim {
 namespace {
@@ -18,8 +19,13 @@ constexpr double kCalGridS = 0.5;
 double next_on_grid(double t_s) { return std::ceil(t_s / kCalGridS - 1e-9) * kCalGridS; }
 }  // namespace
 
-AccelCalRoutine::AccelCalRoutine(std::vector<reference_knot_t> sweep, double tick_s)
-    : sweep_(std::move(sweep)), tick_s_(tick_s) {}
+AccelCalRoutine::AccelCalRoutine(std::vector<reference_knot_t> sweep, double tick_s, int cal_shift_ticks)
+    : sweep_(std::move(sweep)), tick_s_(tick_s), cal_shift_ticks_(cal_shift_ticks < 0 ? 0 : cal_shift_ticks) {}
+
+int AccelCalRoutine::cal_shift_from_env() {
+  const char* v = std::getenv("EXO_HIL_CAL_SHIFT_TICKS");
+  return v ? std::atoi(v) : 0;
+}
 
 AccelCalRoutine::Status AccelCalRoutine::send_and_wait(PcLink& link, const std::string& line, Step next,
                                                        bool refusal_fails) {
@@ -76,7 +82,10 @@ AccelCalRoutine::Status AccelCalRoutine::step(PcLink& link, double now_s, int st
     }
     case Step::Idle: {
       const Status s = send_and_wait(link, "$idle", Step::Settle);
-      if (step_ == Step::Settle) until_s_ = next_on_grid(now_s + kSettleS);
+      if (step_ == Step::Settle) {  // a shift lands half a tick before its tick: no rounding moves it
+        until_s_ = next_on_grid(now_s + kSettleS);
+        if (cal_shift_ticks_ > 0) until_s_ += (cal_shift_ticks_ - 0.5) * tick_s_;
+      }
       return s;
     }
     case Step::Settle:

@@ -16,7 +16,11 @@ class AccelCalRoutine {
  public:
   enum class Status { Busy, Done, Failed };
   // sweep: the knots of the motion (one per control tick, from rest and back to it).
-  AccelCalRoutine(std::vector<reference_knot_t> sweep, double tick_s);
+  // cal_shift_ticks: $cal that many ticks after its half-second grid point, a diagnostic of the
+  // fusion's correction pattern against the valves' PWM (tools/avr/phase_table.py); by default
+  // from $EXO_HIL_CAL_SHIFT_TICKS, else 0.
+  AccelCalRoutine(std::vector<reference_knot_t> sweep, double tick_s, int cal_shift_ticks = cal_shift_from_env());
+  static int cal_shift_from_env();
   // One control tick: drives the console and the knot stream; `state` is the firmware's latest
   // telemetry state. Failed: the firmware refused a step or faulted (why() says which).
   Status step(PcLink& link, double now_s, int state);
@@ -28,6 +32,7 @@ class AccelCalRoutine {
   Status send_and_wait(PcLink& link, const std::string& line, Step next, bool refusal_fails = true);
   std::vector<reference_knot_t> sweep_;
   double tick_s_;
+  int cal_shift_ticks_;
   Step step_ = Step::ResetRefs;
   bool sent_ = false, seen_boot_ = false, fitted_ = false;
   size_t next_knot_ = 0;

@@ -31,9 +31,9 @@ struct Outcome {
 // Runs the routine against a firmware that answers every console line `reply_ticks` ticks after
 // it went out, reports FLOW every tick (so REF_RESET is seen at once) and, after $cal, is in BOOT
 // for kCalibrationTicks ticks. The routine starts at `start_tick`.
-Outcome run_routine(size_t reply_ticks, size_t start_tick) {
+Outcome run_routine(size_t reply_ticks, size_t start_tick, int cal_shift_ticks = 0) {
   std::vector<reference_knot_t> sweep(200, reference_knot_t{});
-  AccelCalRoutine routine(sweep, kTickS);
+  AccelCalRoutine routine(sweep, kTickS, cal_shift_ticks);
   PcLink link;
   Outcome out;
   std::map<size_t, int> replies_due;  // tick -> number of "ok" lines
@@ -92,6 +92,16 @@ TEST(AccelCalRoutine, GyroCalibrationGoesOutOnTheSameTickWhateverTheReplyLatency
   const size_t cal = fast.tick_of.at("$cal");
   EXPECT_EQ(cal % 100u, 0u);
   EXPECT_GE(double(cal) * kTickS, double(slow.tick_of.at("$idle") + 3) * kTickS + 1.0 - 1e-9);
+}
+
+TEST(AccelCalRoutine, GyroCalibrationShiftedFromTheGridByTheDiagnosticsTicks) {
+  // tools/avr/phase_table.py restarts the fusion k ticks off the grid (a pattern phase of k)
+  const size_t grid = run_routine(1, 0).tick_of.at("$cal");
+  for (int k = 1; k < 4; ++k) {
+    const Outcome o = run_routine(2, 0, k);
+    ASSERT_TRUE(o.done) << k;
+    EXPECT_EQ(o.tick_of.at("$cal"), grid + size_t(k)) << k;
+  }
 }
 
 TEST(AccelCalRoutine, GyroCalibrationWaitsAtMostAHalfSecondMoreThanTheSettle) {
