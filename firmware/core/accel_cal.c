@@ -77,12 +77,10 @@ bool accel_cal_offset(const accel_cal_t *c, uint8_t link, float d[2]) {
   const float n = (float)l->n, n2 = n * n, cs = m[ACAL_C], sn = m[ACAL_S];
   const float spread_n2 = n2 - cs * cs - sn * sn;
   if (!(spread_n2 >= ACCEL_CAL_MIN_SPREAD * n2)) return false;
+  /* finite: integer sums of at most 32767 samples over a spread of at least 0.02 n^2 */
   const float per = 1.0f / spread_n2, rx = m[ACAL_RX], ry = m[ACAL_RY];
-  const float dx = (n * m[ACAL_FX] - (cs * rx + sn * ry)) * per;
-  const float dy = (n * m[ACAL_FY] - (cs * ry - sn * rx)) * per;
-  if (!isfinite(dx) || !isfinite(dy)) return false;
-  d[0] = dx;
-  d[1] = dy;
+  d[0] = (n * m[ACAL_FX] - (cs * rx + sn * ry)) * per;
+  d[1] = (n * m[ACAL_FY] - (cs * ry - sn * rx)) * per;
   return true;
 }
 

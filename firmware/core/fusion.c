@@ -136,7 +136,7 @@ void fusion_init(fusion_t *f, float dt_s, float tau_s, float bias_tau_s, uint8_t
 void fusion_calibrate_begin(fusion_t *f, uint16_t samples, float still_rad_s) {
   f->calib_target = samples ? samples : 1;
   f->calib_n = 0;
-  f->still_rad_s = fixed_of(still_rad_s, FUSION_RATE_Q);
+  f->still_q16 = q_u16(still_rad_s, 65536.0f);
 }
 
 /* phi := the accelerometer's angle, atan2(-f_x, -f_y) less the mounting offset */
@@ -153,13 +153,14 @@ fusion_calib_t fusion_calibrate_add_fx(fusion_t *f, const fusion_fx_imu_t in[FUS
   bool moved = false;
   const fusion_fx_imu_t *r = in;
   for (fusion_link_t *l = f->link; l < f->link + FUSION_LINKS; ++l, ++r) {
+    const int32_t w = r->gyro_z >> 8; /* 2^-16 rad/s */
     if (f->calib_n == 0) { /* a new window */
-      l->calib_first = r->gyro_z;
+      l->calib_first = w;
       l->calib_sum = l->calib_f[0] = l->calib_f[1] = 0;
     }
-    const int32_t d = r->gyro_z - l->calib_first;
-    if (d > f->still_rad_s || d < -f->still_rad_s) moved = true;
-    l->calib_sum += r->gyro_z >> 8;
+    const int32_t d = w - l->calib_first;
+    if (d > f->still_q16 || d < -(int32_t)f->still_q16) moved = true;
+    l->calib_sum += w;
     l->calib_f[0] += r->accel[0] >> 8;
     l->calib_f[1] += r->accel[1] >> 8;
   }
@@ -207,8 +208,11 @@ void fusion_update_fx(fusion_t *f, const fusion_fx_imu_t in[FUSION_LINKS]) {
     /* 2^-28 rad times a 2^-20 gain is 2^-32 after the product: 2^-24 rad/s a byte down, rounded */
     l->bias -= (fixed_scale_u16(e, f->k_bias_q20) + 128) >> 8;
   }
-  f->phase = (uint8_t)(f->phase + 1u);
-  if (f->phase >= f->accel_every) f->phase = 0;
+  /* the next round; every FUSION_TURN_ROUNDS-th skips phase 0 (link 0's, the hand's): every
+   * other link's correction comes one tick early from then on (N = 1: link 0 waits a tick) */
+  uint8_t phase = (uint8_t)(f->phase + 1u);
+  if (phase >= f->accel_every) phase = (++f->rounds & (FUSION_TURN_ROUNDS - 1u)) == 0u;
+  f->phase = phase;
 }
 
 void fusion_to_fixed(const fusion_imu_t in[FUSION_LINKS], uint8_t accel_mask,

@@ -6,6 +6,7 @@
  *     phi  += (w_z - b) dt                           every tick
  *     e     = wrap(phi_acc - phi),  phi_acc = atan2(-f_x, -f_y)
  *     phi  += k_phi e,  b -= k_b e                   one link per tick, each every N ticks
+ * (the pattern turns by one tick every FUSION_TURN_ROUNDS rounds of N: below)
  * with f the specific force. Start-up calibration averages w_z while the hand is still;
  * zeroing stores each link's angle in the extended pose as its mounting offset. Joint angles:
  * MCP = phi1 - phi0, PIP = phi2 - phi1, DIP = phi3 - phi2.
@@ -27,6 +28,17 @@ extern "C" {
 
 #define FUSION_LINKS 4
 #define FUSION_JOINTS 3
+
+/* The correction pattern turns by one tick (every link's correction one tick earlier) every
+ * this many rounds of N ticks, so that over N of these stretches (5.1 s at N = 4 and 200 Hz)
+ * each link is read at every phase of the valves' PWM period, whatever that period and
+ * whichever tick the fusion was restarted on. Why slowly: the accelerometer's error after the
+ * link-acceleration removal (the valves' ringing) is negatively correlated one and two PWM
+ * periods apart, so corrections of a link one period apart cancel much of each other's slow
+ * error; a pattern that moves every round (or N = 5) reads every phase too, but loses that
+ * and doubles the PIP and DIP estimate errors (docs/avr_hil.md, "The correction pattern
+ * against the valves' PWM"). Here 63 of 64 gaps stay N ticks. */
+#define FUSION_TURN_ROUNDS 64u /* a power of two (a mask of the round count) */
 
 typedef struct {
   float gyro_z;  /* rad/s */
@@ -52,7 +64,7 @@ typedef struct {
   int32_t offset; /* mounting offset, 2^-28 rad */
   int32_t rate;   /* bias-corrected rate of the last update, 2^-24 rad/s */
   /* calibration: sums of gyro_z (2^-16 rad/s) and specific force (2^-12 m/s^2, x and y), within
-   * int32 for 500 samples at +-35 rad/s and +-16 g; the window's first gyro_z (2^-24 rad/s) */
+   * int32 for 500 samples at +-35 rad/s and +-16 g; the window's first gyro_z (2^-16 rad/s) */
   int32_t calib_sum, calib_f[2], calib_first;
 } fusion_link_t;
 
@@ -65,11 +77,12 @@ typedef struct {
   uint16_t inv_dt_q4;         /* 1 / dt_q20, 2^-4 Hz (the tangential term) */
   uint16_t inv_dt_nominal_q4; /* 1 / the tick period */
   uint8_t accel_every;        /* N */
-  uint8_t phase;              /* tick counter mod N */
+  uint8_t phase;              /* tick of the round of N ticks */
+  uint8_t rounds;             /* rounds of N ticks, mod 256 */
   uint8_t correct_mask;       /* links corrected instead of the phase's (0: the phase's) */
   bool started;               /* phi initialised from the accelerometer */
   uint16_t calib_n, calib_target;
-  int32_t still_rad_s; /* 2^-24 rad/s */
+  uint16_t still_q16; /* 2^-16 rad/s */
 } fusion_t;
 
 /* dt_s: tick period; tau_s: complementary time constant; bias_tau_s: bias tracking time

@@ -6,10 +6,13 @@
 // extended pose, then 20 s of motion. Target: <= 0.3 deg RMS per joint.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <numeric>
 #include <random>
+#include <vector>
 
 extern "C" {
 #include "core/fusion.h"
@@ -225,6 +228,45 @@ TEST(Fusion, AccelerometerDueRotatesOverTheLinks) {
   fusion_init(&f, (float)kDt, 0.5f, 20.0f, 2);
   fusion_update(&f, in);
   EXPECT_EQ(fusion_accel_due(&f), 0x0A);  // N = 2: links 1 and 3 on odd ticks
+}
+
+TEST(Fusion, EveryLinkIsReadAtEveryPhaseOfThePwmPeriod) {
+  // The valves' PWM periods run on the control tick (200 Hz here): a period of 200 / f ticks,
+  // the pattern of tick phases it and the tick share repeating every L = 200 / gcd(200, f). The
+  // one-link-in-N pattern turned once every FUSION_TURN_ROUNDS rounds reads each link at every
+  // one of those L phases, about as often (the old pattern, counted from the restart alone,
+  // read a link at L / gcd(N, L) of them: at N = 4 and 50 Hz one), and keeps the gap between
+  // a link's corrections at N ticks in all but one in FUSION_TURN_ROUNDS - 1 (docs/avr_hil.md).
+  fusion_fx_imu_t in[FUSION_LINKS] = {};
+  for (const int pwm_hz : {10, 25, 30, 40, 50, 75, 100}) {
+    const int L = 200 / std::gcd(200, pwm_hz);
+    for (const uint8_t n : {1, 2, 3, 4, 5, 8}) {
+      fusion_t f;
+      fusion_init(&f, (float)kDt, 0.5f, 20.0f, n);
+      fusion_update_fx(&f, in);  // the start (every link, from the accelerometer) is tick 0
+      std::vector<std::vector<int>> at_phase(FUSION_LINKS, std::vector<int>(L, 0));
+      std::vector<int> last(FUSION_LINKS, -1), gaps(FUSION_LINKS, 0), gaps_of_n(FUSION_LINKS, 0);
+      for (int tick = 1; tick <= 20000; ++tick) {
+        const uint8_t due = fusion_accel_due(&f);
+        for (int i = 0; i < FUSION_LINKS; ++i) {
+          if (!(due & (1 << i))) continue;
+          at_phase[i][tick % L]++;
+          if (last[i] >= 0) {
+            gaps[i]++;
+            gaps_of_n[i] += tick - last[i] == n;
+          }
+          last[i] = tick;
+        }
+        fusion_update_fx(&f, in);
+      }
+      for (int i = 1; i < FUSION_LINKS; ++i) {  // the moving links
+        const auto [lo, hi] = std::minmax_element(at_phase[i].begin(), at_phase[i].end());
+        EXPECT_GE(*lo, 0.75 * *hi) << pwm_hz << " Hz, N " << int(n) << ", link " << i;
+        EXPECT_GE(gaps_of_n[i], gaps[i] - gaps[i] / (int(FUSION_TURN_ROUNDS) - 1) - 1)
+            << pwm_hz << " Hz, N " << int(n) << ", link " << i;
+      }
+    }
+  }
 }
 
 TEST(Fusion, CorrectLinksReplacesThePatternUntilCleared) {
