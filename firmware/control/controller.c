@@ -121,9 +121,9 @@ void controller_step(controller_t *c, const settings_t *s, const ctrl_measuremen
    * the exact law's is the pose the last step aimed at, h(q_d,k + s_k) (its shifted knot, and
    * its y_next, cached), s_k the shift before this step's update; the paper law's stays
    * h(q_d,k): its linearised step passes only part of a shift on each tick. */
-  ctl_angle_t k_now[3]; /* filled where it is read: the exact law's kv < 1 paths */
-  in.knot_now = k_now;
-  if (!c->dead_beat) { /* kv = 1: neither is read */
+  ctl_angle_t k_now[3];
+  if (!c->dead_beat) { /* kv = 1: neither knot_now nor y_now is read (and knot_now not set) */
+    in.knot_now = k_now;
     const ctl_angle_t *ref = a_now;
     if (s->law != LAW_PAPER) {
       for (uint8_t i = 0; i < 3; ++i) k_now[i] = ctl_angle_add(a_now[i], c->integral.shift[i]);
