@@ -59,8 +59,8 @@ void accel_cal_begin(accel_cal_t *c, const fusion_t *f);
 /* The accelerometer the sweep wants read this tick (bit i: link i; 0 when no sweep runs): one
  * moving link a tick, in turn (1, 2, 3), so each is sampled every 3 ticks and at every phase
  * of the valves' PWM period (4 ticks at 50 Hz and 200 Hz, 8 at 25 Hz: coprime with 3; the
- * fusion's one-link-in-4 pattern sees each link at one phase of 4 only, and the finger's
- * ringing there reads as an offset, docs/avr_hil.md, "The PIP estimate"). The
+ * fusion's one-link-in-4 pattern stays on one phase of 4 for 64 rounds, and the finger's
+ * ringing there would read as an offset, docs/avr_hil.md, "The PIP estimate"). The
  * loop lets the fusion correct this same link during the sweep (fusion_correct_links): a sweep
  * tick reads one accelerometer burst and runs one link-acceleration chain, as any other tick.
  * Every moving link every tick cost the AVR image ~14 k cycles a tick more (over its 5 ms

@@ -195,8 +195,8 @@ void fusion_update_fx(fusion_t *f, const fusion_fx_imu_t in[FUSION_LINKS]) {
     l->phi = wrap_pi(l->phi + fixed_scale_u16(l->rate, f->dt_q20)); /* fusion_turn, inline */
   }
   /* Link i takes its accelerometer correction when phase == i (mod N): at most one atan2 a
-   * tick when N >= FUSION_LINKS, every link corrected once every N ticks (or the links of
-   * fusion_correct_links()). */
+   * tick when N >= FUSION_LINKS, every link corrected once every N ticks but at a turn of the
+   * pattern, below (or the links of fusion_correct_links()). */
   const uint8_t due = fusion_accel_due(f);
   for (uint8_t i = 0; i < FUSION_LINKS; ++i) {
     if (!(due & (1u << i))) continue;
