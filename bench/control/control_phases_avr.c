@@ -192,6 +192,8 @@ int main(void) {
     ctl_angle_t a3[3];
     TIME("3 x ctl_angle", for (uint8_t i = 0; i < 3; ++i) a3[i] = ctl_angle(m.q[i]));
     sink = (float)a3[0];
+    TIME("ctl_angles3 (3 angles and the finite check)", fin = ctl_angles3(m.q, a3));
+    sink = (float)a3[0] + fin;
     ctl_integral_t it;
     ctl_integral_reset(&it);
     TIME("ctl_integral_step", ctl_integral_step(&it, 655, a3, qn, qx, qa));

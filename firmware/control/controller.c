@@ -29,12 +29,6 @@ static bool same_angles(const ctl_angle_t a[3], const ctl_angle_t b[3]) {
   return a[0] == b[0] && a[1] == b[1] && a[2] == b[2];
 }
 
-static void angles(const float q[3], ctl_angle_t a[3]) {
-  a[0] = ctl_angle(q[0]);
-  a[1] = ctl_angle(q[1]);
-  a[2] = ctl_angle(q[2]);
-}
-
 /* tau_ff in Q30 N·m, clamped to CTL_TAU_FF_MAX_Q30 (out of line: the step's own frame is
  * beyond the AVR's displacement reach, a loop in it pays for every access) */
 static __attribute__((noinline)) void torques_q30(const float tau[3], int32_t out[3]) {
@@ -50,12 +44,18 @@ static uint8_t knot_is_prev(const controller_t *c, const float q_d[3]) {
   return c->have_prev && same_bytes(q_d, c->q_d_prev, sizeof c->q_d_prev);
 }
 
-/* The per-tick inputs; the settings' floats are checked in update_gains, when they change, and
- * this tick's knot only when it is not the last tick's `next` (checked then). */
-static bool inputs_finite(const ctrl_measurement_t *m, const reference_knot_t *now, bool now_is_prev,
-                          const reference_knot_t *next) {
-  return ctl_all_finite(m->q, 3) && (now_is_prev || ctl_all_finite(now->q_d, 3)) && ctl_all_finite(next->q_d, 3) &&
-         ctl_all_finite(next->tau_ff, 3);
+/* The per-tick inputs, the angles converted and checked in one pass (ctl_angles3): q, the next
+ * knot into its slot (read only once the step succeeds: a failed step clears have_prev) and
+ * this tick's knot only when it is not the last tick's `next` (checked then; its slot and pose
+ * refilled). The settings' floats are checked in update_gains, when they change. */
+static bool inputs_converted(controller_t *c, const ctrl_measurement_t *m, const reference_knot_t *now,
+                             bool now_is_prev, const reference_knot_t *next, ctl_angle_t q[3]) {
+  if (!ctl_angles3(m->q, q) || !ctl_angles3(next->q_d, c->a_d[c->now_slot ^ 1]) ||
+      !ctl_all_finite(next->tau_ff, 3))
+    return false;
+  if (now_is_prev) return true;
+  c->y_valid = 0;
+  return ctl_angles3(now->q_d, c->a_d[c->now_slot]);
 }
 
 _Static_assert(offsetof(settings_t, integral_gain) == offsetof(settings_t, kv) + 3 * sizeof(float) &&
@@ -89,8 +89,7 @@ void controller_init(controller_t *c, const settings_t *s, const reference_knot_
   memset(c, 0, sizeof *c);
   ctl_integral_reset(&c->integral);
   update_gains(c, s);
-  if (first && ctl_all_finite(first->q_d, 3)) { /* what a step does with its `next` */
-    angles(first->q_d, c->a_d[c->now_slot]);
+  if (first && ctl_angles3(first->q_d, c->a_d[c->now_slot])) { /* what a step does with its `next` */
     memcpy(c->q_d_prev, first->q_d, sizeof c->q_d_prev);
     c->have_prev = 1;
   }
@@ -100,23 +99,17 @@ void controller_step(controller_t *c, const settings_t *s, const ctrl_measuremen
                      const reference_knot_t *now, const reference_knot_t *next, ctrl_output_t *out) {
   out->flags = 0;
   const bool now_is_prev = knot_is_prev(c, now->q_d);
-  if (!inputs_finite(m, now, now_is_prev, next) || (!gains_current(c, s) && !update_gains(c, s))) {
+  ctl_law_in_t in;
+  if (!inputs_converted(c, m, now, now_is_prev, next, in.q) || (!gains_current(c, s) && !update_gains(c, s))) {
     ctl_vent(out);
     out->flags = CTRL_FLAG_NONFINITE;
     c->have_prev = 0;
     return;
   }
-  ctl_law_in_t in;
-  angles(m->q, in.q);
   /* this tick's knot is usually the last tick's `next`: its angles (and its pose, once
    * computed) are kept in c, and filled there in place when it is not */
-  ctl_angle_t *a_now = c->a_d[c->now_slot], *a_next = c->a_d[c->now_slot ^ 1];
-  angles(next->q_d, a_next);
+  const ctl_angle_t *a_now = c->a_d[c->now_slot], *a_next = c->a_d[c->now_slot ^ 1];
   ctl_pose_fx_t *y_now = &c->y_d_prev;
-  if (!now_is_prev) {
-    angles(now->q_d, a_now);
-    c->y_valid = 0;
-  }
   /* The reference of z_k (read with kv < 1 only; docs/control.md, "The shifted reference"):
    * the exact law's is the pose the last step aimed at, h(q_d,k + s_k) (its shifted knot, and
    * its y_next, cached), s_k the shift before this step's update; the paper law's stays

@@ -48,6 +48,15 @@ int32_t ctl_angle(float x) {
   return (b >> 31) ? -(int32_t)mag : (int32_t)mag;
 }
 
+bool ctl_angles3(const float x[3], int32_t a[3]) {
+  bool finite = true;
+  for (uint8_t i = 0; i < 3; ++i) {
+    a[i] = ctl_angle(x[i]);
+    if ((float_bits(x[i]) & FLOAT_INF_BITS) == FLOAT_INF_BITS) finite = false;
+  }
+  return finite;
+}
+
 /* the top half, rounded; 1 saturates at 32767 */
 static int16_t q31_to_q15(uint32_t v) { return v >= 0x7fff8000UL ? 32767 : (int16_t)((v + 0x8000u) >> 16); }
 

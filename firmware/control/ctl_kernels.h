@@ -44,6 +44,9 @@ int32_t ctl_dot_s16(const int16_t *a, const int16_t *b, uint8_t n);
  * zero), from the bits: a 24 x 24-bit integer product instead of the soft-float multiply and
  * conversion. 0 for |x| >= 100 rad and NaN (sin 0, cos 1: finite). */
 int32_t ctl_angle(float x);
+/* a[i] = ctl_angle(x[i]) for i < 3, and true when all three are finite (ctl_all_finite(x, 3)):
+ * the step's conversions of q and of the next knot check their floats on the way. */
+bool ctl_angles3(const float x[3], int32_t a[3]);
 
 /* x 2^frac_bits as an integer (toward zero), saturated to +-(2^31 - 1), 0 for NaN and
  * |x 2^frac_bits| < 1: the exponent field does the scaling, no float multiply. */

@@ -27,6 +27,7 @@
 #define ctl_link_sincos twin_link_sincos
 #define ctl_lerp_row twin_lerp_row
 #define ctl_angle twin_angle
+#define ctl_angles3 twin_angles3
 #define ctl_fixed twin_fixed
 #define ctl_all_finite twin_all_finite
 #define ctl_jr_offdiag twin_jr_offdiag
@@ -51,6 +52,7 @@ void twin_pressure_loop_q9(const ctl_loop_gains_t *g, const int32_t p_law_q9[3],
 #undef ctl_link_sincos
 #undef ctl_lerp_row
 #undef ctl_angle
+#undef ctl_angles3
 #undef ctl_fixed
 #undef ctl_all_finite
 #undef ctl_jr_offdiag
@@ -179,13 +181,15 @@ static void check_lerp_row(void) {
 }
 
 /* ctl_angle over float bit patterns: the range ends (2^-30, 100 rad), zero, denormals, NaN,
- * Inf, products that round to even or cross a power of two, then random patterns (half of
- * them below 100 rad) */
+ * Inf, products that round to even or cross a power of two, the one mantissa whose product
+ * ties (3 2^22: 0.375), two whose bits below the half are only in the product's lowest byte
+ * (bit 47 clear and set), then random patterns (half of them below 100 rad) */
 static const uint32_t float_edges[] = {0x00000000UL, 0x80000000UL, 0x00000001UL, 0x007fffffUL, 0x30800000UL,
                                        0x307fffffUL, 0x30800001UL, 0x3f800000UL, 0xbf800000UL, 0x3f000000UL,
                                        0x3fc90fdbUL, 0xc0490fdbUL, 0x42c7ffffUL, 0xc2c7ffffUL, 0x42c80000UL,
                                        0x7f800000UL, 0xff800000UL, 0x7fc00000UL, 0xffffffffUL, 0x3c000000UL,
-                                       0x3b800000UL, 0x34000000UL, 0x00800000UL, 0x42000000UL, 0x41000001UL};
+                                       0x3b800000UL, 0x34000000UL, 0x00800000UL, 0x42000000UL, 0x41000001UL,
+                                       0x3ec00000UL, 0x3eae9580UL, 0x3eee9580UL};
 #define N_FLOAT_EDGES (sizeof float_edges / sizeof float_edges[0])
 
 static void check_angle(void) {
@@ -193,11 +197,36 @@ static void check_angle(void) {
   for (uint16_t i = 0; i < N_FLOAT_EDGES + 6000; ++i) {
     uint32_t b = i < N_FLOAT_EDGES ? float_edges[i] : next_random();
     if (i >= N_FLOAT_EDGES && (i & 1)) b = (b & 0x80000000UL) | (b % 0x42c80000UL); /* |x| < 100 */
+    if (i >= N_FLOAT_EDGES && (i & 3) == 2) /* 2^-30 <= |x| < 128: every shift of the product */
+      b = (b & 0x807fffffUL) | ((uint32_t)(97 + (b >> 23) % 37) << 23);
     float x;
     memcpy(&x, &b, sizeof x);
     const int32_t got = ctl_angle(x), want = twin_angle(x);
     ++t.checked;
     if (got != want) mismatch(&t, b, 0, (uint32_t)got, (uint32_t)want);
+  }
+  report(&t);
+}
+
+/* ctl_angles3 on triples drawn from the edge patterns (finite, Inf, NaN, the range ends) and
+ * random ones: the three angles and the finite flag */
+static void check_angles3(void) {
+  tally_t t = {"ctl_angles3", 0, 0};
+  for (uint16_t i = 0; i < 3000; ++i) {
+    float x[3];
+    uint32_t picks = next_random();
+    for (uint8_t k = 0; k < 3; ++k, picks >>= 8) {
+      const uint32_t b = (picks & 0x80) ? next_random() % 0x42c80000UL : float_edges[(picks & 0x7f) % N_FLOAT_EDGES];
+      memcpy(&x[k], &b, sizeof b);
+    }
+    ctl_angle_t got[3], want[3];
+    if (i & 1) __asm__ volatile("set"); /* T as a caller might leave it: not a flag on entry */
+    const bool got_finite = ctl_angles3(x, got);
+    const bool want_finite = twin_angles3(x, want);
+    ++t.checked;
+    if (got_finite != want_finite || memcmp(got, want, sizeof got) != 0)
+      mismatch(&t, i, got_finite, (uint32_t)got[0] ^ (uint32_t)got[1] ^ (uint32_t)got[2],
+               (uint32_t)want[0] ^ (uint32_t)want[1] ^ (uint32_t)want[2]);
   }
   report(&t);
 }
@@ -473,6 +502,7 @@ int main(void) {
   check_link_sincos();
   check_lerp_row();
   check_angle();
+  check_angles3();
   check_fixed();
   check_all_finite();
   check_jr_offdiag();

@@ -552,9 +552,12 @@ ctl_link_sincos:
 ; int32_t ctl_angle(float x /* r25..r22 */): (int32_t)(x * 10680707.0f), the float product
 ; rounded to nearest even as IEEE-754 rounds it, then truncated toward zero; 0 for |x| >= 100
 ; and NaN (as in control/ctl_kernels.c). 10680707 = 0xa2f983 = 2^25 / pi per rad, as a float.
-; The 24 x 24-bit product P of the mantissas (in [2^46, 2^48)) in r26 r27 r30 r31 r16 r17;
-; its top 24 bits (after one left shift when bit 47 is clear) rounded on the 24 below, then
-; shifted by sh = exponent - 126 (- 127 after the shift); the sign in T.
+; The 24 x 24-bit product P of the mantissas (in [2^46, 2^48)) in r26 r27 r20 r21 r30 r31
+; (K a byte at a time in r19: no register to save); its top 24 bits R (after one left shift
+; when bit 47 is clear) rounded on the 24 below, then R 2^sh (sh = exponent - 126, - 127
+; after the shift) as R 2^t / 2^8k with t = sh mod 8: whole bytes dropped, then three MULs by
+; 2^t instead of a bit loop; the sign in T. Only r18-r27, r30, r31 change, and T on return
+; is set for Inf and NaN alone (ctl_angles3 reads it; a C caller does not).
         .global ctl_angle
         .type   ctl_angle, @function
 ctl_angle:
@@ -563,122 +566,129 @@ ctl_angle:
         cpi     r24, 0xc8       ; |x| >= 100 (0x42c80000), NaN, Inf: 0
         ldi     r19, 0x42
         cpc     r18, r19
-        brsh    ang_zero
+        brsh    ang_big
         bst     r25, 7          ; T = sign
         lsl     r24             ; C = the exponent's low bit
         rol     r25             ; r25 = biased exponent
         cpi     r25, 127 - 30   ; |x| < 2^-30: |x K| < 0.01
         brsh    ang_product
+ang_finite_zero:
+        clt
 ang_zero:
         clr     r22
         clr     r23
         movw    r24, r22
         ret
+ang_big:
+        cpi     r24, 0x80       ; the exponent all ones (0x7f80 and up): Inf, NaN
+        ldi     r19, 0x7f
+        cpc     r18, r19
+        brlo    ang_finite_zero
+        set
+        rjmp    ang_zero
 ang_product:
         sec
-        ror     r24             ; the mantissa's implicit one
-        push    r16
-        push    r17
-        clr     r21             ; zero
-        ldi     r18, 0x83       ; K
-        ldi     r19, 0xf9
-        ldi     r20, 0xa2
-        mul     r22, r18        ; m0 k0 at 0
-        movw    r26, r0
-        mul     r23, r19        ; m1 k1 at 2
+        ror     r24             ; the mantissa's implicit one: m = r24 r23 r22
+        subi    r25, 126        ; sh
+        clr     r18             ; zero
+        ldi     r19, 0xa2       ; k2
+        mul     r24, r19        ; m2 k2 at 4
         movw    r30, r0
-        mul     r24, r20        ; m2 k2 at 4
-        movw    r16, r0
+        mul     r22, r19        ; m0 k2 at 2
+        movw    r20, r0
+        mul     r23, r19        ; m1 k2 at 3
+        add     r21, r0
+        adc     r30, r1
+        adc     r31, r18
+        ldi     r19, 0x83       ; k0
+        mul     r22, r19        ; m0 k0 at 0
+        movw    r26, r0
+        mul     r24, r19        ; m2 k0 at 2
+        add     r20, r0
+        adc     r21, r1
+        adc     r30, r18
+        adc     r31, r18
+        mul     r23, r19        ; m1 k0 at 1
+        add     r27, r0
+        adc     r20, r1
+        adc     r21, r18
+        adc     r30, r18
+        adc     r31, r18
+        ldi     r19, 0xf9       ; k1
         mul     r22, r19        ; m0 k1 at 1
         add     r27, r0
-        adc     r30, r1
-        adc     r31, r21
-        adc     r16, r21
-        adc     r17, r21
-        mul     r23, r18        ; m1 k0 at 1
-        add     r27, r0
-        adc     r30, r1
-        adc     r31, r21
-        adc     r16, r21
-        adc     r17, r21
-        mul     r22, r20        ; m0 k2 at 2
-        add     r30, r0
-        adc     r31, r1
-        adc     r16, r21
-        adc     r17, r21
-        mul     r24, r18        ; m2 k0 at 2
-        add     r30, r0
-        adc     r31, r1
-        adc     r16, r21
-        adc     r17, r21
-        mul     r23, r20        ; m1 k2 at 3
-        add     r31, r0
-        adc     r16, r1
-        adc     r17, r21
+        adc     r20, r1
+        adc     r21, r18
+        adc     r30, r18
+        adc     r31, r18
+        mul     r23, r19        ; m1 k1 at 2
+        add     r20, r0
+        adc     r21, r1
+        adc     r30, r18
+        adc     r31, r18
         mul     r24, r19        ; m2 k1 at 3
-        add     r31, r0
-        adc     r16, r1
-        adc     r17, r21
-        clr     r1
-        subi    r25, 126        ; sh
-        sbrc    r17, 7
+        add     r21, r0
+        adc     r30, r1
+        adc     r31, r18
+        sbrc    r31, 7
         rjmp    1f
-        lsl     r26             ; bit 47 clear: one more bit of the product
-        rol     r27
+        lsl     r27             ; bit 47 clear: one more bit of the product (r26 only counts
+        rol     r20             ; as sticky bits below the rounding bit: not shifted)
+        rol     r21
         rol     r30
         rol     r31
-        rol     r16
-        rol     r17
         dec     r25
-1:      clr     r18             ; R = r31 r16 r17 r18
-        sbrs    r30, 7          ; round up: the bits below >= half, and > half or R odd
-        rjmp    2f
-        mov     r19, r30
-        andi    r19, 0x7f
-        or      r19, r27
-        or      r19, r26
-        sbrc    r31, 0
-        ori     r19, 1
-        tst     r19
+1:      sbrs    r20, 7          ; R = r31 r30 r21; round up: the bits below > half (a tie
+        rjmp    2f              ; needs M = 3 2^22, and its R is even: R odd never ties)
+        andi    r20, 0x7f
+        or      r20, r27
+        or      r20, r26
         breq    2f
-        subi    r31, 0xff       ; R + 1
-        sbci    r16, 0xff
-        sbci    r17, 0xff
-        sbci    r18, 0xff
-2:      tst     r25
-        brmi    4f
-        breq    6f
-3:      lsl     r31             ; sh > 0: left (at most 7)
-        rol     r16
-        rol     r17
-        rol     r18
-        dec     r25
-        brne    3b
+        subi    r21, 0xff       ; R + 1
+        sbci    r30, 0xff
+        sbci    r31, 0xff
+        brcs    2f
+        ldi     r31, 0x80       ; R + 1 = 2^24: 2^23, one more shift
+        inc     r25
+2:      cpi     r25, lo8(-8)    ; sh in [-30, 6]: below -8, whole bytes first
+        brge    3f
+4:      mov     r21, r30
+        mov     r30, r31
+        clr     r31
+        subi    r25, lo8(-8)
+        cpi     r25, lo8(-8)
+        brlt    4b
+3:      mov     r18, r25        ; t = sh mod 8, f = 2^t
+        andi    r18, 7
+        ldi     r19, 1
+        sbrc    r18, 1
+        ldi     r19, 4
+        sbrc    r18, 0
+        lsl     r19
+        sbrc    r18, 2
+        swap    r19
+        tst     r25
+        brpl    5f
+        mul     r21, r19        ; sh in [-8, -1]: (R 2^t) / 2^8
+        mov     r22, r1
+        mul     r30, r19
+        or      r22, r0
+        mov     r23, r1
+        mul     r31, r19
+        or      r23, r0
+        mov     r24, r1
+        clr     r25
         rjmp    6f
-4:      neg     r25             ; sh < 0: right by -sh (at most 30), whole bytes first
-5:      cpi     r25, 8
-        brlo    7f
-        mov     r31, r16
-        mov     r16, r17
-        mov     r17, r18
-        clr     r18
-        subi    r25, 8
-        rjmp    5b
-7:      tst     r25
-        breq    6f
-8:      lsr     r18
-        ror     r17
-        ror     r16
-        ror     r31
-        dec     r25
-        brne    8b
-6:      mov     r22, r31
-        mov     r23, r16
-        mov     r24, r17
-        mov     r25, r18
-        pop     r17
-        pop     r16
-        brtc    9f
+5:      mul     r21, r19        ; sh in [0, 6]: R 2^t
+        movw    r22, r0
+        mul     r30, r19
+        or      r23, r0
+        mov     r24, r1
+        mul     r31, r19
+        or      r24, r0
+        mov     r25, r1
+6:      clr     r1
+        brtc    7f
         com     r25             ; negative x
         com     r24
         com     r23
@@ -686,8 +696,50 @@ ang_product:
         sbci    r23, 0xff
         sbci    r24, 0xff
         sbci    r25, 0xff
-9:      ret
+        clt
+7:      ret
         .size   ctl_angle, .-ctl_angle
+
+; uint8_t ctl_angles3(const float x[3] /* r25:r24 */, ctl_angle_t a[3] /* r23:r22 */):
+; a[i] = ctl_angle(x[i]) for all three, and 1 when all three are finite (ctl_angle's T),
+; 0 otherwise: the conversion and the finite check in one pass over the floats.
+        .global ctl_angles3
+        .type   ctl_angles3, @function
+ctl_angles3:
+        push    r14
+        push    r15
+        push    r16
+        push    r17
+        push    r28
+        push    r29
+        movw    r28, r24        ; Y = x
+        movw    r14, r22        ; the angles
+        ldi     r16, 1          ; all finite so far
+        ldi     r17, 3
+1:      ld      r22, Y+
+        ld      r23, Y+
+        ld      r24, Y+
+        ld      r25, Y+
+        rcall   ctl_angle
+        brtc    2f
+        clr     r16
+2:      movw    r30, r14
+        st      Z+, r22
+        st      Z+, r23
+        st      Z+, r24
+        st      Z+, r25
+        movw    r14, r30
+        dec     r17
+        brne    1b
+        mov     r24, r16
+        pop     r29
+        pop     r28
+        pop     r17
+        pop     r16
+        pop     r15
+        pop     r14
+        ret
+        .size   ctl_angles3, .-ctl_angles3
 
 ; int32_t ctl_fixed(float x /* r25..r22 */, uint8_t frac_bits /* r20 */): x 2^frac_bits
 ; toward zero from the bits (as control/ctl_kernels.c): up = exponent - 150 + frac_bits,
