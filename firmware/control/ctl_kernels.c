@@ -48,6 +48,9 @@ int32_t ctl_angle(float x) {
   return (b >> 31) ? -(int32_t)mag : (int32_t)mag;
 }
 
+int32_t ctl_asr32(int32_t v, uint8_t d) { return d >= 32 ? (v < 0 ? -1 : 0) : v >> d; }
+uint32_t ctl_shr32(uint32_t v, uint8_t d) { return d >= 32 ? 0 : v >> d; }
+
 bool ctl_angles3(const float x[3], int32_t a[3]) {
   bool finite = true;
   for (uint8_t i = 0; i < 3; ++i) {

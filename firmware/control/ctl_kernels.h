@@ -48,6 +48,11 @@ int32_t ctl_angle(float x);
  * the step's conversions of q and of the next knot check their floats on the way. */
 bool ctl_angles3(const float x[3], int32_t a[3]);
 
+/* v >> d: arithmetic (toward -inf) and logical, for any d (32 and up: the sign, or 0); a variable
+ * shift in C is a loop of single-bit shifts (7 cycles each), these cost one pass. */
+int32_t ctl_asr32(int32_t v, uint8_t d);
+uint32_t ctl_shr32(uint32_t v, uint8_t d);
+
 /* x 2^frac_bits as an integer (toward zero), saturated to +-(2^31 - 1), 0 for NaN and
  * |x 2^frac_bits| < 1: the exponent field does the scaling, no float multiply. */
 int32_t ctl_fixed(float x, uint8_t frac_bits);

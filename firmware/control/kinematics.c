@@ -30,8 +30,8 @@ void ctl_fk_fx(const ctl_angle_t q[3], ctl_pose_fx_t *y) {
   ctl_fk_pose(&t, y);
 }
 
-/* v 2^n for n in [-31, 31], arithmetic right shifts toward -inf, left shifts saturated;
- * whole bytes first (a variable shift is a loop of single-bit shifts on the AVR) */
+/* v 2^n for n in [-31, 31], arithmetic right shifts toward -inf (a kernel: a variable shift
+ * is a loop of single-bit shifts on the AVR), left shifts saturated */
 static int32_t shift32(int32_t v, int8_t n) {
   if (n >= 0) {
     const int32_t lim = INT32_MAX >> n;
@@ -39,10 +39,7 @@ static int32_t shift32(int32_t v, int8_t n) {
     if (v < -lim) return -INT32_MAX;
     return (int32_t)((uint32_t)v << n);
   }
-  uint8_t d = (uint8_t)-n;
-  if (d >= 16) { v >>= 16; d -= 16; }
-  if (d >= 8) { v >>= 8; d -= 8; }
-  return v >> d;
+  return ctl_asr32(v, (uint8_t)-n);
 }
 
 static uint32_t abs32(int32_t v) { return v < 0 ? (uint32_t)0 - (uint32_t)v : (uint32_t)v; }
@@ -90,7 +87,7 @@ static __attribute__((noinline)) int32_t link_terms16(const ctl_fk_terms_t *t, i
 /* the reciprocal of a positive det (Q32) as mantissa and exponent */
 static void set_reciprocal(uint32_t d, wrist_inv_t *j) {
   const uint8_t e = shifts_below_2_15(d);
-  uint16_t dn = (uint16_t)(d >> e);
+  uint16_t dn = (uint16_t)ctl_shr32(d, e);
   if (dn < 0x4000) dn = 0x4000; /* d < 2^14: only a det that is nearly 0, the step saturates */
   j->e = (int8_t)e;
   j->rec = ctl_div_q16(REC_NUM, dn);
@@ -117,7 +114,7 @@ static uint8_t wrist_inverse(const ctl_fk_terms_t *t, wrist_inv_t *j) {
 /* (a, b) = J^-1 (r1, r2) in angle units; r in 2^-32 m */
 static void wrist_step(const wrist_inv_t *j, int32_t r1, int32_t r2, int32_t *a, int32_t *b) {
   const uint8_t sh = shifts_below_2_15(abs32(r1) | abs32(r2));
-  const int16_t x = (int16_t)shift32(r1, -(int8_t)sh), y = (int16_t)shift32(r2, -(int8_t)sh);
+  const int16_t x = (int16_t)ctl_asr32(r1, sh), y = (int16_t)ctl_asr32(r2, sh);
   /* value (num) = num 2^(sh - 48) m^2, a = num 2^(sh - 16) / det rad: with det = dn 2^e,
    * a C_ANG = (num rec / 2^16) 2^(sh - 6 - e) */
   const int16_t xy[2] = {x, y};

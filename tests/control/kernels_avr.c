@@ -29,6 +29,8 @@
 #define ctl_angle twin_angle
 #define ctl_angles3 twin_angles3
 #define ctl_fixed twin_fixed
+#define ctl_asr32 twin_asr32
+#define ctl_shr32 twin_shr32
 #define ctl_all_finite twin_all_finite
 #define ctl_jr_offdiag twin_jr_offdiag
 #define ctl_div_q16 twin_div_q16
@@ -54,6 +56,8 @@ void twin_pressure_loop_q9(const ctl_loop_gains_t *g, const int32_t p_law_q9[3],
 #undef ctl_angle
 #undef ctl_angles3
 #undef ctl_fixed
+#undef ctl_asr32
+#undef ctl_shr32
 #undef ctl_all_finite
 #undef ctl_jr_offdiag
 #undef ctl_div_q16
@@ -247,6 +251,26 @@ static void check_fixed(void) {
     }
   }
   report(&t);
+}
+
+/* ctl_asr32 and ctl_shr32: the edge values (signs, byte and word borders) and random ones,
+ * each by every count 0..33 and 255 */
+static void check_shifts(void) {
+  tally_t ta = {"ctl_asr32", 0, 0}, tl = {"ctl_shr32", 0, 0};
+  for (uint16_t i = 0; i < N_EDGES + 300; ++i) {
+    const uint32_t v = i < N_EDGES ? edges[i] : next_random();
+    for (uint8_t d = 0; d < 35; ++d) {
+      const uint8_t n = d == 34 ? 255 : d;
+      const int32_t ga = ctl_asr32((int32_t)v, n), wa = twin_asr32((int32_t)v, n);
+      const uint32_t gl = ctl_shr32(v, n), wl = twin_shr32(v, n);
+      ++ta.checked;
+      ++tl.checked;
+      if (ga != wa) mismatch(&ta, v, n, (uint32_t)ga, (uint32_t)wa);
+      if (gl != wl) mismatch(&tl, v, n, gl, wl);
+    }
+  }
+  report(&ta);
+  report(&tl);
 }
 
 /* ctl_all_finite on runs of 0..4 floats drawn from the edge patterns (finite, Inf, NaN) */
@@ -504,6 +528,7 @@ int main(void) {
   check_angle();
   check_angles3();
   check_fixed();
+  check_shifts();
   check_all_finite();
   check_jr_offdiag();
   check_lerp_row_at();

@@ -741,6 +741,85 @@ ctl_angles3:
         ret
         .size   ctl_angles3, .-ctl_angles3
 
+; int32_t ctl_asr32(int32_t v /* r25..r22 */, uint8_t d /* r20 */): v >> d, arithmetic (toward
+; -inf); uint32_t ctl_shr32(uint32_t v, uint8_t d): v >> d, logical; d >= 32 leaves the sign
+; (or 0). Whole bytes first, then the last 3-7 bits as three MULs (and a MULSU for the signed
+; top byte) by 2^(8 - d): bytes 1-4 of v 2^(8 - d), no bit loop (1 or 2 bits: a loop). T: arithmetic.
+        .global ctl_asr32
+        .type   ctl_asr32, @function
+        .global ctl_shr32
+        .type   ctl_shr32, @function
+ctl_asr32:
+        set
+        rjmp    1f
+ctl_shr32:
+        clt
+1:      clr     r21             ; the bytes shifted in: the sign's (asr) or 0
+        brtc    2f
+        sbrc    r25, 7
+        com     r21
+2:      cpi     r20, 32
+        brlo    3f
+        mov     r22, r21        ; d >= 32: all sign
+        mov     r23, r21
+        movw    r24, r22
+        ret
+3:      cpi     r20, 8
+        brlo    4f
+        mov     r22, r23
+        mov     r23, r24
+        mov     r24, r25
+        mov     r25, r21
+        subi    r20, 8
+        rjmp    3b
+4:      tst     r20
+        breq    6f
+        cpi     r20, 3          ; 1 or 2 bits: the loop is shorter
+        brsh    8f
+        brts    9f
+10:     lsr     r25
+        ror     r24
+        ror     r23
+        ror     r22
+        dec     r20
+        brne    10b
+        ret
+9:      asr     r25
+        ror     r24
+        ror     r23
+        ror     r22
+        dec     r20
+        brne    9b
+        ret
+8:      ldi     r18, 8          ; t = 8 - d, f = 2^t
+        sub     r18, r20
+        ldi     r19, 1
+        sbrc    r18, 1
+        ldi     r19, 4
+        sbrc    r18, 0
+        lsl     r19
+        sbrc    r18, 2
+        swap    r19
+        mul     r22, r19
+        mov     r22, r1
+        mul     r23, r19
+        or      r22, r0
+        mov     r23, r1
+        mul     r24, r19
+        or      r23, r0
+        mov     r24, r1
+        mov     r21, r25        ; (MULSU's range)
+        brts    5f
+        mul     r21, r19
+        rjmp    7f
+5:      mulsu   r21, r19        ; the top byte signed: its product's high byte sign-extended
+7:      or      r24, r0
+        mov     r25, r1
+        clr     r1
+6:      ret
+        .size   ctl_asr32, .-ctl_asr32
+        .size   ctl_shr32, .-ctl_shr32
+
 ; int32_t ctl_fixed(float x /* r25..r22 */, uint8_t frac_bits /* r20 */): x 2^frac_bits
 ; toward zero from the bits (as control/ctl_kernels.c): up = exponent - 150 + frac_bits,
 ; the 24-bit mantissa (implicit one set) shifted by up; up >= 8 (Inf too) saturates to
@@ -1369,23 +1448,19 @@ fp_pressure:
         .type   ctl_div_q16, @function
 ctl_div_q16:
         ldi     r18, 16
-        clr     r26             ; q
-        clr     r27
-1:      lsl     r22
-        rol     r23
+1:      lsl     r22             ; q's bits enter n's low half as n's own bits leave it: after
+        rol     r23             ; 16 steps r23:r22 is q (no register of its own to shift)
         rol     r24
         rol     r25
-        lsl     r26
-        rol     r27
         cp      r24, r20
         cpc     r25, r21
         brlo    2f
         sub     r24, r20
         sbc     r25, r21
-        ori     r26, 1
+        ori     r22, 1
 2:      dec     r18
         brne    1b
-        movw    r24, r26
+        movw    r24, r22
         ret
         .size   ctl_div_q16, .-ctl_div_q16
 
