@@ -3,6 +3,7 @@
 #include "control/ctl_kernels.h"
 #include "control/ctl_model_kernels.h"
 #include "control/integral.h"
+#include "control/kinematics.h"
 #include "control/pressure_loop.h"
 
 #include <stddef.h>
@@ -70,6 +71,20 @@ void ctl_sincos_q15(int32_t a, int16_t *s, int16_t *c) {
   ctl_sin_quarter(i, &b, &p);
   const int16_t sb = q31_to_q15(b), cb = q31_to_q15(p);
   CTL_QUADRANT(i.quadrant, sb, cb, s, c);
+}
+
+/* the assembly writes t at these offsets */
+_Static_assert(offsetof(ctl_fk_terms_t, s1) == 4 && offsetof(ctl_fk_terms_t, c12) == 8 &&
+                   offsetof(ctl_fk_terms_t, c123) == 16 && offsetof(ctl_fk_terms_t, a12) == 24 &&
+                   offsetof(ctl_fk_terms_t, a123) == 28,
+               "ctl_fk_terms' layout (hal/avr/ctl_kernels.S)");
+
+void ctl_fk_terms(const ctl_angle_t q[3], ctl_fk_terms_t *t) {
+  t->a12 = ctl_angle_add(q[0], q[1]);
+  t->a123 = ctl_angle_add(t->a12, q[2]);
+  ctl_link_sincos(0, q[0], &t->s1, &t->c1);
+  ctl_link_sincos(1, t->a12, &t->s12, &t->c12);
+  ctl_link_sincos(2, t->a123, &t->s123, &t->c123);
 }
 
 /* v + ((int16)((next - v) / 2^8) f) / 2^8: the steps of the link tables (below 2^15 of 1/256

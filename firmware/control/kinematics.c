@@ -10,13 +10,7 @@
 #define L2 EXO_FINGER_LINK_HALF_LENGTH_M_1
 #define POS_PER_M 4294967296.0 /* 2^CTL_POS_SHIFT */
 
-void ctl_fk_terms(const ctl_angle_t q[3], ctl_fk_terms_t *t) {
-  t->a12 = ctl_angle_add(q[0], q[1]);
-  t->a123 = ctl_angle_add(t->a12, q[2]);
-  ctl_link_sincos(0, q[0], &t->s1, &t->c1);
-  ctl_link_sincos(1, t->a12, &t->s12, &t->c12);
-  ctl_link_sincos(2, t->a123, &t->s123, &t->c123);
-}
+/* ctl_fk_terms is a kernel (control/ctl_kernels.c, its assembly in hal/avr/ctl_kernels.S) */
 
 void ctl_fk_pose(const ctl_fk_terms_t *t, ctl_pose_fx_t *y) {
   y->x = t->c1 + t->c12 + t->c123;

@@ -13,6 +13,7 @@
 #include "control/ctl_model_kernels.h"
 #include "control/ctl_tables.h"
 #include "control/integral.h"
+#include "control/kinematics.h"
 #include "control/pressure_loop.h"
 #include "avr_bench_io.h"
 
@@ -25,6 +26,7 @@
 #define ctl_mul_s32_u16 twin_mul_s32_u16
 #define ctl_sincos_q15 twin_sincos_q15
 #define ctl_link_sincos twin_link_sincos
+#define ctl_fk_terms twin_fk_terms
 #define ctl_lerp_row twin_lerp_row
 #define ctl_angle twin_angle
 #define ctl_angles3 twin_angles3
@@ -42,6 +44,8 @@
 /* (integral.h holds a type as well: included once, its kernel's twin declared here) */
 void twin_integral_step(ctl_integral_t *it, uint16_t gain_q16, const ctl_angle_t q[3], const ctl_angle_t q_d_now[3],
                         const ctl_angle_t q_d_next[3], ctl_angle_t q_next[3]);
+/* (kinematics.h too) */
+void twin_fk_terms(const ctl_angle_t q[3], ctl_fk_terms_t *t);
 /* (pressure_loop.h too) */
 void twin_pressure_loop_q9(const ctl_loop_gains_t *g, const int32_t p_law_q9[3], const int32_t p_meas_q9[3],
                            ctrl_output_t *out);
@@ -52,6 +56,7 @@ void twin_pressure_loop_q9(const ctl_loop_gains_t *g, const int32_t p_law_q9[3],
 #undef ctl_mul_s32_u16
 #undef ctl_sincos_q15
 #undef ctl_link_sincos
+#undef ctl_fk_terms
 #undef ctl_lerp_row
 #undef ctl_angle
 #undef ctl_angles3
@@ -161,6 +166,24 @@ static void check_link_sincos(void) {
 #define SCRAMBLE(k) (int16_t)(uint16_t)(((uint32_t)(k) * 2654435761UL) >> 13)
 #define S4(k) SCRAMBLE(k), SCRAMBLE(k + 1), SCRAMBLE(k + 2), SCRAMBLE(k + 3)
 #define S16(k) S4(k), S4(k + 4), S4(k + 8), S4(k + 12)
+/* ctl_fk_terms on three table angles each (the sample edges of every quadrant, random ones):
+ * the six terms and the two sums, every byte of t */
+static void check_fk_terms(void) {
+  tally_t t = {"ctl_fk_terms", 0, 0};
+  for (uint16_t i = 0; i < 2000; ++i) {
+    const ctl_angle_t q[3] = {angle(i), angle((uint16_t)(i * 7u + 3u)), angle((uint16_t)(i * 13u + 5u))};
+    ctl_fk_terms_t got, want;
+    memset(&got, 0x5a, sizeof got);
+    memset(&want, 0x5a, sizeof want);
+    ctl_fk_terms(q, &got);
+    twin_fk_terms(q, &want);
+    ++t.checked;
+    if (memcmp(&got, &want, sizeof got) != 0)
+      mismatch(&t, (uint32_t)q[0], (uint32_t)q[1], (uint32_t)got.c1 ^ (uint32_t)got.s123, (uint32_t)want.c1 ^ (uint32_t)want.s123);
+  }
+  report(&t);
+}
+
 static const CTL_ROM int16_t rows[] = {32767, 32767, 32767, -32768, -32768, 32767, -32768, -32768, 0, 32767, 0, -32768,
                                        -1, -1, 1, 1, 32767, 0, -32768, 0, 0, 0, 0, 0,
                                        S16(0), S16(16), S16(32), S16(48), S16(64), S16(80)};
@@ -524,6 +547,7 @@ int main(void) {
   check_dot();
   check_sincos_q15();
   check_link_sincos();
+  check_fk_terms();
   check_lerp_row();
   check_angle();
   check_angles3();

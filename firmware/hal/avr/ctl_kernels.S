@@ -462,10 +462,11 @@ lerp32_sub:
 ;                      int32_t *s /* r19:r18 */, int32_t *c /* r17:r16 */)
 ; Table link of ctl_link_tab (257 int32 samples each); first quadrant sb = lerp of samples
 ; k, k + 1; cb = v[256 - k] - the step from v[255 - k]; placed by the quadrant as in
-; ctl_sincos_q15 (32-bit negations).
+; ctl_sincos_q15 (32-bit negations). The body saves nothing (ctl_fk_terms calls it three times
+; under one save); it leaves r2-r11 alone.
         .global ctl_link_sincos
         .type   ctl_link_sincos, @function
-ctl_link_sincos:
+        .macro  LINK_SAVE
         push    r12
         push    r13
         push    r14
@@ -474,6 +475,21 @@ ctl_link_sincos:
         push    r17
         push    r28
         push    r29
+        .endm
+ctl_link_sincos:
+        LINK_SAVE
+        rcall   link_sincos_body
+        pop     r29
+        pop     r28
+        pop     r17
+        pop     r16
+        pop     r15
+        pop     r14
+        pop     r13
+        pop     r12
+        ret
+
+link_sincos_body:
         clr     r14             ; zero
         movw    r26, r18        ; X = s
         movw    r28, r16        ; Y = c
@@ -538,7 +554,72 @@ ctl_link_sincos:
         movw    r26, r28
         STORE32_X r15, 1        ; negated in quadrants 2, 3
         clr     r1
-        pop     r29
+        ret
+        .size   ctl_link_sincos, .-ctl_link_sincos
+
+; void ctl_fk_terms(const ctl_angle_t q[3] /* r25:r24 */, ctl_fk_terms_t *t /* r23:r22 */):
+; a12 = q1 + q2, a123 = a12 + q3 (modulo 2^32), then the three links' terms (c, s) by
+; ctl_link_sincos's body under one save of its registers, as the C twin (control/ctl_kernels.c).
+; t: c1 s1 c12 s12 c123 s123 a12 a123, int32 each (asserted there).
+        .macro  FK_LINK link, angle, cos
+        movw    r30, r10
+        ldd     r20, Z+\angle
+        ldd     r21, Z+\angle+1
+        ldd     r22, Z+\angle+2
+        ldd     r23, Z+\angle+3
+        FK_LINK0 \link, \cos
+        .endm
+        .macro  FK_LINK0 link, cos
+        ldi     r24, \link
+        movw    r16, r10        ; c = t + cos, s = t + cos + 4
+        subi    r16, lo8(-(\cos))
+        sbci    r17, hi8(-(\cos))
+        movw    r18, r10
+        subi    r18, lo8(-(\cos + 4))
+        sbci    r19, hi8(-(\cos + 4))
+        rcall   link_sincos_body
+        .endm
+        .global ctl_fk_terms
+        .type   ctl_fk_terms, @function
+ctl_fk_terms:
+        push    r10
+        push    r11
+        LINK_SAVE
+        movw    r10, r22        ; t
+        movw    r26, r24        ; X = q
+        ld      r20, X+         ; q1: link 0's angle, in place for its call
+        ld      r21, X+
+        ld      r22, X+
+        ld      r23, X+
+        ld      r16, X+         ; a12 = q1 + q2
+        ld      r17, X+
+        ld      r18, X+
+        ld      r19, X+
+        add     r16, r20
+        adc     r17, r21
+        adc     r18, r22
+        adc     r19, r23
+        movw    r30, r10
+        std     Z+24, r16
+        std     Z+25, r17
+        std     Z+26, r18
+        std     Z+27, r19
+        ld      r24, X+         ; a123 = a12 + q3 (LD leaves the carry)
+        add     r16, r24
+        ld      r24, X+
+        adc     r17, r24
+        ld      r24, X+
+        adc     r18, r24
+        ld      r24, X
+        adc     r19, r24
+        std     Z+28, r16
+        std     Z+29, r17
+        std     Z+30, r18
+        std     Z+31, r19
+        FK_LINK0 0, 0
+        FK_LINK 1, 24, 8
+        FK_LINK 2, 28, 16
+        pop     r29             ; LINK_SAVE's
         pop     r28
         pop     r17
         pop     r16
@@ -546,8 +627,10 @@ ctl_link_sincos:
         pop     r14
         pop     r13
         pop     r12
+        pop     r11
+        pop     r10
         ret
-        .size   ctl_link_sincos, .-ctl_link_sincos
+        .size   ctl_fk_terms, .-ctl_fk_terms
 
 ; int32_t ctl_angle(float x /* r25..r22 */): (int32_t)(x * 10680707.0f), the float product
 ; rounded to nearest even as IEEE-754 rounds it, then truncated toward zero; 0 for |x| >= 100
