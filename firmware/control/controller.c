@@ -15,13 +15,12 @@
 #include "control/law.h"
 #include "control/model.h"
 #include "control/pressure_loop.h"
+#include "core/float_bits.h"
 
-/* n bytes equal: memcmp without its call and early exits (one xor and or a byte) */
-static bool same_bytes(const void *a, const void *b, uint8_t n) {
-  const uint8_t *pa = a, *pb = b;
-  uint8_t diff = 0;
-  for (uint8_t i = 0; i < n; ++i) diff |= pa[i] ^ pb[i];
-  return diff == 0;
+/* three floats bitwise equal (three word xors, no loop) */
+static bool same_floats3(const float a[3], const float b[3]) {
+  return ((float_bits(a[0]) ^ float_bits(b[0])) | (float_bits(a[1]) ^ float_bits(b[1])) |
+          (float_bits(a[2]) ^ float_bits(b[2]))) == 0;
 }
 
 /* a == b for three angles (word compares: no loop) */
@@ -41,7 +40,8 @@ static __attribute__((noinline)) void torques_q30(const float tau[3], int32_t ou
 /* The knot of this tick: the previous tick's `next` when it is the same (the usual case: the
  * stream advances by one knot per tick), compared bitwise (finite, checked). */
 static uint8_t knot_is_prev(const controller_t *c, const float q_d[3]) {
-  return c->have_prev && same_bytes(q_d, c->q_d_prev, sizeof c->q_d_prev);
+  _Static_assert(sizeof c->q_d_prev == 3 * sizeof(float), "the knot is three floats");
+  return c->have_prev && same_floats3(q_d, c->q_d_prev);
 }
 
 /* The per-tick inputs, the angles converted and checked in one pass (ctl_angles3): q, the next
