@@ -476,9 +476,7 @@ lerp32_sub:
         push    r28
         push    r29
         .endm
-ctl_link_sincos:
-        LINK_SAVE
-        rcall   link_sincos_body
+        .macro  LINK_RESTORE
         pop     r29
         pop     r28
         pop     r17
@@ -487,6 +485,11 @@ ctl_link_sincos:
         pop     r14
         pop     r13
         pop     r12
+        .endm
+ctl_link_sincos:
+        LINK_SAVE
+        rcall   link_sincos_body
+        LINK_RESTORE
         ret
 
 link_sincos_body:
@@ -619,14 +622,7 @@ ctl_fk_terms:
         FK_LINK0 0, 0
         FK_LINK 1, 24, 8
         FK_LINK 2, 28, 16
-        pop     r29             ; LINK_SAVE's
-        pop     r28
-        pop     r17
-        pop     r16
-        pop     r15
-        pop     r14
-        pop     r13
-        pop     r12
+        LINK_RESTORE
         pop     r11
         pop     r10
         ret
