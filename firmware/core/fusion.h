@@ -88,6 +88,7 @@ typedef struct {
 /* dt_s: tick period; tau_s: complementary time constant; bias_tau_s: bias tracking time
  * constant; accel_every: N >= 1. */
 void fusion_init(fusion_t *f, float dt_s, float tau_s, float bias_tau_s, uint8_t accel_every);
+/* still_rad_s: below 1 rad/s (kept in 2^-16 rad/s, 16 bits; larger saturates there). */
 void fusion_calibrate_begin(fusion_t *f, uint16_t samples, float still_rad_s);
 /* Adds one sample; DONE stores the biases and restarts the angles from the window's mean
  * accelerometer reading;
