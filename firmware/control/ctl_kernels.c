@@ -52,6 +52,14 @@ int32_t ctl_angle(float x) {
 int32_t ctl_asr32(int32_t v, uint8_t d) { return d >= 32 ? (v < 0 ? -1 : 0) : v >> d; }
 uint32_t ctl_shr32(uint32_t v, uint8_t d) { return d >= 32 ? 0 : v >> d; }
 
+uint8_t ctl_shifts_below_2_15(uint32_t m) {
+  uint8_t n = 0;
+  while (m >= (1UL << 23)) { m >>= 8; n += 8; }
+  /* m < 2^23: m >> n < 2^15 exactly when (m / 2^8) >> n < 2^7, a 16-bit loop */
+  for (uint16_t h = (uint16_t)(m >> 8); h >= 0x80u; h >>= 1) ++n;
+  return n;
+}
+
 bool ctl_angles3(const float x[3], int32_t a[3]) {
   bool finite = true;
   for (uint8_t i = 0; i < 3; ++i) {

@@ -51,6 +51,8 @@ bool ctl_angles3(const float x[3], int32_t a[3]);
 /* v >> d: arithmetic (toward -inf) and logical, for any d (32 and up: the sign, or 0); a variable
  * shift in C is a loop of single-bit shifts (7 cycles each), these cost one pass. */
 int32_t ctl_asr32(int32_t v, uint8_t d);
+/* The fewest right shifts n that bring m below 2^15 (max(0, bit length - 15)). */
+uint8_t ctl_shifts_below_2_15(uint32_t m);
 uint32_t ctl_shr32(uint32_t v, uint8_t d);
 
 /* x 2^frac_bits as an integer (toward zero), saturated to +-(2^31 - 1), 0 for NaN and

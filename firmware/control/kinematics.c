@@ -38,16 +38,6 @@ static int32_t shift32(int32_t v, int8_t n) {
 
 static uint32_t abs32(int32_t v) { return v < 0 ? (uint32_t)0 - (uint32_t)v : (uint32_t)v; }
 
-/* Number of right shifts that bring m below 2^15 (compares with constants: a 32-bit shift
- * by a constant is a loop on the AVR) */
-static uint8_t shifts_below_2_15(uint32_t m) {
-  uint8_t n = 0;
-  while (m >= (1UL << 23)) { m >>= 8; n += 8; }
-  /* m < 2^23: m >> n < 2^15 exactly when (m / 2^8) >> n < 2^7, a 16-bit loop */
-  for (uint16_t h = (uint16_t)(m >> 8); h >= 0x80u; h >>= 1) ++n;
-  return n;
-}
-
 /* The position rows of J about (a = dq1, b = dq1 + dq2): columns (-A1 s1, A1 c1) and
  * (-A2 s12, A2 c12), A1 = 2 l1, A2 = 2 l2, as Q16 m (the top halves of the FK terms: 12 bits,
  * which the step's 1e-4 relative accuracy needs, no more), and 1/det in the form rec 2^-e
@@ -80,7 +70,7 @@ static __attribute__((noinline)) int32_t link_terms16(const ctl_fk_terms_t *t, i
 
 /* the reciprocal of a positive det (Q32) as mantissa and exponent */
 static void set_reciprocal(uint32_t d, wrist_inv_t *j) {
-  const uint8_t e = shifts_below_2_15(d);
+  const uint8_t e = ctl_shifts_below_2_15(d);
   uint16_t dn = (uint16_t)ctl_shr32(d, e);
   if (dn < 0x4000) dn = 0x4000; /* d < 2^14: only a det that is nearly 0, the step saturates */
   j->e = (int8_t)e;
@@ -107,7 +97,7 @@ static uint8_t wrist_inverse(const ctl_fk_terms_t *t, wrist_inv_t *j) {
 
 /* (a, b) = J^-1 (r1, r2) in angle units; r in 2^-32 m */
 static void wrist_step(const wrist_inv_t *j, int32_t r1, int32_t r2, int32_t *a, int32_t *b) {
-  const uint8_t sh = shifts_below_2_15(abs32(r1) | abs32(r2));
+  const uint8_t sh = ctl_shifts_below_2_15(abs32(r1) | abs32(r2));
   const int16_t x = (int16_t)ctl_asr32(r1, sh), y = (int16_t)ctl_asr32(r2, sh);
   /* value (num) = num 2^(sh - 48) m^2, a = num 2^(sh - 16) / det rad: with det = dn 2^e,
    * a C_ANG = (num rec / 2^16) 2^(sh - 6 - e) */

@@ -33,6 +33,7 @@
 #define ctl_fixed twin_fixed
 #define ctl_asr32 twin_asr32
 #define ctl_shr32 twin_shr32
+#define ctl_shifts_below_2_15 twin_shifts_below_2_15
 #define ctl_all_finite twin_all_finite
 #define ctl_jr_offdiag twin_jr_offdiag
 #define ctl_div_q16 twin_div_q16
@@ -63,6 +64,7 @@ void twin_pressure_loop_q9(const ctl_loop_gains_t *g, const int32_t p_law_q9[3],
 #undef ctl_fixed
 #undef ctl_asr32
 #undef ctl_shr32
+#undef ctl_shifts_below_2_15
 #undef ctl_all_finite
 #undef ctl_jr_offdiag
 #undef ctl_div_q16
@@ -294,6 +296,23 @@ static void check_shifts(void) {
   }
   report(&ta);
   report(&tl);
+}
+
+/* ctl_shifts_below_2_15: the edges, every power of two and one less, random values of every
+ * bit length */
+static void check_shifts_below(void) {
+  tally_t t = {"ctl_shifts_below_2_15", 0, 0};
+  for (uint16_t i = 0; i < N_EDGES + 64 + 3000; ++i) {
+    const uint16_t k = (uint16_t)(i - N_EDGES);
+    uint32_t m;
+    if (i < N_EDGES) m = edges[i];
+    else if (k < 64) m = ((uint32_t)1 << (k & 31)) - (k >= 32 ? 1u : 0u);
+    else m = next_random() >> (i % 32);
+    const uint8_t got = ctl_shifts_below_2_15(m), want = twin_shifts_below_2_15(m);
+    ++t.checked;
+    if (got != want) mismatch(&t, m, 0, got, want);
+  }
+  report(&t);
 }
 
 /* ctl_all_finite on runs of 0..4 floats drawn from the edge patterns (finite, Inf, NaN) */
@@ -553,6 +572,7 @@ int main(void) {
   check_angles3();
   check_fixed();
   check_shifts();
+  check_shifts_below();
   check_all_finite();
   check_jr_offdiag();
   check_lerp_row_at();

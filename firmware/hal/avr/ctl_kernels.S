@@ -899,6 +899,41 @@ ctl_shr32:
         .size   ctl_asr32, .-ctl_asr32
         .size   ctl_shr32, .-ctl_shr32
 
+; uint8_t ctl_shifts_below_2_15(uint32_t m /* r25..r22 */): the fewest right shifts n with
+; m >> n < 2^15, i.e. max(0, bit length - 15): the top nonzero byte, then its bit length by
+; three compares (no loop of 32-bit shifts).
+        .global ctl_shifts_below_2_15
+        .type   ctl_shifts_below_2_15, @function
+ctl_shifts_below_2_15:
+        ldi     r18, 10         ; top byte r25: n = 9 + bits(r25) (its top bit counted here)
+        mov     r19, r25
+        tst     r25
+        brne    1f
+        ldi     r18, 2          ; top byte r24: n = 1 + bits(r24) (the same)
+        mov     r19, r24
+        tst     r24
+        brne    1f
+        clr     r24             ; m < 2^16: 1 when bit 15 is set
+        sbrc    r23, 7
+        inc     r24
+        ret
+1:      cpi     r19, 0x10       ; n += bits(r19) - 1, r19 != 0
+        brlo    2f
+        subi    r18, lo8(-4)
+        swap    r19
+        andi    r19, 0x0f
+2:      cpi     r19, 0x04
+        brlo    3f
+        subi    r18, lo8(-2)
+        lsr     r19
+        lsr     r19
+3:      cpi     r19, 0x02
+        brlo    4f
+        inc     r18
+4:      mov     r24, r18
+        ret
+        .size   ctl_shifts_below_2_15, .-ctl_shifts_below_2_15
+
 ; int32_t ctl_fixed(float x /* r25..r22 */, uint8_t frac_bits /* r20 */): x 2^frac_bits
 ; toward zero from the bits (as control/ctl_kernels.c): up = exponent - 150 + frac_bits,
 ; the 24-bit mantissa (implicit one set) shifted by up; up >= 8 (Inf too) saturates to
