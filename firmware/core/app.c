@@ -43,8 +43,7 @@ static struct {
   uint16_t overruns, overrun_streak;
   uint32_t loop_us, loop_us_max;
   float q[3], qd[3];
-  uint32_t sample_us;    /* when the last fused samples were read */
-  bool have_sample_us;
+  uint16_t ticks_since_sample; /* control ticks since the last fused samples were read */
   ctrl_output_t out;
   uint16_t led_phase;
 } app;
@@ -83,7 +82,7 @@ static void fusion_from_samples(fusion_fx_imu_t in[FUSION_LINKS], uint8_t accel_
 }
 
 static void restart_fusion(void) {
-  app.have_sample_us = false;
+  app.ticks_since_sample = 0;
   int32_t offsets[FUSION_LINKS];
   for (uint8_t i = 0; i < FUSION_LINKS; ++i) offsets[i] = app.fusion.link[i].offset;
   fusion_init(&app.fusion, 1.0f / (float)app.settings.loop_rate_hz, app.settings.fusion_tau_s,
@@ -117,6 +116,8 @@ void app_init(void) {
 }
 
 void app_note_ticks(uint16_t elapsed) {
+  const uint16_t since = (uint16_t)(app.ticks_since_sample + elapsed);
+  app.ticks_since_sample = since < elapsed ? 0xFFFFu : since;
   if (elapsed <= 1) {
     app.overrun_streak = 0;
     return;
@@ -143,6 +144,7 @@ static void step_boot(void) {
     fusion_calibrate_begin(&app.fusion, ev.calibrate_begin, EXO_SENSORS_STILL_GYRO_RAD_S);
   }
   if (!ev.have_samples) return;
+  app.ticks_since_sample = 0; /* the calibration's samples: IDLE's first update spans one tick */
   uint8_t f = supervisor_check_pressure(app.sensors.p_pa, app.settings.p_max_pa);
   if (f) {
     enter_fault(f);
@@ -217,17 +219,15 @@ static void step_run(void) {
 }
 
 /* IDLE and RUN: read, fuse, supervise. */
-/* The gyro integration uses the time between samples, not the nominal tick: after an
- * overrun the step that follows spans more than one period. */
-static void note_sample_time(void) {
-  uint32_t now = hal_micros();
-  if (app.have_sample_us) fusion_set_dt_us(&app.fusion, now - app.sample_us);
-  app.sample_us = now;
-  app.have_sample_us = true;
+/* The gyro integration spans the ticks since the last samples, not the nominal tick: after an
+ * overrun the step that follows spans more than one period (fusion_set_dt_ticks). */
+static void note_sample_ticks(void) {
+  fusion_set_dt_ticks(&app.fusion, app.ticks_since_sample);
+  app.ticks_since_sample = 0;
 }
 
 static bool step_sensing(void) {
-  note_sample_time();
+  note_sample_ticks();
   /* In the $acal sweep the fusion corrects the link the calibration samples: one accelerometer
    * burst and one link-acceleration chain a tick, as outside the sweep. */
   const uint8_t cal_due = accel_cal_due(&app.accel_cal);

@@ -231,16 +231,15 @@ void fusion_update(fusion_t *f, const fusion_imu_t in[FUSION_LINKS]) {
   fusion_update_fx(f, fx);
 }
 
-void fusion_set_dt_us(fusion_t *f, uint32_t dt_us) {
-  const uint16_t nominal = f->dt_nominal_q20, lo = nominal >> 2;
-  const uint16_t hi = nominal > 16383u ? 65535u : (uint16_t)(nominal << 2);
-  uint16_t dt = q20_of_us(dt_us);
-  dt = dt < lo ? lo : dt > hi ? hi : dt;
-  f->dt_q20 = dt;
-  /* 1/dt for the tangential acceleration: the period's unless dt is off it by more than 1/16
-   * (an overrun), then a division (2^24 / dt_q20 = 16 / dt) */
-  const uint16_t tol = nominal >> 4; /* |dt - nominal| > tol, as one unsigned compare */
-  f->inv_dt_q4 = (uint16_t)(dt - nominal + tol) > (uint16_t)(2u * tol) ? (uint16_t)((1ul << 24) / dt) : f->inv_dt_nominal_q4;
+void fusion_set_dt_ticks(fusion_t *f, uint16_t ticks) {
+  if (ticks <= 1) { /* the usual tick, and a first update (no previous samples counted) */
+    f->dt_q20 = f->dt_nominal_q20;
+    f->inv_dt_q4 = f->inv_dt_nominal_q4;
+    return;
+  }
+  const uint32_t dt = (uint32_t)f->dt_nominal_q20 * (ticks > 4u ? 4u : ticks);
+  f->dt_q20 = dt > 65535u ? 65535u : (uint16_t)dt;
+  f->inv_dt_q4 = (uint16_t)((1ul << 24) / f->dt_q20); /* 2^24 / dt_q20 = 16 / dt */
 }
 
 void fusion_correct_links(fusion_t *f, uint8_t mask) {

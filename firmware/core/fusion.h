@@ -103,14 +103,16 @@ void fusion_to_fixed(const fusion_imu_t in[FUSION_LINKS], uint8_t accel_mask,
                      fusion_fx_imu_t out[FUSION_LINKS]);
 /* One tick: integrates every gyro over the time since the last samples and corrects the links
  * whose accelerometer is due (fusion_accel_due(): in must hold their accel). The time: set by
- * fusion_set_dt_us(). */
+ * fusion_set_dt_ticks(). */
 void fusion_update_fx(fusion_t *f, const fusion_fx_imu_t in[FUSION_LINKS]);
 /* fusion_update_fx() of float readings (the tests' and the bench's entry). */
 void fusion_update(fusion_t *f, const fusion_imu_t in[FUSION_LINKS]);
-/* The time since the previous update's samples in microseconds, for the next update (the tick
- * period unless the loop overran); clamped to 0.25..4 times the period given to fusion_init()
- * and to 62.5 ms (the 2^-20 s step in 16 bits). */
-void fusion_set_dt_us(fusion_t *f, uint32_t dt_us);
+/* The time since the previous update's samples, for the next update, in control ticks: one
+ * unless the loop overran; clamped to 4 periods of fusion_init()'s and to 62.5 ms (the 2^-20 s
+ * step in 16 bits). Ticks, not the time the code read the samples: the IMUs sample on their
+ * own clock, so the read time would add only the code's jitter (on the board microseconds that
+ * move with unrelated code, which the closed loop amplifies; natively none). */
+void fusion_set_dt_ticks(fusion_t *f, uint16_t ticks);
 /* Links whose accelerometer the next fusion_update() reads (bit i: link i); the others need
  * only gyro_z, so the sensor bank can skip their accelerometer bytes. */
 uint8_t fusion_accel_due(const fusion_t *f);

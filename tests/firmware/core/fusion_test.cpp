@@ -214,6 +214,31 @@ TEST(Fusion, OneAccelerometerCorrectionATickAtMost) {
   EXPECT_EQ(moved, 2);
 }
 
+TEST(Fusion, AnUpdateSpansTheTicksSinceTheLastSamples) {
+  // The gyro is integrated over whole control ticks (after an overrun more than one), clamped
+  // to four ticks and to the 62.5 ms the 16-bit step holds; 1/dt for the tangential term too.
+  auto turned = [](double dt_s, uint16_t ticks, double* inv_dt_hz) {
+    fusion_t f;
+    fusion_init(&f, (float)dt_s, 1e12f, 1e12f, 4);  // accelerometer corrections without gain
+    fusion_imu_t in[4] = {};
+    for (auto& s : in) s.accel_y = -9.80665f;
+    fusion_update(&f, in);  // starts from the accelerometer: all zero
+    for (auto& s : in) s.gyro_z = 1.0f;
+    fusion_set_dt_ticks(&f, ticks);
+    fusion_update(&f, in);
+    *inv_dt_hz = f.inv_dt_q4 / 16.0;
+    return std::ldexp((double)f.link[2].phi, -FUSION_ANGLE_Q);
+  };
+  double inv = 0.0;
+  EXPECT_NEAR(turned(kDt, 1, &inv), kDt, 1e-6);
+  EXPECT_NEAR(inv, kRateHz, 0.1);
+  EXPECT_NEAR(turned(kDt, 0, &inv), kDt, 1e-6);  // no tick counted yet: one period
+  EXPECT_NEAR(turned(kDt, 3, &inv), 3 * kDt, 3e-6);
+  EXPECT_NEAR(inv, kRateHz / 3, 0.1);
+  EXPECT_NEAR(turned(kDt, 9, &inv), 4 * kDt, 4e-6);
+  EXPECT_NEAR(turned(0.02, 4, &inv), 0.0625, 1e-5);  // 50 Hz: the step's 16-bit limit
+}
+
 TEST(Fusion, AccelerometerDueRotatesOverTheLinks) {
   fusion_t f;
   fusion_init(&f, (float)kDt, 0.5f, 20.0f, 4);
@@ -352,7 +377,7 @@ TEST(Fusion, LinkAccelerationRemovalLeavesGravity) {
   fusion_t f;
   fusion_init(&f, (float)dt, 0.5f, 20.0f, 1);
   f.started = true;
-  fusion_set_dt_us(&f, (uint32_t)std::lround(dt * 1e6));
+  fusion_set_dt_ticks(&f, 1);
   fusion_imu_t in[4];
   double removed_err = 0.0, raw_err = 0.0;
   // atan2(-f_x, -f_y) is phi + 90 deg in this frame (gravity along the straight finger)
