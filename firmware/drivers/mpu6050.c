@@ -86,11 +86,9 @@ static sensor_status_t frozen_check(const mpu6050_t *dev) {
 static const uint8_t burst_reg = REG_ACCEL_XOUT_H, gyro_z_reg = REG_GYRO_ZOUT_H;
 
 void mpu6050_read_txn(const mpu6050_t *dev, bool full, uint8_t *raw, hal_i2c_txn_t *x) {
-  x->addr = dev->addr;
-  x->wbuf = full ? &burst_reg : &gyro_z_reg;
-  x->wlen = 1;
-  x->rbuf = raw;
-  x->rlen = full ? MPU6050_BURST_BYTES : 2u;
+  /* every field, skip_mask too: a queue slot may have held an MPRLS trigger (its skip mask) */
+  *x = (hal_i2c_txn_t){dev->addr, full ? &burst_reg : &gyro_z_reg, 1, raw,
+                       full ? MPU6050_BURST_BYTES : 2u, HAL_I2C_PENDING, 0};
 }
 
 static sensor_status_t convert_gyro_z(mpu6050_t *dev, const uint8_t *raw, mpu6050_sample_t *out) {
