@@ -11,6 +11,7 @@ void bench_rig_init(bench_rig_t *rig) {
   rig->bus.bus_hz = EXO_SENSORS_I2C_HZ;
   for (int i = 0; i < BENCH_IMUS; ++i) {
     mpu6050_model_init(&rig->imu[i]);
+    rig->imu[i].clock_phase_q16 = (uint16_t)((2 * i + 1) * 8192); /* 1/8, 3/8, 5/8, 7/8: apart */
     bench_device_t d = mpu6050_model_device(&rig->imu[i], EXO_SENSORS_MPU_ADDR, (int8_t)imu_channel[i]);
     bench_bus_add(&rig->bus, &d);
   }

@@ -68,16 +68,28 @@ static void latch_sample(mpu6050_model_t *m, double dt_s) {
   for (int i = 0; i < 3; ++i) put16(out + 8 + 2 * i, saturate16(m->filt[4 + i] * g_scale));
 }
 
+/* The first instant of the device's sample grid, clock_phase_q16 / 2^16 of a period past each
+ * multiple of it from the world's start, after t_us. */
+static uint64_t grid_after(const mpu6050_model_t *m, uint64_t t_us, uint64_t period_us) {
+  const uint64_t phase_us = (period_us * m->clock_phase_q16) >> 16;
+  const uint64_t k = t_us < phase_us ? 0u : (t_us - phase_us) / period_us + 1u;
+  return phase_us + k * period_us;
+}
+
 void mpu6050_model_advance(mpu6050_model_t *m, uint64_t now_us) {
-  double rate = mpu6050_model_rate_hz(m);
-  if (rate <= 0.0) {
-    m->next_sample_us = now_us;
-    return;
+  const double rate = mpu6050_model_rate_hz(m);
+  uint64_t period_us = rate > 0.0 ? (uint64_t)(1e6 / rate + 0.5) : 0u;
+  if (rate > 0.0 && period_us == 0) period_us = 1;
+  if (period_us != m->period_us) { /* woken, put to sleep or reconfigured since the last call */
+    m->period_us = period_us;
+    if (period_us) m->next_sample_us = grid_after(m, m->last_us, period_us);
   }
-  uint64_t period_us = (uint64_t)(1e6 / rate + 0.5);
-  if (period_us == 0) period_us = 1;
-  /* Bounded catch-up: after a long jump only the last samples matter to a first-order filter. */
-  if (m->next_sample_us + 64u * period_us < now_us) m->next_sample_us = now_us - 64u * period_us;
+  if (now_us > m->last_us) m->last_us = now_us;
+  if (!period_us) return;
+  /* Bounded catch-up, on the grid: after a long jump only the last samples matter to a
+   * first-order filter. */
+  if (m->next_sample_us + 64u * period_us < now_us)
+    m->next_sample_us += ((now_us - 64u * period_us - m->next_sample_us) / period_us) * period_us;
   while (m->next_sample_us <= now_us) {
     latch_sample(m, (double)period_us * 1e-6);
     m->next_sample_us += period_us;

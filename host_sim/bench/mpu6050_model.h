@@ -29,6 +29,14 @@ typedef struct {
   uint8_t pointer;         /* register address for the next read / write */
   double filt[7];          /* DLPF state: ax, ay, az, T, gx, gy, gz */
   bool filt_primed;
+  /* The sample clock: a grid from the world's start at the configured rate, its phase the
+   * device's own. The part's phase is set by its wake-up and drifts with its +-1 % oscillator;
+   * a model phase set by the instant the firmware's write arrived would move every figure with
+   * the firmware's code timing (which the native build does not have and the closed loop
+   * amplifies: docs/avr_hil.md), so the rig gives each IMU a fixed one instead. */
+  uint16_t clock_phase_q16; /* of a period */
+  uint64_t period_us;       /* of the last advance, 0 asleep */
+  uint64_t last_us;         /* the latest time advanced to */
   uint64_t next_sample_us;
   uint32_t samples;        /* output-register updates so far */
   uint32_t resets;

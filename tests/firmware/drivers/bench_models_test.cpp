@@ -1,6 +1,8 @@
 // The bench device models at register level (what the drivers and the simulator rely on).
 #include "bench_fixture.hpp"
 
+#include <vector>
+
 using BenchModels = BenchTest;
 
 static hal_i2c_status_t select_channel(bench_bus_t* bus, uint8_t ch) {
@@ -44,6 +46,32 @@ TEST_F(BenchModels, Mpu6050LatchesAtItsSampleRateThroughTheDlpf) {
   double rad = gz / 131.0 * 3.14159265 / 180.0;
   EXPECT_GT(rad, 0.6);  // lagging the step, as a 5 Hz low-pass must
   EXPECT_LT(rad, 0.85);
+}
+
+TEST_F(BenchModels, Mpu6050SamplesOnItsOwnGridWhateverTheWakeTime) {
+  // Woken (and configured to 100 Hz) at different instants, two models with the same clock
+  // phase latch at the same instants: the phase is the device's, not the firmware's timing.
+  auto sample_times = [](uint64_t wake_us) {
+    mpu6050_model_t m;
+    mpu6050_model_init(&m);
+    m.clock_phase_q16 = 16384;  // a quarter period: 2.5 ms past each 10 ms
+    bench_device_t d = mpu6050_model_device(&m, 0x68, 0);
+    const uint8_t wake[2] = {0x6B, 0x01}, div[2] = {0x19, 9}, dlpf[2] = {0x1A, 6};
+    d.write(d.model, wake, 2, wake_us);
+    d.write(d.model, div, 2, wake_us + 40);
+    d.write(d.model, dlpf, 2, wake_us + 80);
+    std::vector<uint64_t> at;
+    for (uint64_t t = wake_us + 100; t < 60000; t += 100) {
+      const uint32_t n = m.samples;
+      mpu6050_model_advance(&m, t);
+      if (m.samples != n) at.push_back(t);
+    }
+    return at;
+  };
+  const std::vector<uint64_t> early = sample_times(300), late = sample_times(7100);
+  ASSERT_GE(late.size(), 4u);
+  EXPECT_EQ(late.front() % 10000, 2500u);
+  for (size_t i = 0; i < late.size(); ++i) EXPECT_EQ(late[i], early[early.size() - late.size() + i]);
 }
 
 TEST_F(BenchModels, Mpu6050ResetRestoresSleepAndDefaults) {
