@@ -13,6 +13,7 @@
 #include "control/ctl_model_kernels.h"
 #include "control/ctl_tables.h"
 #include "control/integral.h"
+#include "control/kinematics.h"
 #include "control/pressure_loop.h"
 #include "avr_bench_io.h"
 
@@ -25,9 +26,13 @@
 #define ctl_mul_s32_u16 twin_mul_s32_u16
 #define ctl_sincos_q15 twin_sincos_q15
 #define ctl_link_sincos twin_link_sincos
+#define ctl_fk_terms twin_fk_terms
 #define ctl_lerp_row twin_lerp_row
 #define ctl_angle twin_angle
+#define ctl_angles3 twin_angles3
 #define ctl_fixed twin_fixed
+#define ctl_asr32 twin_asr32
+#define ctl_shr32 twin_shr32
 #define ctl_all_finite twin_all_finite
 #define ctl_jr_offdiag twin_jr_offdiag
 #define ctl_div_q16 twin_div_q16
@@ -39,6 +44,8 @@
 /* (integral.h holds a type as well: included once, its kernel's twin declared here) */
 void twin_integral_step(ctl_integral_t *it, uint16_t gain_q16, const ctl_angle_t q[3], const ctl_angle_t q_d_now[3],
                         const ctl_angle_t q_d_next[3], ctl_angle_t q_next[3]);
+/* (kinematics.h too) */
+void twin_fk_terms(const ctl_angle_t q[3], ctl_fk_terms_t *t);
 /* (pressure_loop.h too) */
 void twin_pressure_loop_q9(const ctl_loop_gains_t *g, const int32_t p_law_q9[3], const int32_t p_meas_q9[3],
                            ctrl_output_t *out);
@@ -49,9 +56,13 @@ void twin_pressure_loop_q9(const ctl_loop_gains_t *g, const int32_t p_law_q9[3],
 #undef ctl_mul_s32_u16
 #undef ctl_sincos_q15
 #undef ctl_link_sincos
+#undef ctl_fk_terms
 #undef ctl_lerp_row
 #undef ctl_angle
+#undef ctl_angles3
 #undef ctl_fixed
+#undef ctl_asr32
+#undef ctl_shr32
 #undef ctl_all_finite
 #undef ctl_jr_offdiag
 #undef ctl_div_q16
@@ -155,6 +166,24 @@ static void check_link_sincos(void) {
 #define SCRAMBLE(k) (int16_t)(uint16_t)(((uint32_t)(k) * 2654435761UL) >> 13)
 #define S4(k) SCRAMBLE(k), SCRAMBLE(k + 1), SCRAMBLE(k + 2), SCRAMBLE(k + 3)
 #define S16(k) S4(k), S4(k + 4), S4(k + 8), S4(k + 12)
+/* ctl_fk_terms on three table angles each (the sample edges of every quadrant, random ones):
+ * the six terms and the two sums, every byte of t */
+static void check_fk_terms(void) {
+  tally_t t = {"ctl_fk_terms", 0, 0};
+  for (uint16_t i = 0; i < 2000; ++i) {
+    const ctl_angle_t q[3] = {angle(i), angle((uint16_t)(i * 7u + 3u)), angle((uint16_t)(i * 13u + 5u))};
+    ctl_fk_terms_t got, want;
+    memset(&got, 0x5a, sizeof got);
+    memset(&want, 0x5a, sizeof want);
+    ctl_fk_terms(q, &got);
+    twin_fk_terms(q, &want);
+    ++t.checked;
+    if (memcmp(&got, &want, sizeof got) != 0)
+      mismatch(&t, (uint32_t)q[0], (uint32_t)q[1], (uint32_t)got.c1 ^ (uint32_t)got.s123, (uint32_t)want.c1 ^ (uint32_t)want.s123);
+  }
+  report(&t);
+}
+
 static const CTL_ROM int16_t rows[] = {32767, 32767, 32767, -32768, -32768, 32767, -32768, -32768, 0, 32767, 0, -32768,
                                        -1, -1, 1, 1, 32767, 0, -32768, 0, 0, 0, 0, 0,
                                        S16(0), S16(16), S16(32), S16(48), S16(64), S16(80)};
@@ -179,13 +208,15 @@ static void check_lerp_row(void) {
 }
 
 /* ctl_angle over float bit patterns: the range ends (2^-30, 100 rad), zero, denormals, NaN,
- * Inf, products that round to even or cross a power of two, then random patterns (half of
- * them below 100 rad) */
+ * Inf, products that round to even or cross a power of two, the one mantissa whose product
+ * ties (3 2^22: 0.375), two whose bits below the half are only in the product's lowest byte
+ * (bit 47 clear and set), then random patterns (half of them below 100 rad) */
 static const uint32_t float_edges[] = {0x00000000UL, 0x80000000UL, 0x00000001UL, 0x007fffffUL, 0x30800000UL,
                                        0x307fffffUL, 0x30800001UL, 0x3f800000UL, 0xbf800000UL, 0x3f000000UL,
                                        0x3fc90fdbUL, 0xc0490fdbUL, 0x42c7ffffUL, 0xc2c7ffffUL, 0x42c80000UL,
                                        0x7f800000UL, 0xff800000UL, 0x7fc00000UL, 0xffffffffUL, 0x3c000000UL,
-                                       0x3b800000UL, 0x34000000UL, 0x00800000UL, 0x42000000UL, 0x41000001UL};
+                                       0x3b800000UL, 0x34000000UL, 0x00800000UL, 0x42000000UL, 0x41000001UL,
+                                       0x3ec00000UL, 0x3eae9580UL, 0x3eee9580UL};
 #define N_FLOAT_EDGES (sizeof float_edges / sizeof float_edges[0])
 
 static void check_angle(void) {
@@ -193,11 +224,36 @@ static void check_angle(void) {
   for (uint16_t i = 0; i < N_FLOAT_EDGES + 6000; ++i) {
     uint32_t b = i < N_FLOAT_EDGES ? float_edges[i] : next_random();
     if (i >= N_FLOAT_EDGES && (i & 1)) b = (b & 0x80000000UL) | (b % 0x42c80000UL); /* |x| < 100 */
+    if (i >= N_FLOAT_EDGES && (i & 3) == 2) /* 2^-30 <= |x| < 128: every shift of the product */
+      b = (b & 0x807fffffUL) | ((uint32_t)(97 + (b >> 23) % 37) << 23);
     float x;
     memcpy(&x, &b, sizeof x);
     const int32_t got = ctl_angle(x), want = twin_angle(x);
     ++t.checked;
     if (got != want) mismatch(&t, b, 0, (uint32_t)got, (uint32_t)want);
+  }
+  report(&t);
+}
+
+/* ctl_angles3 on triples drawn from the edge patterns (finite, Inf, NaN, the range ends) and
+ * random ones: the three angles and the finite flag */
+static void check_angles3(void) {
+  tally_t t = {"ctl_angles3", 0, 0};
+  for (uint16_t i = 0; i < 3000; ++i) {
+    float x[3];
+    uint32_t picks = next_random();
+    for (uint8_t k = 0; k < 3; ++k, picks >>= 8) {
+      const uint32_t b = (picks & 0x80) ? next_random() % 0x42c80000UL : float_edges[(picks & 0x7f) % N_FLOAT_EDGES];
+      memcpy(&x[k], &b, sizeof b);
+    }
+    ctl_angle_t got[3], want[3];
+    if (i & 1) __asm__ volatile("set"); /* T as a caller might leave it: not a flag on entry */
+    const bool got_finite = ctl_angles3(x, got);
+    const bool want_finite = twin_angles3(x, want);
+    ++t.checked;
+    if (got_finite != want_finite || memcmp(got, want, sizeof got) != 0)
+      mismatch(&t, i, got_finite, (uint32_t)got[0] ^ (uint32_t)got[1] ^ (uint32_t)got[2],
+               (uint32_t)want[0] ^ (uint32_t)want[1] ^ (uint32_t)want[2]);
   }
   report(&t);
 }
@@ -218,6 +274,26 @@ static void check_fixed(void) {
     }
   }
   report(&t);
+}
+
+/* ctl_asr32 and ctl_shr32: the edge values (signs, byte and word borders) and random ones,
+ * each by every count 0..33 and 255 */
+static void check_shifts(void) {
+  tally_t ta = {"ctl_asr32", 0, 0}, tl = {"ctl_shr32", 0, 0};
+  for (uint16_t i = 0; i < N_EDGES + 300; ++i) {
+    const uint32_t v = i < N_EDGES ? edges[i] : next_random();
+    for (uint8_t d = 0; d < 35; ++d) {
+      const uint8_t n = d == 34 ? 255 : d;
+      const int32_t ga = ctl_asr32((int32_t)v, n), wa = twin_asr32((int32_t)v, n);
+      const uint32_t gl = ctl_shr32(v, n), wl = twin_shr32(v, n);
+      ++ta.checked;
+      ++tl.checked;
+      if (ga != wa) mismatch(&ta, v, n, (uint32_t)ga, (uint32_t)wa);
+      if (gl != wl) mismatch(&tl, v, n, gl, wl);
+    }
+  }
+  report(&ta);
+  report(&tl);
 }
 
 /* ctl_all_finite on runs of 0..4 floats drawn from the edge patterns (finite, Inf, NaN) */
@@ -471,9 +547,12 @@ int main(void) {
   check_dot();
   check_sincos_q15();
   check_link_sincos();
+  check_fk_terms();
   check_lerp_row();
   check_angle();
+  check_angles3();
   check_fixed();
+  check_shifts();
   check_all_finite();
   check_jr_offdiag();
   check_lerp_row_at();
