@@ -1064,14 +1064,7 @@ ctl_all_finite:
 ; the prologue of the kernels that end at restore_r11_r17_y (ctl_jr_offdiag's epilogue)
         .macro  SAVE_R11_R17_Y
         push    r11
-        push    r12
-        push    r13
-        push    r14
-        push    r15
-        push    r16
-        push    r17
-        push    r28
-        push    r29
+        LINK_SAVE
         .endm
 
         .global ctl_jr_offdiag
@@ -1182,14 +1175,7 @@ ctl_jr_offdiag:
         rcall   jr_q14_round_store
 restore_r11_r17_y:              ; (ctl_pressure_loop_q9 ends here too: the same registers saved)
         clr     r1
-        pop     r29
-        pop     r28
-        pop     r17
-        pop     r16
-        pop     r15
-        pop     r14
-        pop     r13
-        pop     r12
+        LINK_RESTORE
         pop     r11
         ret
 
