@@ -628,6 +628,17 @@ ctl_fk_terms:
         ret
         .size   ctl_fk_terms, .-ctl_fk_terms
 
+; f = 2^t for t in 0..7, from t's three bits (bit 2 as a nibble swap): no shift loop
+        .macro  POW2 t, f
+        ldi     \f, 1
+        sbrc    \t, 1
+        ldi     \f, 4
+        sbrc    \t, 0
+        lsl     \f
+        sbrc    \t, 2
+        swap    \f
+        .endm
+
 ; int32_t ctl_angle(float x /* r25..r22 */): (int32_t)(x * 10680707.0f), the float product
 ; rounded to nearest even as IEEE-754 rounds it, then truncated toward zero; 0 for |x| >= 100
 ; and NaN (as in control/ctl_kernels.c). 10680707 = 0xa2f983 = 2^25 / pi per rad, as a float.
@@ -739,13 +750,7 @@ ang_product:
         brlt    4b
 3:      mov     r18, r25        ; t = sh mod 8, f = 2^t
         andi    r18, 7
-        ldi     r19, 1
-        sbrc    r18, 1
-        ldi     r19, 4
-        sbrc    r18, 0
-        lsl     r19
-        sbrc    r18, 2
-        swap    r19
+        POW2    r18, r19
         tst     r25
         brpl    5f
         mul     r21, r19        ; sh in [-8, -1]: (R 2^t) / 2^8
@@ -872,13 +877,7 @@ ctl_shr32:
         ret
 8:      ldi     r18, 8          ; t = 8 - d, f = 2^t
         sub     r18, r20
-        ldi     r19, 1
-        sbrc    r18, 1
-        ldi     r19, 4
-        sbrc    r18, 0
-        lsl     r19
-        sbrc    r18, 2
-        swap    r19
+        POW2    r18, r19
         mul     r22, r19
         mov     r22, r1
         mul     r23, r19
