@@ -314,3 +314,63 @@ void ctl_pressure_loop_q9(const ctl_loop_gains_t *g, const int32_t p_law_q9[3], 
     out->valve_demand_q15[i] = valve_demand_q15(g, q, p_meas_q9[i]);
   }
 }
+
+/* ---- the paper law's wrist solve (control/kinematics.h; hal/avr/ctl_paper.S) ---- */
+_Static_assert(offsetof(ctl_pose_fx_t, y) == 4 && offsetof(ctl_pose_fx_t, th) == 8 &&
+                   offsetof(ctl_fk_terms_t, s123) == 20 && offsetof(ctl_paper_rec_t, e) == 2 &&
+                   offsetof(ctl_paper_rec_t, damped) == 3 && sizeof(ctl_paper_rec_t) == 4,
+               "the layouts hal/avr/ctl_paper.S reads");
+
+/* the top half of an FK term (Q16 m): 12 bits, which the step's 1e-4 relative accuracy needs */
+static int16_t paper_hi16(int32_t v) { return (int16_t)((uint32_t)v >> 16); }
+static uint32_t paper_abs32(int32_t v) { return v < 0 ? 0u - (uint32_t)v : (uint32_t)v; }
+
+/* v 2^n: right shifts toward -inf (the sign for 32 and up), left shifts saturated to
+ * +-INT32_MAX (INT32_MIN too) */
+static int32_t paper_shift(int32_t v, int8_t n) {
+  if (n < 0) return ctl_asr32(v, (uint8_t)-n);
+  const int32_t lim = n >= 31 ? 0 : INT32_MAX >> n;
+  if (v > lim) return INT32_MAX;
+  if (v < -lim) return -INT32_MAX;
+  return n >= 31 ? 0 : (int32_t)((uint32_t)v << n);
+}
+
+/* l3 (sin, cos) theta (Q16 m) times the angle r3 (rs in 2^-8 angle units), in 2^-32 m: the
+ * linearised last link; Q16 m * angle / 2^8 in 2^-32 m is prod 2^24 / C_ANG = prod pi/2 */
+static int32_t paper_link3(int16_t l3trig, int16_t rs) {
+  return (int32_t)((uint32_t)ctl_mul_s32_u16(ctl_mul_s16_s16(l3trig, rs), CTL_PAPER_QUARTER_PI_Q16) << 1);
+}
+
+uint8_t ctl_paper_target(const ctl_angle_t q[3], const ctl_fk_terms_t *t, const ctl_pose_fx_t *y,
+                         const ctl_pose_fx_t *w, ctl_angle_t x[3]) {
+  /* J dq = w - y; with a = dq1, b = dq1 + dq2 and dq1 + dq2 + dq3 = r3 the position rows are the
+   * wrist's 2 x 2 system, columns (-A1 s1, A1 c1), (-A2 s12, A2 c12) */
+  const int16_t tt[4] = {paper_hi16(t->c1), paper_hi16(t->s1), paper_hi16(t->c12), paper_hi16(t->s12)};
+  /* det = A1 A2 sin q2 = T_1 x T_2, Q32 m^2 (modulo 2^32) */
+  const int32_t det = (int32_t)((uint32_t)ctl_mul_s16_s16(tt[0], tt[3]) + (uint32_t)ctl_mul_s16_s16(tt[1], (int16_t)-tt[2]));
+  const uint32_t ad = paper_abs32(det);
+  ctl_paper_rec_t r = ctl_paper_band(ad);
+  const uint8_t damped = r.damped;
+  if (!damped) {
+    r.e = (int8_t)ctl_shifts_below_2_15(ad);
+    r.rec = ctl_div_q16(CTL_PAPER_REC_NUM, (uint16_t)ctl_shr32(ad, (uint8_t)r.e));
+  }
+  /* the residual, the last link's angle r3 taken through its linearised position */
+  const int32_t r3 = ctl_angle_sub(w->th, y->th), r3s = r3 >> 8;
+  const int16_t rs = (int16_t)(r3s > 32767 ? 32767 : (r3s < -32767 ? -32767 : r3s));
+  const int32_t r1 = (int32_t)((uint32_t)w->x - (uint32_t)y->x + (uint32_t)paper_link3(paper_hi16(t->s123), rs));
+  const int32_t r2 = (int32_t)((uint32_t)w->y - (uint32_t)y->y - (uint32_t)paper_link3(paper_hi16(t->c123), rs));
+  /* normalised to 16 bits; value (num) = num 2^(sh - 48) m^2, a = num 2^(sh - 16) / det rad:
+   * with det = dn 2^e, a C_ANG = (num rec / 2^16) 2^(sh - 6 - e) */
+  const uint8_t sh = ctl_shifts_below_2_15(paper_abs32(r1) | paper_abs32(r2));
+  const int16_t xy[2] = {(int16_t)ctl_asr32(r1, sh), (int16_t)ctl_asr32(r2, sh)};
+  const int8_t n = (int8_t)((int8_t)sh - 6 - r.e);
+  const int32_t s = paper_shift(ctl_mul_s32_u16(ctl_dot_s16(tt + 2, xy, 2), r.rec), n);
+  const int32_t u = paper_shift(ctl_mul_s32_u16(ctl_dot_s16(tt, xy, 2), r.rec), n);
+  /* a = s, b = -u (both negated for det < 0); every sum modulo 2^32 */
+  const uint32_t a = det < 0 ? 0u - (uint32_t)s : (uint32_t)s, b = det < 0 ? (uint32_t)u : 0u - (uint32_t)u;
+  x[0] = (ctl_angle_t)((uint32_t)q[0] + a);
+  x[1] = (ctl_angle_t)((uint32_t)q[1] + b - a);
+  x[2] = (ctl_angle_t)((uint32_t)q[2] + (uint32_t)r3 - b);
+  return damped ? 1 : 0;
+}

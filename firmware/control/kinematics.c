@@ -24,35 +24,15 @@ void ctl_fk_fx(const ctl_angle_t q[3], ctl_pose_fx_t *y) {
   ctl_fk_pose(&t, y);
 }
 
-/* v 2^n for n in [-31, 31], arithmetic right shifts toward -inf (a kernel: a variable shift
- * is a loop of single-bit shifts on the AVR), left shifts saturated */
-static int32_t shift32(int32_t v, int8_t n) {
-  if (n >= 0) {
-    const int32_t lim = INT32_MAX >> n;
-    if (v > lim) return INT32_MAX;
-    if (v < -lim) return -INT32_MAX;
-    return (int32_t)((uint32_t)v << n);
-  }
-  return ctl_asr32(v, (uint8_t)-n);
-}
-
 static uint32_t abs32(int32_t v) { return v < 0 ? (uint32_t)0 - (uint32_t)v : (uint32_t)v; }
 
-/* The position rows of J about (a = dq1, b = dq1 + dq2): columns (-A1 s1, A1 c1) and
- * (-A2 s12, A2 c12), A1 = 2 l1, A2 = 2 l2, as Q16 m (the top halves of the FK terms: 12 bits,
- * which the step's 1e-4 relative accuracy needs, no more), and 1/det in the form rec 2^-e
- * (det = A1 A2 sin q2 = dn 2^e in Q32 m^2, dn in [2^14, 2^15)). */
-typedef struct {
-  int16_t tt[8]; /* link_terms16: c1, s1, c12, s12, c123, s123, s12, -c12 */
-  uint16_t rec; /* C_ANG 2^6 / dn: the angle units per rad are folded in */
-  int8_t e;
-  uint8_t neg;  /* det < 0 */
-} wrist_inv_t;
-
 #define C_ANG (33554432.0 / 3.14159265358979323846) /* ctl_angle_t units per rad: 2^25 / pi */
-#define REC_NUM ((uint32_t)(C_ANG * 64.0 + 0.5))
 /* |sin q2| below CTL_PAPER_DAMPING_SIN, as det in Q32 m^2 */
 #define DET_EPS ((int32_t)(CTL_PAPER_DAMPING_SIN * 4.0 * L1 * L2 * POS_PER_M))
+_Static_assert(CTL_PAPER_REC_NUM == (uint32_t)(C_ANG * 64.0 + 0.5) &&
+                   CTL_PAPER_QUARTER_PI_Q16 == (uint16_t)(3.14159265358979323846 / 4.0 * 65536.0 + 0.5),
+               "ctl_paper_solve's constants (control/kinematics.h)");
+_Static_assert(DET_EPS >= 16384L, "ctl_paper_solve's reciprocal needs |det| >= 2^14 outside the band");
 
 static int16_t top16(int32_t v) { return (int16_t)(v >> 16); }
 
@@ -68,77 +48,32 @@ static __attribute__((noinline)) int32_t link_terms16(const ctl_fk_terms_t *t, i
   return ctl_dot_s16(tt, tt + 6, 2);
 }
 
-/* the reciprocal of a positive det (Q32) as mantissa and exponent */
-static void set_reciprocal(uint32_t d, wrist_inv_t *j) {
-  const uint8_t e = ctl_shifts_below_2_15(d);
-  uint16_t dn = (uint16_t)ctl_shr32(d, e);
-  if (dn < 0x4000) dn = 0x4000; /* d < 2^14: only a det that is nearly 0, the step saturates */
-  j->e = (int8_t)e;
-  j->rec = ctl_div_q16(REC_NUM, dn);
+/* In the singular band the paper law's 1/D becomes D/(D^2 + eps^2), the reciprocal of
+ * D + eps^2 / D: the band is rare (a straight finger), float is fine there. The reciprocal as
+ * the kernel takes it outside the band (dn clamped to 2^14: only a det that is nearly 0, the
+ * step saturates). */
+static __attribute__((noinline)) ctl_paper_rec_t damped_reciprocal(uint32_t ad) {
+  const float df = (float)ad, eps = (float)DET_EPS;
+  const float d = df + eps * eps / (df > 1.0f ? df : 1.0f);
+  const uint32_t dq = d < 2.0e9f ? (uint32_t)d : 2000000000UL;
+  const uint8_t e = ctl_shifts_below_2_15(dq);
+  uint16_t dn = (uint16_t)ctl_shr32(dq, e);
+  if (dn < 0x4000) dn = 0x4000;
+  const ctl_paper_rec_t r = {ctl_div_q16(CTL_PAPER_REC_NUM, dn), (int8_t)e, 1};
+  return r;
 }
 
-/* Returns 1 in the singular band |sin q2| < CTL_PAPER_DAMPING_SIN, where the paper law's
- * 1/D -> D/(D^2 + eps^2) takes over. */
-static uint8_t wrist_inverse(const ctl_fk_terms_t *t, wrist_inv_t *j) {
-  const int32_t det = link_terms16(t, j->tt);
-  j->neg = det < 0;
-  const uint32_t ad = abs32(det);
-  const uint8_t singular = ad < (uint32_t)DET_EPS;
-  if (singular) {
-    /* D + eps^2 / D: the band is rare (a straight finger), float is fine there */
-    const float df = (float)ad, eps = (float)DET_EPS;
-    const float d = df + eps * eps / (df > 1.0f ? df : 1.0f);
-    set_reciprocal(d < 2.0e9f ? (uint32_t)d : 2000000000UL, j);
-  } else {
-    set_reciprocal(ad, j);
+/* one compare a step: the float path is a call of its own (no register saves here) */
+ctl_paper_rec_t ctl_paper_band(uint32_t ad) {
+  if (ad >= (uint32_t)DET_EPS) {
+    const ctl_paper_rec_t outside = {0, 0, 0};
+    return outside;
   }
-  return singular;
+  return damped_reciprocal(ad);
 }
 
-/* (a, b) = J^-1 (r1, r2) in angle units; r in 2^-32 m */
-static void wrist_step(const wrist_inv_t *j, int32_t r1, int32_t r2, int32_t *a, int32_t *b) {
-  const uint8_t sh = ctl_shifts_below_2_15(abs32(r1) | abs32(r2));
-  const int16_t x = (int16_t)ctl_asr32(r1, sh), y = (int16_t)ctl_asr32(r2, sh);
-  /* value (num) = num 2^(sh - 48) m^2, a = num 2^(sh - 16) / det rad: with det = dn 2^e,
-   * a C_ANG = (num rec / 2^16) 2^(sh - 6 - e) */
-  const int16_t xy[2] = {x, y};
-  const int32_t na = ctl_dot_s16(j->tt + 2, xy, 2), nb = ctl_dot_s16(j->tt, xy, 2);
-  const int8_t n = (int8_t)((int8_t)sh - 6 - j->e);
-  int32_t sa = shift32(ctl_mul_s32_u16(na, j->rec), n);
-  int32_t sb = -shift32(ctl_mul_s32_u16(nb, j->rec), n);
-  if (j->neg) {
-    sa = -sa;
-    sb = -sb;
-  }
-  *a = sa;
-  *b = sb;
-}
-
-/* l3 (sin, cos) theta (Q16 m, the top half of the FK term) times the angle r3, in 2^-32 m:
- * the paper law's linearised last link. rs: r3 in 2^-8 angle units (+-0.78 rad, saturated: the
- * linearisation means nothing beyond) */
-static int32_t link3_times(int16_t l3trig, int16_t rs) {
-  /* Q16 m * angle / 256 in 2^-32 m: prod 2^24 / C_ANG = prod pi/2 */
-  return ctl_mul_s32_u16(ctl_mul_s16_s16(l3trig, rs), (uint16_t)(3.14159265358979323846 / 4.0 * 65536.0 + 0.5)) * 2;
-}
-
-uint8_t ctl_paper_target(const ctl_angle_t q[3], const ctl_fk_terms_t *t, const ctl_pose_fx_t *y,
-                         const ctl_pose_fx_t *w, ctl_angle_t x[3]) {
-  /* J dq = w - y; with a = dq1, b = dq1 + dq2 and dq1 + dq2 + dq3 = r3 the position rows
-   * are the wrist's 2 x 2 system */
-  wrist_inv_t j;
-  const uint8_t singular = wrist_inverse(t, &j);
-  const int32_t r3 = ctl_angle_sub(w->th, y->th), r = r3 >> 8;
-  const int16_t rs = (int16_t)(r > 32767 ? 32767 : (r < -32767 ? -32767 : r));
-  const int32_t r1 = (w->x - y->x) + link3_times(j.tt[5], rs);
-  const int32_t r2 = (w->y - y->y) - link3_times(j.tt[4], rs);
-  int32_t a, b;
-  wrist_step(&j, r1, r2, &a, &b);
-  x[0] = ctl_angle_add(q[0], a);
-  x[1] = ctl_angle_add(q[1], ctl_angle_sub(b, a));
-  x[2] = ctl_angle_add(q[2], ctl_angle_sub(r3, b));
-  return singular;
-}
+/* ctl_paper_target (J dq = w - y as the wrist's 2 x 2 system) is a kernel: control/ctl_kernels.c
+ * spells it out, hal/avr/ctl_paper.S is the image's */
 
 /* ---- the exact law's IK for equal keeps: the first-order start and its second-order correction ----
  * With k = 1 - kv for every output, d = q - knot_now, l = knot - knot_now and D, L, K their

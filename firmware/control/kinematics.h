@@ -9,6 +9,19 @@
 #ifndef EXO_CTL_KINEMATICS_H
 #define EXO_CTL_KINEMATICS_H
 
+/* ctl_paper_solve's constants (asserted in kinematics.c; also read by hal/avr/ctl_paper.S:
+ * numbers only above __ASSEMBLER__): 2^31 / pi (the 2^25 / pi angle units per rad times 2^6,
+ * the reciprocal's numerator) and pi/4 in Q16 (the linearised last link's scale), rounded as
+ * the C formula evaluates them: avr-gcc's double is 32-bit, so the image's numerator is
+ * 683565248 (4e-8 below 2^31 / pi, as the image has always had it), the host's 683565276 */
+#if defined(__AVR__)
+#define CTL_PAPER_REC_NUM 683565248
+#else
+#define CTL_PAPER_REC_NUM 683565276
+#endif
+#define CTL_PAPER_QUARTER_PI_Q16 51472
+
+#ifndef __ASSEMBLER__
 #include <stdint.h>
 
 #include "control/ctl_math.h"
@@ -36,9 +49,23 @@ void ctl_fk_pose(const ctl_fk_terms_t *t, ctl_pose_fx_t *y);
 void ctl_fk_fx(const ctl_angle_t q[3], ctl_pose_fx_t *y);
 
 /* Paper law (Eq. 15, 19): x* = q + J(q)^-1 (w - h(q)), J inverted with the damping of
- * CTL_PAPER_DAMPING_SIN below |sin q2| = that value; returns 1 in that band (singular). */
+ * CTL_PAPER_DAMPING_SIN below |sin q2| = that value; returns 1 in that band (singular). A kernel
+ * (its C twin in control/ctl_kernels.c, the assembly in hal/avr/ctl_paper.S); x may be q. */
 uint8_t ctl_paper_target(const ctl_angle_t q[3], const ctl_fk_terms_t *t, const ctl_pose_fx_t *y,
                          const ctl_pose_fx_t *w, ctl_angle_t x[3]);
+
+/* 1/det of the paper law's wrist solve as rec 2^-e: det = A1 A2 sin q2 = dn 2^e in Q32 m^2 with
+ * dn in [2^14, 2^15) and e in [0, 17], rec = CTL_PAPER_REC_NUM / dn (the angle units folded in). */
+typedef struct {
+  uint16_t rec;
+  int8_t e;
+  uint8_t damped; /* 1: in the singular band (ctl_paper_band) */
+} ctl_paper_rec_t;
+
+/* The singular band, for ctl_paper_target (C on every target): damped = 0 when ad = |det| is
+ * outside it (|sin q2| >= CTL_PAPER_DAMPING_SIN; the kernel then takes 1/ad itself), else the
+ * reciprocal of the damped det ad + eps^2 / ad, i.e. 1/D -> D / (D^2 + eps^2). */
+ctl_paper_rec_t ctl_paper_band(uint32_t ad);
 
 /* Exact law, kv < 1 and the same for every output (keep = 1 - kv, Q16): IK(w) for
  * w = h(knot) + keep (h(q) - h(now)) as the first-order start knot + keep (q - now) and one
@@ -52,5 +79,7 @@ uint8_t ctl_ik_second_order(const ctl_angle_t knot[3], const ctl_fk_terms_t *t, 
 #ifdef __cplusplus
 }
 #endif
+
+#endif /* __ASSEMBLER__ */
 
 #endif /* EXO_CTL_KINEMATICS_H */

@@ -16,6 +16,7 @@
 #include "control/kinematics.h"
 #include "control/pressure_loop.h"
 #include "avr_bench_io.h"
+#include "exo_params.h" /* the paper law's det_eps (check_paper_solve) */
 
 /* the C twins under their own names, next to the assembly */
 #undef EXO_CTL_KERNELS_H
@@ -42,6 +43,7 @@
 #define ctl_forces_pressures twin_forces_pressures
 #define ctl_integral_step twin_integral_step
 #define ctl_pressure_loop_q9 twin_pressure_loop_q9
+#define ctl_paper_target twin_paper_target
 /* (integral.h holds a type as well: included once, its kernel's twin declared here) */
 void twin_integral_step(ctl_integral_t *it, uint16_t gain_q16, const ctl_angle_t q[3], const ctl_angle_t q_d_now[3],
                         const ctl_angle_t q_d_next[3], ctl_angle_t q_next[3]);
@@ -50,6 +52,8 @@ void twin_fk_terms(const ctl_angle_t q[3], ctl_fk_terms_t *t);
 /* (pressure_loop.h too) */
 void twin_pressure_loop_q9(const ctl_loop_gains_t *g, const int32_t p_law_q9[3], const int32_t p_meas_q9[3],
                            ctrl_output_t *out);
+uint8_t twin_paper_target(const ctl_angle_t q[3], const ctl_fk_terms_t *t, const ctl_pose_fx_t *y,
+                          const ctl_pose_fx_t *w, ctl_angle_t x[3]);
 #include "control/ctl_kernels.c"
 #undef ctl_mul_s16_u16
 #undef ctl_mul_u16_u16
@@ -73,6 +77,7 @@ void twin_pressure_loop_q9(const ctl_loop_gains_t *g, const int32_t p_law_q9[3],
 #undef ctl_forces_pressures
 #undef ctl_integral_step
 #undef ctl_pressure_loop_q9
+#undef ctl_paper_target
 
 static uint32_t rng = 0x12345678UL;
 static uint32_t next_random(void) { /* xorshift32 */
@@ -556,6 +561,164 @@ static void check_dot(void) {
   report(&t);
 }
 
+/* an FK term whose top half (the part the solve reads) is v, the low half random */
+static int32_t paper_term(int16_t v) { return (int32_t)(((uint32_t)(uint16_t)v << 16) | (next_random() & 0xffffu)); }
+
+/* a top half: any int16, the int16 extremes and their neighbours, or the finger's (|v| < 2^13) */
+static int16_t paper_top(uint8_t kind) {
+  static const int16_t edge[] = {0, 1, -1, 32767, -32768, -32767, 0x1fff, -0x2000};
+  const uint32_t r = next_random();
+  if (kind == 0) return (int16_t)r;
+  if (kind == 1) return edge[(uint16_t)(r >> 8) % (sizeof edge / sizeof edge[0])];
+  return (int16_t)((int16_t)r >> 3);
+}
+
+/* a residual component w - y: 0, the step's (below 2^12 .. 2^24), any int32, or the int32 extremes */
+static int32_t paper_residual(uint8_t kind) {
+  const uint32_t r = next_random();
+  switch (kind & 3) {
+    case 0: return (int32_t)(r & 1) - (int32_t)((r >> 1) & 1);
+    case 1: return (int32_t)r >> (8 + (uint8_t)((r >> 3) % 20u)); /* |v| < 2^4 .. 2^23 */
+    case 2: return (int32_t)r;
+    default: return (r & 1) ? INT32_MAX : INT32_MIN;
+  }
+}
+
+/* the last link's angle residual r3: around the clamp of r3 / 2^8 at +-32767 (the int16 ends
+ * times 2^8 and their neighbours), small, or any */
+static int32_t paper_r3(void) {
+  static const int32_t edge[] = {32767L * 256, 32768L * 256, -32767L * 256, -32768L * 256, -32769L * 256};
+  const uint32_t r = next_random();
+  if (r & 1) return edge[(uint16_t)(r >> 8) % 5u] + (int32_t)((r >> 4) & 0x1ff) - 256;
+  return (r & 2) ? (int32_t)r : (int32_t)r >> 12;
+}
+
+/* ctl_paper_target's band hook (control/kinematics.c in the firmware) as a double: it records the
+ * |det| it is given and answers as the case sets it, damped below paper_edge with the case's
+ * reciprocal (any rec, e and flag byte) */
+static uint32_t paper_edge, paper_seen_ad;
+static ctl_paper_rec_t paper_damped;
+ctl_paper_rec_t ctl_paper_band(uint32_t ad) {
+  paper_seen_ad = ad;
+  if (ad >= paper_edge) {
+    const ctl_paper_rec_t outside = {0, 0, 0};
+    return outside;
+  }
+  return paper_damped;
+}
+
+/* runs both on one case: returns, x (filled with a pattern first) and the |det| each passed */
+static void paper_case(tally_t *t, uint16_t i, const ctl_angle_t q[3], const ctl_fk_terms_t *ft,
+                       const ctl_pose_fx_t *y, const ctl_pose_fx_t *w) {
+  ctl_angle_t x1[3], x2[3];
+  memset(x1, 0xa5, sizeof x1);
+  memset(x2, 0xa5, sizeof x2);
+  paper_seen_ad = 0x5a5a5a5aUL;
+  const uint8_t g = ctl_paper_target(q, ft, y, w, x1);
+  const uint32_t ad = paper_seen_ad;
+  paper_seen_ad = 0x5a5a5a5aUL;
+  const uint8_t h = twin_paper_target(q, ft, y, w, x2);
+  ++t->checked;
+  if (g != h) mismatch(t, i, 0x10, g, h);
+  if (ad != paper_seen_ad) mismatch(t, i, 0x11, ad, paper_seen_ad);
+  for (uint8_t k = 0; k < 3; ++k)
+    if (x1[k] != x2[k]) mismatch(t, i, k, (uint32_t)x1[k], (uint32_t)x2[k]);
+}
+
+/* the paper law's wrist solve: random FK terms (any, the extremes, the finger's), det on both
+ * sides of the band's edge (both signs: det = A B + rem built to edge + [-2, 2]), the edge the
+ * firmware's own, 0, 2^32 - 1 or random, the damped reciprocal with e in [0, 17] or any byte;
+ * residuals from 0 to the int32 extremes (the normalising shift, saturated left shifts), r3
+ * around its clamp; then left shifts landing on +-2^31 exactly, and x = q in place */
+#define PAPER_DET_EPS ((uint32_t)(0.02 * 4.0 * EXO_FINGER_LINK_HALF_LENGTH_M_0 * EXO_FINGER_LINK_HALF_LENGTH_M_1 * 4294967296.0))
+static void check_paper_target(void) {
+  tally_t t = {"ctl_paper_target", 0, 0};
+  for (uint16_t i = 0; i < 4000; ++i) {
+    const uint32_t r = next_random();
+    const uint8_t kind = (uint8_t)(r & 3);
+    paper_edge = PAPER_DET_EPS;
+    if ((r >> 2) % 8u == 0) paper_edge = (r & 0x20) ? 0 : 0xffffffffUL;
+    else if ((r >> 2) % 8u == 1) paper_edge = next_random() >> (uint8_t)(next_random() % 24u);
+    const uint32_t b = next_random();
+    paper_damped.rec = (uint16_t)b;
+    paper_damped.e = (b & 0x30000UL) ? (int8_t)((b >> 18) % 18u) : (int8_t)(b >> 24);
+    paper_damped.damped = (b & 0x40000UL) ? (uint8_t)((b >> 19) | 1u) : 1u;
+    int16_t c1 = paper_top(kind), s1 = paper_top(kind), c12 = paper_top(kind), s12 = paper_top(kind);
+    if (kind == 3) { /* det = c1 s12 - s1 c12 at the edge + [-2, 2], either sign */
+      const int32_t want = (int32_t)(paper_edge >= (1UL << 26) ? PAPER_DET_EPS : paper_edge) + (int32_t)((r >> 8) % 5u) - 2;
+      c1 = (int16_t)(4096 + (next_random() % 28672u)); /* want / c1 < 2^14, the rest below c1 */
+      s12 = (int16_t)(want / c1);
+      s1 = 1;
+      c12 = (int16_t)-(want - (int32_t)c1 * s12);
+      if (r & 0x40) s12 = (int16_t)-s12, c12 = (int16_t)-c12;
+    }
+    ctl_fk_terms_t ft;
+    ft.c1 = paper_term(c1);
+    ft.s1 = paper_term(s1);
+    ft.c12 = paper_term(c12);
+    ft.s12 = paper_term(s12);
+    ft.c123 = paper_term(paper_top(kind == 3 ? 2 : kind));
+    ft.s123 = paper_term(paper_top(kind == 3 ? 2 : kind));
+    ft.a12 = (int32_t)next_random();
+    ft.a123 = (int32_t)next_random();
+    ctl_pose_fx_t y, w;
+    y.x = (int32_t)next_random();
+    y.y = (int32_t)next_random();
+    y.th = (int32_t)next_random();
+    const uint8_t rk = (uint8_t)(r >> 12);
+    w.x = (int32_t)((uint32_t)y.x + (uint32_t)paper_residual(rk));
+    w.y = (int32_t)((uint32_t)y.y + (uint32_t)paper_residual((uint8_t)(rk >> 2)));
+    w.th = (int32_t)((uint32_t)y.th + (uint32_t)paper_r3());
+    ctl_angle_t q[3];
+    for (uint8_t k = 0; k < 3; ++k) q[k] = (int32_t)next_random();
+    paper_case(&t, i, q, &ft, &y, &w);
+  }
+  /* left shifts that land on +-2^31 exactly (saturated to +-INT32_MAX) and next to it: x16 =
+   * +-2^14 (sh = 0), c12 = 2^j + {-1, 0, 1}, the damped rec = 2^15 give a = +-2^(13 + j) 2^n
+   * with n = -6 - e for an e < 0 */
+  paper_edge = 0xffffffffUL;
+  for (uint16_t i = 0; i < 90; ++i) {
+    const uint8_t nl = (uint8_t)(4 + i / 6);
+    ctl_fk_terms_t ft = {0, 0, 0, 0, 0, 0, 0, 0};
+    ft.c12 = paper_term((int16_t)((1 << (18 - nl)) + (int16_t)(i % 3) - 1));
+    ft.c1 = paper_term(paper_top(2));
+    ft.s1 = paper_term(paper_top(2));
+    ft.c123 = ft.s123 = 0x1234; /* top halves 0: no last-link term */
+    ctl_pose_fx_t y = {(int32_t)next_random(), (int32_t)next_random(), (int32_t)next_random()}, w = y;
+    w.x += (i & 1) ? 16384 : -16384;
+    paper_damped.rec = 0x8000u;
+    paper_damped.e = (int8_t)(-6 - (int8_t)nl);
+    paper_damped.damped = 1;
+    const ctl_angle_t q[3] = {0, 0, 0};
+    paper_case(&t, i, q, &ft, &y, &w);
+  }
+  /* x = q: the same result in place */
+  paper_edge = 0;
+  for (uint16_t i = 0; i < 200; ++i) {
+    ctl_fk_terms_t ft;
+    ft.c1 = paper_term(paper_top(2));
+    ft.s1 = paper_term(paper_top(2));
+    ft.c12 = paper_term(paper_top(2));
+    ft.s12 = paper_term(paper_top(2));
+    ft.c123 = paper_term(paper_top(2));
+    ft.s123 = paper_term(paper_top(2));
+    ft.a12 = ft.a123 = 0;
+    ctl_pose_fx_t y = {(int32_t)next_random(), (int32_t)next_random(), (int32_t)next_random()}, w = y;
+    w.x += paper_residual(1);
+    w.y += paper_residual(1);
+    w.th += paper_residual(1);
+    ctl_angle_t q[3], x2[3];
+    for (uint8_t k = 0; k < 3; ++k) q[k] = (int32_t)next_random();
+    const uint8_t h = twin_paper_target(q, &ft, &y, &w, x2);
+    const uint8_t g = ctl_paper_target(q, &ft, &y, &w, q);
+    ++t.checked;
+    if (g != h) mismatch(&t, i, 0x30, g, h);
+    for (uint8_t k = 0; k < 3; ++k)
+      if (q[k] != x2[k]) mismatch(&t, i, 0x20 | k, (uint32_t)q[k], (uint32_t)x2[k]);
+  }
+  report(&t);
+}
+
 int main(void) {
   bench_io_start();
   CHECK_PRODUCT(ctl_mul_s16_s16, twin_mul_s16_s16, int16_t, int16_t);
@@ -579,6 +742,7 @@ int main(void) {
   check_forces_pressures();
   check_integral_step();
   check_pressure_loop();
+  check_paper_target();
   bench_io_finish();
   return 0;
 }
