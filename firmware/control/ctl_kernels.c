@@ -321,6 +321,12 @@ _Static_assert(offsetof(ctl_pose_fx_t, y) == 4 && offsetof(ctl_pose_fx_t, th) ==
                    offsetof(ctl_paper_rec_t, damped) == 3 && sizeof(ctl_paper_rec_t) == 4,
                "the layouts hal/avr/ctl_paper.S reads");
 
+void ctl_fk_pose(const ctl_fk_terms_t *t, ctl_pose_fx_t *y) {
+  y->x = (int32_t)((uint32_t)t->c1 + (uint32_t)t->c12 + (uint32_t)t->c123);
+  y->y = (int32_t)((uint32_t)t->s1 + (uint32_t)t->s12 + (uint32_t)t->s123);
+  y->th = t->a123;
+}
+
 /* the top half of an FK term (Q16 m): 12 bits, which the step's 1e-4 relative accuracy needs */
 static int16_t paper_hi16(int32_t v) { return (int16_t)((uint32_t)v >> 16); }
 static uint32_t paper_abs32(int32_t v) { return v < 0 ? 0u - (uint32_t)v : (uint32_t)v; }

@@ -10,13 +10,8 @@
 #define L2 EXO_FINGER_LINK_HALF_LENGTH_M_1
 #define POS_PER_M 4294967296.0 /* 2^CTL_POS_SHIFT */
 
-/* ctl_fk_terms is a kernel (control/ctl_kernels.c, its assembly in hal/avr/ctl_kernels.S) */
-
-void ctl_fk_pose(const ctl_fk_terms_t *t, ctl_pose_fx_t *y) {
-  y->x = t->c1 + t->c12 + t->c123;
-  y->y = t->s1 + t->s12 + t->s123;
-  y->th = t->a123;
-}
+/* ctl_fk_terms and ctl_fk_pose are kernels (control/ctl_kernels.c, their assembly in
+ * hal/avr/ctl_kernels.S and ctl_paper.S) */
 
 void ctl_fk_fx(const ctl_angle_t q[3], ctl_pose_fx_t *y) {
   ctl_fk_terms_t t;

@@ -43,7 +43,8 @@ typedef struct {
   ctl_angle_t a12, a123;
 } ctl_fk_terms_t;
 
-/* a kernel: its C twin in control/ctl_kernels.c, the assembly in hal/avr/ctl_kernels.S */
+/* kernels: their C twins in control/ctl_kernels.c, the assembly in hal/avr/ctl_kernels.S
+ * (ctl_fk_terms) and ctl_paper.S (ctl_fk_pose: the sums modulo 2^32) */
 void ctl_fk_terms(const ctl_angle_t q[3], ctl_fk_terms_t *t);
 void ctl_fk_pose(const ctl_fk_terms_t *t, ctl_pose_fx_t *y);
 void ctl_fk_fx(const ctl_angle_t q[3], ctl_pose_fx_t *y);

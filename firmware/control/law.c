@@ -36,10 +36,12 @@ static void wanted_pose(const ctl_law_in_t *in, const ctl_pose_fx_t *y, const ct
 void ctl_law_paper(const ctl_law_in_t *in, ctl_law_out_t *out) {
   ctl_fk_terms_t t;
   ctl_pose_fx_t y, w;
+  /* the knot's pose, then q's terms in the same buffer (the step's J): no frame of ctl_fk_fx */
+  ctl_fk_terms(in->knot, &t);
+  ctl_fk_pose(&t, &out->y_next);
+  out->y_next_valid = 1;
   ctl_fk_terms(in->q, &t);
   ctl_fk_pose(&t, &y);
-  ctl_fk_fx(in->knot, &out->y_next);
-  out->y_next_valid = 1;
   const ctl_pose_fx_t *pw = &out->y_next; /* kv = 1: w = y_next (keep 0 takes nothing of z) */
   if (!in->dead_beat) {
     wanted_pose(in, &y, &out->y_next, &w);

@@ -44,6 +44,7 @@
 #define ctl_integral_step twin_integral_step
 #define ctl_pressure_loop_q9 twin_pressure_loop_q9
 #define ctl_paper_target twin_paper_target
+#define ctl_fk_pose twin_fk_pose
 /* (integral.h holds a type as well: included once, its kernel's twin declared here) */
 void twin_integral_step(ctl_integral_t *it, uint16_t gain_q16, const ctl_angle_t q[3], const ctl_angle_t q_d_now[3],
                         const ctl_angle_t q_d_next[3], ctl_angle_t q_next[3]);
@@ -52,6 +53,7 @@ void twin_fk_terms(const ctl_angle_t q[3], ctl_fk_terms_t *t);
 /* (pressure_loop.h too) */
 void twin_pressure_loop_q9(const ctl_loop_gains_t *g, const int32_t p_law_q9[3], const int32_t p_meas_q9[3],
                            ctrl_output_t *out);
+void twin_fk_pose(const ctl_fk_terms_t *t, ctl_pose_fx_t *y);
 uint8_t twin_paper_target(const ctl_angle_t q[3], const ctl_fk_terms_t *t, const ctl_pose_fx_t *y,
                           const ctl_pose_fx_t *w, ctl_angle_t x[3]);
 #include "control/ctl_kernels.c"
@@ -78,6 +80,7 @@ uint8_t twin_paper_target(const ctl_angle_t q[3], const ctl_fk_terms_t *t, const
 #undef ctl_integral_step
 #undef ctl_pressure_loop_q9
 #undef ctl_paper_target
+#undef ctl_fk_pose
 
 static uint32_t rng = 0x12345678UL;
 static uint32_t next_random(void) { /* xorshift32 */
@@ -719,6 +722,26 @@ static void check_paper_target(void) {
   report(&t);
 }
 
+/* the FK pose's sums: every edge value in every term (the sums wrap), then random terms */
+static void check_fk_pose(void) {
+  tally_t t = {"ctl_fk_pose", 0, 0};
+  for (uint16_t i = 0; i < N_CASES; ++i) {
+    ctl_fk_terms_t ft;
+    int32_t *v = (int32_t *)(void *)&ft;
+    for (uint8_t j = 0; j < 8; ++j) v[j] = (int32_t)operand((uint16_t)(i + j * 7u), (uint8_t)(j & 1));
+    ctl_pose_fx_t a, b;
+    memset(&a, 0x5a, sizeof a);
+    b = a;
+    ctl_fk_pose(&ft, &a);
+    twin_fk_pose(&ft, &b);
+    ++t.checked;
+    if (a.x != b.x) mismatch(&t, i, 0, (uint32_t)a.x, (uint32_t)b.x);
+    if (a.y != b.y) mismatch(&t, i, 1, (uint32_t)a.y, (uint32_t)b.y);
+    if (a.th != b.th) mismatch(&t, i, 2, (uint32_t)a.th, (uint32_t)b.th);
+  }
+  report(&t);
+}
+
 int main(void) {
   bench_io_start();
   CHECK_PRODUCT(ctl_mul_s16_s16, twin_mul_s16_s16, int16_t, int16_t);
@@ -743,6 +766,7 @@ int main(void) {
   check_integral_step();
   check_pressure_loop();
   check_paper_target();
+  check_fk_pose();
   bench_io_finish();
   return 0;
 }

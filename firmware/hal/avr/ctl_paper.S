@@ -1,7 +1,7 @@
 ; The paper law's wrist solve in AVR assembly: ctl_paper_target (declared in control/kinematics.h,
 ; its portable C twin at the end of control/ctl_kernels.c: the same bits for every input).
-; The glue around the kernels it calls (ctl_mul_s32_u16, ctl_asr32, ctl_shr32,
-; ctl_shifts_below_2_15, ctl_div_q16 of ctl_kernels.S) in registers: C paid a -mcall-prologues
+; The glue around the kernels it calls (ctl_mul_s32_u16, ctl_shr32, ctl_shifts_below_2_15,
+; ctl_div_q16 of ctl_kernels.S) in registers: C paid a -mcall-prologues
 ; save and restore and a frame for each of its helpers.
 ; avr-gcc ABI: arguments from r25:r24 down, results in r25..r22; r18-r27, r30, r31 free to use,
 ; r1 zero on return, r2-r17 and r28-r29 saved. MULS takes r16-r31, MULSU r16-r23.
@@ -81,7 +81,7 @@ pp_scale:
         tst     r20
         brpl    1f
         neg     r20             ; -n in 1..128
-        jmp     ctl_asr32       ; (its ret is ours)
+        rjmp    pp_asr          ; (its ret is ours)
 1:      breq    3f
 2:      lsl     r22
         rol     r23
@@ -106,44 +106,45 @@ pp_scale:
         subi    r25, 0x80
         ret
 
-; r23:r22 = (int16_t)(v >> sh) for v r25..r22 and sh r3 in [0, 23] (as ctl_asr32's low half):
-; whole bytes first (a window of three, the top one the sign from 16 on), then the last 0-7
-; bits d by three MULs with 2^(8 - d), OR'ed. r0, r1, r20, r21 clobbered.
-pp_low16:
-        mov     r20, r3
-        cpi     r20, 8
-        brlo    1f
+; acc = acc >> d (arithmetic, toward -inf) for d r20 in 0..255, as ctl_asr32: whole bytes
+; first (the sign byte shifted in), then the last 1-7 bits by three MULs and a MULSU with
+; 2^(8 - d), OR'ed (no bit loop). r0, r1, r18-r21 clobbered.
+pp_asr:
+        mov     r21, r25        ; the sign byte
+        lsl     r21
+        sbc     r21, r21
+1:      cpi     r20, 8
+        brlo    2f
         mov     r22, r23
         mov     r23, r24
         mov     r24, r25
+        mov     r25, r21
         subi    r20, 8
-        cpi     r20, 8
-        brlo    1f
-        mov     r22, r23
-        mov     r23, r24
-        lsl     r24             ; the sign byte
-        sbc     r24, r24
-        subi    r20, 8
-1:      tst     r20
-        breq    2f
-        ldi     r21, 8          ; t = 8 - d, 2^t from its three bits (bit 2 as a nibble swap)
-        sub     r21, r20
-        mov     r20, r21
-        ldi     r21, 1
-        sbrc    r20, 1
-        ldi     r21, 4
-        sbrc    r20, 0
-        lsl     r21
-        sbrc    r20, 2
-        swap    r21
-        mul     r22, r21
+        rjmp    1b
+2:      tst     r20
+        breq    3f
+        ldi     r19, 8          ; t = 8 - d, 2^t from its three bits (bit 2 as a nibble swap)
+        sub     r19, r20
+        ldi     r18, 1
+        sbrc    r19, 1
+        ldi     r18, 4
+        sbrc    r19, 0
+        lsl     r18
+        sbrc    r19, 2
+        swap    r18
+        mul     r22, r18
         mov     r22, r1
-        mul     r23, r21
+        mul     r23, r18
         or      r22, r0
         mov     r23, r1
-        mul     r24, r21
+        mul     r24, r18
         or      r23, r0
-2:      ret
+        mov     r24, r1
+        mov     r19, r25        ; (MULSU's range)
+        mulsu   r19, r18        ; the top byte signed
+        or      r24, r0
+        mov     r25, r1
+3:      ret
 
 ; x[i] += acc, x[i + 1] -= acc (modulo 2^32) for Y = &x[i]; Y = &x[i + 1] on return
 pp_apply:
@@ -376,11 +377,13 @@ ctl_paper_target:
         mov     r3, r24
         movw    r22, r6
         movw    r24, r8
-        rcall   pp_low16
+        mov     r20, r3
+        rcall   pp_asr
         movw    r6, r22         ; x16
         movw    r22, r12
         movw    r24, r14
-        rcall   pp_low16
+        mov     r20, r3
+        rcall   pp_asr
         movw    r8, r22         ; y16
         pop     r15
         pop     r14
@@ -445,3 +448,50 @@ ctl_paper_target:
         pop     r2
         ret
         .size   ctl_paper_target, .-ctl_paper_target
+
+; void ctl_fk_pose(const ctl_fk_terms_t *t /* r25:r24 */, ctl_pose_fx_t *y /* r23:r22 */)
+; y->x = c1 + c12 + c123, y->y = s1 + s12 + s123 (modulo 2^32: the terms at 0, 8, 16 and 4, 12,
+; 20, one pass each), y->th = a123 (at 28).
+        .global ctl_fk_pose
+        .type   ctl_fk_pose, @function
+ctl_fk_pose:
+        movw    r30, r24        ; Z = t
+        movw    r26, r22        ; X = y
+        ldi     r19, 2
+1:      ldd     r20, Z+0
+        ldd     r21, Z+1
+        ldd     r22, Z+2
+        ldd     r23, Z+3
+        ldd     r0, Z+8
+        add     r20, r0
+        ldd     r0, Z+9
+        adc     r21, r0
+        ldd     r0, Z+10
+        adc     r22, r0
+        ldd     r0, Z+11
+        adc     r23, r0
+        ldd     r0, Z+16
+        add     r20, r0
+        ldd     r0, Z+17
+        adc     r21, r0
+        ldd     r0, Z+18
+        adc     r22, r0
+        ldd     r0, Z+19
+        adc     r23, r0
+        st      X+, r20
+        st      X+, r21
+        st      X+, r22
+        st      X+, r23
+        adiw    r30, 4
+        dec     r19
+        brne    1b
+        ldd     r20, Z+20       ; a123 (Z at t + 8)
+        ldd     r21, Z+21
+        ldd     r22, Z+22
+        ldd     r23, Z+23
+        st      X+, r20
+        st      X+, r21
+        st      X+, r22
+        st      X+, r23
+        ret
+        .size   ctl_fk_pose, .-ctl_fk_pose
