@@ -1620,7 +1620,8 @@ ctl_lerp_row_at:
 ; to +-32767, step = (e gain) / 2^8 (floor); unless step is 0 or its sign is sat[i], shift[i]
 ; += step clamped to +-CTL_INTEGRAL_LIMIT_ANGLE; q_next = q_d_next + shift[i] (modulo 2^32).
 ; it: shift[3] (int32) then sat[3] (int8). Y = it, r2 = 4 i, e in r26:r25 (24 bits with r27),
-; step r5:r4:r3 (the product's bytes 1..3), the shift in r27..r24.
+; step r5:r4:r3 (the product's bytes 1..3), the shift in r27..r24. Gain 0 (the integral action
+; off) makes every step 0: the T flag set, each joint goes straight to q_next = q_d_next + shift.
 #define LIM CTL_INTEGRAL_LIMIT_ANGLE
 #if LIM >= (1L << 24) || ((-(LIM) >> 16) & 0xff) == 0xff
 #error "ctl_integral_step's fast range checks take the clamp below 2^24 with -LIM's byte 2 below 0xff"
@@ -1636,6 +1637,12 @@ ctl_integral_step:
         push    r29
         movw    r28, r24
         clr     r2
+        clt
+        cp      r22, r1
+        cpc     r23, r1
+        brne    ig_joint
+        set
+        rjmp    ig_keep
 ig_joint:
         AT      r18             ; e = q_d_now - q + 128
         ld      r24, Z
@@ -1795,6 +1802,7 @@ ig_next:
         mov     r24, r2
         cpi     r24, 12
         brsh    6f
+        brts    ig_keep
         rjmp    ig_joint
 6:      pop     r29
         pop     r28
