@@ -28,15 +28,6 @@ static bool same_angles(const ctl_angle_t a[3], const ctl_angle_t b[3]) {
   return a[0] == b[0] && a[1] == b[1] && a[2] == b[2];
 }
 
-/* tau_ff in Q30 N·m, clamped to CTL_TAU_FF_MAX_Q30 (out of line: the step's own frame is
- * beyond the AVR's displacement reach, a loop in it pays for every access) */
-static __attribute__((noinline)) void torques_q30(const float tau[3], int32_t out[3]) {
-  for (uint8_t i = 0; i < 3; ++i) {
-    const int32_t t = ctl_fixed(tau[i], 30);
-    out[i] = t > CTL_TAU_FF_MAX_Q30 ? CTL_TAU_FF_MAX_Q30 : (t < -CTL_TAU_FF_MAX_Q30 ? -CTL_TAU_FF_MAX_Q30 : t);
-  }
-}
-
 /* The knot of this tick: the previous tick's `next` when it is the same (the usual case: the
  * stream advances by one knot per tick), compared bitwise (finite, checked). */
 static uint8_t knot_is_prev(const controller_t *c, const float q_d[3]) {
@@ -44,14 +35,15 @@ static uint8_t knot_is_prev(const controller_t *c, const float q_d[3]) {
   return c->have_prev && same_floats3(q_d, c->q_d_prev);
 }
 
-/* The per-tick inputs, the angles converted and checked in one pass (ctl_angles3): q, the next
- * knot into its slot (read only once the step succeeds: a failed step clears have_prev) and
- * this tick's knot only when it is not the last tick's `next` (checked then; its slot and pose
- * refilled). The settings' floats are checked in update_gains, when they change. */
+/* The per-tick inputs, converted and checked in one pass each (ctl_angles3, ctl_torques_q30):
+ * q, the next knot into its slot (read only once the step succeeds: a failed step clears
+ * have_prev), its feed-forward torques, and this tick's knot only when it is not the last tick's
+ * `next` (checked then; its slot and pose refilled). The settings' floats are checked in
+ * update_gains, when they change. */
 static bool inputs_converted(controller_t *c, const ctrl_measurement_t *m, const reference_knot_t *now,
                              bool now_is_prev, const reference_knot_t *next, ctl_angle_t q[3]) {
   if (!ctl_angles3(m->q, q) || !ctl_angles3(next->q_d, c->a_d[c->now_slot ^ 1]) ||
-      !ctl_all_finite(next->tau_ff, 3))
+      !ctl_torques_q30(next->tau_ff, c->tau_ff_q30))
     return false;
   if (now_is_prev) return true;
   c->y_valid = 0;
@@ -132,7 +124,6 @@ void controller_step(controller_t *c, const settings_t *s, const ctrl_measuremen
   ctl_integral_keep_on_branch(&c->integral, a_next, in.knot);
   in.dead_beat = c->dead_beat;
   in.keep = c->keep_q16;
-  torques_q30(next->tau_ff, c->tau_ff_q30);
   in.tau_ff = s->feedforward ? c->tau_ff_q30 : 0;
 
   ctl_law_out_t *law = &c->law;

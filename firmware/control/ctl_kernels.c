@@ -4,6 +4,7 @@
 #include "control/ctl_model_kernels.h"
 #include "control/integral.h"
 #include "control/kinematics.h"
+#include "control/model.h"
 #include "control/pressure_loop.h"
 
 #include <stddef.h>
@@ -148,6 +149,21 @@ bool ctl_all_finite(const float *v, uint8_t n) {
     if ((float_bits(v[i]) & FLOAT_INF_BITS) == FLOAT_INF_BITS) return false; /* exponent all ones: Inf/NaN */
   return true;
 }
+
+bool ctl_torques_q30(const float tau[3], int32_t out[3]) {
+  bool finite = true;
+  for (uint8_t i = 0; i < 3; ++i) {
+    if ((float_bits(tau[i]) & FLOAT_INF_BITS) == FLOAT_INF_BITS) { /* Inf, NaN */
+      out[i] = 0;
+      finite = false;
+      continue;
+    }
+    const int32_t t = ctl_fixed(tau[i], 30);
+    out[i] = t > CTL_TAU_FF_MAX_Q30 ? CTL_TAU_FF_MAX_Q30 : (t < -CTL_TAU_FF_MAX_Q30 ? -CTL_TAU_FF_MAX_Q30 : t);
+  }
+  return finite;
+}
+_Static_assert(CTL_TAU_FF_MAX_Q30 == 1L << 28, "hal/avr/ctl_kernels.S's ctl_torques_q30 clamps at 2^28 (0.25 N·m)");
 
 /* the top half of a 32-bit value, rounded (modulo 2^32, as the assembly) */
 static int16_t top16(uint32_t v) { return (int16_t)((v + 0x8000u) >> 16); }

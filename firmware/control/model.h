@@ -8,6 +8,8 @@
 #ifndef EXO_CTL_MODEL_H
 #define EXO_CTL_MODEL_H
 
+#include <stdbool.h>
+
 #include "control/ctl_math.h"
 
 #ifdef __cplusplus
@@ -64,6 +66,10 @@ void ctl_model_fx(const ctl_config_fx_t *k, int16_t jr[6], int32_t tau[3]);
  * (|tau_ff| <= CTL_TAU_FF_MAX_Q30). */
 #define CTL_TAU_FF_MAX_Q30 (1L << 28) /* 0.25 N·m: B_R^-1 of it is 210-510 kPa, beyond any p_max */
 #define CTL_P_SHIFT 9
+/* tau (N·m) as the law takes tau_ff: Q30 clamped to +-CTL_TAU_FF_MAX_Q30, and true when all
+ * three are finite (an Inf or NaN gives 0 there, and false: the step vents). A kernel
+ * (control/ctl_kernels.h): the assembly in the image, the C twin in ctl_kernels.c. */
+bool ctl_torques_q30(const float tau[3], int32_t out[3]);
 void ctl_pressures_fx(const ctl_config_fx_t *k, const ctl_angle_t x[3], const int32_t tau_ff[3], int32_t p[3]);
 
 #ifdef __cplusplus

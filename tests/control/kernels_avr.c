@@ -14,6 +14,7 @@
 #include "control/ctl_tables.h"
 #include "control/integral.h"
 #include "control/kinematics.h"
+#include "control/model.h"
 #include "control/pressure_loop.h"
 #include "avr_bench_io.h"
 
@@ -35,6 +36,7 @@
 #define ctl_shr32 twin_shr32
 #define ctl_shifts_below_2_15 twin_shifts_below_2_15
 #define ctl_all_finite twin_all_finite
+#define ctl_torques_q30 twin_torques_q30
 #define ctl_jr_offdiag twin_jr_offdiag
 #define ctl_div_q16 twin_div_q16
 #define ctl_dot_s16 twin_dot_s16
@@ -50,6 +52,8 @@ void twin_fk_terms(const ctl_angle_t q[3], ctl_fk_terms_t *t);
 /* (pressure_loop.h too) */
 void twin_pressure_loop_q9(const ctl_loop_gains_t *g, const int32_t p_law_q9[3], const int32_t p_meas_q9[3],
                            ctrl_output_t *out);
+/* (model.h too) */
+bool twin_torques_q30(const float tau[3], int32_t out[3]);
 #include "control/ctl_kernels.c"
 #undef ctl_mul_s16_u16
 #undef ctl_mul_u16_u16
@@ -66,6 +70,7 @@ void twin_pressure_loop_q9(const ctl_loop_gains_t *g, const int32_t p_law_q9[3],
 #undef ctl_shr32
 #undef ctl_shifts_below_2_15
 #undef ctl_all_finite
+#undef ctl_torques_q30
 #undef ctl_jr_offdiag
 #undef ctl_div_q16
 #undef ctl_dot_s16
@@ -333,6 +338,35 @@ static void check_all_finite(void) {
   report(&t);
 }
 
+/* ctl_torques_q30 on triples of the edge patterns, the clamp's edges (0.25 N·m and the
+ * floats either side, both signs) and random floats whose exponents span 2^-33 .. 2^2 */
+static void check_torques_q30(void) {
+  tally_t t = {"ctl_torques_q30", 0, 0};
+  static const uint32_t clamp_edges[] = {0x3e800000UL, 0x3e7fffffUL, 0x3e800001UL, 0xbe800000UL, 0xbe7fffffUL,
+                                         0xbe800001UL, 0x7f7fffffUL, 0xff7fffffUL, 0x7f800001UL};
+  for (uint16_t i = 0; i < 3000; ++i) {
+    float x[3];
+    uint32_t picks = next_random();
+    for (uint8_t k = 0; k < 3; ++k, picks >>= 8) {
+      uint32_t b;
+      if (picks & 0x80)
+        b = (next_random() & 0x807fffffUL) | ((uint32_t)(94 + (picks & 0x7f) % 35) << 23);
+      else if (picks & 0x40)
+        b = clamp_edges[(picks & 0x3f) % (sizeof clamp_edges / sizeof clamp_edges[0])];
+      else
+        b = float_edges[(picks & 0x3f) % N_FLOAT_EDGES];
+      memcpy(&x[k], &b, sizeof b);
+    }
+    int32_t got[3], want[3];
+    const bool got_finite = ctl_torques_q30(x, got), want_finite = twin_torques_q30(x, want);
+    ++t.checked;
+    if (got_finite != want_finite || memcmp(got, want, sizeof got) != 0)
+      mismatch(&t, i, got_finite, (uint32_t)got[0] ^ (uint32_t)got[1] ^ (uint32_t)got[2],
+               (uint32_t)want[0] ^ (uint32_t)want[1] ^ (uint32_t)want[2]);
+  }
+  report(&t);
+}
+
 /* a whole table: CTL_TABLE_ROWS + 1 rows of up to 5 pairs (12 words), scrambled */
 #define S256(k) S16(k), S16(k + 16), S16(k + 32), S16(k + 48), S16(k + 64), S16(k + 80), S16(k + 96), \
                 S16(k + 112), S16(k + 128), S16(k + 144), S16(k + 160), S16(k + 176), S16(k + 192),   \
@@ -574,6 +608,7 @@ int main(void) {
   check_shifts();
   check_shifts_below();
   check_all_finite();
+  check_torques_q30();
   check_jr_offdiag();
   check_lerp_row_at();
   check_forces_pressures();

@@ -1041,6 +1041,64 @@ ctl_all_finite:
         ret
         .size   ctl_all_finite, .-ctl_all_finite
 
+; bool ctl_torques_q30(const float tau[3] /* r25:r24 */, int32_t out[3] /* r23:r22 */)
+; As the C twin (control/ctl_kernels.c): out = ctl_fixed(tau, 30) clamped to +-2^28
+; (CTL_TAU_FF_MAX_Q30), 0 for Inf and NaN (then false). The clamp from the bits: below
+; |tau| = 0.25 (|bits| 0x3e800000) ctl_fixed's result is below 2^28, from it on at least 2^28;
+; the top two bytes decide both that and Inf / NaN (|bits| from 0x7f800000). Z = tau, X = out,
+; r16 counts, r17 the result (ctl_fixed leaves X, Z, r16 and r17 alone).
+        .global ctl_torques_q30
+        .type   ctl_torques_q30, @function
+ctl_torques_q30:
+        push    r16
+        push    r17
+        movw    r30, r24
+        movw    r26, r22
+        ldi     r16, 3
+        ldi     r17, 1
+tq_next:
+        ld      r22, Z+
+        ld      r23, Z+
+        ld      r24, Z+
+        ld      r25, Z+
+        mov     r18, r25        ; |bits|' top byte
+        andi    r18, 0x7f
+        cpi     r24, 0x80       ; from 0x7f80: Inf or NaN
+        ldi     r19, 0x7f
+        cpc     r18, r19
+        brlo    1f
+        clr     r17
+        clr     r22
+        clr     r23
+        movw    r24, r22
+        rjmp    tq_store
+1:      cpi     r24, 0x80       ; from 0x3e80: the clamp
+        ldi     r19, 0x3e
+        cpc     r18, r19
+        brsh    2f
+        ldi     r20, 30
+        rcall   ctl_fixed
+        rjmp    tq_store
+2:      ldi     r18, 0x10       ; 2^28 ...
+        sbrc    r25, 7
+        ldi     r18, 0xf0       ; ... or -2^28
+        mov     r25, r18
+        clr     r22
+        clr     r23
+        clr     r24
+tq_store:
+        st      X+, r22
+        st      X+, r23
+        st      X+, r24
+        st      X+, r25
+        dec     r16
+        brne    tq_next
+        mov     r24, r17
+        pop     r17
+        pop     r16
+        ret
+        .size   ctl_torques_q30, .-ctl_torques_q30
+
 ; acc (r25..r22) /= 4, rounding down
         .macro  ASR2_ACC
         .rept   2

@@ -1,7 +1,8 @@
 // The control kernels' C twins (firmware/control/ctl_kernels.c) on the host, where the
 // assembly does not run (make control-kernels-check compares the two on simavr): ctl_angle
 // is the float multiply and truncation it replaces, bit for bit, over the float bit
-// patterns below 100 rad (every 61st, both signs) and the ends of its range.
+// patterns below 100 rad (every 61st, both signs) and the ends of its range; ctl_torques_q30
+// is Q30 clamped at CTL_TAU_FF_MAX_Q30, and flags a non-finite torque.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -10,6 +11,7 @@
 
 extern "C" {
 #include "control/ctl_math.h"
+#include "control/model.h"
 }
 
 namespace {
@@ -47,6 +49,30 @@ TEST(ControlKernels, AngleIsZeroOutsideItsRangeAndForNaN) {
   EXPECT_GT(ctl_angle(99.99f), 0);
   EXPECT_EQ(ctl_angle(-99.99f), -ctl_angle(99.99f));
   EXPECT_EQ(ctl_angle(1.5707963f), 256 * 65536 - 1);  // just below pi/2: a quarter turn of the table
+}
+
+TEST(ControlKernels, TorquesAreQ30ClampedAtTheFeedForwardLimit) {
+  const float tau[3] = {1e-4f, -0.1f, 0.3f};
+  int32_t q30[3];
+  ASSERT_TRUE(ctl_torques_q30(tau, q30));
+  EXPECT_EQ(q30[0], static_cast<int32_t>(1e-4f * 1073741824.0f));  // toward zero, as ctl_fixed
+  EXPECT_EQ(q30[1], static_cast<int32_t>(-0.1f * 1073741824.0f));
+  EXPECT_EQ(q30[2], CTL_TAU_FF_MAX_Q30);
+  const float edge[3] = {0.25f, std::nextafter(0.25f, 0.0f), -1e30f};
+  ASSERT_TRUE(ctl_torques_q30(edge, q30));
+  EXPECT_EQ(q30[0], CTL_TAU_FF_MAX_Q30);
+  EXPECT_EQ(q30[1], CTL_TAU_FF_MAX_Q30 - 16);  // the float below 0.25 is 0.25 - 2^-26: not clamped
+  EXPECT_EQ(q30[2], -CTL_TAU_FF_MAX_Q30);
+}
+
+TEST(ControlKernels, TorquesFlagANonFiniteValue) {
+  for (float bad : {NAN, INFINITY, -INFINITY}) {
+    const float tau[3] = {0.01f, bad, 0.02f};
+    int32_t q30[3];
+    EXPECT_FALSE(ctl_torques_q30(tau, q30)) << bad;
+    EXPECT_EQ(q30[1], 0) << bad;
+    EXPECT_EQ(q30[2], static_cast<int32_t>(0.02f * 1073741824.0f)) << bad;
+  }
 }
 
 }  // namespace

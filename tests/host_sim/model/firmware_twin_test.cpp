@@ -454,6 +454,11 @@ TEST(Controller, NonFiniteInputVentsAndReportsIt) {
     EXPECT_EQ(out.p_cmd_q9[i], 0);
     EXPECT_EQ(out.valve_demand_q15[i], -CTRL_DEMAND_FULL);
   }
+  m.q[1] = 0.0f;
+  next.tau_ff[2] = std::numeric_limits<float>::infinity();  // the stream's feed-forward
+  controller_step(&c, &s, &m, &now, &next, &out);
+  EXPECT_EQ(out.flags, CTRL_FLAG_NONFINITE);
+  next.tau_ff[2] = 0.0f;
   s.kv[2] = std::numeric_limits<float>::infinity();
   settings_changed(&s);  // a write of the gains around the settings module
   m.q[1] = 0.0f;
