@@ -77,6 +77,8 @@ static bool gains_current(const controller_t *c, const settings_t *s) {
   return c->gains_valid && c->gains_from == s && c->gains_revision == s->revision;
 }
 
+void controller_settings_changed(controller_t *c, const settings_t *s) { update_gains(c, s); }
+
 void controller_init(controller_t *c, const settings_t *s, const reference_knot_t *first) {
   memset(c, 0, sizeof *c);
   ctl_integral_reset(&c->integral);

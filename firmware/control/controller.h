@@ -97,6 +97,10 @@ typedef struct {
  * `next` would have been, so the first step costs what the others do. A different `now` (or a
  * non-finite `first`) is converted by the step, as without it. */
 void controller_init(controller_t *c, const settings_t *s, const reference_knot_t *first);
+/* The settings s changed (a write while running): the gains are converted from s now, so that
+ * the next step finds them current and costs what a steady step costs. Without this call the
+ * step converts them itself. */
+void controller_settings_changed(controller_t *c, const settings_t *s);
 /* One step. `now` is the knot for this tick, `next` the knot for the next tick (y_d_{k+1});
  * the feed-forward used is next->tau_ff (the torque for the configuration being reached).
  * The gains are converted again when s is not the settings they came from or its revision

@@ -101,5 +101,6 @@ bool accel_cal_finish(accel_cal_t *c, settings_t *s) {
     }
   }
   memcpy(s->imu_accel_offset[1], d, sizeof d);
+  settings_changed(s); /* a write of s: whoever caches settings sees it (settings.h) */
   return true;
 }

@@ -49,6 +49,9 @@ static struct {
 } app;
 
 settings_t *app_settings(void) { return &app.settings; }
+void app_settings_written(void) {
+  if (app.state == APP_RUN) controller_settings_changed(&app.controller, &app.settings);
+}
 
 static valves_shape_t valve_shape(void) {
   valves_shape_t v = {app.settings.valve_deadband, app.settings.valve_duty_min,
@@ -349,7 +352,10 @@ bool app_command(app_cmd_t cmd) {
       if (app.state != APP_IDLE && app.state != APP_RUN) return false;
       accel_cal_begin(&app.accel_cal, &app.fusion);
       return true;
-    case APP_CMD_ACCEL_CAL_END: return accel_cal_finish(&app.accel_cal, &app.settings);
+    case APP_CMD_ACCEL_CAL_END:
+      if (!accel_cal_finish(&app.accel_cal, &app.settings)) return false;
+      app_settings_written();
+      return true;
     case APP_CMD_CALIBRATE:
       if (app.state != APP_IDLE) return false;
       valves_safe();

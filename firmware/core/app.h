@@ -53,6 +53,10 @@ void app_note_ticks(uint16_t elapsed);
 bool app_command(app_cmd_t cmd); /* false when refused in the current state */
 void app_get_status(app_status_t *out);
 settings_t *app_settings(void);  /* the live settings (the console validates before writing) */
+/* After a write of app_settings() (through the settings module, which moves their revision):
+ * a running controller converts its gains now, in the console's part of the tick, so that no
+ * control step pays for the conversion. */
+void app_settings_written(void);
 
 #ifdef __cplusplus
 }

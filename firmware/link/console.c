@@ -143,7 +143,10 @@ static void set_setting(const ROM setting_entry_t *e, const char *value, uint8_t
     return;
   }
   switch (settings_table_set_console(e, app_settings(), v)) {
-    case SETTING_OK: reply_ok(); break;
+    case SETTING_OK:
+      app_settings_written();
+      reply_ok();
+      break;
     case SETTING_INCONSISTENT: reply_error(ERR_INVALID); break;
     default: reply_error(ERR_OUT_OF_RANGE); break;
   }

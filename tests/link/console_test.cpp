@@ -49,6 +49,7 @@ TEST(Console, SetsInConsoleUnitsAndStoresSi) {
   EXPECT_EQ(h.cmd("$kv_y").substr(0, 10), "$kv_y=0.25");
   EXPECT_EQ(h.cmd("  $kv_y = 0.125\t"), "ok\r\n");  // blanks do not count
   EXPECT_FLOAT_EQ(fake.settings.kv[1], 0.125f);
+  EXPECT_EQ(fake.settings_written, 4);  // each write told the app (its controller converts now)
 }
 
 TEST(Console, OutOfRangeKeepsTheOldValueAndTheCeilingCannotBeRaised) {
@@ -64,6 +65,7 @@ TEST(Console, OutOfRangeKeepsTheOldValueAndTheCeilingCannotBeRaised) {
   EXPECT_EQ(h.cmd("$valve_duty_max=0.5"), "ok\r\n");
   EXPECT_EQ(h.cmd("$valve_duty_min=0.6"), "error:9 invalid\r\n");  // above duty_max
   EXPECT_FLOAT_EQ(fake.settings.valve_duty_min, before.valve_duty_min);
+  EXPECT_EQ(fake.settings_written, 1);  // only the write that was taken
 }
 
 TEST(Console, BadNumbersAndUnknownNames) {

@@ -477,6 +477,37 @@ bool same_output(const ctrl_output_t& a, const ctrl_output_t& b) {
   return a.flags == b.flags;
 }
 
+// A live write of the gains taken by controller_settings_changed (the console's part of the
+// tick) leaves them current for the next step, which then steps as one that converted them.
+TEST(Controller, SettingsChangedConvertsTheGainsBeforeTheStep) {
+  settings_t s = test_settings(LAW_EXACT);
+  ctrl_measurement_t m{};
+  reference_knot_t now{}, next{};
+  for (int i = 0; i < 3; ++i) {
+    m.q[i] = 0.3f + 0.1f * i;
+    m.p_q9[i] = 20000 << 9;
+    now.q_d[i] = m.q[i] + 0.01f;
+    next.q_d[i] = m.q[i] + 0.02f;
+  }
+  controller_t told, untold;
+  controller_init(&told, &s, &now);
+  controller_init(&untold, &s, &now);
+  s.kv[1] = 0.25f;
+  s.integral_gain = 0.05f;
+  settings_changed(&s);
+  controller_settings_changed(&told, &s);
+  EXPECT_TRUE(told.gains_valid);
+  EXPECT_EQ(told.gains_revision, s.revision);
+  EXPECT_EQ(told.keep_q16[1], ctl_keep_q16(0.25f));
+  EXPECT_EQ(told.gain_q16, ctl_integral_gain_q16(0.05f));
+  EXPECT_NE(untold.gains_revision, s.revision);  // converts in its step
+  ctrl_output_t a, b;
+  controller_step(&told, &s, &m, &now, &next, &a);
+  controller_step(&untold, &s, &m, &now, &next, &b);
+  EXPECT_TRUE(same_output(a, b));
+  EXPECT_EQ(untold.gains_revision, s.revision);
+}
+
 // controller_init with the first step's `now` (the app's RUN entry) converts it ahead: the
 // step's outputs are those of a controller started without it, for that knot, for another
 // one, and a non-finite `first` is not taken (the step checks its `now` and vents).

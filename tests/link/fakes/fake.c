@@ -17,6 +17,7 @@ void fake_power_cycle(void) {
   fake.status.state = APP_IDLE;
   settings_defaults(&fake.settings);
   memset(fake.commands, 0, sizeof fake.commands);
+  fake.settings_written = 0;
   fake.refuse = false;
   fake.ref_head = fake.ref_count = 0;
   fake.ref_underruns = 0;
@@ -100,6 +101,7 @@ bool app_command(app_cmd_t cmd) {
 
 void app_get_status(app_status_t *out) { *out = fake.status; }
 settings_t *app_settings(void) { return &fake.settings; }
+void app_settings_written(void) { ++fake.settings_written; }
 
 /* ---- reference buffer --------------------------------------------------------------------- */
 

@@ -34,6 +34,7 @@ typedef struct {
   app_status_t status;
   settings_t settings;
   int commands[16]; /* count per app_cmd_t */
+  int settings_written; /* app_settings_written() calls */
   bool refuse;      /* app_command() refuses everything */
   /* reference buffer */
   reference_knot_t refs[FAKE_REF_CAPACITY];
