@@ -1041,6 +1041,64 @@ ctl_all_finite:
         ret
         .size   ctl_all_finite, .-ctl_all_finite
 
+; bool ctl_torques_q30(const float tau[3] /* r25:r24 */, int32_t out[3] /* r23:r22 */)
+; As the C twin (control/ctl_kernels.c): out = ctl_fixed(tau, 30) clamped to +-2^28
+; (CTL_TAU_FF_MAX_Q30), 0 for Inf and NaN (then false). The clamp from the bits: below
+; |tau| = 0.25 (|bits| 0x3e800000) ctl_fixed's result is below 2^28, from it on at least 2^28;
+; the top two bytes decide both that and Inf / NaN (|bits| from 0x7f800000). Z = tau, X = out,
+; r16 counts, r17 the result (ctl_fixed leaves X, Z, r16 and r17 alone).
+        .global ctl_torques_q30
+        .type   ctl_torques_q30, @function
+ctl_torques_q30:
+        push    r16
+        push    r17
+        movw    r30, r24
+        movw    r26, r22
+        ldi     r16, 3
+        ldi     r17, 1
+tq_next:
+        ld      r22, Z+
+        ld      r23, Z+
+        ld      r24, Z+
+        ld      r25, Z+
+        mov     r18, r25        ; |bits|' top byte
+        andi    r18, 0x7f
+        cpi     r24, 0x80       ; from 0x7f80: Inf or NaN
+        ldi     r19, 0x7f
+        cpc     r18, r19
+        brlo    1f
+        clr     r17
+        clr     r22
+        clr     r23
+        movw    r24, r22
+        rjmp    tq_store
+1:      cpi     r24, 0x80       ; from 0x3e80: the clamp
+        ldi     r19, 0x3e
+        cpc     r18, r19
+        brsh    2f
+        ldi     r20, 30
+        rcall   ctl_fixed
+        rjmp    tq_store
+2:      ldi     r18, 0x10       ; 2^28 ...
+        sbrc    r25, 7
+        ldi     r18, 0xf0       ; ... or -2^28
+        mov     r25, r18
+        clr     r22
+        clr     r23
+        clr     r24
+tq_store:
+        st      X+, r22
+        st      X+, r23
+        st      X+, r24
+        st      X+, r25
+        dec     r16
+        brne    tq_next
+        mov     r24, r17
+        pop     r17
+        pop     r16
+        ret
+        .size   ctl_torques_q30, .-ctl_torques_q30
+
 ; acc (r25..r22) /= 4, rounding down
         .macro  ASR2_ACC
         .rept   2
@@ -1620,7 +1678,8 @@ ctl_lerp_row_at:
 ; to +-32767, step = (e gain) / 2^8 (floor); unless step is 0 or its sign is sat[i], shift[i]
 ; += step clamped to +-CTL_INTEGRAL_LIMIT_ANGLE; q_next = q_d_next + shift[i] (modulo 2^32).
 ; it: shift[3] (int32) then sat[3] (int8). Y = it, r2 = 4 i, e in r26:r25 (24 bits with r27),
-; step r5:r4:r3 (the product's bytes 1..3), the shift in r27..r24.
+; step r5:r4:r3 (the product's bytes 1..3), the shift in r27..r24. Gain 0 (the integral action
+; off) makes every step 0: the T flag set, each joint goes straight to q_next = q_d_next + shift.
 #define LIM CTL_INTEGRAL_LIMIT_ANGLE
 #if LIM >= (1L << 24) || ((-(LIM) >> 16) & 0xff) == 0xff
 #error "ctl_integral_step's fast range checks take the clamp below 2^24 with -LIM's byte 2 below 0xff"
@@ -1636,6 +1695,12 @@ ctl_integral_step:
         push    r29
         movw    r28, r24
         clr     r2
+        clt
+        cp      r22, r1
+        cpc     r23, r1
+        brne    ig_joint
+        set
+        rjmp    ig_keep
 ig_joint:
         AT      r18             ; e = q_d_now - q + 128
         ld      r24, Z
@@ -1795,6 +1860,7 @@ ig_next:
         mov     r24, r2
         cpi     r24, 12
         brsh    6f
+        brts    ig_keep
         rjmp    ig_joint
 6:      pop     r29
         pop     r28
