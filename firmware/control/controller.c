@@ -23,6 +23,19 @@ static bool same_floats3(const float a[3], const float b[3]) {
           (float_bits(a[2]) ^ float_bits(b[2]))) == 0;
 }
 
+/* dst = src for three floats and for a pose, word by word (a struct or memcpy copy is a byte
+ * loop on the AVR: 7 cycles a byte) */
+static void copy_floats3(float dst[3], const float src[3]) {
+  dst[0] = src[0];
+  dst[1] = src[1];
+  dst[2] = src[2];
+}
+static void copy_pose(ctl_pose_fx_t *dst, const ctl_pose_fx_t *src) {
+  dst->x = src->x;
+  dst->y = src->y;
+  dst->th = src->th;
+}
+
 /* a == b for three angles (word compares: no loop) */
 static bool same_angles(const ctl_angle_t a[3], const ctl_angle_t b[3]) {
   return a[0] == b[0] && a[1] == b[1] && a[2] == b[2];
@@ -138,10 +151,10 @@ void controller_step(controller_t *c, const settings_t *s, const ctrl_measuremen
    * step aimed at, h(in.knot) = h(a_next + s_k+1), when the law computed it: the exact law's
    * next reference (in.knot is a_next plus the shift exactly, branch clamp included), the
    * paper law's when there is no shift; kv = 1 never reads it */
-  memcpy(c->q_d_prev, next->q_d, sizeof c->q_d_prev);
+  copy_floats3(c->q_d_prev, next->q_d);
   c->now_slot ^= 1;
   c->y_valid = law->y_next_valid && !c->dead_beat && (s->law != LAW_PAPER || same_angles(in.knot, a_next));
-  if (c->y_valid) c->y_d_prev = law->y_next;
+  if (c->y_valid) copy_pose(&c->y_d_prev, &law->y_next);
   c->have_prev = 1;
 
   if (law->singular) out->flags |= CTRL_FLAG_SINGULAR;
