@@ -249,7 +249,7 @@ void fusion_correct_links(fusion_t *f, uint8_t mask) {
 /* the one-link-in-N pattern's links at this phase */
 static uint8_t phase_links(const fusion_t *f) {
   uint8_t mask = 0;
-  for (uint8_t i = f->phase; i < FUSION_LINKS; i = (uint8_t)(i + f->accel_every)) {
+  for (uint16_t i = f->phase; i < FUSION_LINKS; i += f->accel_every) { /* 16 bits: N up to 255 */
     mask |= (uint8_t)(1u << i);
   }
   return mask;

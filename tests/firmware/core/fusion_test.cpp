@@ -294,6 +294,25 @@ TEST(Fusion, EveryLinkIsReadAtEveryPhaseOfThePwmPeriod) {
   }
 }
 
+// Any N up to 255: each link once in a round of N ticks, at its own phase, none twice (the
+// index of the pattern's loop once wrapped at 8 bits: N = 254 read link 0 with link 2).
+TEST(Fusion, ALongPatternReadsEachLinkOnceARound) {
+  fusion_fx_imu_t in[FUSION_LINKS] = {};
+  for (const int n : {5, 200, 253, 254, 255}) {
+    fusion_t f;
+    fusion_init(&f, (float)kDt, 0.5f, 20.0f, (uint8_t)n);
+    fusion_update_fx(&f, in);  // the start
+    std::vector<int> reads(FUSION_LINKS, 0);
+    for (int tick = 1; tick <= n; ++tick) {
+      const uint8_t due = fusion_accel_due(&f);
+      EXPECT_LE(__builtin_popcount(due), 1) << "N " << n << ", tick " << tick;
+      for (int i = 0; i < FUSION_LINKS; ++i) reads[i] += (due >> i) & 1;
+      fusion_update_fx(&f, in);
+    }
+    for (int i = 0; i < FUSION_LINKS; ++i) EXPECT_EQ(reads[i], 1) << "N " << n << ", link " << i;
+  }
+}
+
 TEST(Fusion, CorrectLinksReplacesThePatternUntilCleared) {
   // A calibration's links (fusion_correct_links): only they take the accelerometer, every
   // tick; the pattern's phase counts on and takes over again when cleared.
