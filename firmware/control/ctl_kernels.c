@@ -337,6 +337,26 @@ _Static_assert(offsetof(ctl_pose_fx_t, y) == 4 && offsetof(ctl_pose_fx_t, th) ==
                    offsetof(ctl_paper_rec_t, damped) == 3 && sizeof(ctl_paper_rec_t) == 4,
                "the layouts hal/avr/ctl_paper.S reads");
 
+_Static_assert(offsetof(ctl_config_fx_t, s2) == 12 && offsetof(ctl_config_fx_t, c23) == 22,
+               "ctl_config_fx's layout (hal/avr/ctl_paper.S)");
+void ctl_config_fx(const ctl_angle_t a[3], ctl_config_fx_t *k) {
+  for (uint8_t i = 0; i < 3; ++i) k->a[i] = a[i];
+  ctl_sincos_q15(a[1], &k->s2, &k->c2);
+  ctl_sincos_q15(a[2], &k->s3, &k->c3);
+  ctl_sincos_q15(ctl_angle_add(a[1], a[2]), &k->s23, &k->c23);
+}
+
+_Static_assert(sizeof(ctl_pose_fx_t) == 3 * sizeof(int32_t), "ctl_wanted_pose reads a pose as three int32");
+void ctl_wanted_pose(const ctl_pose_fx_t *y, const ctl_pose_fx_t *now, const ctl_pose_fx_t *next,
+                     const uint16_t keep[3], ctl_pose_fx_t *w) {
+  /* from the structs' addresses (not the first fields': those are 4-byte objects) */
+  const int32_t *py = (const int32_t *)(const void *)y, *pnow = (const int32_t *)(const void *)now,
+                *pn = (const int32_t *)(const void *)next;
+  int32_t *pw = (int32_t *)(void *)w;
+  for (uint8_t i = 0; i < 3; ++i)
+    pw[i] = ctl_angle_add(pn[i], ctl_mul_s32_u16(ctl_angle_sub(py[i], pnow[i]), keep[i]));
+}
+
 void ctl_fk_pose(const ctl_fk_terms_t *t, ctl_pose_fx_t *y) {
   y->x = (int32_t)((uint32_t)t->c1 + (uint32_t)t->c12 + (uint32_t)t->c123);
   y->y = (int32_t)((uint32_t)t->s1 + (uint32_t)t->s12 + (uint32_t)t->s123);

@@ -49,6 +49,13 @@ void ctl_fk_terms(const ctl_angle_t q[3], ctl_fk_terms_t *t);
 void ctl_fk_pose(const ctl_fk_terms_t *t, ctl_pose_fx_t *y);
 void ctl_fk_fx(const ctl_angle_t q[3], ctl_pose_fx_t *y);
 
+/* The pose wanted at k + 1, w = next + (I - K_v) (y - now): w_i = next_i + (y_i - now_i) keep_i
+ * / 2^16 (x, y and the angle theta alike, sums modulo 2^32, the product rounded down as
+ * ctl_mul_s32_u16). A kernel (its C twin in control/ctl_kernels.c, the assembly in
+ * hal/avr/ctl_paper.S); w may be y or now, not next. */
+void ctl_wanted_pose(const ctl_pose_fx_t *y, const ctl_pose_fx_t *now, const ctl_pose_fx_t *next,
+                     const uint16_t keep[3], ctl_pose_fx_t *w);
+
 /* Paper law (Eq. 15, 19): x* = q + J(q)^-1 (w - h(q)), J inverted with the damping of
  * CTL_PAPER_DAMPING_SIN below |sin q2| = that value; returns 1 in that band (singular). A kernel
  * (its C twin in control/ctl_kernels.c, the assembly in hal/avr/ctl_paper.S); x may be q. */

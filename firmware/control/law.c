@@ -20,19 +20,6 @@ uint16_t ctl_keep_q16(float kv) {
   return keep > 65535 ? 65535 : (uint16_t)keep;
 }
 
-/* y_next + (I - K_v) (y - y_now): the pose wanted at k + 1 (x, y and the angle theta alike:
- * sums modulo 2^32, as ctl_angle_add) */
-_Static_assert(sizeof(ctl_pose_fx_t) == 3 * sizeof(int32_t), "wanted_pose reads a pose as three int32");
-static void wanted_pose(const ctl_law_in_t *in, const ctl_pose_fx_t *y, const ctl_pose_fx_t *next,
-                        ctl_pose_fx_t *w) {
-  /* from the structs' addresses (not the first fields': those are 4-byte objects) */
-  const int32_t *py = (const int32_t *)(const void *)y, *pn = (const int32_t *)(const void *)next,
-                *pnow = (const int32_t *)(const void *)in->y_now;
-  int32_t *pw = (int32_t *)(void *)w;
-  for (uint8_t i = 0; i < 3; ++i)
-    pw[i] = ctl_angle_add(pn[i], ctl_mul_s32_u16(ctl_angle_sub(py[i], pnow[i]), in->keep[i]));
-}
-
 void ctl_law_paper(const ctl_law_in_t *in, ctl_law_out_t *out) {
   ctl_fk_terms_t t;
   ctl_pose_fx_t y, w;
@@ -44,7 +31,7 @@ void ctl_law_paper(const ctl_law_in_t *in, ctl_law_out_t *out) {
   ctl_fk_pose(&t, &y);
   const ctl_pose_fx_t *pw = &out->y_next; /* kv = 1: w = y_next (keep 0 takes nothing of z) */
   if (!in->dead_beat) {
-    wanted_pose(in, &y, &out->y_next, &w);
+    ctl_wanted_pose(&y, in->y_now, &out->y_next, in->keep, &w);
     pw = &w;
   }
   out->singular = ctl_paper_target(in->q, &t, &y, pw, out->q_target);
@@ -129,7 +116,7 @@ static void analytic_target(const ctl_law_in_t *in, ctl_law_out_t *out) {
   ctl_pose_fx_t y, w = out->y_next;
   if (!in->dead_beat) {
     ctl_fk_fx(in->q, &y);
-    wanted_pose(in, &y, &out->y_next, &w);
+    ctl_wanted_pose(&y, in->y_now, &out->y_next, in->keep, &w);
   }
   out->ik_fallback = 1;
   out->singular = ctl_ik_analytic(&w, out->q_target);

@@ -137,12 +137,7 @@ _Static_assert((long)((EXO_EXO_SOFT_LENGTH_M_0 / 2.0 + EXO_EXO_CONTACT_OFFSET_M_
                    (long)((EXO_EXO_SOFT_LENGTH_M_2 / 2.0 + EXO_EXO_CONTACT_OFFSET_M_2) * 32.0) < 1,
                "an e_ii of 2^-5 m or more no longer fits Q20");
 
-void ctl_config_fx(const ctl_angle_t a[3], ctl_config_fx_t *k) {
-  for (uint8_t i = 0; i < 3; ++i) k->a[i] = a[i];
-  ctl_sincos_q15(a[1], &k->s2, &k->c2);
-  ctl_sincos_q15(a[2], &k->s3, &k->c3);
-  ctl_sincos_q15(ctl_angle_add(a[1], a[2]), &k->s23, &k->c23);
-}
+/* ctl_config_fx is a kernel (control/ctl_kernels.c, its assembly in hal/avr/ctl_paper.S) */
 
 /* ctl_jr_offdiag's constants: 2 d1, 2 d2, d2 in Q19 (alpha = alpha' + 2 d: the table holds
  * alpha', the constant part is one product) */

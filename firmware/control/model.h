@@ -57,6 +57,8 @@ typedef struct {
   int16_t s2, c2, s3, c3, s23, c23;
 } ctl_config_fx_t;
 
+/* k->a = a and the Q15 sin/cos of a[1], a[2], a[1] + a[2]: a kernel (its C twin in
+ * control/ctl_kernels.c, the assembly in hal/avr/ctl_paper.S) */
 void ctl_config_fx(const ctl_angle_t a[3], ctl_config_fx_t *k);
 /* (J_R*)^T at k (e11, e12, e13, e22, e23, e33): the diagonal in Q20 m, the rest Q18 m;
  * tau_s(k) in Q30 N·m. */

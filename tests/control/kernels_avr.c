@@ -47,6 +47,8 @@
 #define ctl_pressure_loop_q9 twin_pressure_loop_q9
 #define ctl_paper_target twin_paper_target
 #define ctl_fk_pose twin_fk_pose
+#define ctl_config_fx twin_config_fx
+#define ctl_wanted_pose twin_wanted_pose
 /* (integral.h holds a type as well: included once, its kernel's twin declared here) */
 void twin_integral_step(ctl_integral_t *it, uint16_t gain_q16, const ctl_angle_t q[3], const ctl_angle_t q_d_now[3],
                         const ctl_angle_t q_d_next[3], ctl_angle_t q_next[3]);
@@ -58,6 +60,9 @@ void twin_pressure_loop_q9(const ctl_loop_gains_t *g, const int32_t p_law_q9[3],
 /* (model.h too) */
 bool twin_torques_q30(const float tau[3], int32_t out[3]);
 void twin_fk_pose(const ctl_fk_terms_t *t, ctl_pose_fx_t *y);
+void twin_config_fx(const ctl_angle_t a[3], ctl_config_fx_t *k);
+void twin_wanted_pose(const ctl_pose_fx_t *y, const ctl_pose_fx_t *now, const ctl_pose_fx_t *next,
+                      const uint16_t keep[3], ctl_pose_fx_t *w);
 uint8_t twin_paper_target(const ctl_angle_t q[3], const ctl_fk_terms_t *t, const ctl_pose_fx_t *y,
                           const ctl_pose_fx_t *w, ctl_angle_t x[3]);
 #include "control/ctl_kernels.c"
@@ -86,6 +91,8 @@ uint8_t twin_paper_target(const ctl_angle_t q[3], const ctl_fk_terms_t *t, const
 #undef ctl_pressure_loop_q9
 #undef ctl_paper_target
 #undef ctl_fk_pose
+#undef ctl_config_fx
+#undef ctl_wanted_pose
 
 static uint32_t rng = 0x12345678UL;
 static uint32_t next_random(void) { /* xorshift32 */
@@ -776,6 +783,60 @@ static void check_fk_pose(void) {
   report(&t);
 }
 
+/* ctl_config_fx: the angles copied and the three sin/cos pairs (q2, q3 and their wrapped sum)
+ * over every edge pair (the int32 extremes, quadrant ends) and random angles */
+static void check_config_fx(void) {
+  tally_t t = {"ctl_config_fx", 0, 0};
+  for (uint16_t i = 0; i < N_CASES; ++i) {
+    ctl_angle_t a[3];
+    a[0] = (int32_t)next_random();
+    a[1] = (int32_t)operand(i, 0);
+    a[2] = (int32_t)operand(i, 1);
+    if (i & 1) a[2] = (int32_t)((uint32_t)a[2] << 16); /* quadrant and sample boundaries */
+    ctl_config_fx_t x, y;
+    memset(&x, 0x5a, sizeof x);
+    y = x;
+    ctl_config_fx(a, &x);
+    twin_config_fx(a, &y);
+    ++t.checked;
+    if (memcmp(&x, &y, sizeof x) != 0) mismatch(&t, (uint32_t)a[1], (uint32_t)a[2], (uint16_t)x.s23, (uint16_t)y.s23);
+  }
+  report(&t);
+}
+
+/* ctl_wanted_pose: every edge pair as y and now (the differences wrap), keeps 0, 1, 2^15,
+ * 65535 and random, random next; and w = y in place */
+static void check_wanted_pose(void) {
+  tally_t t = {"ctl_wanted_pose", 0, 0};
+  static const uint16_t keeps[] = {0, 1, 0x8000, 65535};
+  for (uint16_t i = 0; i < N_CASES; ++i) {
+    ctl_pose_fx_t y, now, next, a, b;
+    int32_t *py = (int32_t *)(void *)&y, *pnow = (int32_t *)(void *)&now, *pn = (int32_t *)(void *)&next;
+    uint16_t keep[3];
+    for (uint8_t k = 0; k < 3; ++k) {
+      py[k] = (int32_t)operand((uint16_t)(i + 5u * k), 0);
+      pnow[k] = (int32_t)operand((uint16_t)(i + 5u * k), 1);
+      pn[k] = (int32_t)next_random();
+      const uint32_t r = next_random();
+      keep[k] = (r & 1) ? keeps[(r >> 1) & 3] : (uint16_t)(r >> 8);
+    }
+    memset(&a, 0x5a, sizeof a);
+    b = a;
+    if (i & 1) {
+      ctl_wanted_pose(&y, &now, &next, keep, &a);
+      twin_wanted_pose(&y, &now, &next, keep, &b);
+    } else { /* in place: w = y */
+      a = y;
+      b = y;
+      ctl_wanted_pose(&a, &now, &next, keep, &a);
+      twin_wanted_pose(&b, &now, &next, keep, &b);
+    }
+    ++t.checked;
+    if (memcmp(&a, &b, sizeof a) != 0) mismatch(&t, (uint32_t)py[0], (uint32_t)pnow[0], (uint32_t)a.x, (uint32_t)b.x);
+  }
+  report(&t);
+}
+
 int main(void) {
   bench_io_start();
   CHECK_PRODUCT(ctl_mul_s16_s16, twin_mul_s16_s16, int16_t, int16_t);
@@ -802,6 +863,8 @@ int main(void) {
   check_pressure_loop();
   check_paper_target();
   check_fk_pose();
+  check_config_fx();
+  check_wanted_pose();
   bench_io_finish();
   return 0;
 }

@@ -495,3 +495,174 @@ ctl_fk_pose:
         st      X+, r23
         ret
         .size   ctl_fk_pose, .-ctl_fk_pose
+
+; ctl_sincos_q15(acc, Y + 8, Y + 10), then Y += 4: one configuration pair of ctl_config_fx
+cf_pair:
+        movw    r20, r28
+        subi    r20, lo8(-8)
+        sbci    r21, hi8(-8)
+        movw    r18, r20
+        subi    r18, lo8(-2)
+        sbci    r19, hi8(-2)
+        call    ctl_sincos_q15
+        adiw    r28, 4
+        ret
+
+; void ctl_config_fx(const ctl_angle_t a[3] /* r25:r24 */, ctl_config_fx_t *k /* r23:r22 */)
+; k->a = a; (s2, c2), (s3, c3), (s23, c23) (at 12 ... 22) = ctl_sincos_q15 of a[1], a[2] and
+; a[1] + a[2], each pair 8 bytes after a Y that walks a[1], a[2], a[2] + 4.
+        .global ctl_config_fx
+        .type   ctl_config_fx, @function
+ctl_config_fx:
+        push    r28
+        push    r29
+        movw    r30, r24        ; Z = a
+        movw    r28, r22        ; Y = k
+        ldi     r18, 12
+1:      ld      r0, Z+
+        st      Y+, r0
+        dec     r18
+        brne    1b
+        sbiw    r28, 8          ; Y = &k->a[1]
+        ldd     r22, Y+0
+        ldd     r23, Y+1
+        ldd     r24, Y+2
+        ldd     r25, Y+3
+        rcall   cf_pair
+        ldd     r22, Y+0        ; a[2]
+        ldd     r23, Y+1
+        ldd     r24, Y+2
+        ldd     r25, Y+3
+        rcall   cf_pair
+        movw    r26, r28        ; a[1] + a[2] (modulo 2^32), X = &k->a[1]
+        sbiw    r26, 8
+        ld      r22, X+
+        ld      r23, X+
+        ld      r24, X+
+        ld      r25, X+
+        ld      r0, X+
+        add     r22, r0
+        ld      r0, X+
+        adc     r23, r0
+        ld      r0, X+
+        adc     r24, r0
+        ld      r0, X+
+        adc     r25, r0
+        rcall   cf_pair
+        pop     r29
+        pop     r28
+        ret
+        .size   ctl_config_fx, .-ctl_config_fx
+
+; Bytes 2..5 of the 48-bit product a3..a0 (a3 signed, in MULSU's range r16-r23) times b1:b0
+; (unsigned, r16-r23) into x5..x2 (x2:x3 and x4:x5 register pairs), x1 byte 1's scratch, z zero;
+; r1:r0 clobbered: ctl_kernels.S's MUL_S32_U16 (ctl_mul_s32_u16), under this file's name.
+        .macro  PP_MUL_S32_U16 a0, a1, a2, a3, b0, b1, x1, x2, x3, x4, x5, z
+        mul     \a0, \b0      ; a0 b0 at 0: only its high byte matters
+        mov     \x1, r1
+        mul     \a1, \b1      ; a1 b1 at 2
+        movw    \x2, r0
+        mul     \a0, \b1      ; a0 b1 at 1
+        add     \x1, r0
+        adc     \x2, r1
+        adc     \x3, \z       ; no carry out: hi(a1 b1) <= 0xfe
+        mulsu   \a3, \b1      ; a3 (signed) b1 at 4: bytes 4, 5
+        movw    \x4, r0
+        mul     \a1, \b0      ; a1 b0 at 1
+        add     \x1, r0
+        adc     \x2, r1
+        adc     \x3, \z
+        adc     \x4, \z
+        adc     \x5, \z
+        mul     \a2, \b0      ; a2 b0 at 2
+        add     \x2, r0
+        adc     \x3, r1
+        adc     \x4, \z
+        adc     \x5, \z
+        mul     \a2, \b1      ; a2 b1 at 3
+        add     \x3, r0
+        adc     \x4, r1
+        adc     \x5, \z
+        mulsu   \a3, \b0      ; a3 (signed) b0 at 3
+        sbc     \x5, \z       ; its sign extension into byte 5
+        add     \x3, r0
+        adc     \x4, r1
+        adc     \x5, \z
+        .endm
+
+; void ctl_wanted_pose(const ctl_pose_fx_t *y /* r25:r24 */, const ctl_pose_fx_t *now /* r23:r22 */,
+;                      const ctl_pose_fx_t *next /* r21:r20 */, const uint16_t keep[3] /* r19:r18 */,
+;                      ctl_pose_fx_t *w /* r17:r16 */)
+; w_i = next_i + ctl_mul_s32_u16(y_i - now_i, keep_i), modulo 2^32, in two passes: the
+; differences into w (X = y, Z = now), then w_i = next_i + m32(w_i, keep_i) (X = next, Z = keep)
+; with the product inline: a r22 r23 r24 r19, keep r21:r20, result r15 r14 r17 r16, r25 zero,
+; r13 the count. w may be y or now, not next.
+        .global ctl_wanted_pose
+        .type   ctl_wanted_pose, @function
+ctl_wanted_pose:
+        push    r13
+        push    r14
+        push    r15
+        push    r16
+        push    r17
+        push    r28
+        push    r29
+        movw    r26, r24        ; X = y
+        movw    r30, r22        ; Z = now
+        movw    r28, r16        ; Y = w
+        ldi     r25, 3
+1:      ld      r22, X+         ; w_i = y_i - now_i
+        ld      r0, Z+
+        sub     r22, r0
+        st      Y+, r22
+        ld      r22, X+
+        ld      r0, Z+
+        sbc     r22, r0
+        st      Y+, r22
+        ld      r22, X+
+        ld      r0, Z+
+        sbc     r22, r0
+        st      Y+, r22
+        ld      r22, X+
+        ld      r0, Z+
+        sbc     r22, r0
+        st      Y+, r22
+        dec     r25
+        brne    1b
+        sbiw    r28, 12
+        movw    r26, r20        ; X = next
+        movw    r30, r18        ; Z = keep
+        ldi     r18, 3
+        mov     r13, r18        ; the count
+2:      ldd     r22, Y+0
+        ldd     r23, Y+1
+        ldd     r24, Y+2
+        ldd     r19, Y+3
+        ld      r20, Z+
+        ld      r21, Z+
+        clr     r25
+        PP_MUL_S32_U16 r22, r23, r24, r19, r20, r21, r18, r16, r17, r14, r15, r25
+        ld      r0, X+          ; + next_i
+        add     r16, r0
+        ld      r0, X+
+        adc     r17, r0
+        ld      r0, X+
+        adc     r14, r0
+        ld      r0, X+
+        adc     r15, r0
+        st      Y+, r16
+        st      Y+, r17
+        st      Y+, r14
+        st      Y+, r15
+        dec     r13
+        brne    2b
+        clr     r1
+        pop     r29
+        pop     r28
+        pop     r17
+        pop     r16
+        pop     r15
+        pop     r14
+        pop     r13
+        ret
+        .size   ctl_wanted_pose, .-ctl_wanted_pose
