@@ -33,10 +33,15 @@ static uint32_t overhead;
     printf("ph %s %lu\n", name, (unsigned long)(cycles_now() - t0 - overhead));       \
   } while (0)
 
+/* What happens to the settings between steady_step's two steps: nothing, or a live write
+ * (settings_changed), the app telling the controller (controller_settings_changed) or not. */
+enum { NO_WRITE, WRITE_UNTOLD, WRITE_TOLD };
+static uint8_t write_between = NO_WRITE;
+
 /* One controller_step timed at the bench trajectory's third knot after a step at the second (the
  * steady case: this knot was the last step's `next`); the measured q of the timed step is
  * bench_q[q_at]; first_known: controller_init takes the first step's knot, as the app does. */
-static void steady_step(const char *name, const settings_t *sd, uint8_t first_known, uint8_t q_at) {
+static void steady_step(const char *name, settings_t *sd, uint8_t first_known, uint8_t q_at) {
   controller_t c;
   ctrl_measurement_t m;
   reference_knot_t now = {0}, next = {0};
@@ -55,6 +60,8 @@ static void steady_step(const char *name, const settings_t *sd, uint8_t first_kn
     now.q_d[i] = bench_qd[2][i];
     next.q_d[i] = bench_qd[3][i];
   }
+  if (write_between != NO_WRITE) settings_changed(sd);
+  if (write_between == WRITE_TOLD) controller_settings_changed(&c, sd);
   TIME(name, controller_step(&c, sd, &m, &now, &next, &o));
   sink = (float)o.p_cmd_q9[0];
 }
@@ -184,6 +191,11 @@ int main(void) {
     settings_t sd;
     settings_defaults(&sd);
     steady_step("controller_step (defaults, exact, steady)", &sd, 0, 1);
+    write_between = WRITE_UNTOLD; /* a settings write between the steps, the gains converted in the step */
+    steady_step("controller_step (defaults, after a write the step converts)", &sd, 0, 1);
+    write_between = WRITE_TOLD; /* the app's console path: converted before the step */
+    steady_step("controller_step (defaults, after a write controller_settings_changed took)", &sd, 0, 1);
+    write_between = NO_WRITE;
     ctrl_measurement_t m;
     for (uint8_t i = 0; i < 3; ++i) m.q[i] = bench_q[1][i];
     bool fin;
