@@ -1305,48 +1305,108 @@ jr_q14_round_store:
         sbci    r19, 0xff
         .endm
 
+; P (r31 r30 r27 r26) = A (r21:r20) B (r19:r18), signed 16 x 16 bits, r11 zero: the cross
+; terms' sign extension by SBC after MULSU (inline: a call and its return cost half as much)
+        .macro  MUL16
+        muls    r21, r19        ; AH BH at 2
+        movw    r30, r0
+        mul     r20, r18        ; AL BL at 0
+        movw    r26, r0
+        mulsu   r21, r18        ; AH BL at 1
+        sbc     r31, r11
+        add     r27, r0
+        adc     r30, r1
+        adc     r31, r11
+        mulsu   r19, r20        ; BH AL at 1
+        sbc     r31, r11
+        add     r27, r0
+        adc     r30, r1
+        adc     r31, r11
+        .endm
+
+; P /= 2, rounding down
+        .macro  ASR_P
+        asr     r31
+        ror     r30
+        ror     r27
+        ror     r26
+        .endm
+
+; ACC (r25..r22) += P, -= P
+        .macro  ACC_ADD_P
+        add     r22, r26
+        adc     r23, r27
+        adc     r24, r30
+        adc     r25, r31
+        .endm
+        .macro  ACC_SUB_P
+        sub     r22, r26
+        sbc     r23, r27
+        sbc     r24, r30
+        sbc     r25, r31
+        .endm
+
+; A (r21:r20) = the trig value at \off of trig (r3:r2) / 2 + ctl_force_const entry \k: a (J_H*)^T
+; row factor (modulo 2^16; Z clobbered, r19:r18 the constant)
+        .macro  ROW off, k
+        movw    r30, r2
+        ldd     r20, Z+\off
+        ldd     r21, Z+\off+1
+        LDK     r18, r19, \k
+        asr     r21
+        ror     r20
+        add     r20, r18
+        adc     r21, r19
+        .endm
+
 ; void ctl_forces_pressures(const int16_t trig[6] /* r25:r24: s2 c2 s3 c3 s23 c23 */,
 ;                           const ctl_model_fx_terms_t *m /* r23:r22 */, const ctl_angle_t x[3] /* r21:r20 */,
 ;                           const int32_t *tau_ff /* r19:r18, 0: none */, int32_t p[3] /* r17:r16 */)
 ; The contact forces, M x = (J_R*)^T f and p = B_R^-1 (M x - tau_s + tau_ff) as the C twin
-; (control/ctl_kernels.c) writes them, sums modulo 2^32. m: three 14-byte joint terms (e at 0,
-; tau at 10), then jr (e12 at 44, e13 at 46, e23 at 50).
-; Accumulator ACC r25..r22 (ctl_mul_s32_u16's operand and result), 16 x 16 products into
-; P = r31 r30 r27 r26, their operands A r21:r20 and B r19:r18; r11 zero; kept: trig r3:r2,
-; m r5:r4, x r7:r6, tau_ff r9:r8, p r17:r16 (never written), f3s r13:r12, f2s r15:r14, r10 the
-; chamber's offset 4 i in tau_ff and p; Y points into one of the arrays.
+; (control/ctl_kernels.c) writes them, sums modulo 2^32, chamber 3 first. m: three 14-byte joint
+; terms (e at 0, tau at 10), then jr (e12 at 44, e13 at 46, e23 at 50).
+; Accumulator ACC r25..r22, 16 x 16 products into P = r31 r30 r27 r26 (MUL16, inline), their
+; operands A r21:r20 and B r19:r18; r11 zero; kept: trig r3:r2, Y = the chamber's joint terms
+; (m + 28, + 14, + 0), x, tau_ff and p just past the chamber's element (r7:r6, r9:r8, r17:r16:
+; read and written downwards; T set: no tau_ff), f3s r13:r12, f2s r15:r14.
         .global ctl_forces_pressures
         .type   ctl_forces_pressures, @function
 ctl_forces_pressures:
         push    r2
         push    r3
-        push    r4
-        push    r5
         push    r6
         push    r7
         push    r8
         push    r9
-        push    r10
         push    r11
         push    r12
         push    r13
         push    r14
         push    r15
+        push    r16
+        push    r17
         push    r28
         push    r29
         clr     r11
         movw    r2, r24
-        movw    r4, r22
+        movw    r28, r22
+        adiw    r28, 28         ; Y = &m->j[2]
+        subi    r20, lo8(-12)   ; x + 3
+        sbci    r21, hi8(-12)
         movw    r6, r20
+        subi    r16, lo8(-12)   ; p + 3
+        sbci    r17, hi8(-12)
+        clt
+        cp      r18, r11
+        cpc     r19, r11
+        brne    1f
+        set                     ; no tau_ff
+1:      subi    r18, lo8(-12)   ; tau_ff + 3
+        sbci    r19, hi8(-12)
         movw    r8, r18
         ; f3 = m32(x16(x[2]), K3/l3), f3s = top16(4 f3)
         LDK     r20, r21, 0
-        movw    r28, r6
-        ldd     r22, Y+8
-        ldd     r23, Y+9
-        ldd     r24, Y+10
-        ldd     r25, Y+11
-        rcall   fp_x16_mul
+        rcall   fp_x16_m32
         movw    r26, r22
         movw    r18, r24
         lsl     r26
@@ -1356,123 +1416,115 @@ ctl_forces_pressures:
         TOP16_X2
         movw    r12, r18
         ; t3 = m32(f3, e33) / 4 -> p[2]
-        movw    r28, r4
-        ldd     r20, Y+28       ; e33
-        ldd     r21, Y+29
-        rcall   ctl_mul_s32_u16
+        ldd     r20, Y+0        ; e33
+        ldd     r21, Y+1
+        rcall   fp_m32
         ASR2_ACC
         LDK     r20, r21, 9
-        adiw    r28, 38         ; tau3
-        ldi     r18, 8
         rcall   fp_pressure
         ; f2 = m32(x16(x[1]), K2/l2) - m16(l3/l2 + c3 / 2, f3s), f2s = top16(2 f2)
         LDK     r20, r21, 1
-        movw    r28, r6
-        ldd     r22, Y+4
-        ldd     r23, Y+5
-        ldd     r24, Y+6
-        ldd     r25, Y+7
-        rcall   fp_x16_mul
-        movw    r28, r2
-        ldd     r20, Y+6        ; c3
-        ldd     r21, Y+7
-        LDK     r18, r19, 3
-        rcall   fp_row
+        rcall   fp_x16_m32
+        ROW     6, 3            ; c3
         movw    r18, r12
-        rcall   fp_msub16
+        MUL16
+        ACC_SUB_P
         movw    r26, r22
         movw    r18, r24
         TOP16_X2
         movw    r14, r18
         ; t2 = m32(f2, e22) / 2 + m16(e23, f3s) / 4 -> p[1]
-        movw    r28, r4
-        ldd     r20, Y+14       ; e22
-        ldd     r21, Y+15
-        rcall   ctl_mul_s32_u16
+        ldd     r20, Y+0        ; e22
+        ldd     r21, Y+1
+        rcall   fp_m32
         asr     r25
         ror     r24
         ror     r23
         ror     r22
-        ldd     r20, Y+50       ; e23
-        ldd     r21, Y+51
+        ldd     r20, Y+36       ; e23
+        ldd     r21, Y+37
         movw    r18, r12
-        rcall   fp_mac16_q
+        MUL16
+        ASR_P
+        ASR_P
+        ACC_ADD_P
         LDK     r20, r21, 8
-        adiw    r28, 24         ; tau2
-        ldi     r18, 4
         rcall   fp_pressure
         ; f1 = m32(x16(x[0]), K1/l1) - 2 m16(l2/l1 + c2 / 2, f2s) - m16(row13, f3s) / 2
         LDK     r20, r21, 2
-        movw    r28, r6
-        ld      r22, Y
-        ldd     r23, Y+1
-        ldd     r24, Y+2
-        ldd     r25, Y+3
-        rcall   fp_x16_mul
-        movw    r28, r2
-        ldd     r20, Y+2        ; c2
-        ldd     r21, Y+3
-        LDK     r18, r19, 4
-        rcall   fp_row
+        rcall   fp_x16_m32
+        ROW     2, 4            ; c2
         movw    r18, r14
-        rcall   fp_msub16
-        rcall   fp_acc_sub
-        ldd     r20, Y+6        ; row13 = l3/l1 + m16(c3, 2 l2/l1) / 2^16 + c23 / 2
-        ldd     r21, Y+7
+        MUL16
+        ACC_SUB_P
+        ACC_SUB_P
+        ; row13 = m16(c3, 2 l2/l1) / 2^16 + c23 / 2 + l3/l1 (modulo 2^16; c23 read through X:
+        ; only the product's top half in r31:r30 is kept)
+        movw    r30, r2
+        ldd     r20, Z+6        ; c3
+        ldd     r21, Z+7
         LDK     r18, r19, 6
-        rcall   fp_mul16
-        ldd     r20, Y+10       ; c23
-        ldd     r21, Y+11
-        movw    r18, r30        ; the product's top half (rounding down)
-        rcall   fp_row
+        MUL16
+        movw    r26, r2
+        adiw    r26, 10
+        ld      r20, X+         ; c23
+        ld      r21, X
+        asr     r21
+        ror     r20
+        add     r20, r30        ; the product's top half (rounding down)
+        adc     r21, r31
         LDK     r18, r19, 5
         add     r20, r18
         adc     r21, r19
         movw    r18, r12
-        rcall   fp_mul16
-        asr     r31
-        ror     r30
-        ror     r27
-        ror     r26
-        rcall   fp_acc_sub
+        MUL16
+        ASR_P
+        ACC_SUB_P
         ; t1 = m32(f1, e11) + m16(e12, f2s) + m16(e13, f3s) / 4 -> p[0]
-        movw    r28, r4
-        ld      r20, Y          ; e11
+        ldd     r20, Y+0        ; e11
         ldd     r21, Y+1
-        rcall   ctl_mul_s32_u16
+        rcall   fp_m32
         ldd     r20, Y+44       ; e12
         ldd     r21, Y+45
         movw    r18, r14
-        rcall   fp_mac16
+        MUL16
+        ACC_ADD_P
         ldd     r20, Y+46       ; e13
         ldd     r21, Y+47
         movw    r18, r12
-        rcall   fp_mac16_q
+        MUL16
+        ASR_P
+        ASR_P
+        ACC_ADD_P
         LDK     r20, r21, 7
-        adiw    r28, 10         ; tau1
-        clr     r18
         rcall   fp_pressure
         clr     r1
         pop     r29
         pop     r28
+        pop     r17
+        pop     r16
         pop     r15
         pop     r14
         pop     r13
         pop     r12
         pop     r11
-        pop     r10
         pop     r9
         pop     r8
         pop     r7
         pop     r6
-        pop     r5
-        pop     r4
         pop     r3
         pop     r2
         ret
 
-; ACC = m32(x16(ACC), r21:r20): ACC clamped to +-2^25, times 16 (a tail call of the product)
-fp_x16_mul:
+; ACC = m32(x16(x[c]), r21:r20): x[c] read downwards from r7:r6 (left pointing at it), clamped
+; to +-2^25, times 16 (nibble swaps), then the product (falls into fp_m32)
+fp_x16_m32:
+        movw    r26, r6
+        ld      r25, -X
+        ld      r24, -X
+        ld      r23, -X
+        ld      r22, -X
+        movw    r6, r26
         mov     r18, r25        ; the top byte 0xfe..0x01 (ACC in [-2^25, 2^25)): inside
         subi    r18, 0xfe
         cpi     r18, 4
@@ -1495,107 +1547,60 @@ fp_x16_mul:
 2:      clr     r22
         clr     r23
         clr     r24
-3:      .rept   4
-        lsl     r22
-        rol     r23
-        rol     r24
-        rol     r25
-        .endr
-        rjmp    ctl_mul_s32_u16
-
-; A = r19:r18 + A / 2 (a row factor: its constant plus half a Q15 trig value, modulo 2^16)
-fp_row:
-        asr     r21
-        ror     r20
-        add     r20, r18
-        adc     r21, r19
+3:      swap    r25             ; ACC 16: each byte's low nibble up, the next one's high nibble in
+        andi    r25, 0xf0
+        swap    r24
+        eor     r25, r24
+        andi    r24, 0xf0
+        eor     r25, r24
+        swap    r23
+        eor     r24, r23
+        andi    r23, 0xf0
+        eor     r24, r23
+        swap    r22
+        eor     r23, r22
+        andi    r22, 0xf0
+        eor     r23, r22
+; ACC = m32(ACC, r21:r20) (ctl_mul_s32_u16's products; the top byte copied to r19, MULSU's
+; range; r18, X, Z clobbered, r1 not cleared)
+fp_m32:
+        mov     r19, r25
+        MUL_S32_U16 r22, r23, r24, r19, r20, r21, r18, r26, r27, r30, r31, r11
+        movw    r22, r26
+        movw    r24, r30
         ret
 
-; P = A B (signed 16 x 16 bits): the cross terms' sign extension by SBC after MULSU
-fp_mul16:
-        muls    r21, r19        ; AH BH at 2
-        movw    r30, r0
-        mul     r20, r18        ; AL BL at 0
-        movw    r26, r0
-        mulsu   r21, r18        ; AH BL at 1
-        sbc     r31, r11
-        add     r27, r0
-        adc     r30, r1
-        adc     r31, r11
-        mulsu   r19, r20        ; BH AL at 1
-        sbc     r31, r11
-        add     r27, r0
-        adc     r30, r1
-        adc     r31, r11
-        ret
-
-; ACC -= A B
-fp_msub16:
-        rcall   fp_mul16
-; ACC -= P
-fp_acc_sub:
-        sub     r22, r26
-        sbc     r23, r27
-        sbc     r24, r30
-        sbc     r25, r31
-        ret
-
-; ACC += (A B) / 4, rounding down
-fp_mac16_q:
-        rcall   fp_mul16
-        asr     r31
-        ror     r30
-        ror     r27
-        ror     r26
-        asr     r31
-        ror     r30
-        ror     r27
-        ror     r26
-        rjmp    fp_acc_add
-; ACC += A B
-fp_mac16:
-        rcall   fp_mul16
-; ACC += P
-fp_acc_add:
-        add     r22, r26
-        adc     r23, r27
+; p[c] = m32(ACC - tau_c + tau_ff[c], r21:r20): tau_c at Y+10, tau_ff[c] and p[c] just below
+; r9:r8 and r17:r16 (both then pointing at them; T set: no tau_ff); Y moves to the next
+; chamber's terms (14 bytes down)
+fp_pressure:
+        ldd     r18, Y+10
+        sub     r22, r18
+        ldd     r18, Y+11
+        sbc     r23, r18
+        ldd     r18, Y+12
+        sbc     r24, r18
+        ldd     r18, Y+13
+        sbc     r25, r18
+        sbiw    r28, 14
+        brts    1f
+        movw    r26, r8
+        ld      r31, -X
+        ld      r30, -X
+        ld      r19, -X
+        ld      r18, -X
+        movw    r8, r26
+        add     r22, r18
+        adc     r23, r19
         adc     r24, r30
         adc     r25, r31
-        ret
-
-; p[i] = m32(ACC - *Y + tau_ff[i], r21:r20): Y = &tau_i, r18 = 4 i, tau_ff = r9:r8 (0: none)
-fp_pressure:
-        mov     r10, r18
-        ld      r18, Y
-        sub     r22, r18
-        ldd     r18, Y+1
-        sbc     r23, r18
-        ldd     r18, Y+2
-        sbc     r24, r18
-        ldd     r18, Y+3
-        sbc     r25, r18
-        cp      r8, r11
-        cpc     r9, r11
-        breq    1f
-        movw    r26, r8         ; X = &tau_ff[i]
-        add     r26, r10
-        adc     r27, r11
-        ld      r18, X+
-        add     r22, r18
-        ld      r18, X+
-        adc     r23, r18
-        ld      r18, X+
-        adc     r24, r18
-        ld      r18, X
-        adc     r25, r18
-1:      rcall   ctl_mul_s32_u16
-        movw    r30, r16        ; Z = &p[i]
-        add     r30, r10
-        adc     r31, r11
-        st      Z, r22
-        std     Z+1, r23
-        std     Z+2, r24
-        std     Z+3, r25
+1:      rcall   fp_m32
+        movw    r30, r16
+        st      -Z, r25
+        st      -Z, r24
+        st      -Z, r23
+        st      -Z, r22
+        movw    r16, r30
         ret
         .size   ctl_forces_pressures, .-ctl_forces_pressures
 
