@@ -330,3 +330,9 @@ void ctl_pressure_loop_q9(const ctl_loop_gains_t *g, const int32_t p_law_q9[3], 
     out->valve_demand_q15[i] = valve_demand_q15(g, q, p_meas_q9[i]);
   }
 }
+
+void ctl_jr_forces_pressures(const int16_t trig[6], ctl_model_fx_terms_t *m, const ctl_angle_t x[3],
+                             const int32_t *tau_ff, int32_t p[3]) {
+  ctl_jr_offdiag(trig, m->j, m->jr);
+  ctl_forces_pressures(trig, m, x, tau_ff, p);
+}

@@ -57,6 +57,11 @@ typedef struct {
  * c23} (Q15), x the target angles; tau_ff may be 0 (none); p in 2^-9 Pa. */
 void ctl_forces_pressures(const int16_t trig[6], const ctl_model_fx_terms_t *m, const ctl_angle_t x[3],
                           const int32_t *tau_ff, int32_t p[3]);
+/* ctl_jr_offdiag(trig, m->j, m->jr), then ctl_forces_pressures(trig, m, x, tau_ff, p): the two
+ * kernels of ctl_pressures_fx under one register save (m->jr[1], [2], [4] written, the rest of
+ * m read only). */
+void ctl_jr_forces_pressures(const int16_t trig[6], ctl_model_fx_terms_t *m, const ctl_angle_t x[3],
+                             const int32_t *tau_ff, int32_t p[3]);
 /* K_3/l_3, K_2/l_2, K_1/l_1 (the force scales, control/model.c), l3/l2, l2/l1, l3/l1 (Q13),
  * 2 l2/l1 (Q14), 1/(r_p A_p) for the three chambers */
 extern const CTL_ROM uint16_t ctl_force_const[10];

@@ -180,6 +180,5 @@ void ctl_pressures_fx(const ctl_config_fx_t *k, const ctl_angle_t x[3], const in
   /* ctl_model_fx's work without its copies: the kernel reads the diagonal and tau_s in place */
   ctl_model_fx_terms_t m;
   ctl_all_joint_terms_fx(k->a, m.j);
-  ctl_jr_offdiag(config_trig(k), m.j, m.jr);
-  ctl_forces_pressures(config_trig(k), &m, x, tau_ff, p);
+  ctl_jr_forces_pressures(config_trig(k), &m, x, tau_ff, p); /* e12, e13, e23, then the forces */
 }

@@ -44,6 +44,7 @@
 #define ctl_forces_pressures twin_forces_pressures
 #define ctl_integral_step twin_integral_step
 #define ctl_pressure_loop_q9 twin_pressure_loop_q9
+#define ctl_jr_forces_pressures twin_jr_forces_pressures
 /* (integral.h holds a type as well: included once, its kernel's twin declared here) */
 void twin_integral_step(ctl_integral_t *it, uint16_t gain_q16, const ctl_angle_t q[3], const ctl_angle_t q_d_now[3],
                         const ctl_angle_t q_d_next[3], ctl_angle_t q_next[3]);
@@ -78,6 +79,7 @@ bool twin_torques_q30(const float tau[3], int32_t out[3]);
 #undef ctl_forces_pressures
 #undef ctl_integral_step
 #undef ctl_pressure_loop_q9
+#undef ctl_jr_forces_pressures
 
 static uint32_t rng = 0x12345678UL;
 static uint32_t next_random(void) { /* xorshift32 */
@@ -590,6 +592,44 @@ static void check_dot(void) {
   report(&t);
 }
 
+/* the two kernels of ctl_pressures_fx under one save: the joints' terms and the trig with the
+ * extremes of check_jr_offdiag, targets as check_forces_pressures; the pressures and the whole
+ * terms struct (jr[1], [2], [4] written, the rest untouched) compared */
+static void check_jr_forces_pressures(void) {
+  tally_t t = {"ctl_jr_forces_pressures", 0, 0};
+  for (uint16_t i = 0; i < 2000; ++i) {
+    int16_t trig[6];
+    ctl_model_fx_terms_t a, b;
+    int32_t x[3], ff[3], p1[3], p2[3];
+    for (uint8_t k = 0; k < 6; ++k) {
+      trig[k] = i < 8 ? (int16_t)((i & 1) ? 32767 : -32768) : random_s16(i + k);
+      a.jr[k] = random_s16(i + k + 1); /* outputs (jr[0], [3], [5]: untouched) */
+    }
+    for (uint8_t k = 0; k < 3; ++k) {
+      x[k] = force_angle(i, (uint8_t)(i + k));
+      ff[k] = (int32_t)next_random();
+      a.j[k].e = i < 8 ? (int16_t)((i & 2) ? 32767 : -32768) : random_s16(i + k + 2);
+      a.j[k].alpha = i < 8 ? (int16_t)((i & 2) ? 32767 : -32768) : random_s16(i + 1);
+      a.j[k].beta = i < 8 ? (int16_t)((i & 4) ? 32767 : -32768) : random_s16(i + 2);
+      a.j[k].gamma = random_s16(i + 3);
+      a.j[k].nu = random_s16(i + 4);
+      a.j[k].tau = i < 8 ? ((i & 4) ? INT32_MAX : INT32_MIN) : (int32_t)next_random();
+      p1[k] = p2[k] = (int32_t)next_random(); /* output only */
+    }
+    b = a;
+    const int32_t *f = (i & 3) == 3 ? 0 : ff; /* none now and then */
+    ctl_jr_forces_pressures(trig, &a, x, f, p1);
+    twin_jr_forces_pressures(trig, &b, x, f, p2);
+    ++t.checked;
+    for (uint8_t k = 0; k < 3; ++k)
+      if (p1[k] != p2[k]) mismatch(&t, i, k, (uint32_t)p1[k], (uint32_t)p2[k]);
+    for (uint8_t k = 0; k < 6; ++k)
+      if (a.jr[k] != b.jr[k]) mismatch(&t, i, 0x10 | k, (uint16_t)a.jr[k], (uint16_t)b.jr[k]);
+    if (memcmp(a.j, b.j, sizeof a.j) != 0) mismatch(&t, i, 0x20, 0, 0);
+  }
+  report(&t);
+}
+
 int main(void) {
   bench_io_start();
   CHECK_PRODUCT(ctl_mul_s16_s16, twin_mul_s16_s16, int16_t, int16_t);
@@ -614,6 +654,7 @@ int main(void) {
   check_forces_pressures();
   check_integral_step();
   check_pressure_loop();
+  check_jr_forces_pressures();
   bench_io_finish();
   return 0;
 }

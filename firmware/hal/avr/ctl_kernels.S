@@ -1128,10 +1128,22 @@ tq_store:
         .type   ctl_jr_offdiag, @function
 ctl_jr_offdiag:
         SAVE_R11_R17_Y
-        clr     r11
-        movw    r28, r24        ; Y = trig
         movw    r26, r20        ; X = jr[1]
         adiw    r26, 2
+        rcall   jr_body
+restore_r11_r17_y:              ; (ctl_pressure_loop_q9 ends here too: the same registers saved)
+        clr     r1
+        LINK_RESTORE
+        pop     r11
+        ret
+
+; The three entries into *X++ (jr[1], jr[2], then jr[4]) from trig (r25:r24, Y from here on)
+; and j (r23:r22, Z from here on); r11-r17 and Y clobbered (ctl_jr_forces_pressures calls it
+; too). Each sum starts with the product of the two whose A is not used again (jr_mul), then
+; the other, so the one after the shift keeps its A.
+jr_body:
+        clr     r11
+        movw    r28, r24        ; Y = trig
         ldi     r30, lo8(ctl_jr_const)
         ldi     r31, hi8(ctl_jr_const)
         lpm     r12, Z+         ; 2 d1
@@ -1148,60 +1160,56 @@ ctl_jr_offdiag:
         add     r16, r18
         adc     r17, r19
         ; e12
-        ldd     r20, Y+2        ; c2 al1
-        ldd     r21, Y+3
-        ldd     r18, Z+2
-        ldd     r19, Z+3
-        rcall   jr_first
         ldd     r20, Y+0        ; s2 be1
         ldd     r21, Y+1
         ldd     r18, Z+4
         ldd     r19, Z+5
+        rcall   jr_mul
+        ldd     r20, Y+2        ; c2 al1
+        ldd     r21, Y+3
+        ldd     r18, Z+2
+        ldd     r19, Z+3
         rcall   jr_smac
         ASR2_ACC
-        ldd     r20, Y+2        ; c2 2d1
-        ldd     r21, Y+3
-        movw    r18, r12
+        movw    r18, r12        ; c2 2d1
         rcall   jr_smac
         ldd     r20, Z+20       ; ga2 2^14
         ldd     r21, Z+21
         rcall   jr_q14_round_store  ; jr[1]
-        ; e13: the s3 nu2 / 2 part first, on the stack
+        ; e13: the s3 nu2 / 2 part first, on the stack (byte 0 on top)
         ldd     r20, Y+4        ; s3 nu2
         ldd     r21, Y+5
         ldd     r18, Z+22
         ldd     r19, Z+23
-        rcall   jr_first
+        rcall   jr_mul
         asr     r25
         ror     r24
         ror     r23
         ror     r22
-        push    r22
-        push    r23
-        push    r24
         push    r25
-        ldd     r20, Y+10       ; c23 al1
-        ldd     r21, Y+11
-        ldd     r18, Z+2
-        ldd     r19, Z+3
-        rcall   jr_first
+        push    r24
+        push    r23
+        push    r22
         ldd     r20, Y+8        ; s23 be1
         ldd     r21, Y+9
         ldd     r18, Z+4
         ldd     r19, Z+5
+        rcall   jr_mul
+        ldd     r20, Y+10       ; c23 al1
+        ldd     r21, Y+11
+        ldd     r18, Z+2
+        ldd     r19, Z+3
         rcall   jr_smac
         ASR2_ACC
-        pop     r21             ; + s3 nu2 / 2
-        pop     r20
+        pop     r18             ; + s3 nu2 / 2 (POP leaves the carry alone)
         pop     r19
-        pop     r18
         add     r22, r18
         adc     r23, r19
-        adc     r24, r20
-        adc     r25, r21
-        ldd     r20, Y+10       ; c23 2d1
-        ldd     r21, Y+11
-        movw    r18, r12
+        pop     r18
+        pop     r19
+        adc     r24, r18
+        adc     r25, r19
+        movw    r18, r12        ; c23 2d1
         rcall   jr_smac
         ldd     r20, Y+6        ; c3 ga2d
         ldd     r21, Y+7
@@ -1212,35 +1220,30 @@ ctl_jr_offdiag:
         rcall   jr_q14_round_store  ; jr[2]
         ; e23
         adiw    r26, 2          ; jr[4]
-        ldd     r20, Y+6        ; c3 al2
-        ldd     r21, Y+7
-        ldd     r18, Z+16
-        ldd     r19, Z+17
-        rcall   jr_first
         ldd     r20, Y+4        ; s3 be2
         ldd     r21, Y+5
         ldd     r18, Z+18
         ldd     r19, Z+19
+        rcall   jr_mul
+        ldd     r20, Y+6        ; c3 al2
+        ldd     r21, Y+7
+        ldd     r18, Z+16
+        ldd     r19, Z+17
         rcall   jr_smac
         ASR2_ACC
-        ldd     r20, Y+6        ; c3 2d2
-        ldd     r21, Y+7
-        movw    r18, r14
+        movw    r18, r14        ; c3 2d2
         rcall   jr_smac
         ldd     r20, Z+34       ; ga3 2^14
         ldd     r21, Z+35
-        rcall   jr_q14_round_store
-restore_r11_r17_y:              ; (ctl_pressure_loop_q9 ends here too: the same registers saved)
-        clr     r1
-        LINK_RESTORE
-        pop     r11
-        ret
+        rjmp    jr_q14_round_store
 
-; acc = A B
-jr_first:
-        clr     r22
-        clr     r23
-        movw    r24, r22
+; acc = A B: the top and bottom products moved in, then jr_smac's cross terms
+jr_mul:
+        muls    r21, r19        ; AH BH at 2
+        movw    r24, r0
+        mul     r20, r18        ; AL BL at 0
+        movw    r22, r0
+        rjmp    jr_cross
 ; acc += A B, signed: the cross terms' sign extension by SBC after MULSU
 jr_smac:
         muls    r21, r19        ; AH BH at 2
@@ -1251,6 +1254,7 @@ jr_smac:
         adc     r23, r1
         adc     r24, r11
         adc     r25, r11
+jr_cross:
         mulsu   r21, r18        ; AH BL at 1
         sbc     r25, r11
         add     r23, r0
@@ -1369,9 +1373,22 @@ jr_q14_round_store:
 ; operands A r21:r20 and B r19:r18; r11 zero; kept: trig r3:r2, Y = the chamber's joint terms
 ; (m + 28, + 14, + 0), x, tau_ff and p just past the chamber's element (r7:r6, r9:r8, r17:r16:
 ; read and written downwards; T set: no tau_ff), f3s r13:r12, f2s r15:r14.
+;
+; void ctl_jr_forces_pressures(const int16_t trig[6], ctl_model_fx_terms_t *m, const ctl_angle_t x[3],
+;                              const int32_t *tau_ff, int32_t p[3])
+; ctl_jr_offdiag(trig, m->j, m->jr) then ctl_forces_pressures(trig, m, x, tau_ff, p) under one
+; register save: jr_body between the saves and the forces (T set on the way in).
+        .global ctl_jr_forces_pressures
+        .type   ctl_jr_forces_pressures, @function
+ctl_jr_forces_pressures:
+        set                     ; T: jr_body first
+        rjmp    fp_save
+        .size   ctl_jr_forces_pressures, .-ctl_jr_forces_pressures
         .global ctl_forces_pressures
         .type   ctl_forces_pressures, @function
 ctl_forces_pressures:
+        clt
+fp_save:
         push    r2
         push    r3
         push    r6
@@ -1387,6 +1404,19 @@ ctl_forces_pressures:
         push    r17
         push    r28
         push    r29
+        brtc    fp_main
+        movw    r2, r16         ; p, x, tau_ff where jr_body leaves them
+        movw    r6, r20
+        movw    r8, r18
+        movw    r26, r22        ; X = m->jr + 1
+        adiw    r26, 44
+        rcall   jr_body         ; Y = trig, Z = m after it
+        movw    r24, r28
+        movw    r22, r30
+        movw    r20, r6
+        movw    r18, r8
+        movw    r16, r2
+fp_main:
         clr     r11
         movw    r2, r24
         movw    r28, r22
