@@ -2,6 +2,7 @@
 #   make control-bench   build/bench/control_cycles.json (simavr, cycle-accurate)
 #   make control-maps    build/plots/*.png: det L_G h (Fig. A1), pressure maps (Figs. 5-7, 9)
 #   make control-phases  build/bench/control_phases.txt: cycles of the law's building blocks
+#   make control-profile build/bench/profile_<config>.txt: one steady step's self cycles by function
 .PHONY: control-bench control-bench-check control-maps control-phases control-kernels-check
 
 CTL_BENCH_DIR := $(BUILD)/bench
@@ -80,5 +81,45 @@ control-maps: host deps-venv
 	$(BUILD)/host/control_maps $(BUILD)/plots
 	$(PYTHON) tools/control/plot_maps.py $(BUILD)/plots
 
+# ---- make control-profile: where one steady step's cycles go, function by function ----------
+# tools/control/pc_profile runs bench/control/control_profile_avr.c in simavr and adds each
+# instruction's cycles to its address while controller_step is open; profile_report.py sums
+# them by function (self cycles: a callee's count for the callee), the first (warm-up) step left
+# out. One file per configuration.
+CTL_PC_PROFILE := $(CTL_BENCH_DIR)/pc_profile
+CTL_PROFILE_CONFIGS := exact-defaults exact-kv0.5 paper-kv0.5
+CTL_PROFILE_FLAGS_exact-defaults := -DPROFILE_LAW=LAW_EXACT
+CTL_PROFILE_FLAGS_exact-kv0.5    := -DPROFILE_LAW=LAW_EXACT -DPROFILE_KV=0.5f -DPROFILE_KI=0.0f
+CTL_PROFILE_FLAGS_paper-kv0.5    := -DPROFILE_LAW=LAW_PAPER -DPROFILE_KV=0.5f -DPROFILE_KI=0.0f
+.PHONY: control-profile control-profile-check
+
+$(CTL_PC_PROFILE): tools/control/pc_profile.c | deps-apt
+	@mkdir -p $(CTL_BENCH_DIR)
+	gcc -std=gnu11 -O2 -Wall -Wextra -Werror $$(pkg-config --cflags simavr) $< $$(pkg-config --libs simavr) -lelf -o $@
+
+$(CTL_BENCH_DIR)/profile_%.elf: $(CTL_BENCH_SOURCES) $(CTL_HEADERS) bench/control/control_profile_avr.c \
+                                $(CTL_BENCH_GEN)/exo_params.h $(CTL_BENCH_GEN)/control_bench_inputs.h
+	avr-gcc $(CTL_AVR_FLAGS) $(CTL_PROFILE_FLAGS_$*) -Ifirmware -I$(CTL_BENCH_GEN) -o $@ \
+	  $(CTL_BENCH_SOURCES) bench/control/control_profile_avr.c -lm
+
+$(CTL_BENCH_DIR)/profile_%.txt: $(CTL_BENCH_DIR)/profile_%.elf $(CTL_PC_PROFILE) tools/control/profile_report.py
+	avr-nm -n --defined-only $< > $(basename $@).nm
+	timeout 120 $(CTL_PC_PROFILE) $< 0x$$(awk '$$3 == "controller_step" { print $$1 }' $(basename $@).nm) 1 > $(basename $@).hist
+	python3 tools/control/profile_report.py $(basename $@).hist $(basename $@).nm "controller_step, $*" > $@
+
+control-profile: $(foreach c,$(CTL_PROFILE_CONFIGS),$(CTL_BENCH_DIR)/profile_$(c).txt)
+	@for f in $^; do head -22 $$f; tail -1 $$f; echo; done
+
+# For `make test`: the profile holds the whole step (its total is control-phases' timed row for
+# the same step, less the call's set-up: within 100 cycles), so no cycles go unattributed.
+CTL_PROFILE_ROW := controller_step (paper, kv 0.5, steady)
+control-profile-check: $(CTL_BENCH_DIR)/profile_paper-kv0.5.txt control-phases
+	@awk -v row="$(CTL_PROFILE_ROW)" 'FNR == NR { if ($$2 == "total") total = $$1; next } \
+	  index($$0, row) == 1 { timed = $$NF } \
+	  END { d = total - timed; if (!timed || d < -100 || d > 100) { \
+	          print "control-profile-check: FAILED (profile " total ", control-phases " timed ")"; exit 1 } \
+	        print "control-profile-check: the profile holds the step (" total " cycles, timed " timed ")" }' \
+	  $(CTL_BENCH_DIR)/profile_paper-kv0.5.txt $(CTL_BENCH_DIR)/control_phases.txt
+
 BENCH_TARGETS += control-bench
-TEST_TARGETS  += control-bench-check control-kernels-check
+TEST_TARGETS  += control-bench-check control-kernels-check control-profile-check
