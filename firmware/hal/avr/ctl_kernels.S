@@ -1268,20 +1268,19 @@ jr_cross:
         ret
 
 
-; acc += A 2^14 (A 2^16 / 4 at bytes 1..3: r19 r18 r0), then *X++ = (acc + 2^15) / 2^16 (the
-; top half, rounded)
+; acc += A 2^14 (A 2^16 / 4 at bytes 1..3: r21 r20 r0, A shifted in place), then
+; *X++ = (acc + 2^15) / 2^16 (the top half, rounded)
 jr_q14_round_store:
-        movw    r18, r20
         clr     r0
-        asr     r19
-        ror     r18
+        asr     r21
+        ror     r20
         ror     r0
-        asr     r19
-        ror     r18
+        asr     r21
+        ror     r20
         ror     r0
         add     r23, r0
-        adc     r24, r18
-        adc     r25, r19
+        adc     r24, r20
+        adc     r25, r21
         subi    r23, 0x80
         sbci    r24, 0xff
         sbci    r25, 0xff
@@ -1559,22 +1558,11 @@ fp_x16_m32:
         subi    r18, 0xfe
         cpi     r18, 4
         brlo    3f
-        cpi     r22, 0x01       ; ACC > 2^25: 2^25
-        cpc     r23, r11
-        cpc     r24, r11
-        ldi     r18, 0x02
-        cpc     r25, r18
-        brlt    1f
-        ldi     r25, 0x02
-        rjmp    2f
-1:      cp      r22, r11        ; ACC < -2^25: -2^25
-        cpc     r23, r11
-        cpc     r24, r11
+        ldi     r18, 0x02       ; else ACC >= 2^25: 2^25 (2^25 itself too), ACC < -2^25: -2^25
+        sbrc    r25, 7
         ldi     r18, 0xfe
-        cpc     r25, r18
-        brge    3f
-        ldi     r25, 0xfe
-2:      clr     r22
+        mov     r25, r18
+        clr     r22
         clr     r23
         clr     r24
 3:      swap    r25             ; ACC 16: each byte's low nibble up, the next one's high nibble in
@@ -1624,13 +1612,15 @@ fp_pressure:
         adc     r23, r19
         adc     r24, r30
         adc     r25, r31
-1:      rcall   fp_m32
-        movw    r30, r16
-        st      -Z, r25
-        st      -Z, r24
-        st      -Z, r23
-        st      -Z, r22
-        movw    r16, r30
+1:      mov     r19, r25        ; the product as fp_m32's, inline
+        MUL_S32_U16 r22, r23, r24, r19, r20, r21, r18, r26, r27, r30, r31, r11
+        movw    r22, r26        ; the product's low half out of X, then X = p[c]
+        movw    r26, r16
+        st      -X, r31
+        st      -X, r30
+        st      -X, r23
+        st      -X, r22
+        movw    r16, r26
         ret
         .size   ctl_forces_pressures, .-ctl_forces_pressures
 
