@@ -56,12 +56,12 @@ $(AVR_DIR)/obj/hal/avr/%.o: firmware/hal/avr/%.S mk/avr.mk | deps-apt
 
 # The kernels' assembly against their C twins, bit for bit, on simavr (tests/control/kernels_avr.c).
 CTL_KERNELS_ELF := $(CTL_BENCH_DIR)/control_kernels_test.elf
-CTL_KERNELS_N   := 22 # kernels the program checks: fewer lines means it stopped early
+CTL_KERNELS_N   := 23 # kernels the program checks: fewer lines means it stopped early
 $(CTL_KERNELS_ELF): tests/control/kernels_avr.c $(CTL_KERNEL_TWIN) $(CTL_KERNEL_ASM) $(CTL_HEADERS) \
                     bench/control/avr_bench_io.h $(CTL_BENCH_GEN)/exo_params.h
 	@mkdir -p $(CTL_BENCH_DIR)
 	avr-gcc $(CTL_AVR_FLAGS) -Ifirmware -Ibench/control -I$(CTL_BENCH_GEN) -o $@ \
-	  tests/control/kernels_avr.c firmware/control/ctl_math.c $(CTL_KERNEL_ASM) -lm
+	  tests/control/kernels_avr.c firmware/control/ctl_math.c firmware/control/kinematics.c $(CTL_KERNEL_ASM) -lm
 
 control-kernels-check: $(CTL_KERNELS_ELF)
 	@timeout 300 simavr -m atmega2560 -f 16000000 $< 2>&1 | sed 's/\x1b\[[0-9;]*m//g; s/\.$$//' | \

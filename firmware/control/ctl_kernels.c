@@ -314,3 +314,90 @@ void ctl_pressure_loop_q9(const ctl_loop_gains_t *g, const int32_t p_law_q9[3], 
     out->valve_demand_q15[i] = valve_demand_q15(g, q, p_meas_q9[i]);
   }
 }
+
+/* ---- the exact law's second-order start (control/kinematics.h; its derivation and constants in
+ * control/kinematics.c, the assembly in hal/avr/ctl_second_order.S) ---- */
+_Static_assert(offsetof(ctl_so_const_t, det_min) == 0 && offsetof(ctl_so_const_t, w12) == 4 &&
+                   offsetof(ctl_so_const_t, w3) == 5 && offsetof(ctl_so_const_t, minus_a2sq) == 6 &&
+                   offsetof(ctl_so_const_t, a1sq) == 8 && offsetof(ctl_so_const_t, num) == 10 &&
+                   offsetof(ctl_so_const_t, we) == 14 && offsetof(ctl_fk_terms_t, s123) == 20,
+               "ctl_so_const_t's or ctl_fk_terms_t's layout (hal/avr/ctl_second_order.S)");
+
+static uint16_t abs16(int16_t v) { return v < 0 ? (uint16_t)-v : (uint16_t)v; }
+static uint32_t abs32(int32_t v) { return v < 0 ? (uint32_t)0 - (uint32_t)v : (uint32_t)v; }
+
+/* v >> 8 (arithmetic) as byte moves the compiler does not merge with a shift that follows:
+ * avr-gcc turns v >> 9 or v >> 10 into a loop of 9 or 10 single-bit shifts (7 cycles each),
+ * asr8(v) >> 1 or >> 2 is the byte moves and one or two (same bits) */
+typedef union {
+  int32_t v;
+  uint8_t b[4];
+} bytes32_t;
+static inline int32_t asr8(int32_t v) {
+  const bytes32_t u = {v};
+  bytes32_t r;
+  r.b[0] = u.b[1];
+  r.b[1] = u.b[2];
+  r.b[2] = u.b[3];
+  r.b[3] = (u.b[3] & 0x80u) ? 0xffu : 0u;
+  return r.v;
+}
+/* |v| < 2^20: one compare of the offset value */
+#define WITHIN_2_20(v) ((uint32_t)((uint32_t)(v) + (UINT32_C(1) << 20)) < (UINT32_C(2) << 20))
+
+uint8_t ctl_ik_second_order(const ctl_angle_t knot[3], const ctl_fk_terms_t *t, const ctl_angle_t now[3],
+                            const ctl_angle_t q[3], uint16_t keep, ctl_angle_t x[3]) {
+  /* the running sums in u = 2^-18 turn (each joint's value rounded down, 3 u at most in all):
+   * |K| <= |D| < 2^12, |L| < 2^12 (0.1 rad; the bound decides within) */
+  const uint16_t wk[3] = {ctl_so_const.w12, ctl_so_const.w12, ctl_so_const.w3};
+  int16_t D = 0, K = 0, L = 0, rho[3];
+  uint16_t kmax = 0, mmax = 0;
+  uint32_t kw = 0;
+  for (uint8_t i = 0; i < 3; ++i) {
+    const int32_t d = ctl_angle_sub(q[i], now[i]), l = ctl_angle_sub(knot[i], now[i]);
+    if (!WITHIN_2_20(d) || !WITHIN_2_20(l)) return 1; /* 0.1 rad a joint */
+    x[i] = ctl_mul_s32_u16(d, keep); /* k d, full precision: the start's offset */
+    D = (int16_t)(D + (int16_t)(d >> 8)); /* byte moves */
+    K = (int16_t)(K + (int16_t)(x[i] >> 8));
+    L = (int16_t)(L + (int16_t)(l >> 8));
+    if ((uint16_t)(D + 4096) >= 8192u || (uint16_t)(L + 4096) >= 8192u) return 1;
+    rho[i] = (int16_t)(asr8(ctl_mul_s16_s16(K, (int16_t)(((D - K) >> 1) - L))) >> 2); /* 2^10 u^2 */
+    const uint16_t m = (uint16_t)(abs16(D) + abs16(L) + 4u), k = (uint16_t)(abs16(K) + 3u); /* + roundings */
+    if (m > mmax) mmax = m;
+    if (k > kmax) kmax = k;
+    kw += ctl_mul_u16_u16(k, wk[i]);
+  }
+  /* the link terms' top halves (Q16 m: c1, s1, c12, s12, c123, s123), then (s12, -c12) */
+  const int32_t *tv = (const int32_t *)(const void *)t;
+  int16_t tt[8];
+  for (uint8_t i = 0; i < 6; ++i) tt[i] = (int16_t)(tv[i] >> 16);
+  tt[6] = tt[3];
+  tt[7] = (int16_t)-tt[2];
+  const int32_t det = ctl_dot_s16(tt, tt + 6, 2); /* T_1 x T_2 = A1 A2 sin q2, Q32 m^2 */
+  if (det < ctl_so_const.det_min) return 1; /* near q2 = 0, or across it */
+  const int16_t p12 = (int16_t)(asr8(ctl_dot_s16(tt, tt + 2, 2)) >> 1),
+                p23 = (int16_t)(asr8(ctl_dot_s16(tt + 2, tt + 4, 2)) >> 1),
+                p13 = (int16_t)(asr8(ctl_dot_s16(tt, tt + 4, 2)) >> 1); /* >> 9 */
+  /* the numerators' coefficients in tt's place */
+  int16_t *ca = tt, *cb = tt + 3;
+  ca[0] = (int16_t)-p12;
+  ca[1] = ctl_so_const.minus_a2sq;
+  ca[2] = (int16_t)-p23;
+  cb[0] = ctl_so_const.a1sq;
+  cb[1] = p12;
+  cb[2] = p13;
+  const uint32_t num = ((uint32_t)ctl_so_const.num[1] << 16) | ctl_so_const.num[0];
+  const uint16_t rec = ctl_div_q16(num, (uint16_t)(asr8(det) >> 1)); /* det >> 9 */
+  const int32_t a = ctl_mul_s32_u16(ctl_dot_s16(rho, ca, 3), rec) >> 8, b = ctl_mul_s32_u16(ctl_dot_s16(rho, cb, 3), rec) >> 8;
+  /* the bound, with det <= A1 A2 in the first part (m_i^2 <= mmax^2 <= m2 2^16 u^2):
+   *   m2 sum |K_i| W_i + max|K| |E| WE <= det,  |E| < 2^16 angle units (6e-3 rad), sum |K_i| W_i < 2^16 */
+  const uint32_t e = abs32(a) | abs32(b); /* >= max(|a|, |b|) */
+  if (e >= 0x10000UL || kw >= 0x10000UL) return 1;
+  const uint16_t m2 = (uint16_t)((uint16_t)(ctl_mul_u16_u16(mmax, mmax) >> 16) + 1u);
+  const uint16_t we = (uint16_t)((ctl_mul_u16_u16((uint16_t)(((uint16_t)e >> 8) + 1u), ctl_so_const.we) >> 8) + 1u);
+  if (ctl_mul_u16_u16((uint16_t)kw, m2) + ctl_mul_u16_u16(kmax, we) > (uint32_t)det) return 1;
+  x[0] = ctl_angle_add(ctl_angle_add(knot[0], x[0]), a);
+  x[1] = ctl_angle_add(ctl_angle_add(knot[1], x[1]), ctl_angle_sub(b, a));
+  x[2] = ctl_angle_sub(ctl_angle_add(knot[2], x[2]), b);
+  return 0;
+}

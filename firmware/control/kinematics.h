@@ -12,6 +12,7 @@
 #include <stdint.h>
 
 #include "control/ctl_math.h"
+#include "control/ctl_rom.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -45,9 +46,23 @@ uint8_t ctl_paper_target(const ctl_angle_t q[3], const ctl_fk_terms_t *t, const 
  * second-order correction with J at the knot (t: the knot's FK terms), no FK of q, no Newton
  * iteration. Returns 0 and x when the bound of what it leaves out is below 2.4e-4 rad, 1 when it
  * is not (or the offsets are beyond 0.025 / 0.1 rad, or |sin q2| < 0.25 at the knot): the
- * caller takes the analytic IK. */
+ * caller takes the analytic IK, and x holds scratch. A kernel: its C twin in
+ * control/ctl_kernels.c, the assembly in hal/avr/ctl_second_order.S (the same return value for
+ * every input, the same x when it accepts). */
 uint8_t ctl_ik_second_order(const ctl_angle_t knot[3], const ctl_fk_terms_t *t, const ctl_angle_t now[3],
                             const ctl_angle_t q[3], uint16_t keep, ctl_angle_t x[3]);
+
+/* Its constants, from the finger's link lengths (control/kinematics.c): the assembly reads them
+ * at these offsets, in this order (asserted in control/ctl_kernels.c). */
+typedef struct {
+  int32_t det_min;    /* det below: |sin q2| < 0.25 at the knot (Q32 m^2) */
+  uint8_t w12, w3;    /* the bound's weights of |K_i| */
+  int16_t minus_a2sq; /* -A2^2 and A1^2 in 2^9 2^-32 m^2 */
+  int16_t a1sq;
+  uint16_t num[2];    /* 1/det's numerator for ctl_div_q16 on det / 2^9: low, high half */
+  uint16_t we;        /* the bound's weight of |E| */
+} ctl_so_const_t;
+extern const CTL_ROM ctl_so_const_t ctl_so_const;
 
 #ifdef __cplusplus
 }

@@ -42,11 +42,14 @@
 #define ctl_forces_pressures twin_forces_pressures
 #define ctl_integral_step twin_integral_step
 #define ctl_pressure_loop_q9 twin_pressure_loop_q9
+#define ctl_ik_second_order twin_ik_second_order
 /* (integral.h holds a type as well: included once, its kernel's twin declared here) */
 void twin_integral_step(ctl_integral_t *it, uint16_t gain_q16, const ctl_angle_t q[3], const ctl_angle_t q_d_now[3],
                         const ctl_angle_t q_d_next[3], ctl_angle_t q_next[3]);
 /* (kinematics.h too) */
 void twin_fk_terms(const ctl_angle_t q[3], ctl_fk_terms_t *t);
+uint8_t twin_ik_second_order(const ctl_angle_t knot[3], const ctl_fk_terms_t *t, const ctl_angle_t now[3],
+                             const ctl_angle_t q[3], uint16_t keep, ctl_angle_t x[3]);
 /* (pressure_loop.h too) */
 void twin_pressure_loop_q9(const ctl_loop_gains_t *g, const int32_t p_law_q9[3], const int32_t p_meas_q9[3],
                            ctrl_output_t *out);
@@ -73,6 +76,7 @@ void twin_pressure_loop_q9(const ctl_loop_gains_t *g, const int32_t p_law_q9[3],
 #undef ctl_forces_pressures
 #undef ctl_integral_step
 #undef ctl_pressure_loop_q9
+#undef ctl_ik_second_order
 
 static uint32_t rng = 0x12345678UL;
 static uint32_t next_random(void) { /* xorshift32 */
@@ -556,6 +560,157 @@ static void check_dot(void) {
   report(&t);
 }
 
+/* The second-order start (kinematics.h) with the real constants (kinematics.c's ctl_so_const):
+ * knots over the workspace with their FK terms, or link terms made up for a det at det_min - 1,
+ * det_min, det_min + 1 or far above it; offsets d = q - now and l = knot - now small, at the
+ * 2^20 range limit (+-2^20, one below), with running sums at +-4096 (one inside, one outside),
+ * large enough for sum |K_i| W_i near and beyond 2^16, and random; keep 0, 65535 and random.
+ * The return value always, x when it accepts; the accepted cases counted per kind. */
+#define SO_KINDS 8
+static const int32_t so_edge[] = {(1L << 20) - 1, 1L << 20, -(1L << 20), -(1L << 20) - 1, 0, 1, -1, 255, -256};
+static int32_t so_angle(double lo, double hi) { /* rad, uniform, as a table angle */
+  const double r = lo + (hi - lo) * (double)(next_random() >> 8) / 16777216.0;
+  return (int32_t)(r * (33554432.0 / 3.14159265358979323846));
+}
+/* an offset whose running sum (>> 8) lands at s: s 2^8 plus a low byte, spread over the joints */
+static void so_sum_at(int32_t v[3], int16_t s) {
+  const int32_t lo = (int32_t)(next_random() & 0xff);
+  v[0] = (int32_t)s * 256 + lo;
+  v[1] = (int32_t)(next_random() % 512) - 256 - lo; /* (v0 + v1) >> 8 stays s or s - 1 */
+  v[2] = 0;
+}
+static void so_link_terms(ctl_fk_terms_t *t, int32_t det) {
+  /* c1 s12 - s1 c12 = det with c1 = 2000, s1 = 1: c12 = 2000 s12 - det, any low halves */
+  const int16_t c1 = 2000, s1 = 1, s12 = (int16_t)((det + 1999) / 2000), c12 = (int16_t)(2000L * s12 - det);
+  const int16_t top[6] = {c1, s1, c12, s12, (int16_t)next_random(), (int16_t)next_random()};
+  int32_t *tv = (int32_t *)(void *)t;
+  for (uint8_t k = 0; k < 6; ++k) tv[k] = (int32_t)(((uint32_t)(uint16_t)top[k] << 16) | (uint16_t)next_random());
+}
+
+static void check_second_order(void) {
+  tally_t t = {"ctl_ik_second_order", 0, 0};
+  uint16_t accepted[SO_KINDS] = {0};
+  const int32_t det_min = ctl_so_const.det_min;
+  for (uint16_t i = 0; i < 4000; ++i) {
+    const uint8_t kind = (uint8_t)(i % SO_KINDS);
+    ctl_angle_t knot[3], now[3], q[3], x1[3], x2[3];
+    int32_t d[3], l[3];
+    ctl_fk_terms_t ft;
+    uint16_t keep = (uint16_t)next_random();
+    if ((next_random() & 3) == 0) keep = (next_random() & 1) ? 65535u : 0u;
+    knot[0] = so_angle(-0.35, 1.55);
+    knot[1] = so_angle(-0.1, 2.5);
+    knot[2] = so_angle(-0.35, 1.55);
+    for (uint8_t k = 0; k < 3; ++k) { /* small: to 0.035 rad, 0.04 rad */
+      d[k] = (int32_t)(next_random() % 747650UL) - 373825L;
+      l[k] = (int32_t)(next_random() % 854460UL) - 427230L;
+    }
+    switch (kind) {
+      case 1: /* one offset at the 2^20 range limit */
+        (next_random() & 1 ? d : l)[next_random() % 3] = so_edge[next_random() % 4];
+        break;
+      case 2: { /* a running sum at +-4096 */
+        static const int16_t at[] = {4095, 4096, -4096, -4097};
+        so_sum_at(next_random() & 1 ? d : l, at[next_random() % 4]);
+        break;
+      }
+      case 3: /* the sum of |K_i| W_i near 2^16: d (A, -A, A), keep near 1 */
+        d[0] = d[2] = (int32_t)(next_random() % (1UL << 20));
+        d[1] = -d[0];
+        l[0] = l[1] = l[2] = 0;
+        keep = (uint16_t)(65535u - (next_random() & 0x3ff));
+        break;
+      case 4: /* anything */
+        for (uint8_t k = 0; k < 3; ++k) {
+          d[k] = (next_random() & 1) ? (int32_t)next_random() : so_edge[next_random() % 9];
+          l[k] = (next_random() & 1) ? (int32_t)next_random() : so_edge[next_random() % 9];
+        }
+        break;
+      case 5: /* larger tracking errors, to 0.1 rad: the bound decides */
+        for (uint8_t k = 0; k < 3; ++k) d[k] = (int32_t)(next_random() % (2UL << 20)) - (1L << 20);
+        break;
+      default:
+        break;
+    }
+    for (uint8_t k = 0; k < 3; ++k) {
+      now[k] = (int32_t)((uint32_t)knot[k] - (uint32_t)l[k]);
+      q[k] = (int32_t)((uint32_t)now[k] + (uint32_t)d[k]);
+    }
+    ctl_fk_terms(knot, &ft);
+    if (kind == 6 || kind == 3) { /* made-up link terms: det at its limit, or far above it (det / 2^9
+                                   * beyond 16 bits: any 1/det, E beyond 2^16 with the bound far from it) */
+      static const int32_t dd[] = {-1, 0, 1, 1000000000L};
+      const uint8_t c = (uint8_t)(next_random() % 6);
+      so_link_terms(&ft, c < 4 ? (int32_t)((uint32_t)det_min + (uint32_t)dd[c])
+                               : (int32_t)((1UL << 25) + (next_random() % (1UL << 29))));
+    } else if (kind == 7) { /* any link terms */
+      int32_t *tv = (int32_t *)(void *)&ft;
+      for (uint8_t k = 0; k < 6; ++k) tv[k] = (int32_t)next_random();
+    }
+    for (uint8_t k = 0; k < 3; ++k) x1[k] = x2[k] = (int32_t)next_random();
+    const uint8_t r1 = ctl_ik_second_order(knot, &ft, now, q, keep, x1);
+    const uint8_t r2 = twin_ik_second_order(knot, &ft, now, q, keep, x2);
+    ++t.checked;
+    if (r1 != r2) mismatch(&t, i, 0xff, r1, r2);
+    if (r1 == 0 && r2 == 0) {
+      ++accepted[kind];
+      for (uint8_t k = 0; k < 3; ++k)
+        if (x1[k] != x2[k]) mismatch(&t, i, k, (uint32_t)x1[k], (uint32_t)x2[k]);
+    }
+  }
+  /* at the limit of E and the bound: with one set of offsets and made-up link terms, the det at
+   * which the twin goes from declining to accepting (bisected between det_min and 2^30), then
+   * both at that det and its neighbours */
+  uint16_t limits = 0;
+  for (uint16_t i = 0; i < 1200; ++i) {
+    ctl_angle_t knot[3], now[3], q[3], x1[3], x2[3];
+    ctl_fk_terms_t ft;
+    const uint16_t keep = (uint16_t)next_random();
+    static const uint32_t spans[] = {100000UL, 300000UL, 600000UL, 1200000UL}; /* offsets to 0.005 .. 0.056 rad */
+    const uint32_t span = spans[i & 3];
+    for (uint8_t k = 0; k < 3; ++k) {
+      knot[k] = (int32_t)next_random();
+      now[k] = (int32_t)((uint32_t)knot[k] - (next_random() % span) + span / 2);
+      q[k] = (int32_t)((uint32_t)now[k] + (next_random() % span) - span / 2);
+    }
+    if ((i & 7) == 7) { /* |D| + |L| up to 8190 (max m's square into its top bytes' carries) */
+      const int32_t dl = (int32_t)((2900UL + next_random() % 1195UL) << 8), ll = (int32_t)((2900UL + next_random() % 1195UL) << 8);
+      now[0] = (int32_t)((uint32_t)knot[0] - (uint32_t)(next_random() & 1 ? ll : -ll));
+      q[0] = (int32_t)((uint32_t)now[0] + (uint32_t)(next_random() & 1 ? dl : -dl));
+    }
+    const uint32_t seed = next_random();
+    int32_t lo = det_min, hi = 1L << 30;
+    rng = seed;
+    so_link_terms(&ft, lo);
+    const uint8_t at_lo = twin_ik_second_order(knot, &ft, now, q, keep, x2);
+    rng = seed;
+    so_link_terms(&ft, hi);
+    if (!at_lo || twin_ik_second_order(knot, &ft, now, q, keep, x2)) continue;
+    while (hi - lo > 1) { /* declines at lo, accepts at hi */
+      const int32_t mid = lo + (hi - lo) / 2;
+      rng = seed;
+      so_link_terms(&ft, mid);
+      if (twin_ik_second_order(knot, &ft, now, q, keep, x2)) lo = mid;
+      else hi = mid;
+    }
+    ++limits;
+    for (int8_t k = -2; k <= 1; ++k) {
+      rng = seed;
+      so_link_terms(&ft, hi + k);
+      const uint8_t r1 = ctl_ik_second_order(knot, &ft, now, q, keep, x1);
+      const uint8_t r2 = twin_ik_second_order(knot, &ft, now, q, keep, x2);
+      ++t.checked;
+      if (r1 != r2) mismatch(&t, i, 0x80 | (uint8_t)(k + 2), r1, r2);
+      if (r1 == 0 && r2 == 0)
+        for (uint8_t j = 0; j < 3; ++j)
+          if (x1[j] != x2[j]) mismatch(&t, i, 0x40 | j, (uint32_t)x1[j], (uint32_t)x2[j]);
+    }
+  }
+  printf("kernels %s %u %u accepted by kind", t.name, t.checked, t.bad);
+  for (uint8_t k = 0; k < SO_KINDS; ++k) printf(" %u", accepted[k]);
+  printf(", %u limits of the bound\n", limits);
+}
+
 int main(void) {
   bench_io_start();
   CHECK_PRODUCT(ctl_mul_s16_s16, twin_mul_s16_s16, int16_t, int16_t);
@@ -579,6 +734,7 @@ int main(void) {
   check_forces_pressures();
   check_integral_step();
   check_pressure_loop();
+  check_second_order();
   bench_io_finish();
   return 0;
 }
