@@ -146,6 +146,22 @@ pp_asr:
         mov     r25, r1
 3:      ret
 
+; acc = the int32 at Z minus the one at X (modulo 2^32), both pointers 4 bytes on
+pp_diff:
+        ld      r22, Z+
+        ld      r0, X+
+        sub     r22, r0
+        ld      r23, Z+
+        ld      r0, X+
+        sbc     r23, r0
+        ld      r24, Z+
+        ld      r0, X+
+        sbc     r24, r0
+        ld      r25, Z+
+        ld      r0, X+
+        sbc     r25, r0
+        ret
+
 ; x[i] += acc, x[i + 1] -= acc (modulo 2^32) for Y = &x[i]; Y = &x[i + 1] on return
 pp_apply:
         ld      r0, Y
@@ -265,42 +281,13 @@ ctl_paper_target:
         ; the residual w - y: D1 (x) -> r9..r6, D2 (y) -> r15..r12, r3 (theta) -> acc
         movw    r26, r6         ; X = y
         movw    r30, r8         ; Z = w
-        ldd     r6, Z+0
-        ldd     r7, Z+1
-        ldd     r8, Z+2
-        ldd     r9, Z+3
-        ld      r0, X+
-        sub     r6, r0
-        ld      r0, X+
-        sbc     r7, r0
-        ld      r0, X+
-        sbc     r8, r0
-        ld      r0, X+
-        sbc     r9, r0
-        ldd     r12, Z+4
-        ldd     r13, Z+5
-        ldd     r14, Z+6
-        ldd     r15, Z+7
-        ld      r0, X+
-        sub     r12, r0
-        ld      r0, X+
-        sbc     r13, r0
-        ld      r0, X+
-        sbc     r14, r0
-        ld      r0, X+
-        sbc     r15, r0
-        ldd     r22, Z+8
-        ldd     r23, Z+9
-        ldd     r24, Z+10
-        ldd     r25, Z+11
-        ld      r0, X+
-        sub     r22, r0
-        ld      r0, X+
-        sbc     r23, r0
-        ld      r0, X+
-        sbc     r24, r0
-        ld      r0, X+
-        sbc     r25, r0
+        rcall   pp_diff
+        movw    r6, r22
+        movw    r8, r24
+        rcall   pp_diff
+        movw    r12, r22
+        movw    r14, r24
+        rcall   pp_diff
         ; x = q + (0, 0, r3)
         movw    r26, r4         ; X = q
         ldi     r16, 8
