@@ -1,7 +1,7 @@
 ; The paper law's wrist solve in AVR assembly: ctl_paper_target (declared in control/kinematics.h,
 ; its portable C twin at the end of control/ctl_kernels.c: the same bits for every input).
 ; The glue around the kernels it calls (ctl_mul_s32_u16, ctl_shr32, ctl_shifts_below_2_15,
-; ctl_div_q16 of ctl_kernels.S) in registers: C paid a -mcall-prologues
+; ctl_div_q16, ctl_sincos_q15 of ctl_kernels.S) in registers: C paid a -mcall-prologues
 ; save and restore and a frame for each of its helpers.
 ; avr-gcc ABI: arguments from r25:r24 down, results in r25..r22; r18-r27, r30, r31 free to use,
 ; r1 zero on return, r2-r17 and r28-r29 saved. MULS takes r16-r31, MULSU r16-r23.
@@ -146,22 +146,6 @@ pp_asr:
         mov     r25, r1
 3:      ret
 
-; acc = the int32 at Z minus the one at X (modulo 2^32), both pointers 4 bytes on
-pp_diff:
-        ld      r22, Z+
-        ld      r0, X+
-        sub     r22, r0
-        ld      r23, Z+
-        ld      r0, X+
-        sbc     r23, r0
-        ld      r24, Z+
-        ld      r0, X+
-        sbc     r24, r0
-        ld      r25, Z+
-        ld      r0, X+
-        sbc     r25, r0
-        ret
-
 ; x[i] += acc, x[i + 1] -= acc (modulo 2^32) for Y = &x[i]; Y = &x[i + 1] on return
 pp_apply:
         ld      r0, Y
@@ -281,13 +265,42 @@ ctl_paper_target:
         ; the residual w - y: D1 (x) -> r9..r6, D2 (y) -> r15..r12, r3 (theta) -> acc
         movw    r26, r6         ; X = y
         movw    r30, r8         ; Z = w
-        rcall   pp_diff
-        movw    r6, r22
-        movw    r8, r24
-        rcall   pp_diff
-        movw    r12, r22
-        movw    r14, r24
-        rcall   pp_diff
+        ldd     r6, Z+0
+        ldd     r7, Z+1
+        ldd     r8, Z+2
+        ldd     r9, Z+3
+        ld      r0, X+
+        sub     r6, r0
+        ld      r0, X+
+        sbc     r7, r0
+        ld      r0, X+
+        sbc     r8, r0
+        ld      r0, X+
+        sbc     r9, r0
+        ldd     r12, Z+4
+        ldd     r13, Z+5
+        ldd     r14, Z+6
+        ldd     r15, Z+7
+        ld      r0, X+
+        sub     r12, r0
+        ld      r0, X+
+        sbc     r13, r0
+        ld      r0, X+
+        sbc     r14, r0
+        ld      r0, X+
+        sbc     r15, r0
+        ldd     r22, Z+8
+        ldd     r23, Z+9
+        ldd     r24, Z+10
+        ldd     r25, Z+11
+        ld      r0, X+
+        sub     r22, r0
+        ld      r0, X+
+        sbc     r23, r0
+        ld      r0, X+
+        sbc     r24, r0
+        ld      r0, X+
+        sbc     r25, r0
         ; x = q + (0, 0, r3)
         movw    r26, r4         ; X = q
         ldi     r16, 8
@@ -505,11 +518,10 @@ ctl_config_fx:
         push    r29
         movw    r30, r24        ; Z = a
         movw    r28, r22        ; Y = k
-        ldi     r18, 12
-1:      ld      r0, Z+
+        .rept   12              ; k->a = a (unrolled: 36 cycles less than a loop)
+        ld      r0, Z+
         st      Y+, r0
-        dec     r18
-        brne    1b
+        .endr
         sbiw    r28, 8          ; Y = &k->a[1]
         ldd     r22, Y+0
         ldd     r23, Y+1
@@ -541,49 +553,13 @@ ctl_config_fx:
         ret
         .size   ctl_config_fx, .-ctl_config_fx
 
-; Bytes 2..5 of the 48-bit product a3..a0 (a3 signed, in MULSU's range r16-r23) times b1:b0
-; (unsigned, r16-r23) into x5..x2 (x2:x3 and x4:x5 register pairs), x1 byte 1's scratch, z zero;
-; r1:r0 clobbered: ctl_kernels.S's MUL_S32_U16 (ctl_mul_s32_u16), under this file's name.
-        .macro  PP_MUL_S32_U16 a0, a1, a2, a3, b0, b1, x1, x2, x3, x4, x5, z
-        mul     \a0, \b0      ; a0 b0 at 0: only its high byte matters
-        mov     \x1, r1
-        mul     \a1, \b1      ; a1 b1 at 2
-        movw    \x2, r0
-        mul     \a0, \b1      ; a0 b1 at 1
-        add     \x1, r0
-        adc     \x2, r1
-        adc     \x3, \z       ; no carry out: hi(a1 b1) <= 0xfe
-        mulsu   \a3, \b1      ; a3 (signed) b1 at 4: bytes 4, 5
-        movw    \x4, r0
-        mul     \a1, \b0      ; a1 b0 at 1
-        add     \x1, r0
-        adc     \x2, r1
-        adc     \x3, \z
-        adc     \x4, \z
-        adc     \x5, \z
-        mul     \a2, \b0      ; a2 b0 at 2
-        add     \x2, r0
-        adc     \x3, r1
-        adc     \x4, \z
-        adc     \x5, \z
-        mul     \a2, \b1      ; a2 b1 at 3
-        add     \x3, r0
-        adc     \x4, r1
-        adc     \x5, \z
-        mulsu   \a3, \b0      ; a3 (signed) b0 at 3
-        sbc     \x5, \z       ; its sign extension into byte 5
-        add     \x3, r0
-        adc     \x4, r1
-        adc     \x5, \z
-        .endm
-
 ; void ctl_wanted_pose(const ctl_pose_fx_t *y /* r25:r24 */, const ctl_pose_fx_t *now /* r23:r22 */,
 ;                      const ctl_pose_fx_t *next /* r21:r20 */, const uint16_t keep[3] /* r19:r18 */,
 ;                      ctl_pose_fx_t *w /* r17:r16 */)
 ; w_i = next_i + ctl_mul_s32_u16(y_i - now_i, keep_i), modulo 2^32, in two passes: the
-; differences into w (X = y, Z = now), then w_i = next_i + m32(w_i, keep_i) (X = next, Z = keep)
-; with the product inline: a r22 r23 r24 r19, keep r21:r20, result r15 r14 r17 r16, r25 zero,
-; r13 the count. w may be y or now, not next.
+; differences into w (X = y, Z = now, Y = w), then w_i = next_i + m32(w_i, keep_i) with next
+; r15:r14 and keep r17:r16 walked through Z around the product's call, r13 the count. w may be
+; y or now, not next.
         .global ctl_wanted_pose
         .type   ctl_wanted_pose, @function
 ctl_wanted_pose:
@@ -617,33 +593,35 @@ ctl_wanted_pose:
         dec     r25
         brne    1b
         sbiw    r28, 12
-        movw    r26, r20        ; X = next
-        movw    r30, r18        ; Z = keep
+        movw    r14, r20        ; next
+        movw    r16, r18        ; keep
         ldi     r18, 3
-        mov     r13, r18        ; the count
+        mov     r13, r18
 2:      ldd     r22, Y+0
         ldd     r23, Y+1
         ldd     r24, Y+2
-        ldd     r19, Y+3
-        ld      r20, Z+
+        ldd     r25, Y+3
+        movw    r30, r16
+        ld      r20, Z+         ; keep_i
         ld      r21, Z+
-        clr     r25
-        PP_MUL_S32_U16 r22, r23, r24, r19, r20, r21, r18, r16, r17, r14, r15, r25
-        ld      r0, X+          ; + next_i
-        add     r16, r0
-        ld      r0, X+
-        adc     r17, r0
-        ld      r0, X+
-        adc     r14, r0
-        ld      r0, X+
-        adc     r15, r0
-        st      Y+, r16
-        st      Y+, r17
-        st      Y+, r14
-        st      Y+, r15
+        movw    r16, r30
+        call    ctl_mul_s32_u16
+        movw    r30, r14
+        ld      r0, Z+          ; + next_i
+        add     r22, r0
+        ld      r0, Z+
+        adc     r23, r0
+        ld      r0, Z+
+        adc     r24, r0
+        ld      r0, Z+
+        adc     r25, r0
+        movw    r14, r30
+        st      Y+, r22
+        st      Y+, r23
+        st      Y+, r24
+        st      Y+, r25
         dec     r13
         brne    2b
-        clr     r1
         pop     r29
         pop     r28
         pop     r17
