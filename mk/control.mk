@@ -92,6 +92,8 @@ CTL_PROFILE_FLAGS_exact-defaults := -DPROFILE_LAW=LAW_EXACT
 CTL_PROFILE_FLAGS_exact-kv0.5    := -DPROFILE_LAW=LAW_EXACT -DPROFILE_KV=0.5f -DPROFILE_KI=0.0f
 CTL_PROFILE_FLAGS_paper-kv0.5    := -DPROFILE_LAW=LAW_PAPER -DPROFILE_KV=0.5f -DPROFILE_KI=0.0f
 .PHONY: control-profile control-profile-check
+# the profiled programs stay (avr-objdump -d them to read a hot function instruction by instruction)
+.SECONDARY: $(foreach c,$(CTL_PROFILE_CONFIGS),$(CTL_BENCH_DIR)/profile_$(c).elf)
 
 $(CTL_PC_PROFILE): tools/control/pc_profile.c | deps-apt
 	@mkdir -p $(CTL_BENCH_DIR)
