@@ -100,7 +100,6 @@ bool accel_cal_finish(accel_cal_t *c, settings_t *s) {
       if (!(fabsf(d[i][a]) <= SETTINGS_ACCEL_OFFSET_MAX_M_S2)) return false; /* NaN too */
     }
   }
-  memcpy(s->imu_accel_offset[1], d, sizeof d);
-  settings_changed(s); /* a write of s: whoever caches settings sees it (settings.h) */
+  memcpy(s->imu_accel_offset[1], d, sizeof d); /* read live every tick: the revision stays (settings.h) */
   return true;
 }

@@ -81,8 +81,8 @@ bool accel_cal_offset(const accel_cal_t *c, uint8_t link, float d[2]);
 
 /* Ends the sweep: adds the offsets fitted for IMUs 1..3 (the samples had the settings' offsets
  * removed already) to s. All or nothing: false, s untouched, when one of them did not turn
- * enough, the result is out of range, or no sweep was running. A write moves s's revision
- * (settings_changed). */
+ * enough, the result is out of range, or no sweep was running. The offsets are read live each
+ * tick and cached by no one, so the write leaves s's revision alone (settings.h). */
 bool accel_cal_finish(accel_cal_t *c, settings_t *s);
 
 #ifdef __cplusplus

@@ -352,10 +352,7 @@ bool app_command(app_cmd_t cmd) {
       if (app.state != APP_IDLE && app.state != APP_RUN) return false;
       accel_cal_begin(&app.accel_cal, &app.fusion);
       return true;
-    case APP_CMD_ACCEL_CAL_END:
-      if (!accel_cal_finish(&app.accel_cal, &app.settings)) return false;
-      app_settings_written();
-      return true;
+    case APP_CMD_ACCEL_CAL_END: return accel_cal_finish(&app.accel_cal, &app.settings);
     case APP_CMD_CALIBRATE:
       if (app.state != APP_IDLE) return false;
       valves_safe();

@@ -40,7 +40,9 @@ typedef struct {
   uint8_t feedforward;        /* 0 off, 1 add the streamed tau_ff */
   uint8_t revision;           /* moved on by every write (settings_changed): whoever caches a
                                * conversion of these settings (the controller's gains) converts
-                               * again when it moves; not a setting (no table entry, not saved) */
+                               * again when it moves; not a setting (no table entry, not saved).
+                               * The one write that leaves it: accel_cal_finish's offsets, read
+                               * live every tick (a calibration in RUN converts no gains) */
   float kv[3];                /* IOFL error gains (x, y, theta), see docs/control.md */
   float integral_gain;        /* joint-error integral per tick, 0 off (control/integral.h) */
   /* fusion */

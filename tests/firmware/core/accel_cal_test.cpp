@@ -137,7 +137,7 @@ TEST(AccelCal, FinishIsAllOrNothing) {
   accel_cal_begin(&c, &kNoBias);
   good.feed(&c);
   ASSERT_TRUE(accel_cal_finish(&c, &s));
-  EXPECT_NE(s.revision, before.revision);  // a write: whoever caches settings sees it
+  EXPECT_EQ(s.revision, before.revision);  // the offsets are read live: no cached conversion to redo
   EXPECT_NEAR(s.imu_accel_offset[1][0], 0.1 + good.offset[1][0], 0.02);
   EXPECT_NEAR(s.imu_accel_offset[3][1], good.offset[3][1], 0.02);
   EXPECT_EQ(s.imu_accel_offset[0][0], 0.0f);  // the base IMU's is left alone
