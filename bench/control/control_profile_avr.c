@@ -3,7 +3,8 @@
  * controller steps of one configuration (as control_phases_avr.c's rows: the bench trajectory's
  * third knot after a step at the second), each from the same controller state, so that every
  * step does the same work. The configuration: PROFILE_LAW (LAW_PAPER / LAW_EXACT), and kv and
- * the integral gain from PROFILE_KV / PROFILE_KI when defined (else the settings' defaults).
+ * the integral gain from PROFILE_KV / PROFILE_KI when defined (else the settings' defaults),
+ * the y output's kv from PROFILE_KV_Y when defined (kv differing between the outputs).
  * cli + sleep ends the run.
  */
 #include <avr/interrupt.h>
@@ -26,6 +27,9 @@ int main(void) {
   s.law = PROFILE_LAW;
 #ifdef PROFILE_KV
   for (uint8_t i = 0; i < 3; ++i) s.kv[i] = PROFILE_KV;
+#endif
+#ifdef PROFILE_KV_Y
+  s.kv[1] = PROFILE_KV_Y;
 #endif
 #ifdef PROFILE_KI
   s.integral_gain = PROFILE_KI;
