@@ -56,7 +56,7 @@ $(AVR_DIR)/obj/hal/avr/%.o: firmware/hal/avr/%.S mk/avr.mk | deps-apt
 
 # The kernels' assembly against their C twins, bit for bit, on simavr (tests/control/kernels_avr.c).
 CTL_KERNELS_ELF := $(CTL_BENCH_DIR)/control_kernels_test.elf
-CTL_KERNELS_N   := 25 # kernels the program checks: fewer lines means it stopped early
+CTL_KERNELS_N   := 26 # kernels the program checks: fewer lines means it stopped early
 $(CTL_KERNELS_ELF): tests/control/kernels_avr.c $(CTL_KERNEL_TWIN) $(CTL_KERNEL_ASM) $(CTL_HEADERS) \
                     bench/control/avr_bench_io.h $(CTL_BENCH_GEN)/exo_params.h
 	@mkdir -p $(CTL_BENCH_DIR)

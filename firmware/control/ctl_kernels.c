@@ -396,3 +396,11 @@ uint8_t ctl_paper_target(const ctl_angle_t q[3], const ctl_fk_terms_t *t, const 
   x[2] = (ctl_angle_t)((uint32_t)q[2] + (uint32_t)r3 - b);
   return damped ? 1 : 0;
 }
+
+/* ctl_pressures_fx (control/model.h): the joints' table terms, then the two kernels */
+void ctl_pressures_fx(const ctl_config_fx_t *k, const ctl_angle_t x[3], const int32_t tau_ff[3], int32_t p[3]) {
+  ctl_model_fx_terms_t m;
+  ctl_all_joint_terms_fx(k->a, m.j);
+  const int16_t *trig = (const int16_t *)(const void *)((const char *)k + offsetof(ctl_config_fx_t, s2));
+  ctl_jr_forces_pressures(trig, &m, x, tau_ff, p);
+}

@@ -62,6 +62,9 @@ void ctl_forces_pressures(const int16_t trig[6], const ctl_model_fx_terms_t *m, 
  * m read only). */
 void ctl_jr_forces_pressures(const int16_t trig[6], ctl_model_fx_terms_t *m, const ctl_angle_t x[3],
                              const int32_t *tau_ff, int32_t p[3]);
+/* ctl_pressures_fx (declared in control/model.h) is a kernel too: ctl_all_joint_terms_fx into a
+ * ctl_model_fx_terms_t, then ctl_jr_forces_pressures; the assembly holds the terms in its own
+ * frame and calls the look-ups itself. */
 /* K_3/l_3, K_2/l_2, K_1/l_1 (the force scales, control/model.c), l3/l2, l2/l1, l3/l1 (Q13),
  * 2 l2/l1 (Q14), 1/(r_p A_p) for the three chambers */
 extern const CTL_ROM uint16_t ctl_force_const[10];

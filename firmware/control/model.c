@@ -176,9 +176,9 @@ const CTL_ROM uint16_t ctl_force_const[10] = {
     (uint16_t)Q((double)L3 / L2, 13), (uint16_t)Q((double)L2 / L1, 13), (uint16_t)Q((double)L3 / L1, 13),
     (uint16_t)Q(2.0 * L2 / L1, 14), KP(0), KP(1), KP(2)};
 
-void ctl_pressures_fx(const ctl_config_fx_t *k, const ctl_angle_t x[3], const int32_t tau_ff[3], int32_t p[3]) {
-  /* ctl_model_fx's work without its copies: the kernel reads the diagonal and tau_s in place */
-  ctl_model_fx_terms_t m;
-  ctl_all_joint_terms_fx(k->a, m.j);
-  ctl_jr_forces_pressures(config_trig(k), &m, x, tau_ff, p); /* e12, e13, e23, then the forces */
-}
+/* ctl_pressures_fx is a kernel (control/ctl_model_kernels.h): its frame and k's trig at the
+ * offsets the assembly takes */
+#if defined(__AVR__)
+_Static_assert(sizeof(ctl_model_fx_terms_t) == 54 && offsetof(ctl_config_fx_t, s2) == 12,
+               "hal/avr/ctl_kernels.S's ctl_pressures_fx: a 54-byte terms frame, the trig 12 bytes into k");
+#endif

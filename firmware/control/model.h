@@ -70,6 +70,7 @@ void ctl_model_fx(const ctl_config_fx_t *k, int16_t jr[6], int32_t tau[3]);
  * three are finite (an Inf or NaN gives 0 there, and false: the step vents). A kernel
  * (control/ctl_kernels.h): the assembly in the image, the C twin in ctl_kernels.c. */
 bool ctl_torques_q30(const float tau[3], int32_t out[3]);
+/* (a kernel: control/ctl_model_kernels.h) */
 void ctl_pressures_fx(const ctl_config_fx_t *k, const ctl_angle_t x[3], const int32_t tau_ff[3], int32_t p[3]);
 
 #ifdef __cplusplus

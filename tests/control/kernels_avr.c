@@ -46,6 +46,7 @@
 #define ctl_integral_step twin_integral_step
 #define ctl_pressure_loop_q9 twin_pressure_loop_q9
 #define ctl_jr_forces_pressures twin_jr_forces_pressures
+#define ctl_pressures_fx twin_pressures_fx
 #define ctl_paper_target twin_paper_target
 /* (integral.h holds a type as well: included once, its kernel's twin declared here) */
 void twin_integral_step(ctl_integral_t *it, uint16_t gain_q16, const ctl_angle_t q[3], const ctl_angle_t q_d_now[3],
@@ -85,6 +86,7 @@ uint8_t twin_paper_target(const ctl_angle_t q[3], const ctl_fk_terms_t *t, const
 #undef ctl_integral_step
 #undef ctl_pressure_loop_q9
 #undef ctl_jr_forces_pressures
+#undef ctl_pressures_fx
 #undef ctl_paper_target
 
 static uint32_t rng = 0x12345678UL;
@@ -794,6 +796,53 @@ static void check_paper_target(void) {
   report(&t);
 }
 
+/* ctl_pressures_fx calls the table look-ups: here a fixture that both it and its twin call,
+ * terms from the angles' bits (the int16 / int32 extremes for some angles) */
+void ctl_all_joint_terms_fx(const ctl_angle_t a[3], ctl_joint_fx_t t[3]) {
+  for (uint8_t k = 0; k < 3; ++k) {
+    uint32_t h = (uint32_t)a[k] * 2654435761UL + k;
+    int16_t *f = &t[k].e;
+    for (uint8_t i = 0; i < 5; ++i) {
+      h ^= h << 13;
+      h ^= h >> 17;
+      h ^= h << 5;
+      f[i] = (a[k] & 0x300) == 0 ? (int16_t)((h & 1) ? 32767 : -32768) : (int16_t)(h >> 8);
+    }
+    t[k].tau = (a[k] & 0xc00) == 0 ? ((h & 2) ? INT32_MAX : INT32_MIN) : (int32_t)(h * 2246822519UL);
+  }
+}
+
+/* the whole pressure block: configurations with the trig extremes, targets as
+ * check_forces_pressures, tau_ff absent every fourth; the pressures compared */
+static void check_pressures_fx(void) {
+  tally_t t = {"ctl_pressures_fx", 0, 0};
+  for (uint16_t i = 0; i < 2000; ++i) {
+    ctl_config_fx_t k;
+    int32_t x[3], ff[3], p1[3], p2[3];
+    int16_t tr[6];
+    for (uint8_t j = 0; j < 6; ++j) tr[j] = i < 8 ? (int16_t)((i & 1) ? 32767 : -32768) : random_s16(i + j);
+    k.s2 = tr[0];
+    k.c2 = tr[1];
+    k.s3 = tr[2];
+    k.c3 = tr[3];
+    k.s23 = tr[4];
+    k.c23 = tr[5];
+    for (uint8_t j = 0; j < 3; ++j) {
+      k.a[j] = (int32_t)next_random();
+      x[j] = force_angle(i, (uint8_t)(i + j));
+      ff[j] = (int32_t)next_random();
+      p1[j] = p2[j] = (int32_t)next_random(); /* output only */
+    }
+    const int32_t *f = (i & 3) == 3 ? 0 : ff;
+    ctl_pressures_fx(&k, x, f, p1);
+    twin_pressures_fx(&k, x, f, p2);
+    ++t.checked;
+    for (uint8_t j = 0; j < 3; ++j)
+      if (p1[j] != p2[j]) mismatch(&t, i, j, (uint32_t)p1[j], (uint32_t)p2[j]);
+  }
+  report(&t);
+}
+
 int main(void) {
   bench_io_start();
   CHECK_PRODUCT(ctl_mul_s16_s16, twin_mul_s16_s16, int16_t, int16_t);
@@ -820,6 +869,7 @@ int main(void) {
   check_pressure_loop();
   check_jr_forces_pressures();
   check_paper_target();
+  check_pressures_fx();
   bench_io_finish();
   return 0;
 }

@@ -7,6 +7,13 @@
 #include "control/model_tables.h" /* the model tables' grid (numbers only) */
 #include "control/integral.h"     /* the integral's clamp (numbers only) */
 #include "control/ctl_kernels.h"  /* the pressure loop's struct offsets (numbers only) */
+/* ctl_pressures_fx's frame and its k's trig (asserted in control/model.c); the I/O addresses
+ * of the stack pointer and the status register */
+#define FX_TERMS_SIZE 54        /* sizeof(ctl_model_fx_terms_t) */
+#define CONFIG_TRIG_OFFSET 12   /* offsetof(ctl_config_fx_t, s2) */
+#define SP_L_IO 0x3d
+#define SP_H_IO 0x3e
+#define SREG_IO 0x3f
 #if CTL_TABLE_STEP_SHIFT != 17 || CTL_TABLE_ROWS >= 256
 #error "ctl_lerp_row_at takes a row as 2^17 angle units and a row index as one byte"
 #endif
@@ -1124,13 +1131,19 @@ tq_store:
         LINK_SAVE
         .endm
 
+; The entries the image does not call (ctl_pressures_fx runs jr_body and the forces inside its
+; own save) sit in sections of their own: --gc-sections leaves them to the tests and benches.
+        .section .text.ctl_jr_offdiag, "ax", @progbits
         .global ctl_jr_offdiag
         .type   ctl_jr_offdiag, @function
 ctl_jr_offdiag:
         SAVE_R11_R17_Y
         movw    r26, r20        ; X = jr[1]
         adiw    r26, 2
-        rcall   jr_body
+        call    jr_body
+        jmp     restore_r11_r17_y
+        .size   ctl_jr_offdiag, .-ctl_jr_offdiag
+        .section .text.ctl_kernels, "ax", @progbits
 restore_r11_r17_y:              ; (ctl_pressure_loop_q9 ends here too: the same registers saved)
         clr     r1
         LINK_RESTORE
@@ -1287,7 +1300,6 @@ jr_q14_round_store:
         st      X+, r24
         st      X+, r25
         ret
-        .size   ctl_jr_offdiag, .-ctl_jr_offdiag
 
 ; ctl_force_const entry i (control/ctl_model_kernels.h) into \lo, \hi (Z clobbered)
         .macro  LDK lo, hi, i
@@ -1371,22 +1383,37 @@ jr_q14_round_store:
 ; Accumulator ACC r25..r22, 16 x 16 products into P = r31 r30 r27 r26 (MUL16, inline), their
 ; operands A r21:r20 and B r19:r18; r11 zero; kept: trig r3:r2, Y = the chamber's joint terms
 ; (m + 28, + 14, + 0), x, tau_ff and p just past the chamber's element (r7:r6, r9:r8, r17:r16:
-; read and written downwards; T set: no tau_ff), f3s r13:r12, f2s r15:r14.
+; read and written downwards; T set: no tau_ff), f3s r13:r12, f2s r15:r14, r10 the entry's frame flag.
 ;
 ; void ctl_jr_forces_pressures(const int16_t trig[6], ctl_model_fx_terms_t *m, const ctl_angle_t x[3],
 ;                              const int32_t *tau_ff, int32_t p[3])
 ; ctl_jr_offdiag(trig, m->j, m->jr) then ctl_forces_pressures(trig, m, x, tau_ff, p) under one
-; register save: jr_body between the saves and the forces (T set on the way in).
+; register save: jr_body between the saves and the forces.
+;
+; void ctl_pressures_fx(const ctl_config_fx_t *k, const ctl_angle_t x[3], const int32_t tau_ff[3],
+;                       int32_t p[3])   (control/model.h; the C twin is in ctl_kernels.c)
+; ctl_all_joint_terms_fx(k->a, m.j) into a ctl_model_fx_terms_t m on the stack, then
+; ctl_jr_forces_pressures(&k->s2, &m, x, tau_ff, p): the C function's frame and saves are the
+; kernel's own (one save of 16 registers for the whole block).
+        .section .text.ctl_jr_forces_pressures, "ax", @progbits
         .global ctl_jr_forces_pressures
         .type   ctl_jr_forces_pressures, @function
 ctl_jr_forces_pressures:
-        set                     ; T: jr_body first
-        rjmp    fp_save
+        ldi     r30, 1
+        jmp     fp_save
         .size   ctl_jr_forces_pressures, .-ctl_jr_forces_pressures
+        .section .text.ctl_forces_pressures, "ax", @progbits
         .global ctl_forces_pressures
         .type   ctl_forces_pressures, @function
 ctl_forces_pressures:
-        clt
+        clr     r30
+        jmp     fp_save
+        .size   ctl_forces_pressures, .-ctl_forces_pressures
+        .section .text.ctl_kernels, "ax", @progbits
+        .global ctl_pressures_fx
+        .type   ctl_pressures_fx, @function
+ctl_pressures_fx:
+        ldi     r30, 2          ; the entry in r30: 2 ctl_pressures_fx, 1 ctl_jr_forces_pressures, 0 the forces
 fp_save:
         push    r2
         push    r3
@@ -1394,6 +1421,7 @@ fp_save:
         push    r7
         push    r8
         push    r9
+        push    r10
         push    r11
         push    r12
         push    r13
@@ -1403,10 +1431,37 @@ fp_save:
         push    r17
         push    r28
         push    r29
-        brtc    fp_main
+        mov     r10, r30        ; r10: 1 when fp_done frees ctl_pressures_fx's frame
+        lsr     r10
+        cpi     r30, 1
+        brlo    fp_main
+        breq    fp_jr
+        ; ctl_pressures_fx(k r25:r24, x r23:r22, tau_ff r21:r20, p r19:r18): the terms struct m
+        ; in a frame at SP + 1 (Y), filled by ctl_all_joint_terms_fx(k->a, m.j) (C: r2-r17 and Y kept)
+        in      r28, SP_L_IO
+        in      r29, SP_H_IO
+        sbiw    r28, FX_TERMS_SIZE
+        in      r0, SREG_IO
+        cli
+        out     SP_H_IO, r29
+        out     SREG_IO, r0     ; (the next instruction runs before any interrupt)
+        out     SP_L_IO, r28
+        adiw    r28, 1          ; Y = m
+        movw    r2, r18         ; p, x, tau_ff, k
+        movw    r6, r22
+        movw    r8, r20
+        movw    r12, r24
+        movw    r22, r28        ; m.j, k->a = k
+        call    ctl_all_joint_terms_fx
+        movw    r24, r12        ; then ctl_jr_forces_pressures(&k->s2, &m, x, tau_ff, p), p, x and
+        adiw    r24, CONFIG_TRIG_OFFSET ; tau_ff already where jr_body leaves them
+        movw    r22, r28
+        rjmp    fp_jr_body
+fp_jr:
         movw    r2, r16         ; p, x, tau_ff where jr_body leaves them
         movw    r6, r20
         movw    r8, r18
+fp_jr_body:
         movw    r26, r22        ; X = m->jr + 1
         adiw    r26, 44
         rcall   jr_body         ; Y = trig, Z = m after it
@@ -1527,7 +1582,17 @@ fp_main:
         ACC_ADD_P
         LDK     r20, r21, 7
         rcall   fp_pressure
-        clr     r1
+        tst     r10             ; ctl_pressures_fx: its frame freed (SP is where it put it)
+        breq    1f
+        in      r28, SP_L_IO
+        in      r29, SP_H_IO
+        adiw    r28, FX_TERMS_SIZE
+        in      r0, SREG_IO
+        cli
+        out     SP_H_IO, r29
+        out     SREG_IO, r0
+        out     SP_L_IO, r28
+1:      clr     r1
         pop     r29
         pop     r28
         pop     r17
@@ -1537,6 +1602,7 @@ fp_main:
         pop     r13
         pop     r12
         pop     r11
+        pop     r10
         pop     r9
         pop     r8
         pop     r7
@@ -1622,7 +1688,7 @@ fp_pressure:
         st      -X, r22
         movw    r16, r26
         ret
-        .size   ctl_forces_pressures, .-ctl_forces_pressures
+        .size   ctl_pressures_fx, .-ctl_pressures_fx
 
 ; uint16_t ctl_div_q16(uint32_t n /* r25..r22 */, uint16_t d /* r21:r20 */): 16 steps of
 ; n <<= 1, q <<= 1, and when n's top half >= d: n -= d 2^16, q |= 1 (as the C twin).
