@@ -17,7 +17,7 @@
 #include "control/model.h"
 #include "control/pressure_loop.h"
 #include "avr_bench_io.h"
-#include "exo_params.h" /* the paper law's det_eps (check_paper_solve) */
+#include "exo_params.h" /* the paper law's band edge (check_paper_target) */
 
 /* the C twins under their own names, next to the assembly */
 #undef EXO_CTL_KERNELS_H
@@ -48,17 +48,22 @@
 #define ctl_jr_forces_pressures twin_jr_forces_pressures
 #define ctl_pressures_fx twin_pressures_fx
 #define ctl_paper_target twin_paper_target
+#define ctl_fk_pose twin_fk_pose
+#define ctl_ik_second_order twin_ik_second_order
 /* (integral.h holds a type as well: included once, its kernel's twin declared here) */
 void twin_integral_step(ctl_integral_t *it, uint16_t gain_q16, const ctl_angle_t q[3], const ctl_angle_t q_d_now[3],
                         const ctl_angle_t q_d_next[3], ctl_angle_t q_next[3]);
 /* (kinematics.h too) */
 void twin_fk_terms(const ctl_angle_t q[3], ctl_fk_terms_t *t);
+uint8_t twin_ik_second_order(const ctl_angle_t knot[3], const ctl_fk_terms_t *t, const ctl_angle_t now[3],
+                             const ctl_angle_t q[3], uint16_t keep, ctl_angle_t x[3]);
 /* (pressure_loop.h too) */
 void twin_pressure_loop_q9(const ctl_loop_gains_t *g, const int32_t p_law_q9[3], const int32_t p_meas_q9[3],
                            ctrl_output_t *out);
 /* (model.h too) */
 bool twin_torques_q30(const float tau[3], int32_t out[3]);
 /* (kinematics.h) */
+void twin_fk_pose(const ctl_fk_terms_t *t, ctl_pose_fx_t *y);
 uint8_t twin_paper_target(const ctl_angle_t q[3], const ctl_fk_terms_t *t, const ctl_pose_fx_t *y,
                           const ctl_pose_fx_t *w, ctl_angle_t x[3]);
 #include "control/ctl_kernels.c"
@@ -88,6 +93,8 @@ uint8_t twin_paper_target(const ctl_angle_t q[3], const ctl_fk_terms_t *t, const
 #undef ctl_jr_forces_pressures
 #undef ctl_pressures_fx
 #undef ctl_paper_target
+#undef ctl_fk_pose
+#undef ctl_ik_second_order
 
 static uint32_t rng = 0x12345678UL;
 static uint32_t next_random(void) { /* xorshift32 */
@@ -796,6 +803,177 @@ static void check_paper_target(void) {
   report(&t);
 }
 
+/* the FK pose's sums: every edge value in every term (the sums wrap), then random terms */
+static void check_fk_pose(void) {
+  tally_t t = {"ctl_fk_pose", 0, 0};
+  for (uint16_t i = 0; i < N_CASES; ++i) {
+    ctl_fk_terms_t ft;
+    int32_t *v = (int32_t *)(void *)&ft;
+    for (uint8_t j = 0; j < 8; ++j) v[j] = (int32_t)operand((uint16_t)(i + j * 7u), (uint8_t)(j & 1));
+    ctl_pose_fx_t a, b;
+    memset(&a, 0x5a, sizeof a);
+    b = a;
+    ctl_fk_pose(&ft, &a);
+    twin_fk_pose(&ft, &b);
+    ++t.checked;
+    if (a.x != b.x) mismatch(&t, i, 0, (uint32_t)a.x, (uint32_t)b.x);
+    if (a.y != b.y) mismatch(&t, i, 1, (uint32_t)a.y, (uint32_t)b.y);
+    if (a.th != b.th) mismatch(&t, i, 2, (uint32_t)a.th, (uint32_t)b.th);
+  }
+  report(&t);
+}
+
+/* The second-order start (kinematics.h) with the real constants (kinematics.c's ctl_so_const):
+ * knots over the workspace with their FK terms, or link terms made up for a det at det_min - 1,
+ * det_min, det_min + 1 or far above it; offsets d = q - now and l = knot - now small, at the
+ * 2^20 range limit (+-2^20, one below), with running sums at +-4096 (one inside, one outside),
+ * large enough for sum |K_i| W_i near and beyond 2^16, and random; keep 0, 65535 and random.
+ * The return value always, x when it accepts; the accepted cases counted per kind. */
+#define SO_KINDS 8
+static const int32_t so_edge[] = {(1L << 20) - 1, 1L << 20, -(1L << 20), -(1L << 20) - 1, 0, 1, -1, 255, -256};
+static int32_t so_angle(double lo, double hi) { /* rad, uniform, as a table angle */
+  const double r = lo + (hi - lo) * (double)(next_random() >> 8) / 16777216.0;
+  return (int32_t)(r * (33554432.0 / 3.14159265358979323846));
+}
+/* an offset whose running sum (>> 8) lands at s: s 2^8 plus a low byte, spread over the joints */
+static void so_sum_at(int32_t v[3], int16_t s) {
+  const int32_t lo = (int32_t)(next_random() & 0xff);
+  v[0] = (int32_t)s * 256 + lo;
+  v[1] = (int32_t)(next_random() % 512) - 256 - lo; /* (v0 + v1) >> 8 stays s or s - 1 */
+  v[2] = 0;
+}
+static void so_link_terms(ctl_fk_terms_t *t, int32_t det) {
+  /* c1 s12 - s1 c12 = det with c1 = 2000, s1 = 1: c12 = 2000 s12 - det, any low halves */
+  const int16_t c1 = 2000, s1 = 1, s12 = (int16_t)((det + 1999) / 2000), c12 = (int16_t)(2000L * s12 - det);
+  const int16_t top[6] = {c1, s1, c12, s12, (int16_t)next_random(), (int16_t)next_random()};
+  int32_t *tv = (int32_t *)(void *)t;
+  for (uint8_t k = 0; k < 6; ++k) tv[k] = (int32_t)(((uint32_t)(uint16_t)top[k] << 16) | (uint16_t)next_random());
+}
+
+static void check_second_order(void) {
+  tally_t t = {"ctl_ik_second_order", 0, 0};
+  uint16_t accepted[SO_KINDS] = {0};
+  const int32_t det_min = ctl_so_const.det_min;
+  for (uint16_t i = 0; i < 4000; ++i) {
+    const uint8_t kind = (uint8_t)(i % SO_KINDS);
+    ctl_angle_t knot[3], now[3], q[3], x1[3], x2[3];
+    int32_t d[3], l[3];
+    ctl_fk_terms_t ft;
+    uint16_t keep = (uint16_t)next_random();
+    if ((next_random() & 3) == 0) keep = (next_random() & 1) ? 65535u : 0u;
+    knot[0] = so_angle(-0.35, 1.55);
+    knot[1] = so_angle(-0.1, 2.5);
+    knot[2] = so_angle(-0.35, 1.55);
+    for (uint8_t k = 0; k < 3; ++k) { /* small: to 0.035 rad, 0.04 rad */
+      d[k] = (int32_t)(next_random() % 747650UL) - 373825L;
+      l[k] = (int32_t)(next_random() % 854460UL) - 427230L;
+    }
+    switch (kind) {
+      case 1: /* one offset at the 2^20 range limit */
+        (next_random() & 1 ? d : l)[next_random() % 3] = so_edge[next_random() % 4];
+        break;
+      case 2: { /* a running sum at +-4096 */
+        static const int16_t at[] = {4095, 4096, -4096, -4097};
+        so_sum_at(next_random() & 1 ? d : l, at[next_random() % 4]);
+        break;
+      }
+      case 3: /* the sum of |K_i| W_i near 2^16: d (A, -A, A), keep near 1 */
+        d[0] = d[2] = (int32_t)(next_random() % (1UL << 20));
+        d[1] = -d[0];
+        l[0] = l[1] = l[2] = 0;
+        keep = (uint16_t)(65535u - (next_random() & 0x3ff));
+        break;
+      case 4: /* anything */
+        for (uint8_t k = 0; k < 3; ++k) {
+          d[k] = (next_random() & 1) ? (int32_t)next_random() : so_edge[next_random() % 9];
+          l[k] = (next_random() & 1) ? (int32_t)next_random() : so_edge[next_random() % 9];
+        }
+        break;
+      case 5: /* larger tracking errors, to 0.1 rad: the bound decides */
+        for (uint8_t k = 0; k < 3; ++k) d[k] = (int32_t)(next_random() % (2UL << 20)) - (1L << 20);
+        break;
+      default:
+        break;
+    }
+    for (uint8_t k = 0; k < 3; ++k) {
+      now[k] = (int32_t)((uint32_t)knot[k] - (uint32_t)l[k]);
+      q[k] = (int32_t)((uint32_t)now[k] + (uint32_t)d[k]);
+    }
+    ctl_fk_terms(knot, &ft);
+    if (kind == 6 || kind == 3) { /* made-up link terms: det at its limit, or far above it (det / 2^9
+                                   * beyond 16 bits: any 1/det, E beyond 2^16 with the bound far from it) */
+      static const int32_t dd[] = {-1, 0, 1, 1000000000L};
+      const uint8_t c = (uint8_t)(next_random() % 6);
+      so_link_terms(&ft, c < 4 ? (int32_t)((uint32_t)det_min + (uint32_t)dd[c])
+                               : (int32_t)((1UL << 25) + (next_random() % (1UL << 29))));
+    } else if (kind == 7) { /* any link terms */
+      int32_t *tv = (int32_t *)(void *)&ft;
+      for (uint8_t k = 0; k < 6; ++k) tv[k] = (int32_t)next_random();
+    }
+    for (uint8_t k = 0; k < 3; ++k) x1[k] = x2[k] = (int32_t)next_random();
+    const uint8_t r1 = ctl_ik_second_order(knot, &ft, now, q, keep, x1);
+    const uint8_t r2 = twin_ik_second_order(knot, &ft, now, q, keep, x2);
+    ++t.checked;
+    if (r1 != r2) mismatch(&t, i, 0xff, r1, r2);
+    if (r1 == 0 && r2 == 0) {
+      ++accepted[kind];
+      for (uint8_t k = 0; k < 3; ++k)
+        if (x1[k] != x2[k]) mismatch(&t, i, k, (uint32_t)x1[k], (uint32_t)x2[k]);
+    }
+  }
+  /* at the limit of E and the bound: with one set of offsets and made-up link terms, the det at
+   * which the twin goes from declining to accepting (bisected between det_min and 2^30), then
+   * both at that det and its neighbours */
+  uint16_t limits = 0;
+  for (uint16_t i = 0; i < 1200; ++i) {
+    ctl_angle_t knot[3], now[3], q[3], x1[3], x2[3];
+    ctl_fk_terms_t ft;
+    const uint16_t keep = (uint16_t)next_random();
+    static const uint32_t spans[] = {100000UL, 300000UL, 600000UL, 1200000UL}; /* offsets to 0.005 .. 0.056 rad */
+    const uint32_t span = spans[i & 3];
+    for (uint8_t k = 0; k < 3; ++k) {
+      knot[k] = (int32_t)next_random();
+      now[k] = (int32_t)((uint32_t)knot[k] - (next_random() % span) + span / 2);
+      q[k] = (int32_t)((uint32_t)now[k] + (next_random() % span) - span / 2);
+    }
+    if ((i & 7) == 7) { /* |D| + |L| up to 8190 (max m's square into its top bytes' carries) */
+      const int32_t dl = (int32_t)((2900UL + next_random() % 1195UL) << 8), ll = (int32_t)((2900UL + next_random() % 1195UL) << 8);
+      now[0] = (int32_t)((uint32_t)knot[0] - (uint32_t)(next_random() & 1 ? ll : -ll));
+      q[0] = (int32_t)((uint32_t)now[0] + (uint32_t)(next_random() & 1 ? dl : -dl));
+    }
+    const uint32_t seed = next_random();
+    int32_t lo = det_min, hi = 1L << 30;
+    rng = seed;
+    so_link_terms(&ft, lo);
+    const uint8_t at_lo = twin_ik_second_order(knot, &ft, now, q, keep, x2);
+    rng = seed;
+    so_link_terms(&ft, hi);
+    if (!at_lo || twin_ik_second_order(knot, &ft, now, q, keep, x2)) continue;
+    while (hi - lo > 1) { /* declines at lo, accepts at hi */
+      const int32_t mid = lo + (hi - lo) / 2;
+      rng = seed;
+      so_link_terms(&ft, mid);
+      if (twin_ik_second_order(knot, &ft, now, q, keep, x2)) lo = mid;
+      else hi = mid;
+    }
+    ++limits;
+    for (int8_t k = -2; k <= 1; ++k) {
+      rng = seed;
+      so_link_terms(&ft, hi + k);
+      const uint8_t r1 = ctl_ik_second_order(knot, &ft, now, q, keep, x1);
+      const uint8_t r2 = twin_ik_second_order(knot, &ft, now, q, keep, x2);
+      ++t.checked;
+      if (r1 != r2) mismatch(&t, i, 0x80 | (uint8_t)(k + 2), r1, r2);
+      if (r1 == 0 && r2 == 0)
+        for (uint8_t j = 0; j < 3; ++j)
+          if (x1[j] != x2[j]) mismatch(&t, i, 0x40 | j, (uint32_t)x1[j], (uint32_t)x2[j]);
+    }
+  }
+  printf("kernels %s %u %u accepted by kind", t.name, t.checked, t.bad);
+  for (uint8_t k = 0; k < SO_KINDS; ++k) printf(" %u", accepted[k]);
+  printf(", %u limits of the bound\n", limits);
+}
+
 /* ctl_pressures_fx calls the table look-ups: here a fixture that both it and its twin call,
  * terms from the angles' bits (the int16 / int32 extremes for some angles) */
 void ctl_all_joint_terms_fx(const ctl_angle_t a[3], ctl_joint_fx_t t[3]) {
@@ -869,6 +1047,8 @@ int main(void) {
   check_pressure_loop();
   check_jr_forces_pressures();
   check_paper_target();
+  check_fk_pose();
+  check_second_order();
   check_pressures_fx();
   bench_io_finish();
   return 0;
