@@ -324,6 +324,49 @@ ctl_sincos_q15:
 
 ; int32_t ctl_lerp_row(const __flash int16_t *row /* r25:r24 */, uint16_t f /* r23:r22 */,
 ;                      int16_t *out /* r21:r20 */, uint8_t pairs /* r18 */)
+; int32_t ctl_lerp_row_at(const __flash int16_t *table /* r25:r24 */, ctl_angle_t a /* r23..r20 */,
+;                         int16_t *out /* r19:r18 */, uint8_t pairs /* r16 */)
+; u = a + the rows below q = 0 (2^17 angle units each); u < 0: row 0, fraction 0; u / 2^16 at
+; 2 CTL_TABLE_ROWS or more: the last row at fraction 0xffff; else row u / 2^17, fraction the
+; 16 bits below it. Then ctl_lerp_row on table + row (4 pairs + 4) bytes (falling into it).
+        .global ctl_lerp_row_at
+        .type   ctl_lerp_row_at, @function
+ctl_lerp_row_at:
+        subi    r22, lo8(-(-CTL_TABLE_Q0_STEPS << (CTL_TABLE_STEP_SHIFT - 16)))
+        sbci    r23, hi8(-(-CTL_TABLE_Q0_STEPS << (CTL_TABLE_STEP_SHIFT - 16)))
+        brmi    2f
+        cpi     r22, lo8(2 * CTL_TABLE_ROWS)
+        ldi     r26, hi8(2 * CTL_TABLE_ROWS)
+        cpc     r23, r26
+        brsh    3f
+        mov     r26, r20        ; fraction: bits 1..16 of u
+        mov     r27, r21
+        lsr     r23             ; row: bits 17.. (below 2 CTL_TABLE_ROWS / 2)
+        ror     r22
+        ror     r27
+        ror     r26
+        rjmp    4f
+2:      clr     r22             ; below the table
+        clr     r26
+        clr     r27
+        rjmp    4f
+3:      ldi     r22, CTL_TABLE_ROWS - 1   ; above it
+        ldi     r26, 0xff
+        ldi     r27, 0xff
+4:      mov     r21, r16        ; row bytes: 4 (pairs + 1)
+        inc     r21
+        lsl     r21
+        lsl     r21
+        mul     r22, r21
+        add     r24, r0
+        adc     r25, r1
+        clr     r1
+        movw    r22, r26        ; ctl_lerp_row(row, f, out, pairs)
+        movw    r20, r18
+        mov     r18, r16
+        ; falls into ctl_lerp_row (the next kernel)
+        .size   ctl_lerp_row_at, .-ctl_lerp_row_at
+
 ; A model-table row: `pairs` (value, step) int16 pairs, then an int32 value whose step is the
 ; same field of the next row (4 pairs + 4 bytes on). out[i] = v + (d f + 2^23) / 2^24
 ; (floor), returns t0 + ((int16)((t1 - t0) / 2^8) f) / 2^8 (floor).
@@ -1712,48 +1755,6 @@ ctl_div_q16:
         ret
         .size   ctl_div_q16, .-ctl_div_q16
 
-; int32_t ctl_lerp_row_at(const __flash int16_t *table /* r25:r24 */, ctl_angle_t a /* r23..r20 */,
-;                         int16_t *out /* r19:r18 */, uint8_t pairs /* r16 */)
-; u = a + the rows below q = 0 (2^17 angle units each); u < 0: row 0, fraction 0; u / 2^16 at
-; 2 CTL_TABLE_ROWS or more: the last row at fraction 0xffff; else row u / 2^17, fraction the
-; 16 bits below it. Then ctl_lerp_row on table + row (4 pairs + 4) bytes (a tail call).
-        .global ctl_lerp_row_at
-        .type   ctl_lerp_row_at, @function
-ctl_lerp_row_at:
-        subi    r22, lo8(-(-CTL_TABLE_Q0_STEPS << (CTL_TABLE_STEP_SHIFT - 16)))
-        sbci    r23, hi8(-(-CTL_TABLE_Q0_STEPS << (CTL_TABLE_STEP_SHIFT - 16)))
-        brmi    2f
-        cpi     r22, lo8(2 * CTL_TABLE_ROWS)
-        ldi     r26, hi8(2 * CTL_TABLE_ROWS)
-        cpc     r23, r26
-        brsh    3f
-        mov     r26, r20        ; fraction: bits 1..16 of u
-        mov     r27, r21
-        lsr     r23             ; row: bits 17.. (below 2 CTL_TABLE_ROWS / 2)
-        ror     r22
-        ror     r27
-        ror     r26
-        rjmp    4f
-2:      clr     r22             ; below the table
-        clr     r26
-        clr     r27
-        rjmp    4f
-3:      ldi     r22, CTL_TABLE_ROWS - 1   ; above it
-        ldi     r26, 0xff
-        ldi     r27, 0xff
-4:      mov     r21, r16        ; row bytes: 4 (pairs + 1)
-        inc     r21
-        lsl     r21
-        lsl     r21
-        mul     r22, r21
-        add     r24, r0
-        adc     r25, r1
-        clr     r1
-        movw    r22, r26        ; ctl_lerp_row(row, f, out, pairs)
-        movw    r20, r18
-        mov     r18, r16
-        rjmp    ctl_lerp_row
-        .size   ctl_lerp_row_at, .-ctl_lerp_row_at
 
 ; Z = \base + the joint's offset 4 i (r2); r1 zero
         .macro  AT base
