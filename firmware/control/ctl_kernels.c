@@ -509,3 +509,11 @@ uint8_t ctl_ik_second_order(const ctl_angle_t knot[3], const ctl_fk_terms_t *t, 
   x[2] = ctl_angle_sub(ctl_angle_add(knot[2], x[2]), b);
   return 0;
 }
+
+/* ctl_pressures_fx (control/model.h): the joints' table terms, then the two kernels */
+void ctl_pressures_fx(const ctl_config_fx_t *k, const ctl_angle_t x[3], const int32_t tau_ff[3], int32_t p[3]) {
+  ctl_model_fx_terms_t m;
+  ctl_all_joint_terms_fx(k->a, m.j);
+  const int16_t *trig = (const int16_t *)(const void *)((const char *)k + offsetof(ctl_config_fx_t, s2));
+  ctl_jr_forces_pressures(trig, &m, x, tau_ff, p);
+}
