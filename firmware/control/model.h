@@ -57,6 +57,8 @@ typedef struct {
   int16_t s2, c2, s3, c3, s23, c23;
 } ctl_config_fx_t;
 
+/* k->a = a and the Q15 sin/cos of a[1], a[2], a[1] + a[2]: a kernel (its C twin in
+ * control/ctl_kernels.c, the assembly in hal/avr/ctl_paper.S) */
 void ctl_config_fx(const ctl_angle_t a[3], ctl_config_fx_t *k);
 /* (J_R*)^T at k (e11, e12, e13, e22, e23, e33): the diagonal in Q20 m, the rest Q18 m;
  * tau_s(k) in Q30 N·m. */
@@ -70,6 +72,7 @@ void ctl_model_fx(const ctl_config_fx_t *k, int16_t jr[6], int32_t tau[3]);
  * three are finite (an Inf or NaN gives 0 there, and false: the step vents). A kernel
  * (control/ctl_kernels.h): the assembly in the image, the C twin in ctl_kernels.c. */
 bool ctl_torques_q30(const float tau[3], int32_t out[3]);
+/* (a kernel: control/ctl_model_kernels.h) */
 void ctl_pressures_fx(const ctl_config_fx_t *k, const ctl_angle_t x[3], const int32_t tau_ff[3], int32_t p[3]);
 
 #ifdef __cplusplus
