@@ -109,17 +109,47 @@ static uint8_t mirrored_knot(const ctl_angle_t q[3], ctl_angle_t x[3]) {
   return on_branch(x);
 }
 
-/* x* = IK(w) by the analytic IK, when the second-order start declines (kv differs between the
- * outputs, a large tracking error or knot step, q2 near 0) or a kv = 1 knot is on neither branch;
- * w = y_next + keep (y - y_now) (w = h(knot) for kv = 1) */
-static void analytic_target(const ctl_law_in_t *in, ctl_law_out_t *out) {
-  ctl_pose_fx_t y, w = out->y_next;
+/* x* = IK(w) by two Newton steps from the knot with the paper law's wrist solve (t: the knot's
+ * FK terms, y_next its pose): x1 = knot + J(knot)^-1 (w - h(knot)), x2 = x1 + J(x1)^-1 (w - h(x1)).
+ * Accepted (0) when the knot's q2 is in NEWTON_Q2_HI's band (|sin q2| >= 0.25, as the
+ * second-order start), neither solve is damped, every joint of the second step is below
+ * NEWTON_LAST_STEP and x2 is on the finger's branch: the error left is about C |x2 - x1|^2,
+ * C < 3, i.e. below 3e-5 rad (docs/control.md, "The fallback IK by Newton steps"); 1 (x
+ * scratch) otherwise. Not inlined: the kv = 1 paths keep their registers and cycles. */
+#define NEWTON_LAST_STEP INT32_C(32768) /* 2^15 angle units, 3.1e-3 rad */
+/* q2's top 16 bits (2^16 angle units, 6.1e-3 rad) from ceil(asin 0.25) to below pi - asin 0.25 */
+#define NEWTON_Q2_HI_MIN ((uint16_t)(0.25268025514207865 * CTL_ANGLE_PER_RAD / 65536.0 + 1.0))
+#define NEWTON_Q2_HI_SPAN ((uint16_t)(HALF_TURN >> 16) - 2u * NEWTON_Q2_HI_MIN)
+static __attribute__((noinline)) uint8_t newton_target(const ctl_angle_t knot[3], ctl_fk_terms_t *t,
+                                                     const ctl_pose_fx_t *y_next, const ctl_pose_fx_t *w,
+                                                     ctl_angle_t x[3]) {
+  ctl_angle_t x1[3];
+  ctl_pose_fx_t y;
+  if ((uint16_t)((uint16_t)((uint32_t)knot[1] >> 16) - NEWTON_Q2_HI_MIN) >= NEWTON_Q2_HI_SPAN ||
+      ctl_paper_target(knot, t, y_next, w, x1))
+    return 1;
+  ctl_fk_terms(x1, t);
+  ctl_fk_pose(t, &y);
+  if (ctl_paper_target(x1, t, &y, w, x)) return 1;
+  for (uint8_t i = 0; i < 3; ++i)
+    if ((uint32_t)(ctl_angle_sub(x[i], x1[i]) + NEWTON_LAST_STEP) >= (uint32_t)(2 * NEWTON_LAST_STEP)) return 1;
+  return !on_branch(x);
+}
+
+/* x* = IK(w) when the second-order start declines (kv differs between the outputs, a large
+ * tracking error or knot step, q2 near 0) or a kv = 1 knot is on neither branch; w = y_next +
+ * keep (y - y_now) (w = h(knot) for kv = 1): two Newton steps from the knot, else the analytic IK */
+static void analytic_target(const ctl_law_in_t *in, ctl_fk_terms_t *t, ctl_law_out_t *out) {
+  ctl_pose_fx_t y, w;
+  const ctl_pose_fx_t *pw = &out->y_next;
   if (!in->dead_beat) {
     ctl_fk_fx(in->q, &y);
     ctl_wanted_pose(&y, in->y_now, &out->y_next, in->keep, &w);
+    if (!newton_target(in->knot, t, &out->y_next, &w, out->q_target)) return;
+    pw = &w;
   }
   out->ik_fallback = 1;
-  out->singular = ctl_ik_analytic(&w, out->q_target);
+  out->singular = ctl_ik_analytic(pw, out->q_target);
 }
 
 void ctl_law_exact(const ctl_law_in_t *in, ctl_law_out_t *out) {
@@ -140,20 +170,23 @@ void ctl_law_exact(const ctl_law_in_t *in, ctl_law_out_t *out) {
     const uint8_t one_keep = !in->dead_beat && in->keep[0] == in->keep[2] && in->keep[1] == in->keep[2];
     if (!one_keep || ctl_ik_second_order(in->knot, &t, in->knot_now, in->q, in->keep[2], out->q_target) ||
         !on_branch(out->q_target))
-      analytic_target(in, out);
+      analytic_target(in, &t, out);
   }
   ctl_config_fx_t k;
   ctl_config_fx(out->q_target, &k);
   ctl_pressures_fx(&k, out->q_target, in->tau_ff, out->p_q9);
 }
 
+#define POS2_PER_M2 18446744073709551616.0f /* 2^64: (2^-32 m)^2 per m^2 */
+_Static_assert(CTL_POS_SHIFT == 32, "ctl_ik_analytic's POS2_PER_M2");
 uint8_t ctl_ik_analytic(const ctl_pose_fx_t *w, ctl_angle_t q[3]) {
   int32_t l3s, l3c; /* the wrist: the pose less l3 (cos th, sin th), in 2^-32 m as the FK's terms */
   ctl_link_sincos(2, w->th, &l3s, &l3c);
-  const float xw = ctl_float((int32_t)((uint32_t)w->x - (uint32_t)l3c), CTL_POS_SHIFT),
-              yw = ctl_float((int32_t)((uint32_t)w->y - (uint32_t)l3s), CTL_POS_SHIFT);
-  const float r2 = xw * xw + yw * yw;
-  float c2 = (r2 - (A1 * A1 + A2 * A2)) * (1.0f / (2.0f * A1 * A2));
+  /* xw, yw in 2^-32 m as they are (no exponent shift): a power of two scales every product
+   * below exactly, and the atan2s take ratios, so q is bit for bit the one from metres */
+  const float xw = (float)(int32_t)((uint32_t)w->x - (uint32_t)l3c), yw = (float)(int32_t)((uint32_t)w->y - (uint32_t)l3s);
+  const float r2 = xw * xw + yw * yw; /* 2^64 m^2 */
+  float c2 = (r2 - (A1 * A1 + A2 * A2) * POS2_PER_M2) * (1.0f / (2.0f * A1 * A2) / POS2_PER_M2);
   uint8_t projected = 0;
   if (!ctl_within_unit(c2)) { /* out of reach (or NaN) */
     c2 = ctl_clamp_unit(c2);

@@ -349,10 +349,11 @@ TEST(FirmwareFixedPoint, DeadBeatShortcutIsTheGeneralPathWithKvOne) {
 
 class LawAgreement : public ::testing::TestWithParam<int> {};
 
-// 0: paper, 1: exact with kv per output (the analytic IK), 2: exact with one kv (the second-order start)
+// 0: paper, 1: exact with kv per output (two Newton steps from the knot, the analytic IK where
+// they decline), 2: exact with one kv (the second-order start)
 TEST_P(LawAgreement, FloatLawMatchesTheDoubleTwinOverTheWorkspace) {
   const Law which = GetParam() == 0 ? Law::Paper : Law::Exact;
-  int checked = 0, second_order = 0;
+  int checked = 0, second_order = 0;  // exact: without the analytic IK
   double worst_pa = 0.0;
   for (const Vector3d& q : grid(7)) {
     if (std::fabs(std::sin(q[1])) < 0.05) continue;  // damped region compared separately
@@ -400,11 +401,10 @@ TEST_P(LawAgreement, FloatLawMatchesTheDoubleTwinOverTheWorkspace) {
     if (which == Law::Exact && !out.ik_fallback) ++second_order;
   }
   EXPECT_GT(checked, 300);
-  if (GetParam() == 2) EXPECT_GT(second_order, checked * 3 / 4);  // the rest: |sin q2| < 0.25
-  if (GetParam() == 1) EXPECT_EQ(second_order, 0);
+  if (GetParam() != 0) EXPECT_GT(second_order, checked * 3 / 4);  // the rest: |sin q2| < 0.25
   std::cout << (which == Law::Paper ? "paper" : (GetParam() == 1 ? "exact (kv per output)" : "exact (one kv)"))
             << " law: " << checked << " configurations (" << second_order
-            << " by the second-order start), largest |p_float - p_double| = " << worst_pa << " Pa\n";
+            << (GetParam() == 1 ? " by Newton steps" : " by the second-order start") << "), largest |p_float - p_double| = " << worst_pa << " Pa\n";
 }
 
 INSTANTIATE_TEST_SUITE_P(Laws, LawAgreement, ::testing::Values(0, 1, 2));
@@ -796,4 +796,90 @@ TEST(Controller, IntegralRemovesAModelErrorWithoutOvershootAtSmallKv) {
   }
   std::cout << "kv 0.1, ki 0.03, K_H x1.03: peak joint error " << peak.transpose() << " rad, overshoot "
             << overshoot.transpose() << " rad\n";
+}
+
+// The exact law with kv differing between the outputs: two Newton steps from the knot (the paper
+// law's wrist solve) in place of the analytic IK, accepted when the second step is below 1.5e-3
+// rad a joint. Every accepted target is checked against the twin's IK of w (the fixed-point
+// floor, FK tables and J's 16-bit terms, is 5e-5 rad near |sin q2| = 0.3); one step from the
+// knot (in double precision, i.e. without any rounding) misses the tolerance in a third of the
+// cases, two steps from q or from the last knot in some.
+TEST(FirmwareFixedPoint, NewtonFallbackIsTheIkOverTheWorkspace) {
+  const ExoModel& m = twin();
+  uint32_t seed = 777u;
+  auto uniform = [&seed](double lo, double hi) {
+    seed = seed * 1664525u + 1013904223u;
+    return lo + (hi - lo) * ((seed >> 8) / 16777216.0);
+  };
+  auto q_of = [](const ctl_angle_t* v) { return Vector3d(rad_of(v[0]), rad_of(v[1]), rad_of(v[2])); };
+  auto jacobian = [&m](const Vector3d& q) {
+    Eigen::Matrix3d j;
+    for (int c = 0; c < 3; ++c) {
+      Vector3d dq = Vector3d::Zero();
+      dq[c] = 1e-6;
+      j.col(c) = (fk(m, q + dq) - fk(m, q - dq)) / 2e-6;
+    }
+    return j;
+  };
+  auto newton = [&](const Vector3d& from, const Vector3d& w, int steps) {
+    Vector3d x = from;
+    for (int s = 0; s < steps; ++s) x += jacobian(x).lu().solve(w - fk(m, x));
+    return x;
+  };
+  auto angle_error = [](const Vector3d& a, const Vector3d& b) {
+    double e = 0.0;
+    for (int i = 0; i < 3; ++i) e = std::max(e, std::fabs(std::remainder(a[i] - b[i], 2.0 * M_PI)));
+    return e;
+  };
+  const double tol = 1e-4;
+  int newton_steps = 0, analytic = 0, one_step_misses = 0, from_q_misses = 0, from_now_misses = 0;
+  double worst = 0.0;
+  for (int n = 0; n < 3000; ++n) {
+    const Vector3d knot(uniform(-0.35, 1.55), uniform(-0.3, 2.6), uniform(-0.35, 1.55));
+    const double ds = n % 3 == 0 ? 0.004 : (n % 3 == 1 ? 0.02 : 0.06);
+    const Vector3d d(uniform(-ds, ds), uniform(-ds, ds), uniform(-ds, ds));
+    const Vector3d l(uniform(-0.04, 0.04), uniform(-0.04, 0.04), uniform(-0.04, 0.04));
+    uint16_t keep[3];
+    ctl_angle_t a_now[3];
+    ctl_law_in_t in{};
+    for (int i = 0; i < 3; ++i) {
+      in.knot[i] = angle_of(knot[i]);
+      a_now[i] = angle_of(knot[i] - l[i]);
+      in.q[i] = angle_of(knot[i] - l[i] + d[i]);
+      keep[i] = ctl_keep_q16(static_cast<float>(n % 2 == 0 ? 0.4 + 0.1 * i : uniform(0.0, 1.0)));
+    }
+    ctl_pose_fx_t y_now;
+    ctl_fk_fx(a_now, &y_now);
+    in.knot_now = a_now;
+    in.y_now = &y_now;
+    in.keep = keep;
+    ctl_law_out_t out;
+    ctl_law_exact(&in, &out);
+    const Vector3d k(keep[0] / 65536.0, keep[1] / 65536.0, keep[2] / 65536.0);
+    const Vector3d qk = q_of(in.knot), qq = q_of(in.q), qn = q_of(a_now);
+    const Vector3d w = fk(m, qk) + k.cwiseProduct(fk(m, qq) - fk(m, qn));
+    Vector3d q_ref;
+    if (!ik(m, w, q_ref)) continue;
+    if (out.ik_fallback) {
+      ++analytic;
+      continue;
+    }
+    ASSERT_GE(std::fabs(std::sin(knot[1])), 0.249) << knot.transpose();
+    const double err = angle_error(q_of(out.q_target), q_ref);
+    EXPECT_LE(err, tol) << "knot " << knot.transpose() << " d " << d.transpose();
+    worst = std::max(worst, err);
+    ++newton_steps;
+    if (angle_error(newton(qk, w, 1), q_ref) > tol) ++one_step_misses;
+    if (angle_error(newton(qq, w, 2), q_ref) > tol) ++from_q_misses;
+    if (angle_error(newton(qn, w, 2), q_ref) > tol) ++from_now_misses;
+  }
+  std::cout << "Newton fallback: " << newton_steps << " by two steps, " << analytic
+            << " by the analytic IK; largest |x - IK(w)| = " << worst << " rad; of the accepted, one step misses by > "
+            << tol << " rad in " << one_step_misses << ", two from q in " << from_q_misses
+            << ", two from the last knot in " << from_now_misses << "\n";
+  EXPECT_GT(newton_steps, 1500);
+  EXPECT_GT(analytic, 300);  // q2 near 0 or below it, and the largest tracking errors
+  EXPECT_GT(one_step_misses, newton_steps / 10);
+  EXPECT_GT(from_q_misses, 10);
+  EXPECT_GT(from_now_misses, 10);
 }
