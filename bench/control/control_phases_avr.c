@@ -140,6 +140,10 @@ int main(void) {
   TIME("ctl_law_paper (kv 0.5)", ctl_law_paper(&in, &out));
   TIME("ctl_law_exact (kv 0.5)", ctl_law_exact(&in, &out));
   printf("ph exact_fallback %u\n", out.ik_fallback);
+  keep[1] = ctl_keep_q16(0.6f); /* kv differing between the outputs: two Newton steps from the knot */
+  TIME("ctl_law_exact (kv 0.5, 0.6 on y)", ctl_law_exact(&in, &out));
+  printf("ph exact_kv_per_output_fallback %u\n", out.ik_fallback);
+  keep[1] = keep[0];
   TIME("ctl_ik_analytic", ctl_ik_analytic(&out.y_next, qn));
   {
     ctl_fk_terms_t t;
