@@ -112,11 +112,10 @@ static uint8_t mirrored_knot(const ctl_angle_t q[3], ctl_angle_t x[3]) {
 /* x* = IK(w) by two Newton steps from the knot with the paper law's wrist solve (t: the knot's
  * FK terms, y_next its pose): x1 = knot + J(knot)^-1 (w - h(knot)), x2 = x1 + J(x1)^-1 (w - h(x1)).
  * Accepted (0) when the knot's q2 is in NEWTON_Q2_HI's band (|sin q2| >= 0.25, as the
- * second-order start), neither solve is damped, every joint of the second step is below
- * NEWTON_LAST_STEP and x2 is on the finger's branch: the error left is about C |x2 - x1|^2,
- * C < 3, i.e. below 3e-5 rad (docs/control.md, "The fallback IK by Newton steps"); 1 (x
- * scratch) otherwise. Not inlined: the kv = 1 paths keep their registers and cycles. */
-#define NEWTON_LAST_STEP INT32_C(32768) /* 2^15 angle units, 3.1e-3 rad */
+ * second-order start), neither solve is damped, every joint of the second step is below 2^15
+ * angle units (3.1e-3 rad: an int16) and x2 is on the finger's branch: the error left is about
+ * C |x2 - x1|^2 with C < 3, below 3e-5 rad (docs/control.md, "The fallback IK by Newton
+ * steps"); 1 (x scratch) otherwise. Not inlined: the kv = 1 paths keep their registers and cycles. */
 /* q2's top 16 bits (2^16 angle units, 6.1e-3 rad) from ceil(asin 0.25) to below pi - asin 0.25 */
 #define NEWTON_Q2_HI_MIN ((uint16_t)(0.25268025514207865 * CTL_ANGLE_PER_RAD / 65536.0 + 1.0))
 #define NEWTON_Q2_HI_SPAN ((uint16_t)(HALF_TURN >> 16) - 2u * NEWTON_Q2_HI_MIN)
@@ -131,8 +130,10 @@ static __attribute__((noinline)) uint8_t newton_target(const ctl_angle_t knot[3]
   ctl_fk_terms(x1, t);
   ctl_fk_pose(t, &y);
   if (ctl_paper_target(x1, t, &y, w, x)) return 1;
-  for (uint8_t i = 0; i < 3; ++i)
-    if ((uint32_t)(ctl_angle_sub(x[i], x1[i]) + NEWTON_LAST_STEP) >= (uint32_t)(2 * NEWTON_LAST_STEP)) return 1;
+  for (uint8_t i = 0; i < 3; ++i) {
+    const int32_t step = ctl_angle_sub(x[i], x1[i]);
+    if ((int16_t)step != step) return 1; /* |step| >= 2^15 */
+  }
   return !on_branch(x);
 }
 
@@ -187,11 +188,8 @@ uint8_t ctl_ik_analytic(const ctl_pose_fx_t *w, ctl_angle_t q[3]) {
   const float xw = (float)(int32_t)((uint32_t)w->x - (uint32_t)l3c), yw = (float)(int32_t)((uint32_t)w->y - (uint32_t)l3s);
   const float r2 = xw * xw + yw * yw; /* 2^64 m^2 */
   float c2 = (r2 - (A1 * A1 + A2 * A2) * POS2_PER_M2) * (1.0f / (2.0f * A1 * A2) / POS2_PER_M2);
-  uint8_t projected = 0;
-  if (!ctl_within_unit(c2)) { /* out of reach (or NaN) */
-    c2 = ctl_clamp_unit(c2);
-    projected = 1;
-  }
+  const uint8_t projected = !ctl_within_unit(c2); /* out of reach (or NaN) */
+  c2 = ctl_clamp_unit(c2);
   const float s2 = sqrtf(1.0f - c2 * c2);
   const float k1 = A1 + A2 * c2, k2 = A2 * s2;
   /* q1 = atan2(yw, xw) - atan2(k2, k1) as one atan2 of the rotated vector */
