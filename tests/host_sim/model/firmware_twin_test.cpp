@@ -179,6 +179,11 @@ TEST(FirmwareModel, SeriesLimitsAtZeroAndAroundTheThreshold) {
 // The fixed-point step's building blocks (control/kinematics.h, ctl_model_fx) against the twin.
 ctl_angle_t angle_of(double q) { return ctl_angle(static_cast<float>(q)); }
 double rad_of(ctl_angle_t a) { return a / static_cast<double>(CTL_ANGLE_PER_RAD); }
+// A draw in [lo, hi) from a 32-bit LCG: the same cases on every platform
+double lcg_uniform(uint32_t& seed, double lo, double hi) {
+  seed = seed * 1664525u + 1013904223u;
+  return lo + (hi - lo) * ((seed >> 8) / 16777216.0);
+}
 
 TEST(FirmwareFixedPoint, ConversionsScaleByTheExponentAndSaturate) {
   EXPECT_EQ(ctl_fixed(1.5f, 4), 24);
@@ -235,10 +240,7 @@ TEST(FirmwareFixedPoint, KinematicsAndModelMatchTheTwin) {
 TEST(FirmwareFixedPoint, SecondOrderStartIsTheIkWithinItsBound) {
   const ExoModel& m = twin();
   uint32_t seed = 12345u;
-  auto uniform = [&seed](double lo, double hi) {
-    seed = seed * 1664525u + 1013904223u;
-    return lo + (hi - lo) * ((seed >> 8) / 16777216.0);
-  };
+  auto uniform = [&seed](double lo, double hi) { return lcg_uniform(seed, lo, hi); };
   int accepted = 0, declined = 0;
   double worst = 0.0, worst_start = 0.0;
   for (int n = 0; n < 4000; ++n) {
@@ -807,10 +809,7 @@ TEST(Controller, IntegralRemovesAModelErrorWithoutOvershootAtSmallKv) {
 TEST(FirmwareFixedPoint, NewtonFallbackIsTheIkOverTheWorkspace) {
   const ExoModel& m = twin();
   uint32_t seed = 777u;
-  auto uniform = [&seed](double lo, double hi) {
-    seed = seed * 1664525u + 1013904223u;
-    return lo + (hi - lo) * ((seed >> 8) / 16777216.0);
-  };
+  auto uniform = [&seed](double lo, double hi) { return lcg_uniform(seed, lo, hi); };
   auto q_of = [](const ctl_angle_t* v) { return Vector3d(rad_of(v[0]), rad_of(v[1]), rad_of(v[2])); };
   auto jacobian = [&m](const Vector3d& q) {
     Eigen::Matrix3d j;
