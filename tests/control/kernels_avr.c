@@ -14,8 +14,10 @@
 #include "control/ctl_tables.h"
 #include "control/integral.h"
 #include "control/kinematics.h"
+#include "control/model.h"
 #include "control/pressure_loop.h"
 #include "avr_bench_io.h"
+#include "exo_params.h" /* the paper law's det_eps (check_paper_solve) */
 
 /* the C twins under their own names, next to the assembly */
 #undef EXO_CTL_KERNELS_H
@@ -35,6 +37,7 @@
 #define ctl_shr32 twin_shr32
 #define ctl_shifts_below_2_15 twin_shifts_below_2_15
 #define ctl_all_finite twin_all_finite
+#define ctl_torques_q30 twin_torques_q30
 #define ctl_jr_offdiag twin_jr_offdiag
 #define ctl_div_q16 twin_div_q16
 #define ctl_dot_s16 twin_dot_s16
@@ -42,6 +45,8 @@
 #define ctl_forces_pressures twin_forces_pressures
 #define ctl_integral_step twin_integral_step
 #define ctl_pressure_loop_q9 twin_pressure_loop_q9
+#define ctl_jr_forces_pressures twin_jr_forces_pressures
+#define ctl_paper_target twin_paper_target
 #define ctl_ik_second_order twin_ik_second_order
 /* (integral.h holds a type as well: included once, its kernel's twin declared here) */
 void twin_integral_step(ctl_integral_t *it, uint16_t gain_q16, const ctl_angle_t q[3], const ctl_angle_t q_d_now[3],
@@ -53,6 +58,11 @@ uint8_t twin_ik_second_order(const ctl_angle_t knot[3], const ctl_fk_terms_t *t,
 /* (pressure_loop.h too) */
 void twin_pressure_loop_q9(const ctl_loop_gains_t *g, const int32_t p_law_q9[3], const int32_t p_meas_q9[3],
                            ctrl_output_t *out);
+/* (model.h too) */
+bool twin_torques_q30(const float tau[3], int32_t out[3]);
+/* (kinematics.h) */
+uint8_t twin_paper_target(const ctl_angle_t q[3], const ctl_fk_terms_t *t, const ctl_pose_fx_t *y,
+                          const ctl_pose_fx_t *w, ctl_angle_t x[3]);
 #include "control/ctl_kernels.c"
 #undef ctl_mul_s16_u16
 #undef ctl_mul_u16_u16
@@ -69,6 +79,7 @@ void twin_pressure_loop_q9(const ctl_loop_gains_t *g, const int32_t p_law_q9[3],
 #undef ctl_shr32
 #undef ctl_shifts_below_2_15
 #undef ctl_all_finite
+#undef ctl_torques_q30
 #undef ctl_jr_offdiag
 #undef ctl_div_q16
 #undef ctl_dot_s16
@@ -76,6 +87,8 @@ void twin_pressure_loop_q9(const ctl_loop_gains_t *g, const int32_t p_law_q9[3],
 #undef ctl_forces_pressures
 #undef ctl_integral_step
 #undef ctl_pressure_loop_q9
+#undef ctl_jr_forces_pressures
+#undef ctl_paper_target
 #undef ctl_ik_second_order
 
 static uint32_t rng = 0x12345678UL;
@@ -337,6 +350,35 @@ static void check_all_finite(void) {
   report(&t);
 }
 
+/* ctl_torques_q30 on triples of the edge patterns, the clamp's edges (0.25 N·m and the
+ * floats either side, both signs) and random floats whose exponents span 2^-33 .. 2^2 */
+static void check_torques_q30(void) {
+  tally_t t = {"ctl_torques_q30", 0, 0};
+  static const uint32_t clamp_edges[] = {0x3e800000UL, 0x3e7fffffUL, 0x3e800001UL, 0xbe800000UL, 0xbe7fffffUL,
+                                         0xbe800001UL, 0x7f7fffffUL, 0xff7fffffUL, 0x7f800001UL};
+  for (uint16_t i = 0; i < 3000; ++i) {
+    float x[3];
+    uint32_t picks = next_random();
+    for (uint8_t k = 0; k < 3; ++k, picks >>= 8) {
+      uint32_t b;
+      if (picks & 0x80)
+        b = (next_random() & 0x807fffffUL) | ((uint32_t)(94 + (picks & 0x7f) % 35) << 23);
+      else if (picks & 0x40)
+        b = clamp_edges[(picks & 0x3f) % (sizeof clamp_edges / sizeof clamp_edges[0])];
+      else
+        b = float_edges[(picks & 0x3f) % N_FLOAT_EDGES];
+      memcpy(&x[k], &b, sizeof b);
+    }
+    int32_t got[3], want[3];
+    const bool got_finite = ctl_torques_q30(x, got), want_finite = twin_torques_q30(x, want);
+    ++t.checked;
+    if (got_finite != want_finite || memcmp(got, want, sizeof got) != 0)
+      mismatch(&t, i, got_finite, (uint32_t)got[0] ^ (uint32_t)got[1] ^ (uint32_t)got[2],
+               (uint32_t)want[0] ^ (uint32_t)want[1] ^ (uint32_t)want[2]);
+  }
+  report(&t);
+}
+
 /* a whole table: CTL_TABLE_ROWS + 1 rows of up to 5 pairs (12 words), scrambled */
 #define S256(k) S16(k), S16(k + 16), S16(k + 32), S16(k + 48), S16(k + 64), S16(k + 80), S16(k + 96), \
                 S16(k + 112), S16(k + 128), S16(k + 144), S16(k + 160), S16(k + 176), S16(k + 192),   \
@@ -560,7 +602,203 @@ static void check_dot(void) {
   report(&t);
 }
 
-/* The second-order start (kinematics.h) with the real constants (kinematics.c's ctl_so_const):
+/* the two kernels of ctl_pressures_fx under one save: the joints' terms and the trig with the
+ * extremes of check_jr_offdiag, targets as check_forces_pressures; the pressures and the whole
+ * terms struct (jr[1], [2], [4] written, the rest untouched) compared */
+static void check_jr_forces_pressures(void) {
+  tally_t t = {"ctl_jr_forces_pressures", 0, 0};
+  for (uint16_t i = 0; i < 2000; ++i) {
+    int16_t trig[6];
+    ctl_model_fx_terms_t a, b;
+    int32_t x[3], ff[3], p1[3], p2[3];
+    for (uint8_t k = 0; k < 6; ++k) {
+      trig[k] = i < 8 ? (int16_t)((i & 1) ? 32767 : -32768) : random_s16(i + k);
+      a.jr[k] = random_s16(i + k + 1); /* outputs (jr[0], [3], [5]: untouched) */
+    }
+    for (uint8_t k = 0; k < 3; ++k) {
+      x[k] = force_angle(i, (uint8_t)(i + k));
+      ff[k] = (int32_t)next_random();
+      a.j[k].e = i < 8 ? (int16_t)((i & 2) ? 32767 : -32768) : random_s16(i + k + 2);
+      a.j[k].alpha = i < 8 ? (int16_t)((i & 2) ? 32767 : -32768) : random_s16(i + 1);
+      a.j[k].beta = i < 8 ? (int16_t)((i & 4) ? 32767 : -32768) : random_s16(i + 2);
+      a.j[k].gamma = random_s16(i + 3);
+      a.j[k].nu = random_s16(i + 4);
+      a.j[k].tau = i < 8 ? ((i & 4) ? INT32_MAX : INT32_MIN) : (int32_t)next_random();
+      p1[k] = p2[k] = (int32_t)next_random(); /* output only */
+    }
+    b = a;
+    const int32_t *f = (i & 3) == 3 ? 0 : ff; /* none now and then */
+    ctl_jr_forces_pressures(trig, &a, x, f, p1);
+    twin_jr_forces_pressures(trig, &b, x, f, p2);
+    ++t.checked;
+    for (uint8_t k = 0; k < 3; ++k)
+      if (p1[k] != p2[k]) mismatch(&t, i, k, (uint32_t)p1[k], (uint32_t)p2[k]);
+    for (uint8_t k = 0; k < 6; ++k)
+      if (a.jr[k] != b.jr[k]) mismatch(&t, i, 0x10 | k, (uint16_t)a.jr[k], (uint16_t)b.jr[k]);
+    if (memcmp(a.j, b.j, sizeof a.j) != 0) mismatch(&t, i, 0x20, 0, 0);
+  }
+  report(&t);
+}
+
+/* an FK term whose top half (the part the solve reads) is v, the low half random */
+static int32_t paper_term(int16_t v) { return (int32_t)(((uint32_t)(uint16_t)v << 16) | (next_random() & 0xffffu)); }
+
+/* a top half: any int16, the int16 extremes and their neighbours, or the finger's (|v| < 2^13) */
+static int16_t paper_top(uint8_t kind) {
+  static const int16_t edge[] = {0, 1, -1, 32767, -32768, -32767, 0x1fff, -0x2000};
+  const uint32_t r = next_random();
+  if (kind == 0) return (int16_t)r;
+  if (kind == 1) return edge[(uint16_t)(r >> 8) % (sizeof edge / sizeof edge[0])];
+  return (int16_t)((int16_t)r >> 3);
+}
+
+/* a residual component w - y: 0, the step's (below 2^12 .. 2^24), any int32, or the int32 extremes */
+static int32_t paper_residual(uint8_t kind) {
+  const uint32_t r = next_random();
+  switch (kind & 3) {
+    case 0: return (int32_t)(r & 1) - (int32_t)((r >> 1) & 1);
+    case 1: return (int32_t)r >> (8 + (uint8_t)((r >> 3) % 20u)); /* |v| < 2^4 .. 2^23 */
+    case 2: return (int32_t)r;
+    default: return (r & 1) ? INT32_MAX : INT32_MIN;
+  }
+}
+
+/* the last link's angle residual r3: around the clamp of r3 / 2^8 at +-32767 (the int16 ends
+ * times 2^8 and their neighbours), small, or any */
+static int32_t paper_r3(void) {
+  static const int32_t edge[] = {32767L * 256, 32768L * 256, -32767L * 256, -32768L * 256, -32769L * 256};
+  const uint32_t r = next_random();
+  if (r & 1) return edge[(uint16_t)(r >> 8) % 5u] + (int32_t)((r >> 4) & 0x1ff) - 256;
+  return (r & 2) ? (int32_t)r : (int32_t)r >> 12;
+}
+
+/* ctl_paper_target's band hook (control/kinematics.c in the firmware) as a double: it records the
+ * |det| it is given and answers as the case sets it, damped below paper_edge with the case's
+ * reciprocal (any rec, e and flag byte) */
+static uint32_t paper_edge, paper_seen_ad;
+static ctl_paper_rec_t paper_damped;
+ctl_paper_rec_t ctl_paper_band(uint32_t ad) {
+  paper_seen_ad = ad;
+  if (ad >= paper_edge) {
+    const ctl_paper_rec_t outside = {0, 0, 0};
+    return outside;
+  }
+  return paper_damped;
+}
+
+/* runs both on one case: returns, x (filled with a pattern first) and the |det| each passed */
+static void paper_case(tally_t *t, uint16_t i, const ctl_angle_t q[3], const ctl_fk_terms_t *ft,
+                       const ctl_pose_fx_t *y, const ctl_pose_fx_t *w) {
+  ctl_angle_t x1[3], x2[3];
+  memset(x1, 0xa5, sizeof x1);
+  memset(x2, 0xa5, sizeof x2);
+  paper_seen_ad = 0x5a5a5a5aUL;
+  const uint8_t g = ctl_paper_target(q, ft, y, w, x1);
+  const uint32_t ad = paper_seen_ad;
+  paper_seen_ad = 0x5a5a5a5aUL;
+  const uint8_t h = twin_paper_target(q, ft, y, w, x2);
+  ++t->checked;
+  if (g != h) mismatch(t, i, 0x10, g, h);
+  if (ad != paper_seen_ad) mismatch(t, i, 0x11, ad, paper_seen_ad);
+  for (uint8_t k = 0; k < 3; ++k)
+    if (x1[k] != x2[k]) mismatch(t, i, k, (uint32_t)x1[k], (uint32_t)x2[k]);
+}
+
+/* the paper law's wrist solve: random FK terms (any, the extremes, the finger's), det on both
+ * sides of the band's edge (both signs: det = A B + rem built to edge + [-2, 2]), the edge the
+ * firmware's own, 0, 2^32 - 1 or random, the damped reciprocal with e in [0, 17] or any byte;
+ * residuals from 0 to the int32 extremes (the normalising shift, saturated left shifts), r3
+ * around its clamp; then left shifts landing on +-2^31 exactly, and x = q in place */
+#define PAPER_DET_EPS ((uint32_t)(0.02 * 4.0 * EXO_FINGER_LINK_HALF_LENGTH_M_0 * EXO_FINGER_LINK_HALF_LENGTH_M_1 * 4294967296.0))
+static void check_paper_target(void) {
+  tally_t t = {"ctl_paper_target", 0, 0};
+  for (uint16_t i = 0; i < 4000; ++i) {
+    const uint32_t r = next_random();
+    const uint8_t kind = (uint8_t)(r & 3);
+    paper_edge = PAPER_DET_EPS;
+    if ((r >> 2) % 8u == 0) paper_edge = (r & 0x20) ? 0 : 0xffffffffUL;
+    else if ((r >> 2) % 8u == 1) paper_edge = next_random() >> (uint8_t)(next_random() % 24u);
+    const uint32_t b = next_random();
+    paper_damped.rec = (uint16_t)b;
+    paper_damped.e = (b & 0x30000UL) ? (int8_t)((b >> 18) % 18u) : (int8_t)(b >> 24);
+    paper_damped.damped = (b & 0x40000UL) ? (uint8_t)((b >> 19) | 1u) : 1u;
+    int16_t c1 = paper_top(kind), s1 = paper_top(kind), c12 = paper_top(kind), s12 = paper_top(kind);
+    if (kind == 3) { /* det = c1 s12 - s1 c12 at the edge + [-2, 2], either sign */
+      const int32_t want = (int32_t)(paper_edge >= (1UL << 26) ? PAPER_DET_EPS : paper_edge) + (int32_t)((r >> 8) % 5u) - 2;
+      c1 = (int16_t)(4096 + (next_random() % 28672u)); /* want / c1 < 2^14, the rest below c1 */
+      s12 = (int16_t)(want / c1);
+      s1 = 1;
+      c12 = (int16_t)-(want - (int32_t)c1 * s12);
+      if (r & 0x40) s12 = (int16_t)-s12, c12 = (int16_t)-c12;
+    }
+    ctl_fk_terms_t ft;
+    ft.c1 = paper_term(c1);
+    ft.s1 = paper_term(s1);
+    ft.c12 = paper_term(c12);
+    ft.s12 = paper_term(s12);
+    ft.c123 = paper_term(paper_top(kind == 3 ? 2 : kind));
+    ft.s123 = paper_term(paper_top(kind == 3 ? 2 : kind));
+    ft.a12 = (int32_t)next_random();
+    ft.a123 = (int32_t)next_random();
+    ctl_pose_fx_t y, w;
+    y.x = (int32_t)next_random();
+    y.y = (int32_t)next_random();
+    y.th = (int32_t)next_random();
+    const uint8_t rk = (uint8_t)(r >> 12);
+    w.x = (int32_t)((uint32_t)y.x + (uint32_t)paper_residual(rk));
+    w.y = (int32_t)((uint32_t)y.y + (uint32_t)paper_residual((uint8_t)(rk >> 2)));
+    w.th = (int32_t)((uint32_t)y.th + (uint32_t)paper_r3());
+    ctl_angle_t q[3];
+    for (uint8_t k = 0; k < 3; ++k) q[k] = (int32_t)next_random();
+    paper_case(&t, i, q, &ft, &y, &w);
+  }
+  /* left shifts that land on +-2^31 exactly (saturated to +-INT32_MAX) and next to it: x16 =
+   * +-2^14 (sh = 0), c12 = 2^j + {-1, 0, 1}, the damped rec = 2^15 give a = +-2^(13 + j) 2^n
+   * with n = -6 - e for an e < 0 */
+  paper_edge = 0xffffffffUL;
+  for (uint16_t i = 0; i < 90; ++i) {
+    const uint8_t nl = (uint8_t)(4 + i / 6);
+    ctl_fk_terms_t ft = {0, 0, 0, 0, 0, 0, 0, 0};
+    ft.c12 = paper_term((int16_t)((1 << (18 - nl)) + (int16_t)(i % 3) - 1));
+    ft.c1 = paper_term(paper_top(2));
+    ft.s1 = paper_term(paper_top(2));
+    ft.c123 = ft.s123 = 0x1234; /* top halves 0: no last-link term */
+    ctl_pose_fx_t y = {(int32_t)next_random(), (int32_t)next_random(), (int32_t)next_random()}, w = y;
+    w.x += (i & 1) ? 16384 : -16384;
+    paper_damped.rec = 0x8000u;
+    paper_damped.e = (int8_t)(-6 - (int8_t)nl);
+    paper_damped.damped = 1;
+    const ctl_angle_t q[3] = {0, 0, 0};
+    paper_case(&t, i, q, &ft, &y, &w);
+  }
+  /* x = q: the same result in place */
+  paper_edge = 0;
+  for (uint16_t i = 0; i < 200; ++i) {
+    ctl_fk_terms_t ft;
+    ft.c1 = paper_term(paper_top(2));
+    ft.s1 = paper_term(paper_top(2));
+    ft.c12 = paper_term(paper_top(2));
+    ft.s12 = paper_term(paper_top(2));
+    ft.c123 = paper_term(paper_top(2));
+    ft.s123 = paper_term(paper_top(2));
+    ft.a12 = ft.a123 = 0;
+    ctl_pose_fx_t y = {(int32_t)next_random(), (int32_t)next_random(), (int32_t)next_random()}, w = y;
+    w.x += paper_residual(1);
+    w.y += paper_residual(1);
+    w.th += paper_residual(1);
+    ctl_angle_t q[3], x2[3];
+    for (uint8_t k = 0; k < 3; ++k) q[k] = (int32_t)next_random();
+    const uint8_t h = twin_paper_target(q, &ft, &y, &w, x2);
+    const uint8_t g = ctl_paper_target(q, &ft, &y, &w, q);
+    ++t.checked;
+    if (g != h) mismatch(&t, i, 0x30, g, h);
+    for (uint8_t k = 0; k < 3; ++k)
+      if (q[k] != x2[k]) mismatch(&t, i, 0x20 | k, (uint32_t)q[k], (uint32_t)x2[k]);
+  }
+  report(&t);
+}
+
+/* The second-order start (kinematics.h) with the real constants (second_order.c's ctl_so_const):
  * knots over the workspace with their FK terms, or link terms made up for a det at det_min - 1,
  * det_min, det_min + 1 or far above it; offsets d = q - now and l = knot - now small, at the
  * 2^20 range limit (+-2^20, one below), with running sums at +-4096 (one inside, one outside),
@@ -729,11 +967,14 @@ int main(void) {
   check_shifts();
   check_shifts_below();
   check_all_finite();
+  check_torques_q30();
   check_jr_offdiag();
   check_lerp_row_at();
   check_forces_pressures();
   check_integral_step();
   check_pressure_loop();
+  check_jr_forces_pressures();
+  check_paper_target();
   check_second_order();
   bench_io_finish();
   return 0;

@@ -1041,6 +1041,64 @@ ctl_all_finite:
         ret
         .size   ctl_all_finite, .-ctl_all_finite
 
+; bool ctl_torques_q30(const float tau[3] /* r25:r24 */, int32_t out[3] /* r23:r22 */)
+; As the C twin (control/ctl_kernels.c): out = ctl_fixed(tau, 30) clamped to +-2^28
+; (CTL_TAU_FF_MAX_Q30), 0 for Inf and NaN (then false). The clamp from the bits: below
+; |tau| = 0.25 (|bits| 0x3e800000) ctl_fixed's result is below 2^28, from it on at least 2^28;
+; the top two bytes decide both that and Inf / NaN (|bits| from 0x7f800000). Z = tau, X = out,
+; r16 counts, r17 the result (ctl_fixed leaves X, Z, r16 and r17 alone).
+        .global ctl_torques_q30
+        .type   ctl_torques_q30, @function
+ctl_torques_q30:
+        push    r16
+        push    r17
+        movw    r30, r24
+        movw    r26, r22
+        ldi     r16, 3
+        ldi     r17, 1
+tq_next:
+        ld      r22, Z+
+        ld      r23, Z+
+        ld      r24, Z+
+        ld      r25, Z+
+        mov     r18, r25        ; |bits|' top byte
+        andi    r18, 0x7f
+        cpi     r24, 0x80       ; from 0x7f80: Inf or NaN
+        ldi     r19, 0x7f
+        cpc     r18, r19
+        brlo    1f
+        clr     r17
+        clr     r22
+        clr     r23
+        movw    r24, r22
+        rjmp    tq_store
+1:      cpi     r24, 0x80       ; from 0x3e80: the clamp
+        ldi     r19, 0x3e
+        cpc     r18, r19
+        brsh    2f
+        ldi     r20, 30
+        rcall   ctl_fixed
+        rjmp    tq_store
+2:      ldi     r18, 0x10       ; 2^28 ...
+        sbrc    r25, 7
+        ldi     r18, 0xf0       ; ... or -2^28
+        mov     r25, r18
+        clr     r22
+        clr     r23
+        clr     r24
+tq_store:
+        st      X+, r22
+        st      X+, r23
+        st      X+, r24
+        st      X+, r25
+        dec     r16
+        brne    tq_next
+        mov     r24, r17
+        pop     r17
+        pop     r16
+        ret
+        .size   ctl_torques_q30, .-ctl_torques_q30
+
 ; acc (r25..r22) /= 4, rounding down
         .macro  ASR2_ACC
         .rept   2
@@ -1070,10 +1128,22 @@ ctl_all_finite:
         .type   ctl_jr_offdiag, @function
 ctl_jr_offdiag:
         SAVE_R11_R17_Y
-        clr     r11
-        movw    r28, r24        ; Y = trig
         movw    r26, r20        ; X = jr[1]
         adiw    r26, 2
+        rcall   jr_body
+restore_r11_r17_y:              ; (ctl_pressure_loop_q9 ends here too: the same registers saved)
+        clr     r1
+        LINK_RESTORE
+        pop     r11
+        ret
+
+; The three entries into *X++ (jr[1], jr[2], then jr[4]) from trig (r25:r24, Y from here on)
+; and j (r23:r22, Z from here on); r11-r17 and Y clobbered (ctl_jr_forces_pressures calls it
+; too). Each sum starts with the product of the two whose A is not used again (jr_mul), then
+; the other, so the one after the shift keeps its A.
+jr_body:
+        clr     r11
+        movw    r28, r24        ; Y = trig
         ldi     r30, lo8(ctl_jr_const)
         ldi     r31, hi8(ctl_jr_const)
         lpm     r12, Z+         ; 2 d1
@@ -1090,60 +1160,56 @@ ctl_jr_offdiag:
         add     r16, r18
         adc     r17, r19
         ; e12
-        ldd     r20, Y+2        ; c2 al1
-        ldd     r21, Y+3
-        ldd     r18, Z+2
-        ldd     r19, Z+3
-        rcall   jr_first
         ldd     r20, Y+0        ; s2 be1
         ldd     r21, Y+1
         ldd     r18, Z+4
         ldd     r19, Z+5
+        rcall   jr_mul
+        ldd     r20, Y+2        ; c2 al1
+        ldd     r21, Y+3
+        ldd     r18, Z+2
+        ldd     r19, Z+3
         rcall   jr_smac
         ASR2_ACC
-        ldd     r20, Y+2        ; c2 2d1
-        ldd     r21, Y+3
-        movw    r18, r12
+        movw    r18, r12        ; c2 2d1
         rcall   jr_smac
         ldd     r20, Z+20       ; ga2 2^14
         ldd     r21, Z+21
         rcall   jr_q14_round_store  ; jr[1]
-        ; e13: the s3 nu2 / 2 part first, on the stack
+        ; e13: the s3 nu2 / 2 part first, on the stack (byte 0 on top)
         ldd     r20, Y+4        ; s3 nu2
         ldd     r21, Y+5
         ldd     r18, Z+22
         ldd     r19, Z+23
-        rcall   jr_first
+        rcall   jr_mul
         asr     r25
         ror     r24
         ror     r23
         ror     r22
-        push    r22
-        push    r23
-        push    r24
         push    r25
-        ldd     r20, Y+10       ; c23 al1
-        ldd     r21, Y+11
-        ldd     r18, Z+2
-        ldd     r19, Z+3
-        rcall   jr_first
+        push    r24
+        push    r23
+        push    r22
         ldd     r20, Y+8        ; s23 be1
         ldd     r21, Y+9
         ldd     r18, Z+4
         ldd     r19, Z+5
+        rcall   jr_mul
+        ldd     r20, Y+10       ; c23 al1
+        ldd     r21, Y+11
+        ldd     r18, Z+2
+        ldd     r19, Z+3
         rcall   jr_smac
         ASR2_ACC
-        pop     r21             ; + s3 nu2 / 2
-        pop     r20
+        pop     r18             ; + s3 nu2 / 2 (POP leaves the carry alone)
         pop     r19
-        pop     r18
         add     r22, r18
         adc     r23, r19
-        adc     r24, r20
-        adc     r25, r21
-        ldd     r20, Y+10       ; c23 2d1
-        ldd     r21, Y+11
-        movw    r18, r12
+        pop     r18
+        pop     r19
+        adc     r24, r18
+        adc     r25, r19
+        movw    r18, r12        ; c23 2d1
         rcall   jr_smac
         ldd     r20, Y+6        ; c3 ga2d
         ldd     r21, Y+7
@@ -1154,35 +1220,30 @@ ctl_jr_offdiag:
         rcall   jr_q14_round_store  ; jr[2]
         ; e23
         adiw    r26, 2          ; jr[4]
-        ldd     r20, Y+6        ; c3 al2
-        ldd     r21, Y+7
-        ldd     r18, Z+16
-        ldd     r19, Z+17
-        rcall   jr_first
         ldd     r20, Y+4        ; s3 be2
         ldd     r21, Y+5
         ldd     r18, Z+18
         ldd     r19, Z+19
+        rcall   jr_mul
+        ldd     r20, Y+6        ; c3 al2
+        ldd     r21, Y+7
+        ldd     r18, Z+16
+        ldd     r19, Z+17
         rcall   jr_smac
         ASR2_ACC
-        ldd     r20, Y+6        ; c3 2d2
-        ldd     r21, Y+7
-        movw    r18, r14
+        movw    r18, r14        ; c3 2d2
         rcall   jr_smac
         ldd     r20, Z+34       ; ga3 2^14
         ldd     r21, Z+35
-        rcall   jr_q14_round_store
-restore_r11_r17_y:              ; (ctl_pressure_loop_q9 ends here too: the same registers saved)
-        clr     r1
-        LINK_RESTORE
-        pop     r11
-        ret
+        rjmp    jr_q14_round_store
 
-; acc = A B
-jr_first:
-        clr     r22
-        clr     r23
-        movw    r24, r22
+; acc = A B: the top and bottom products moved in, then jr_smac's cross terms
+jr_mul:
+        muls    r21, r19        ; AH BH at 2
+        movw    r24, r0
+        mul     r20, r18        ; AL BL at 0
+        movw    r22, r0
+        rjmp    jr_cross
 ; acc += A B, signed: the cross terms' sign extension by SBC after MULSU
 jr_smac:
         muls    r21, r19        ; AH BH at 2
@@ -1193,6 +1254,7 @@ jr_smac:
         adc     r23, r1
         adc     r24, r11
         adc     r25, r11
+jr_cross:
         mulsu   r21, r18        ; AH BL at 1
         sbc     r25, r11
         add     r23, r0
@@ -1247,48 +1309,134 @@ jr_q14_round_store:
         sbci    r19, 0xff
         .endm
 
+; P (r31 r30 r27 r26) = A (r21:r20) B (r19:r18), signed 16 x 16 bits, r11 zero: the cross
+; terms' sign extension by SBC after MULSU (inline: a call and its return cost half as much)
+        .macro  MUL16
+        muls    r21, r19        ; AH BH at 2
+        movw    r30, r0
+        mul     r20, r18        ; AL BL at 0
+        movw    r26, r0
+        mulsu   r21, r18        ; AH BL at 1
+        sbc     r31, r11
+        add     r27, r0
+        adc     r30, r1
+        adc     r31, r11
+        mulsu   r19, r20        ; BH AL at 1
+        sbc     r31, r11
+        add     r27, r0
+        adc     r30, r1
+        adc     r31, r11
+        .endm
+
+; P /= 2, rounding down
+        .macro  ASR_P
+        asr     r31
+        ror     r30
+        ror     r27
+        ror     r26
+        .endm
+
+; ACC (r25..r22) += P, -= P
+        .macro  ACC_ADD_P
+        add     r22, r26
+        adc     r23, r27
+        adc     r24, r30
+        adc     r25, r31
+        .endm
+        .macro  ACC_SUB_P
+        sub     r22, r26
+        sbc     r23, r27
+        sbc     r24, r30
+        sbc     r25, r31
+        .endm
+
+; A (r21:r20) = the trig value at \off of trig (r3:r2) / 2 + ctl_force_const entry \k: a (J_H*)^T
+; row factor (modulo 2^16; Z clobbered, r19:r18 the constant)
+        .macro  ROW off, k
+        movw    r30, r2
+        ldd     r20, Z+\off
+        ldd     r21, Z+\off+1
+        LDK     r18, r19, \k
+        asr     r21
+        ror     r20
+        add     r20, r18
+        adc     r21, r19
+        .endm
+
 ; void ctl_forces_pressures(const int16_t trig[6] /* r25:r24: s2 c2 s3 c3 s23 c23 */,
 ;                           const ctl_model_fx_terms_t *m /* r23:r22 */, const ctl_angle_t x[3] /* r21:r20 */,
 ;                           const int32_t *tau_ff /* r19:r18, 0: none */, int32_t p[3] /* r17:r16 */)
 ; The contact forces, M x = (J_R*)^T f and p = B_R^-1 (M x - tau_s + tau_ff) as the C twin
-; (control/ctl_kernels.c) writes them, sums modulo 2^32. m: three 14-byte joint terms (e at 0,
-; tau at 10), then jr (e12 at 44, e13 at 46, e23 at 50).
-; Accumulator ACC r25..r22 (ctl_mul_s32_u16's operand and result), 16 x 16 products into
-; P = r31 r30 r27 r26, their operands A r21:r20 and B r19:r18; r11 zero; kept: trig r3:r2,
-; m r5:r4, x r7:r6, tau_ff r9:r8, p r17:r16 (never written), f3s r13:r12, f2s r15:r14, r10 the
-; chamber's offset 4 i in tau_ff and p; Y points into one of the arrays.
+; (control/ctl_kernels.c) writes them, sums modulo 2^32, chamber 3 first. m: three 14-byte joint
+; terms (e at 0, tau at 10), then jr (e12 at 44, e13 at 46, e23 at 50).
+; Accumulator ACC r25..r22, 16 x 16 products into P = r31 r30 r27 r26 (MUL16, inline), their
+; operands A r21:r20 and B r19:r18; r11 zero; kept: trig r3:r2, Y = the chamber's joint terms
+; (m + 28, + 14, + 0), x, tau_ff and p just past the chamber's element (r7:r6, r9:r8, r17:r16:
+; read and written downwards; T set: no tau_ff), f3s r13:r12, f2s r15:r14.
+;
+; void ctl_jr_forces_pressures(const int16_t trig[6], ctl_model_fx_terms_t *m, const ctl_angle_t x[3],
+;                              const int32_t *tau_ff, int32_t p[3])
+; ctl_jr_offdiag(trig, m->j, m->jr) then ctl_forces_pressures(trig, m, x, tau_ff, p) under one
+; register save: jr_body between the saves and the forces (T set on the way in).
+        .global ctl_jr_forces_pressures
+        .type   ctl_jr_forces_pressures, @function
+ctl_jr_forces_pressures:
+        set                     ; T: jr_body first
+        rjmp    fp_save
+        .size   ctl_jr_forces_pressures, .-ctl_jr_forces_pressures
         .global ctl_forces_pressures
         .type   ctl_forces_pressures, @function
 ctl_forces_pressures:
+        clt
+fp_save:
         push    r2
         push    r3
-        push    r4
-        push    r5
         push    r6
         push    r7
         push    r8
         push    r9
-        push    r10
         push    r11
         push    r12
         push    r13
         push    r14
         push    r15
+        push    r16
+        push    r17
         push    r28
         push    r29
+        brtc    fp_main
+        movw    r2, r16         ; p, x, tau_ff where jr_body leaves them
+        movw    r6, r20
+        movw    r8, r18
+        movw    r26, r22        ; X = m->jr + 1
+        adiw    r26, 44
+        rcall   jr_body         ; Y = trig, Z = m after it
+        movw    r24, r28
+        movw    r22, r30
+        movw    r20, r6
+        movw    r18, r8
+        movw    r16, r2
+fp_main:
         clr     r11
         movw    r2, r24
-        movw    r4, r22
+        movw    r28, r22
+        adiw    r28, 28         ; Y = &m->j[2]
+        subi    r20, lo8(-12)   ; x + 3
+        sbci    r21, hi8(-12)
         movw    r6, r20
+        subi    r16, lo8(-12)   ; p + 3
+        sbci    r17, hi8(-12)
+        clt
+        cp      r18, r11
+        cpc     r19, r11
+        brne    1f
+        set                     ; no tau_ff
+1:      subi    r18, lo8(-12)   ; tau_ff + 3
+        sbci    r19, hi8(-12)
         movw    r8, r18
         ; f3 = m32(x16(x[2]), K3/l3), f3s = top16(4 f3)
         LDK     r20, r21, 0
-        movw    r28, r6
-        ldd     r22, Y+8
-        ldd     r23, Y+9
-        ldd     r24, Y+10
-        ldd     r25, Y+11
-        rcall   fp_x16_mul
+        rcall   fp_x16_m32
         movw    r26, r22
         movw    r18, r24
         lsl     r26
@@ -1298,123 +1446,115 @@ ctl_forces_pressures:
         TOP16_X2
         movw    r12, r18
         ; t3 = m32(f3, e33) / 4 -> p[2]
-        movw    r28, r4
-        ldd     r20, Y+28       ; e33
-        ldd     r21, Y+29
-        rcall   ctl_mul_s32_u16
+        ldd     r20, Y+0        ; e33
+        ldd     r21, Y+1
+        rcall   fp_m32
         ASR2_ACC
         LDK     r20, r21, 9
-        adiw    r28, 38         ; tau3
-        ldi     r18, 8
         rcall   fp_pressure
         ; f2 = m32(x16(x[1]), K2/l2) - m16(l3/l2 + c3 / 2, f3s), f2s = top16(2 f2)
         LDK     r20, r21, 1
-        movw    r28, r6
-        ldd     r22, Y+4
-        ldd     r23, Y+5
-        ldd     r24, Y+6
-        ldd     r25, Y+7
-        rcall   fp_x16_mul
-        movw    r28, r2
-        ldd     r20, Y+6        ; c3
-        ldd     r21, Y+7
-        LDK     r18, r19, 3
-        rcall   fp_row
+        rcall   fp_x16_m32
+        ROW     6, 3            ; c3
         movw    r18, r12
-        rcall   fp_msub16
+        MUL16
+        ACC_SUB_P
         movw    r26, r22
         movw    r18, r24
         TOP16_X2
         movw    r14, r18
         ; t2 = m32(f2, e22) / 2 + m16(e23, f3s) / 4 -> p[1]
-        movw    r28, r4
-        ldd     r20, Y+14       ; e22
-        ldd     r21, Y+15
-        rcall   ctl_mul_s32_u16
+        ldd     r20, Y+0        ; e22
+        ldd     r21, Y+1
+        rcall   fp_m32
         asr     r25
         ror     r24
         ror     r23
         ror     r22
-        ldd     r20, Y+50       ; e23
-        ldd     r21, Y+51
+        ldd     r20, Y+36       ; e23
+        ldd     r21, Y+37
         movw    r18, r12
-        rcall   fp_mac16_q
+        MUL16
+        ASR_P
+        ASR_P
+        ACC_ADD_P
         LDK     r20, r21, 8
-        adiw    r28, 24         ; tau2
-        ldi     r18, 4
         rcall   fp_pressure
         ; f1 = m32(x16(x[0]), K1/l1) - 2 m16(l2/l1 + c2 / 2, f2s) - m16(row13, f3s) / 2
         LDK     r20, r21, 2
-        movw    r28, r6
-        ld      r22, Y
-        ldd     r23, Y+1
-        ldd     r24, Y+2
-        ldd     r25, Y+3
-        rcall   fp_x16_mul
-        movw    r28, r2
-        ldd     r20, Y+2        ; c2
-        ldd     r21, Y+3
-        LDK     r18, r19, 4
-        rcall   fp_row
+        rcall   fp_x16_m32
+        ROW     2, 4            ; c2
         movw    r18, r14
-        rcall   fp_msub16
-        rcall   fp_acc_sub
-        ldd     r20, Y+6        ; row13 = l3/l1 + m16(c3, 2 l2/l1) / 2^16 + c23 / 2
-        ldd     r21, Y+7
+        MUL16
+        ACC_SUB_P
+        ACC_SUB_P
+        ; row13 = m16(c3, 2 l2/l1) / 2^16 + c23 / 2 + l3/l1 (modulo 2^16; c23 read through X:
+        ; only the product's top half in r31:r30 is kept)
+        movw    r30, r2
+        ldd     r20, Z+6        ; c3
+        ldd     r21, Z+7
         LDK     r18, r19, 6
-        rcall   fp_mul16
-        ldd     r20, Y+10       ; c23
-        ldd     r21, Y+11
-        movw    r18, r30        ; the product's top half (rounding down)
-        rcall   fp_row
+        MUL16
+        movw    r26, r2
+        adiw    r26, 10
+        ld      r20, X+         ; c23
+        ld      r21, X
+        asr     r21
+        ror     r20
+        add     r20, r30        ; the product's top half (rounding down)
+        adc     r21, r31
         LDK     r18, r19, 5
         add     r20, r18
         adc     r21, r19
         movw    r18, r12
-        rcall   fp_mul16
-        asr     r31
-        ror     r30
-        ror     r27
-        ror     r26
-        rcall   fp_acc_sub
+        MUL16
+        ASR_P
+        ACC_SUB_P
         ; t1 = m32(f1, e11) + m16(e12, f2s) + m16(e13, f3s) / 4 -> p[0]
-        movw    r28, r4
-        ld      r20, Y          ; e11
+        ldd     r20, Y+0        ; e11
         ldd     r21, Y+1
-        rcall   ctl_mul_s32_u16
+        rcall   fp_m32
         ldd     r20, Y+44       ; e12
         ldd     r21, Y+45
         movw    r18, r14
-        rcall   fp_mac16
+        MUL16
+        ACC_ADD_P
         ldd     r20, Y+46       ; e13
         ldd     r21, Y+47
         movw    r18, r12
-        rcall   fp_mac16_q
+        MUL16
+        ASR_P
+        ASR_P
+        ACC_ADD_P
         LDK     r20, r21, 7
-        adiw    r28, 10         ; tau1
-        clr     r18
         rcall   fp_pressure
         clr     r1
         pop     r29
         pop     r28
+        pop     r17
+        pop     r16
         pop     r15
         pop     r14
         pop     r13
         pop     r12
         pop     r11
-        pop     r10
         pop     r9
         pop     r8
         pop     r7
         pop     r6
-        pop     r5
-        pop     r4
         pop     r3
         pop     r2
         ret
 
-; ACC = m32(x16(ACC), r21:r20): ACC clamped to +-2^25, times 16 (a tail call of the product)
-fp_x16_mul:
+; ACC = m32(x16(x[c]), r21:r20): x[c] read downwards from r7:r6 (left pointing at it), clamped
+; to +-2^25, times 16 (nibble swaps), then the product (falls into fp_m32)
+fp_x16_m32:
+        movw    r26, r6
+        ld      r25, -X
+        ld      r24, -X
+        ld      r23, -X
+        ld      r22, -X
+        movw    r6, r26
         mov     r18, r25        ; the top byte 0xfe..0x01 (ACC in [-2^25, 2^25)): inside
         subi    r18, 0xfe
         cpi     r18, 4
@@ -1437,107 +1577,60 @@ fp_x16_mul:
 2:      clr     r22
         clr     r23
         clr     r24
-3:      .rept   4
-        lsl     r22
-        rol     r23
-        rol     r24
-        rol     r25
-        .endr
-        rjmp    ctl_mul_s32_u16
-
-; A = r19:r18 + A / 2 (a row factor: its constant plus half a Q15 trig value, modulo 2^16)
-fp_row:
-        asr     r21
-        ror     r20
-        add     r20, r18
-        adc     r21, r19
+3:      swap    r25             ; ACC 16: each byte's low nibble up, the next one's high nibble in
+        andi    r25, 0xf0
+        swap    r24
+        eor     r25, r24
+        andi    r24, 0xf0
+        eor     r25, r24
+        swap    r23
+        eor     r24, r23
+        andi    r23, 0xf0
+        eor     r24, r23
+        swap    r22
+        eor     r23, r22
+        andi    r22, 0xf0
+        eor     r23, r22
+; ACC = m32(ACC, r21:r20) (ctl_mul_s32_u16's products; the top byte copied to r19, MULSU's
+; range; r18, X, Z clobbered, r1 not cleared)
+fp_m32:
+        mov     r19, r25
+        MUL_S32_U16 r22, r23, r24, r19, r20, r21, r18, r26, r27, r30, r31, r11
+        movw    r22, r26
+        movw    r24, r30
         ret
 
-; P = A B (signed 16 x 16 bits): the cross terms' sign extension by SBC after MULSU
-fp_mul16:
-        muls    r21, r19        ; AH BH at 2
-        movw    r30, r0
-        mul     r20, r18        ; AL BL at 0
-        movw    r26, r0
-        mulsu   r21, r18        ; AH BL at 1
-        sbc     r31, r11
-        add     r27, r0
-        adc     r30, r1
-        adc     r31, r11
-        mulsu   r19, r20        ; BH AL at 1
-        sbc     r31, r11
-        add     r27, r0
-        adc     r30, r1
-        adc     r31, r11
-        ret
-
-; ACC -= A B
-fp_msub16:
-        rcall   fp_mul16
-; ACC -= P
-fp_acc_sub:
-        sub     r22, r26
-        sbc     r23, r27
-        sbc     r24, r30
-        sbc     r25, r31
-        ret
-
-; ACC += (A B) / 4, rounding down
-fp_mac16_q:
-        rcall   fp_mul16
-        asr     r31
-        ror     r30
-        ror     r27
-        ror     r26
-        asr     r31
-        ror     r30
-        ror     r27
-        ror     r26
-        rjmp    fp_acc_add
-; ACC += A B
-fp_mac16:
-        rcall   fp_mul16
-; ACC += P
-fp_acc_add:
-        add     r22, r26
-        adc     r23, r27
+; p[c] = m32(ACC - tau_c + tau_ff[c], r21:r20): tau_c at Y+10, tau_ff[c] and p[c] just below
+; r9:r8 and r17:r16 (both then pointing at them; T set: no tau_ff); Y moves to the next
+; chamber's terms (14 bytes down)
+fp_pressure:
+        ldd     r18, Y+10
+        sub     r22, r18
+        ldd     r18, Y+11
+        sbc     r23, r18
+        ldd     r18, Y+12
+        sbc     r24, r18
+        ldd     r18, Y+13
+        sbc     r25, r18
+        sbiw    r28, 14
+        brts    1f
+        movw    r26, r8
+        ld      r31, -X
+        ld      r30, -X
+        ld      r19, -X
+        ld      r18, -X
+        movw    r8, r26
+        add     r22, r18
+        adc     r23, r19
         adc     r24, r30
         adc     r25, r31
-        ret
-
-; p[i] = m32(ACC - *Y + tau_ff[i], r21:r20): Y = &tau_i, r18 = 4 i, tau_ff = r9:r8 (0: none)
-fp_pressure:
-        mov     r10, r18
-        ld      r18, Y
-        sub     r22, r18
-        ldd     r18, Y+1
-        sbc     r23, r18
-        ldd     r18, Y+2
-        sbc     r24, r18
-        ldd     r18, Y+3
-        sbc     r25, r18
-        cp      r8, r11
-        cpc     r9, r11
-        breq    1f
-        movw    r26, r8         ; X = &tau_ff[i]
-        add     r26, r10
-        adc     r27, r11
-        ld      r18, X+
-        add     r22, r18
-        ld      r18, X+
-        adc     r23, r18
-        ld      r18, X+
-        adc     r24, r18
-        ld      r18, X
-        adc     r25, r18
-1:      rcall   ctl_mul_s32_u16
-        movw    r30, r16        ; Z = &p[i]
-        add     r30, r10
-        adc     r31, r11
-        st      Z, r22
-        std     Z+1, r23
-        std     Z+2, r24
-        std     Z+3, r25
+1:      rcall   fp_m32
+        movw    r30, r16
+        st      -Z, r25
+        st      -Z, r24
+        st      -Z, r23
+        st      -Z, r22
+        movw    r16, r30
         ret
         .size   ctl_forces_pressures, .-ctl_forces_pressures
 
@@ -1620,7 +1713,8 @@ ctl_lerp_row_at:
 ; to +-32767, step = (e gain) / 2^8 (floor); unless step is 0 or its sign is sat[i], shift[i]
 ; += step clamped to +-CTL_INTEGRAL_LIMIT_ANGLE; q_next = q_d_next + shift[i] (modulo 2^32).
 ; it: shift[3] (int32) then sat[3] (int8). Y = it, r2 = 4 i, e in r26:r25 (24 bits with r27),
-; step r5:r4:r3 (the product's bytes 1..3), the shift in r27..r24.
+; step r5:r4:r3 (the product's bytes 1..3), the shift in r27..r24. Gain 0 (the integral action
+; off) makes every step 0: the T flag set, each joint goes straight to q_next = q_d_next + shift.
 #define LIM CTL_INTEGRAL_LIMIT_ANGLE
 #if LIM >= (1L << 24) || ((-(LIM) >> 16) & 0xff) == 0xff
 #error "ctl_integral_step's fast range checks take the clamp below 2^24 with -LIM's byte 2 below 0xff"
@@ -1636,6 +1730,12 @@ ctl_integral_step:
         push    r29
         movw    r28, r24
         clr     r2
+        clt
+        cp      r22, r1
+        cpc     r23, r1
+        brne    ig_joint
+        set
+        rjmp    ig_keep
 ig_joint:
         AT      r18             ; e = q_d_now - q + 128
         ld      r24, Z
@@ -1795,6 +1895,7 @@ ig_next:
         mov     r24, r2
         cpi     r24, 12
         brsh    6f
+        brts    ig_keep
         rjmp    ig_joint
 6:      pop     r29
         pop     r28

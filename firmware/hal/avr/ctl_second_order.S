@@ -1,5 +1,5 @@
 ; ctl_ik_second_order, the exact law's second-order start, in AVR assembly (declared in
-; control/kinematics.h; its derivation and constants in control/kinematics.c and docs/control.md,
+; control/kinematics.h; its derivation and constants in control/second_order.c and docs/control.md,
 ; "Second-order start"). Its C twin at the end of control/ctl_kernels.c gives the same return
 ; value for every input and the same x when it accepts (tests/control/kernels_avr.c).
 ; avr-gcc ABI as in ctl_kernels.S: arguments from r25:r24 down, r1 zero on return, r2-r17 and
