@@ -70,9 +70,11 @@
 ; so_mul: r27..r24 = r19:r18 r21:r20; so_mac: r27..r24 += r19:r18 r21:r20 (int16 products,
 ; modulo 2^32, as ctl_dot_s16's terms); r2 zero, r1:r0 clobbered
 so_mul:
-        clr     r24
-        clr     r25
-        movw    r26, r24
+        muls    r19, r21        ; aH bH at byte 2
+        movw    r26, r0
+        mul     r18, r20        ; aL bL at byte 0
+        movw    r24, r0
+        rjmp    so_mac_cross
 so_mac:
         muls    r19, r21        ; aH bH at byte 2
         add     r26, r0
@@ -82,6 +84,7 @@ so_mac:
         adc     r25, r1
         adc     r26, r2
         adc     r27, r2
+so_mac_cross:
         mulsu   r19, r20        ; aH bL at byte 1, signed: its sign into byte 3
         sbc     r27, r2
         add     r25, r0
@@ -481,7 +484,7 @@ so_decline4:
         lpm     r23, Z+
         lpm     r6, Z+
         lpm     r7, Z+
-        ldi     r16, 16
+        ldi     r16, 8          ; two steps a pass
 2:      lsl     r22
         rol     r23
         rol     r6
@@ -492,7 +495,17 @@ so_decline4:
         sub     r6, r20
         sbc     r7, r21
         ori     r22, 1
-3:      dec     r16
+3:      lsl     r22
+        rol     r23
+        rol     r6
+        rol     r7
+        cp      r6, r20
+        cpc     r7, r21
+        brlo    4f
+        sub     r6, r20
+        sbc     r7, r21
+        ori     r22, 1
+4:      dec     r16
         brne    2b
         ; ---- E: b = ctl_mul_s32_u16(b_num, rec) / 2^8 into r8:r7:r6, a likewise into r19:r18:r17
         movw    r16, r22        ; rec
