@@ -6,17 +6,19 @@
 ; r28-r29 saved. MULS takes r16-r31, MULSU r16-r23.
 ;
 ; The twin's order of work, rearranged where nothing but the return value depends on it:
-;   stage A  the link terms' top halves: det (declines below det_min), P12, P13, P23 (to the stack)
+;   det      c1 s12 - s1 c12 from the link terms' top halves: below det_min it declines at once
 ;   pass 0   l_i = knot_i - now_i: its bytes 1, 2 into x[i] (x is scratch until it accepts)
 ;   pass 1   d_i = q_i - now_i, k d_i into x[i], the running sums D, K, L, rho_i (to the stack),
-;            max m, max k, the sum of k; every range check sets T instead of leaving the loop
-;   then     the sum of |K_i| W_i, m2, the numerators, 1/det, E, the bound, x
-; The stack above the saved registers (deepest first): x, knot, det, P12, P13, P23, rho0..2.
+;            max m, max k, the sum of k (a range check declines at once, as the twin's)
+;   then     the sum of |K_i| W_i, m2, S; P12, P13, P23; the numerators, 1/det, E, the bound, x
+; The stack above the saved registers, deepest first: t, x, knot, det, rho0..2 (read through Y
+; after pass 1), and for a while P12, P13, P23; every exit resets it from the stack pointer.
 
 ; offsets in ctl_so_const_t and ctl_fk_terms_t (asserted in control/ctl_kernels.c)
-; (in the order the kernel reads them: Z walks on from w12 to we)
+; (Z walks on from -A2^2 to num)
         .equ    SO_DET_MIN, 0
         .equ    SO_W12, 4
+        .equ    SO_MINUS_A2SQ, 6
         .equ    SO_WE, 14
         .equ    SO_SPL, 0x3d    ; the stack pointer's I/O addresses
         .equ    SO_SPH, 0x3e
@@ -44,26 +46,26 @@
 1:
         .endm
 
-; T set unless the 32-bit value with top bytes b3:b2 lies in [-2^20, 2^20): (b3:b2) + 0x10 below
-; 0x20 (b2, b3 in r16-r31, modified)
-        .macro  SO_T_OUTSIDE_2_20 b2, b3, z
+; unless the 32-bit value with top bytes b3:b2 lies in [-2^20, 2^20), to out: (b3:b2) + 0x10
+; below 0x20 (b2, b3 in r16-r31, modified)
+        .macro  SO_RANGE_2_20 b2, b3, z, out
         subi    \b2, 0xf0
         sbci    \b3, 0xff
         cpi     \b2, 0x20
         cpc     \b3, \z
         brlo    1f
-        set
+        rjmp    \out
 1:
         .endm
 
-; T set unless the 16-bit value with top byte hi lies in [-4096, 4096): hi + 0x10 below 0x20
+; unless the 16-bit value with top byte hi lies in [-4096, 4096), to out: hi + 0x10 below 0x20
 ; (t in r16-r31)
-        .macro  SO_T_OUTSIDE_4096 hi, t
+        .macro  SO_RANGE_4096 hi, t, out
         mov     \t, \hi
         subi    \t, 0xf0
         cpi     \t, 0x20
         brlo    1f
-        set
+        rjmp    \out
 1:
         .endm
 
@@ -136,37 +138,37 @@ ctl_ik_second_order:
         ldi     r30, lo8(gs(1f))
         ldi     r31, hi8(gs(1f))
         jmp     __prologue_saves__
-1:
-        push    r14             ; x and knot for the end
+1:      push    r22             ; t, x, knot (and det): read through Y once the passes are done
+        push    r23
+        push    r14
         push    r15
         push    r24
         push    r25
         clr     r2              ; zero
         movw    r28, r14        ; Y = x
-        movw    r14, r20        ; now, q, knot until the passes (keep stays)
+        movw    r6, r20         ; now, q, knot until the passes (keep stays in r17:r16, MULSU's range)
         movw    r4, r18
-        movw    r6, r24
-        movw    r30, r22        ; Z = t
-        ldd     r10, Z+FK_C1_TOP        ; T1 = (c1, s1), T2 = (c12, s12): Q16 m
+        movw    r8, r24
+        movw    r30, r22        ; Z = t: T1 = (c1, s1), T2 = (c12, s12), Q16 m (the terms' high halves)
+        ldd     r10, Z+FK_C1_TOP
         ldd     r11, Z+FK_C1_TOP+1
         ldd     r12, Z+FK_S1_TOP
         ldd     r13, Z+FK_S1_TOP+1
-        ldd     r8, Z+FK_C12_TOP
-        ldd     r9, Z+FK_C12_TOP+1
+        ldd     r14, Z+FK_C12_TOP
+        ldd     r15, Z+FK_C12_TOP+1
         ldd     r22, Z+FK_S12_TOP
         ldd     r23, Z+FK_S12_TOP+1
-        ; ---- stage A: det = c1 s12 + s1 (-c12) (-c12 in 16 bits, as the twin's int16)
+        ; ---- det = c1 s12 + s1 (-c12) (-c12 in 16 bits, as the twin's int16): below det_min declines
         movw    r18, r10
         movw    r20, r22
         rcall   so_mul
         movw    r18, r12
-        movw    r20, r8
+        movw    r20, r14
         SO_NEG16 r20, r21, r2
         rcall   so_mac
-        movw    r18, r30        ; (t)
         ldi     r30, lo8(ctl_so_const + SO_DET_MIN)
         ldi     r31, hi8(ctl_so_const + SO_DET_MIN)
-        lpm     r0, Z+          ; det < det_min, signed (LPM leaves the flags)
+        lpm     r0, Z+          ; (LPM leaves the flags)
         cp      r24, r0
         lpm     r0, Z+
         cpc     r25, r0
@@ -174,55 +176,15 @@ ctl_ik_second_order:
         cpc     r26, r0
         lpm     r0, Z
         cpc     r27, r0
-        movw    r30, r18
         brge    1f
-        rjmp    so_decline4
-1:      push    r24             ; det
+        rjmp    so_decline6
+1:      push    r24
         push    r25
         push    r26
         push    r27
-        ; P12 = T1 . T2, P13 = T1 . T3, P23 = T2 . T3, each bits 9..24 of its sum
-        movw    r18, r10
-        movw    r20, r8
-        rcall   so_mul
-        movw    r18, r12
-        movw    r20, r22
-        rcall   so_mac
-        lsr     r27
-        ror     r26
-        ror     r25
-        push    r25             ; P12
-        push    r26
-        ldd     r20, Z+FK_C123_TOP
-        ldd     r21, Z+FK_C123_TOP+1
-        movw    r18, r10
-        rcall   so_mul
-        ldd     r20, Z+FK_S123_TOP
-        ldd     r21, Z+FK_S123_TOP+1
-        movw    r18, r12
-        rcall   so_mac
-        lsr     r27
-        ror     r26
-        ror     r25
-        push    r25             ; P13
-        push    r26
-        ldd     r20, Z+FK_C123_TOP
-        ldd     r21, Z+FK_C123_TOP+1
-        movw    r18, r8
-        rcall   so_mul
-        ldd     r20, Z+FK_S123_TOP
-        ldd     r21, Z+FK_S123_TOP+1
-        movw    r18, r22
-        rcall   so_mac
-        lsr     r27
-        ror     r26
-        ror     r25
-        push    r25             ; P23
-        push    r26
-        ; ---- pass 0: l_i = knot_i - now_i, bytes 1, 2 into x[i]; T when |l_i| >= 2^20
-        movw    r26, r14        ; X = now
-        movw    r30, r6         ; Z = knot
-        clt
+        movw    r26, r6         ; X = now
+        movw    r30, r8         ; Z = knot
+        ; ---- pass 0: l_i = knot_i - now_i, bytes 1, 2 into x[i]; |l_i| >= 2^20 declines
         ldi     r18, 3
         mov     r3, r18
 so_pass0:
@@ -240,14 +202,14 @@ so_pass0:
         sbc     r21, r25
         std     Y+1, r19
         std     Y+2, r20
-        SO_T_OUTSIDE_2_20 r20, r21, r2
+        SO_RANGE_2_20 r20, r21, r2, so_decline10
         adiw    r28, 4
         dec     r3
         brne    so_pass0
         sbiw    r26, 12         ; X = now, Y = x
         sbiw    r28, 12
         ; ---- pass 1: D r5:r4, K r7:r6, L r9:r8, max m r11:r10, max k r13:r12, sum k r15:r14
-        movw    r30, r4         ; Z = q (keep in r17:r16, MULSU's range)
+        movw    r30, r4         ; Z = q
         clr     r4
         clr     r5
         movw    r6, r4
@@ -271,7 +233,7 @@ so_pass1:
         sbc     r20, r24
         sbc     r21, r25
         movw    r24, r20
-        SO_T_OUTSIDE_2_20 r24, r25, r2
+        SO_RANGE_2_20 r24, r25, r2, so_decline_pass1
         add     r4, r19         ; D += d >> 8 (16 bits)
         adc     r5, r20
         ; k d = d keep / 2^16 rounded down: bytes 2..4 of the 40-bit product of d's three low bytes
@@ -312,8 +274,8 @@ so_pass1:
         st      Y+, r25
         add     r6, r23         ; K += (k d) >> 8
         adc     r7, r24
-        SO_T_OUTSIDE_4096 r5, r24
-        SO_T_OUTSIDE_4096 r9, r24
+        SO_RANGE_4096 r5, r24, so_decline_pass1
+        SO_RANGE_4096 r9, r24, so_decline_pass1
         ; rho_i = bits 10..25 of K ((D - K) / 2 - L) (no 16-bit overflow with D, L, K in range)
         movw    r18, r4
         sub     r18, r6
@@ -371,17 +333,13 @@ so_pass1:
         dec     r3
         breq    1f
         rjmp    so_pass1
-1:      brtc    1f
-so_decline20:
-        ldi     r24, 20         ; x, knot, det, P12, P13, P23, rho0..2
-        rjmp    so_decline
         ; ---- kw = W12 (k0 + k1) + W3 k2 (k2 still in r19:r18), three bytes: 2^16 or more declines
 1:      sub     r14, r18
         sbc     r15, r19
         ldi     r30, lo8(ctl_so_const + SO_W12)
         ldi     r31, hi8(ctl_so_const + SO_W12)
         lpm     r20, Z+
-        lpm     r21, Z+
+        lpm     r21, Z
         mul     r14, r20
         movw    r22, r0
         mul     r15, r20
@@ -396,9 +354,10 @@ so_decline20:
         add     r23, r0
         adc     r24, r1
         tst     r24
-        brne    so_decline20
+        breq    1f
+        rjmp    so_decline16
         ; m2 = mmax^2 / 2^16 + 1 (16 bits) in r25:r24
-        mul     r11, r11
+1:      mul     r11, r11
         movw    r24, r0
         mul     r10, r10
         mov     r20, r1
@@ -423,68 +382,120 @@ so_decline20:
         add     r7, r0
         adc     r8, r1
         adc     r9, r2
+        ; ---- the frame: Y+1 rho2 (high, low), +3 rho1, +5 rho0, +7 det (high first), +11 knot,
+        ;      +13 x, +15 t
+        in      r28, SO_SPL
+        in      r29, SO_SPH
+        ; ---- P12 = T1 . T2, P13 = T1 . T3, P23 = T2 . T3, each bits 9..24 of its sum, to the stack
+        ldd     r30, Y+16
+        ldd     r31, Y+15
+        ldd     r10, Z+FK_C1_TOP
+        ldd     r11, Z+FK_C1_TOP+1
+        ldd     r4, Z+FK_S1_TOP
+        ldd     r5, Z+FK_S1_TOP+1
+        ldd     r14, Z+FK_C12_TOP
+        ldd     r15, Z+FK_C12_TOP+1
+        ldd     r22, Z+FK_S12_TOP
+        ldd     r23, Z+FK_S12_TOP+1
+        movw    r18, r10
+        movw    r20, r14
+        rcall   so_mul
+        movw    r18, r4
+        movw    r20, r22
+        rcall   so_mac
+        lsr     r27
+        ror     r26
+        ror     r25
+        push    r25             ; P12
+        push    r26
+        ldd     r20, Z+FK_C123_TOP
+        ldd     r21, Z+FK_C123_TOP+1
+        movw    r18, r10
+        rcall   so_mul
+        ldd     r20, Z+FK_S123_TOP
+        ldd     r21, Z+FK_S123_TOP+1
+        movw    r18, r4
+        rcall   so_mac
+        lsr     r27
+        ror     r26
+        ror     r25
+        push    r25             ; P13
+        push    r26
+        ldd     r20, Z+FK_C123_TOP
+        ldd     r21, Z+FK_C123_TOP+1
+        movw    r18, r14
+        rcall   so_mul
+        ldd     r20, Z+FK_S123_TOP
+        ldd     r21, Z+FK_S123_TOP+1
+        movw    r18, r22
+        rcall   so_mac
+        lsr     r27
+        ror     r26
+        ror     r25
+        push    r25             ; P23
+        push    r26
         ; ---- the numerators: a = rho2 (-P23) + rho0 (-P12) + rho1 (-A2^2),
         ;      b = rho2 P13 + rho1 P12 + rho0 A1^2 (coefficients negated in 16 bits, as the twin's)
-        pop     r5              ; rho2
-        pop     r4
-        pop     r11             ; rho1
-        pop     r10
-        pop     r15             ; rho0
-        pop     r14
         pop     r21             ; P23
         pop     r20
         SO_NEG16 r20, r21, r2
-        movw    r18, r4
+        ldd     r19, Y+1        ; rho2
+        ldd     r18, Y+2
         rcall   so_mul
-        pop     r17             ; P13
-        pop     r16
-        pop     r21             ; P12
-        pop     r20
-        movw    r22, r20
+        pop     r11             ; P13
+        pop     r10
+        pop     r23             ; P12
+        pop     r22
+        movw    r20, r22
         SO_NEG16 r20, r21, r2
-        movw    r18, r14
+        ldd     r19, Y+5        ; rho0
+        ldd     r18, Y+6
         rcall   so_mac
+        ldi     r30, lo8(ctl_so_const + SO_MINUS_A2SQ)
+        ldi     r31, hi8(ctl_so_const + SO_MINUS_A2SQ)
         lpm     r20, Z+         ; -A2^2
         lpm     r21, Z+
-        movw    r18, r10
+        ldd     r19, Y+3        ; rho1
+        ldd     r18, Y+4
         rcall   so_mac
-        movw    r20, r16        ; b: P13, rho2; a aside in r5:r4:r29:r28
-        movw    r18, r4
-        movw    r28, r24
+        movw    r14, r24        ; a aside in r5:r4:r15:r14
         movw    r4, r26
+        movw    r20, r10        ; b: P13 rho2
+        ldd     r19, Y+1
+        ldd     r18, Y+2
         rcall   so_mul
-        movw    r20, r22
-        movw    r18, r10
+        movw    r20, r22        ; P12 rho1
+        ldd     r19, Y+3
+        ldd     r18, Y+4
         rcall   so_mac
-        lpm     r20, Z+         ; A1^2
+        lpm     r20, Z+         ; A1^2 rho0
         lpm     r21, Z+
-        movw    r18, r14
+        ldd     r19, Y+5
+        ldd     r18, Y+6
         rcall   so_mac
-        ; ---- det: dn = det / 2^9 (16 bits) for 1/det; R = det - S, below 0 declines
-        pop     r15
-        pop     r14
-        pop     r11
-        pop     r10
+        ; ---- det: dn = det / 2^9 (16 bits) for 1/det; R = det - S in r17:r16:r11:r10, below 0 declines
+        ldd     r17, Y+7
+        ldd     r16, Y+8
+        ldd     r11, Y+9
+        ldd     r10, Y+10
         mov     r20, r11
-        mov     r21, r14
-        mov     r3, r15
+        mov     r21, r16
+        mov     r3, r17
         lsr     r3
         ror     r21
         ror     r20
         sub     r10, r6
         sbc     r11, r7
-        sbc     r14, r8
-        sbc     r15, r9
+        sbc     r16, r8
+        sbc     r17, r9
         brpl    1f
-so_decline4:
-        ldi     r24, 4          ; x, knot
-        rjmp    so_decline
+        rjmp    so_decline16
         ; rec = num / dn: ctl_div_q16's 16 steps (q's bits enter n's low half as n's own leave it)
 1:      lpm     r22, Z+         ; num
         lpm     r23, Z+
         lpm     r6, Z+
         lpm     r7, Z+
-        ldi     r16, 8          ; two steps a pass
+        ldi     r18, 8          ; two steps a pass
 2:      lsl     r22
         rol     r23
         rol     r6
@@ -505,67 +516,68 @@ so_decline4:
         sub     r6, r20
         sbc     r7, r21
         ori     r22, 1
-4:      dec     r16
+4:      dec     r18
         brne    2b
-        ; ---- E: b = ctl_mul_s32_u16(b_num, rec) / 2^8 into r8:r7:r6, a likewise into r19:r18:r17
-        movw    r16, r22        ; rec
+        ; ---- E: b = ctl_mul_s32_u16(b_num, rec) / 2^8 into r3:r7:r6, a likewise into r4:r15:r14
+        movw    r8, r22         ; rec
         movw    r20, r22
         movw    r22, r24
         movw    r24, r26
         call    ctl_mul_s32_u16
         mov     r6, r23
         mov     r7, r24
-        mov     r8, r25
-        movw    r20, r16
-        movw    r22, r28
+        mov     r3, r25
+        movw    r20, r8
+        movw    r22, r14
         movw    r24, r4
         call    ctl_mul_s32_u16
-        mov     r17, r23
-        mov     r18, r24
-        mov     r19, r25
+        mov     r14, r23
+        mov     r15, r24
+        mov     r4, r25
+        mov     r8, r3
         ; |a|, |b| below 2^16, else decline; e1 = bits 8..15 of |a| | |b|
-        mov     r24, r17
-        mov     r25, r18
-        mov     r26, r19
-        sbrs    r19, 7
+        mov     r18, r23
+        mov     r19, r24
+        mov     r20, r25
+        sbrs    r25, 7
         rjmp    1f
-        clr     r24
-        clr     r25
-        clr     r26
-        sub     r24, r17
-        sbc     r25, r18
-        sbc     r26, r19
-1:      mov     r20, r6
-        mov     r21, r7
+        clr     r18
+        clr     r19
+        clr     r20
+        sub     r18, r14
+        sbc     r19, r15
+        sbc     r20, r4
+1:      mov     r21, r6
+        mov     r26, r7
         mov     r27, r8
         sbrs    r8, 7
         rjmp    1f
-        clr     r20
         clr     r21
+        clr     r26
         clr     r27
-        sub     r20, r6
-        sbc     r21, r7
+        sub     r21, r6
+        sbc     r26, r7
         sbc     r27, r8
-1:      or      r26, r27
+1:      or      r20, r27
         breq    1f
-        rjmp    so_decline4
-1:      or      r25, r21
+        rjmp    so_decline16
+1:      or      r19, r26
         ; we = ((e1 + 1) WE) / 2^8 + 1 (16 bits), (e1 + 1) WE = e1 WE + WE
         ldi     r30, lo8(ctl_so_const + SO_WE)
         ldi     r31, hi8(ctl_so_const + SO_WE)
         lpm     r22, Z+         ; WE
         lpm     r23, Z
-        mul     r25, r22
+        mul     r19, r22
         movw    r20, r0
-        mul     r25, r23
+        mul     r19, r23
         add     r21, r0
-        mov     r3, r1
-        adc     r3, r2
+        mov     r18, r1
+        adc     r18, r2
         add     r20, r22
         adc     r21, r23
-        adc     r3, r2
+        adc     r18, r2
         mov     r24, r21
-        mov     r25, r3
+        mov     r25, r18
         adiw    r24, 1
         ; the bound: max k we > R declines
         mul     r13, r25
@@ -582,25 +594,26 @@ so_decline4:
         adc     r27, r2
         cp      r10, r20
         cpc     r11, r21
-        cpc     r14, r26
-        cpc     r15, r27
+        cpc     r16, r26
+        cpc     r17, r27
         brsh    1f
-        rjmp    so_decline4
+        rjmp    so_decline16
         ; ---- accepted: x_i = knot_i + k d_i + (a, b - a, -b)
-1:      pop     r31             ; Z = knot, Y = x
-        pop     r30
-        pop     r29
-        pop     r28
-        mov     r20, r17        ; a
-        mov     r21, r18
-        mov     r22, r19
+1:      ldd     r30, Y+12       ; Z = knot, Y = x
+        ldd     r31, Y+11
+        ldd     r0, Y+14
+        ldd     r29, Y+13
+        mov     r28, r0
+        mov     r20, r14        ; a
+        mov     r21, r15
+        mov     r22, r4
         rcall   so_add_angle
         mov     r20, r6         ; b - a
         mov     r21, r7
         mov     r22, r8
-        sub     r20, r17
-        sbc     r21, r18
-        sbc     r22, r19
+        sub     r20, r14
+        sbc     r21, r15
+        sbc     r22, r4
         rcall   so_add_angle
         clr     r20             ; -b
         clr     r21
@@ -609,18 +622,31 @@ so_decline4:
         sbc     r21, r7
         sbc     r22, r8
         rcall   so_add_angle
-        in      r28, SO_SPL
-        in      r29, SO_SPH
-        clr     r24
-        rjmp    so_return
-so_decline:                     ; r24 bytes above the saved registers
+        ldi     r24, 16         ; t, x, knot, det, rho0..2
+        clr     r25
+        rjmp    so_exit
+so_decline_pass1:               ; t, x, knot, det and the rho pushed so far, 2 (3 - r3)
+        ldi     r24, 16
+        sub     r24, r3
+        sub     r24, r3
+        rjmp    so_decline
+so_decline6:
+        ldi     r24, 6          ; t, x, knot
+        rjmp    so_decline
+so_decline10:
+        ldi     r24, 10         ; t, x, knot, det
+        rjmp    so_decline
+so_decline16:
+        ldi     r24, 16
+so_decline:
+        ldi     r25, 1
+so_exit:                        ; r24 bytes above the saved registers, r25 the return value
         in      r28, SO_SPL
         in      r29, SO_SPH
         add     r28, r24
         adc     r29, r2
-        ldi     r24, 1
-so_return:                      ; Y = the stack pointer after the saves
-        clr     r1
+        mov     r24, r25
+        clr     r1              ; Y = the stack pointer after the saves
         ldi     r30, 18
         jmp     __epilogue_restores__
         .size   ctl_ik_second_order, .-ctl_ik_second_order
