@@ -69,6 +69,40 @@
 1:
         .endm
 
+; c1:c1h, s1, c12, s12 = the high halves of t's first four terms (Z = t): T1, T2 in Q16 m
+        .macro  SO_LINK_TERMS12 c1, c1h, s1, s1h, c12, c12h, s12, s12h
+        ldd     \c1, Z+FK_C1_TOP
+        ldd     \c1h, Z+FK_C1_TOP+1
+        ldd     \s1, Z+FK_S1_TOP
+        ldd     \s1h, Z+FK_S1_TOP+1
+        ldd     \c12, Z+FK_C12_TOP
+        ldd     \c12h, Z+FK_C12_TOP+1
+        ldd     \s12, Z+FK_S12_TOP
+        ldd     \s12h, Z+FK_S12_TOP+1
+        .endm
+
+; bits 9..24 of r27..r24 (a P_ij, 2^9 2^-32 m^2) pushed, low byte first
+        .macro  SO_PUSH_P
+        lsr     r27
+        ror     r26
+        ror     r25
+        push    r25
+        push    r26
+        .endm
+
+; T3's dot product with (x, y) (Z = t): x c123 + y s123, pushed as a P_ij
+        .macro  SO_PUSH_P_T3 x, y
+        ldd     r20, Z+FK_C123_TOP
+        ldd     r21, Z+FK_C123_TOP+1
+        movw    r18, \x
+        rcall   so_mul
+        ldd     r20, Z+FK_S123_TOP
+        ldd     r21, Z+FK_S123_TOP+1
+        movw    r18, \y
+        rcall   so_mac
+        SO_PUSH_P
+        .endm
+
 ; so_mul: r27..r24 = r19:r18 r21:r20; so_mac: r27..r24 += r19:r18 r21:r20 (int16 products,
 ; modulo 2^32, as ctl_dot_s16's terms); r2 zero, r1:r0 clobbered
 so_mul:
@@ -150,14 +184,7 @@ ctl_ik_second_order:
         movw    r4, r18
         movw    r8, r24
         movw    r30, r22        ; Z = t: T1 = (c1, s1), T2 = (c12, s12), Q16 m (the terms' high halves)
-        ldd     r10, Z+FK_C1_TOP
-        ldd     r11, Z+FK_C1_TOP+1
-        ldd     r12, Z+FK_S1_TOP
-        ldd     r13, Z+FK_S1_TOP+1
-        ldd     r14, Z+FK_C12_TOP
-        ldd     r15, Z+FK_C12_TOP+1
-        ldd     r22, Z+FK_S12_TOP
-        ldd     r23, Z+FK_S12_TOP+1
+        SO_LINK_TERMS12 r10, r11, r12, r13, r14, r15, r22, r23
         ; ---- det = c1 s12 + s1 (-c12) (-c12 in 16 bits, as the twin's int16): below det_min declines
         movw    r18, r10
         movw    r20, r22
@@ -389,51 +416,16 @@ so_pass1:
         ; ---- P12 = T1 . T2, P13 = T1 . T3, P23 = T2 . T3, each bits 9..24 of its sum, to the stack
         ldd     r30, Y+16
         ldd     r31, Y+15
-        ldd     r10, Z+FK_C1_TOP
-        ldd     r11, Z+FK_C1_TOP+1
-        ldd     r4, Z+FK_S1_TOP
-        ldd     r5, Z+FK_S1_TOP+1
-        ldd     r14, Z+FK_C12_TOP
-        ldd     r15, Z+FK_C12_TOP+1
-        ldd     r22, Z+FK_S12_TOP
-        ldd     r23, Z+FK_S12_TOP+1
+        SO_LINK_TERMS12 r10, r11, r4, r5, r14, r15, r22, r23
         movw    r18, r10
         movw    r20, r14
         rcall   so_mul
         movw    r18, r4
         movw    r20, r22
         rcall   so_mac
-        lsr     r27
-        ror     r26
-        ror     r25
-        push    r25             ; P12
-        push    r26
-        ldd     r20, Z+FK_C123_TOP
-        ldd     r21, Z+FK_C123_TOP+1
-        movw    r18, r10
-        rcall   so_mul
-        ldd     r20, Z+FK_S123_TOP
-        ldd     r21, Z+FK_S123_TOP+1
-        movw    r18, r4
-        rcall   so_mac
-        lsr     r27
-        ror     r26
-        ror     r25
-        push    r25             ; P13
-        push    r26
-        ldd     r20, Z+FK_C123_TOP
-        ldd     r21, Z+FK_C123_TOP+1
-        movw    r18, r14
-        rcall   so_mul
-        ldd     r20, Z+FK_S123_TOP
-        ldd     r21, Z+FK_S123_TOP+1
-        movw    r18, r22
-        rcall   so_mac
-        lsr     r27
-        ror     r26
-        ror     r25
-        push    r25             ; P23
-        push    r26
+        SO_PUSH_P               ; P12
+        SO_PUSH_P_T3 r10, r4    ; P13
+        SO_PUSH_P_T3 r14, r22   ; P23
         ; ---- the numerators: a = rho2 (-P23) + rho0 (-P12) + rho1 (-A2^2),
         ;      b = rho2 P13 + rho1 P12 + rho0 A1^2 (coefficients negated in 16 bits, as the twin's)
         pop     r21             ; P23
