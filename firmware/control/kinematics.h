@@ -44,7 +44,8 @@ typedef struct {
   ctl_angle_t a12, a123;
 } ctl_fk_terms_t;
 
-/* a kernel: its C twin in control/ctl_kernels.c, the assembly in hal/avr/ctl_kernels.S */
+/* kernels: their C twins in control/ctl_kernels.c, the assembly in hal/avr/ctl_kernels.S
+ * (ctl_fk_terms) and ctl_paper.S (ctl_fk_pose: the sums modulo 2^32) */
 void ctl_fk_terms(const ctl_angle_t q[3], ctl_fk_terms_t *t);
 void ctl_fk_pose(const ctl_fk_terms_t *t, ctl_pose_fx_t *y);
 void ctl_fk_fx(const ctl_angle_t q[3], ctl_pose_fx_t *y);
@@ -79,7 +80,7 @@ ctl_paper_rec_t ctl_paper_band(uint32_t ad);
 uint8_t ctl_ik_second_order(const ctl_angle_t knot[3], const ctl_fk_terms_t *t, const ctl_angle_t now[3],
                             const ctl_angle_t q[3], uint16_t keep, ctl_angle_t x[3]);
 
-/* Its constants, from the finger's link lengths (control/second_order.c): the assembly reads them
+/* Its constants, from the finger's link lengths (control/kinematics.c): the assembly reads them
  * at these offsets, in this order (asserted in control/ctl_kernels.c). */
 typedef struct {
   int32_t det_min;    /* det below: |sin q2| < 0.25 at the knot (Q32 m^2) */
