@@ -1,7 +1,7 @@
 ; The paper law's wrist solve in AVR assembly: ctl_paper_target (declared in control/kinematics.h,
 ; its portable C twin at the end of control/ctl_kernels.c: the same bits for every input).
 ; The glue around the kernels it calls (ctl_mul_s32_u16, ctl_shr32, ctl_shifts_below_2_15,
-; ctl_div_q16 of ctl_kernels.S) in registers: C paid a -mcall-prologues
+; ctl_div_q16, ctl_sincos_q15 of ctl_kernels.S) in registers: C paid a -mcall-prologues
 ; save and restore and a frame for each of its helpers.
 ; avr-gcc ABI: arguments from r25:r24 down, results in r25..r22; r18-r27, r30, r31 free to use,
 ; r1 zero on return, r2-r17 and r28-r29 saved. MULS takes r16-r31, MULSU r16-r23.
@@ -495,3 +495,139 @@ ctl_fk_pose:
         st      X+, r23
         ret
         .size   ctl_fk_pose, .-ctl_fk_pose
+
+; ctl_sincos_q15(acc, Y + 8, Y + 10), then Y += 4: one configuration pair of ctl_config_fx
+cf_pair:
+        movw    r20, r28
+        subi    r20, lo8(-8)
+        sbci    r21, hi8(-8)
+        movw    r18, r20
+        subi    r18, lo8(-2)
+        sbci    r19, hi8(-2)
+        call    ctl_sincos_q15
+        adiw    r28, 4
+        ret
+
+; void ctl_config_fx(const ctl_angle_t a[3] /* r25:r24 */, ctl_config_fx_t *k /* r23:r22 */)
+; k->a = a; (s2, c2), (s3, c3), (s23, c23) (at 12 ... 22) = ctl_sincos_q15 of a[1], a[2] and
+; a[1] + a[2], each pair 8 bytes after a Y that walks a[1], a[2], a[2] + 4.
+        .global ctl_config_fx
+        .type   ctl_config_fx, @function
+ctl_config_fx:
+        push    r28
+        push    r29
+        movw    r30, r24        ; Z = a
+        movw    r28, r22        ; Y = k
+        .rept   12              ; k->a = a (unrolled: 36 cycles less than a loop)
+        ld      r0, Z+
+        st      Y+, r0
+        .endr
+        sbiw    r28, 8          ; Y = &k->a[1]
+        ldd     r22, Y+0
+        ldd     r23, Y+1
+        ldd     r24, Y+2
+        ldd     r25, Y+3
+        rcall   cf_pair
+        ldd     r22, Y+0        ; a[2]
+        ldd     r23, Y+1
+        ldd     r24, Y+2
+        ldd     r25, Y+3
+        rcall   cf_pair
+        movw    r26, r28        ; a[1] + a[2] (modulo 2^32), X = &k->a[1]
+        sbiw    r26, 8
+        ld      r22, X+
+        ld      r23, X+
+        ld      r24, X+
+        ld      r25, X+
+        ld      r0, X+
+        add     r22, r0
+        ld      r0, X+
+        adc     r23, r0
+        ld      r0, X+
+        adc     r24, r0
+        ld      r0, X+
+        adc     r25, r0
+        rcall   cf_pair
+        pop     r29
+        pop     r28
+        ret
+        .size   ctl_config_fx, .-ctl_config_fx
+
+; void ctl_wanted_pose(const ctl_pose_fx_t *y /* r25:r24 */, const ctl_pose_fx_t *now /* r23:r22 */,
+;                      const ctl_pose_fx_t *next /* r21:r20 */, const uint16_t keep[3] /* r19:r18 */,
+;                      ctl_pose_fx_t *w /* r17:r16 */)
+; w_i = next_i + ctl_mul_s32_u16(y_i - now_i, keep_i), modulo 2^32, in two passes: the
+; differences into w (X = y, Z = now, Y = w), then w_i = next_i + m32(w_i, keep_i) with next
+; r15:r14 and keep r17:r16 walked through Z around the product's call, r13 the count. w may be
+; y or now, not next.
+        .global ctl_wanted_pose
+        .type   ctl_wanted_pose, @function
+ctl_wanted_pose:
+        push    r13
+        push    r14
+        push    r15
+        push    r16
+        push    r17
+        push    r28
+        push    r29
+        movw    r26, r24        ; X = y
+        movw    r30, r22        ; Z = now
+        movw    r28, r16        ; Y = w
+        ldi     r25, 3
+1:      ld      r22, X+         ; w_i = y_i - now_i
+        ld      r0, Z+
+        sub     r22, r0
+        st      Y+, r22
+        ld      r22, X+
+        ld      r0, Z+
+        sbc     r22, r0
+        st      Y+, r22
+        ld      r22, X+
+        ld      r0, Z+
+        sbc     r22, r0
+        st      Y+, r22
+        ld      r22, X+
+        ld      r0, Z+
+        sbc     r22, r0
+        st      Y+, r22
+        dec     r25
+        brne    1b
+        sbiw    r28, 12
+        movw    r14, r20        ; next
+        movw    r16, r18        ; keep
+        ldi     r18, 3
+        mov     r13, r18
+2:      ldd     r22, Y+0
+        ldd     r23, Y+1
+        ldd     r24, Y+2
+        ldd     r25, Y+3
+        movw    r30, r16
+        ld      r20, Z+         ; keep_i
+        ld      r21, Z+
+        movw    r16, r30
+        call    ctl_mul_s32_u16
+        movw    r30, r14
+        ld      r0, Z+          ; + next_i
+        add     r22, r0
+        ld      r0, Z+
+        adc     r23, r0
+        ld      r0, Z+
+        adc     r24, r0
+        ld      r0, Z+
+        adc     r25, r0
+        movw    r14, r30
+        st      Y+, r22
+        st      Y+, r23
+        st      Y+, r24
+        st      Y+, r25
+        dec     r13
+        brne    2b
+        pop     r29
+        pop     r28
+        pop     r17
+        pop     r16
+        pop     r15
+        pop     r14
+        pop     r13
+        ret
+        .size   ctl_wanted_pose, .-ctl_wanted_pose
