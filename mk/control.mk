@@ -14,7 +14,7 @@ CTL_KERNEL_ASM  := $(wildcard firmware/hal/avr/ctl_*.S)
 CTL_SOURCES   := $(filter-out $(CTL_KERNEL_TWIN),$(wildcard firmware/control/*.c)) $(CTL_KERNEL_ASM)
 # the settings' defaults (params/exo_digit.toml) for the bench's default configuration
 CTL_BENCH_SOURCES := $(CTL_SOURCES) firmware/core/settings.c
-CTL_HEADERS   := $(wildcard firmware/control/*.h) firmware/core/settings.h
+CTL_HEADERS   := $(wildcard firmware/control/*.h) firmware/core/settings.h firmware/hal/avr/ctl_asm.h
 # as the image is compiled (mk/avr.mk's AVR_CFLAGS: -mcall-prologues changes the cycles too)
 CTL_AVR_FLAGS := -mmcu=atmega2560 -DF_CPU=16000000UL -Os -std=gnu11 -Wall -Wextra -Werror \
                  -mcall-prologues -ffunction-sections -fdata-sections -Wl,--gc-sections

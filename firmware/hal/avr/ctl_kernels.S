@@ -7,6 +7,7 @@
 #include "control/model_tables.h" /* the model tables' grid (numbers only) */
 #include "control/integral.h"     /* the integral's clamp (numbers only) */
 #include "control/ctl_kernels.h"  /* the pressure loop's struct offsets (numbers only) */
+#include "hal/avr/ctl_asm.h"       /* S16_MUL, S16_MAC */
 /* ctl_pressures_fx's frame and its k's trig (asserted in control/model.c); the I/O addresses
  * of the stack pointer and the status register */
 #define FX_TERMS_SIZE 54        /* sizeof(ctl_model_fx_terms_t) */
@@ -28,20 +29,7 @@
 ctl_mul_s16_s16:
         movw    r20, r24        ; a -> r21:r20 (MULSU's range)
         clr     r19             ; zero
-        muls    r21, r23        ; aH bH -> bytes 2, 3
-        movw    r26, r0
-        mul     r20, r22        ; aL bL -> bytes 0, 1
-        movw    r30, r0
-        mulsu   r21, r22        ; aH bL (signed x unsigned) at byte 1
-        sbc     r27, r19
-        add     r31, r0
-        adc     r26, r1
-        adc     r27, r19
-        mulsu   r23, r20        ; bH aL at byte 1
-        sbc     r27, r19
-        add     r31, r0
-        adc     r26, r1
-        adc     r27, r19
+        S16_MUL r20, r21, r22, r23, r30, r31, r26, r27, r19 ; a b in r27 r26 r31 r30
         clr     r1
         movw    r22, r30
         movw    r24, r26
@@ -69,24 +57,7 @@ ctl_dot_s16:
         ld      r19, X+
         ld      r20, Z+         ; bL, bH
         ld      r21, Z+
-        muls    r19, r21        ; aH bH at byte 2
-        add     r24, r0
-        adc     r25, r1
-        mul     r18, r20        ; aL bL at byte 0
-        add     r22, r0
-        adc     r23, r1
-        adc     r24, r17
-        adc     r25, r17
-        mulsu   r19, r20        ; aH bL at byte 1, signed: its sign into byte 3
-        sbc     r25, r17
-        add     r23, r0
-        adc     r24, r1
-        adc     r25, r17
-        mulsu   r21, r18        ; bH aL at byte 1
-        sbc     r25, r17
-        add     r23, r0
-        adc     r24, r1
-        adc     r25, r17
+        S16_MAC r18, r19, r20, r21, r22, r23, r24, r25, r17
         dec     r16
         brne    1b
 2:      clr     r1
@@ -1295,32 +1266,13 @@ jr_body:
 
 ; acc = A B: the top and bottom products moved in, then jr_smac's cross terms
 jr_mul:
-        muls    r21, r19        ; AH BH at 2
-        movw    r24, r0
-        mul     r20, r18        ; AL BL at 0
-        movw    r22, r0
+        S16_OUTER r20, r21, r18, r19, r22, r24
         rjmp    jr_cross
-; acc += A B, signed: the cross terms' sign extension by SBC after MULSU
+; acc += A B, signed (ctl_asm.h)
 jr_smac:
-        muls    r21, r19        ; AH BH at 2
-        add     r24, r0
-        adc     r25, r1
-        mul     r20, r18        ; AL BL at 0
-        add     r22, r0
-        adc     r23, r1
-        adc     r24, r11
-        adc     r25, r11
+        S16_OUTER_ADD r20, r21, r18, r19, r22, r23, r24, r25, r11
 jr_cross:
-        mulsu   r21, r18        ; AH BL at 1
-        sbc     r25, r11
-        add     r23, r0
-        adc     r24, r1
-        adc     r25, r11
-        mulsu   r19, r20        ; BH AL at 1
-        sbc     r25, r11
-        add     r23, r0
-        adc     r24, r1
-        adc     r25, r11
+        S16_CROSS r20, r21, r18, r19, r23, r24, r25, r11
         ret
 
 
@@ -1366,20 +1318,7 @@ jr_q14_round_store:
 ; P (r31 r30 r27 r26) = A (r21:r20) B (r19:r18), signed 16 x 16 bits, r11 zero: the cross
 ; terms' sign extension by SBC after MULSU (inline: a call and its return cost half as much)
         .macro  MUL16
-        muls    r21, r19        ; AH BH at 2
-        movw    r30, r0
-        mul     r20, r18        ; AL BL at 0
-        movw    r26, r0
-        mulsu   r21, r18        ; AH BL at 1
-        sbc     r31, r11
-        add     r27, r0
-        adc     r30, r1
-        adc     r31, r11
-        mulsu   r19, r20        ; BH AL at 1
-        sbc     r31, r11
-        add     r27, r0
-        adc     r30, r1
-        adc     r31, r11
+        S16_MUL r20, r21, r18, r19, r26, r27, r30, r31, r11
         .endm
 
 ; P /= 2, rounding down

@@ -7,6 +7,7 @@
 ; r1 zero on return, r2-r17 and r28-r29 saved. MULS takes r16-r31, MULSU r16-r23.
 
 #include "control/kinematics.h" /* CTL_PAPER_REC_NUM, CTL_PAPER_QUARTER_PI_Q16 (numbers only) */
+#include "hal/avr/ctl_asm.h"     /* S16_MAC */
 
 ; the top halves (Q16 m) of the FK terms in ctl_fk_terms_t (c1, s1, c12, s12, c123, s123 int32)
 #define T_C1    2
@@ -25,24 +26,7 @@ pp_smac0:
         clr     r23
         movw    r24, r22
 pp_smac:
-        muls    r17, r19        ; aH bH at byte 2
-        add     r24, r0
-        adc     r25, r1
-        mul     r16, r18        ; aL bL at byte 0
-        add     r22, r0
-        adc     r23, r1
-        adc     r24, r2
-        adc     r25, r2
-        mulsu   r17, r18        ; aH bL at byte 1, signed: its sign into byte 3
-        sbc     r25, r2
-        add     r23, r0
-        adc     r24, r1
-        adc     r25, r2
-        mulsu   r19, r16        ; bH aL at byte 1
-        sbc     r25, r2
-        add     r23, r0
-        adc     r24, r1
-        adc     r25, r2
+        S16_MAC r16, r17, r18, r19, r22, r23, r24, r25, r2
         ret
 
 ; acc = |acc| (pp_abs), acc = -acc (pp_neg), modulo 2^32
