@@ -1,4 +1,5 @@
 ; Assembler macros the control kernels share (hal/avr/ctl_*.S include this; no C here).
+; The products:
 ; The signed 16 x 16-bit product a b = aH bH 2^16 + (aH bL + bH aL) 2^8 + aL bL, a = \aH:\aL,
 ; b = \bH:\bL, into or onto the 32-bit p = \p3 \p2 \p1 \p0 (\p1:\p0 and \p3:\p2 register pairs
 ; for MOVW): the cross terms signed x unsigned by MULSU, whose carry is the product's sign, so
@@ -51,6 +52,19 @@
         .macro  S16_MAC aL, aH, bL, bH, p0, p1, p2, p3, z
         S16_OUTER_ADD \aL, \aH, \bL, \bH, \p0, \p1, \p2, \p3, \z
         S16_CROSS \aL, \aH, \bL, \bH, \p1, \p2, \p3, \z
+        .endm
+
+; push the registers listed; POP_REGS with the same list pops them in the reverse order
+        .macro  PUSH_REGS regs:vararg
+        .irp    reg, \regs
+        push    \reg
+        .endr
+        .endm
+        .macro  POP_REGS reg, rest:vararg
+        .ifnb   \rest
+        POP_REGS \rest
+        .endif
+        pop     \reg
         .endm
 
 #endif /* EXO_CTL_ASM_H */

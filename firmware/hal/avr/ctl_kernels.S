@@ -7,7 +7,7 @@
 #include "control/model_tables.h" /* the model tables' grid (numbers only) */
 #include "control/integral.h"     /* the integral's clamp (numbers only) */
 #include "control/ctl_kernels.h"  /* the pressure loop's struct offsets (numbers only) */
-#include "hal/avr/ctl_asm.h"       /* S16_MUL, S16_MAC */
+#include "hal/avr/ctl_asm.h"       /* S16_MUL, S16_MAC, PUSH_REGS, POP_REGS */
 /* ctl_pressures_fx's frame and its k's trig (asserted in control/model.c); the I/O addresses
  * of the stack pointer and the status register */
 #define FX_TERMS_SIZE 54        /* sizeof(ctl_model_fx_terms_t) */
@@ -488,24 +488,10 @@ lerp32_sub:
         .global ctl_link_sincos
         .type   ctl_link_sincos, @function
         .macro  LINK_SAVE
-        push    r12
-        push    r13
-        push    r14
-        push    r15
-        push    r16
-        push    r17
-        push    r28
-        push    r29
+        PUSH_REGS r12, r13, r14, r15, r16, r17, r28, r29
         .endm
         .macro  LINK_RESTORE
-        pop     r29
-        pop     r28
-        pop     r17
-        pop     r16
-        pop     r15
-        pop     r14
-        pop     r13
-        pop     r12
+        POP_REGS r12, r13, r14, r15, r16, r17, r28, r29
         .endm
 ctl_link_sincos:
         LINK_SAVE
@@ -811,12 +797,7 @@ ang_product:
         .global ctl_angles3
         .type   ctl_angles3, @function
 ctl_angles3:
-        push    r14
-        push    r15
-        push    r16
-        push    r17
-        push    r28
-        push    r29
+        PUSH_REGS r14, r15, r16, r17, r28, r29
         movw    r28, r24        ; Y = x
         movw    r14, r22        ; the angles
         ldi     r16, 1          ; all finite so far
@@ -837,12 +818,7 @@ ctl_angles3:
         dec     r17
         brne    1b
         mov     r24, r16
-        pop     r29
-        pop     r28
-        pop     r17
-        pop     r16
-        pop     r15
-        pop     r14
+        POP_REGS r14, r15, r16, r17, r28, r29
         ret
         .size   ctl_angles3, .-ctl_angles3
 
@@ -1397,22 +1373,7 @@ ctl_forces_pressures:
 ctl_pressures_fx:
         ldi     r30, 2          ; the entry in r30: 2 ctl_pressures_fx, 1 ctl_jr_forces_pressures, 0 the forces
 fp_save:
-        push    r2
-        push    r3
-        push    r6
-        push    r7
-        push    r8
-        push    r9
-        push    r10
-        push    r11
-        push    r12
-        push    r13
-        push    r14
-        push    r15
-        push    r16
-        push    r17
-        push    r28
-        push    r29
+        PUSH_REGS r2, r3, r6, r7, r8, r9, r10, r11, r12, r13, r14, r15, r16, r17, r28, r29
         mov     r10, r30        ; r10: 1 when fp_done frees ctl_pressures_fx's frame
         lsr     r10
         cpi     r30, 1
@@ -1575,22 +1536,7 @@ fp_main:
         out     SREG_IO, r0
         out     SP_L_IO, r28
 1:      clr     r1
-        pop     r29
-        pop     r28
-        pop     r17
-        pop     r16
-        pop     r15
-        pop     r14
-        pop     r13
-        pop     r12
-        pop     r11
-        pop     r10
-        pop     r9
-        pop     r8
-        pop     r7
-        pop     r6
-        pop     r3
-        pop     r2
+        POP_REGS r2, r3, r6, r7, r8, r9, r10, r11, r12, r13, r14, r15, r16, r17, r28, r29
         ret
 
 ; ACC = m32(x16(x[c]), r21:r20): x[c] read downwards from r7:r6 (left pointing at it), clamped
@@ -1718,12 +1664,7 @@ ctl_div_q16:
         .global ctl_integral_step
         .type   ctl_integral_step, @function
 ctl_integral_step:
-        push    r2
-        push    r3
-        push    r4
-        push    r5
-        push    r28
-        push    r29
+        PUSH_REGS r2, r3, r4, r5, r28, r29
         movw    r28, r24
         clr     r2
         clt

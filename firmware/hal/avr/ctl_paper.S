@@ -7,7 +7,7 @@
 ; r1 zero on return, r2-r17 and r28-r29 saved. MULS takes r16-r31, MULSU r16-r23.
 
 #include "control/kinematics.h" /* CTL_PAPER_REC_NUM, CTL_PAPER_QUARTER_PI_Q16 (numbers only) */
-#include "hal/avr/ctl_asm.h"     /* S16_MAC */
+#include "hal/avr/ctl_asm.h"     /* S16_MAC, PUSH_REGS, POP_REGS */
 
 ; the top halves (Q16 m) of the FK terms in ctl_fk_terms_t (c1, s1, c12, s12, c123, s123 int32)
 #define T_C1    2
@@ -173,24 +173,7 @@ pp_apply:
         .global ctl_paper_target
         .type   ctl_paper_target, @function
 ctl_paper_target:
-        push    r2
-        push    r3
-        push    r4
-        push    r5
-        push    r6
-        push    r7
-        push    r8
-        push    r9
-        push    r10
-        push    r11
-        push    r12
-        push    r13
-        push    r14
-        push    r15
-        push    r16
-        push    r17
-        push    r28
-        push    r29
+        PUSH_REGS r2, r3, r4, r5, r6, r7, r8, r9, r10, r11, r12, r13, r14, r15, r16, r17, r28, r29
         clr     r2
         movw    r28, r16        ; Y = x
         movw    r4, r24         ; q
@@ -412,24 +395,7 @@ ctl_paper_target:
         cpse    r25, r2
         inc     r24
         clr     r1
-        pop     r29
-        pop     r28
-        pop     r17
-        pop     r16
-        pop     r15
-        pop     r14
-        pop     r13
-        pop     r12
-        pop     r11
-        pop     r10
-        pop     r9
-        pop     r8
-        pop     r7
-        pop     r6
-        pop     r5
-        pop     r4
-        pop     r3
-        pop     r2
+        POP_REGS r2, r3, r4, r5, r6, r7, r8, r9, r10, r11, r12, r13, r14, r15, r16, r17, r28, r29
         ret
         .size   ctl_paper_target, .-ctl_paper_target
 
@@ -547,13 +513,7 @@ ctl_config_fx:
         .global ctl_wanted_pose
         .type   ctl_wanted_pose, @function
 ctl_wanted_pose:
-        push    r13
-        push    r14
-        push    r15
-        push    r16
-        push    r17
-        push    r28
-        push    r29
+        PUSH_REGS r13, r14, r15, r16, r17, r28, r29
         movw    r26, r24        ; X = y
         movw    r30, r22        ; Z = now
         movw    r28, r16        ; Y = w
@@ -606,12 +566,6 @@ ctl_wanted_pose:
         st      Y+, r25
         dec     r13
         brne    2b
-        pop     r29
-        pop     r28
-        pop     r17
-        pop     r16
-        pop     r15
-        pop     r14
-        pop     r13
+        POP_REGS r13, r14, r15, r16, r17, r28, r29
         ret
         .size   ctl_wanted_pose, .-ctl_wanted_pose
