@@ -14,6 +14,8 @@
 ; The stack above the saved registers, deepest first: t, x, knot, det, rho0..2 (read through Y
 ; after pass 1), and for a while P12, P13, P23; every exit resets it from the stack pointer.
 
+#include "hal/avr/ctl_asm.h"     /* S16_OUTER, S16_OUTER_ADD, S16_CROSS */
+
 ; offsets in ctl_so_const_t and ctl_fk_terms_t (asserted in control/ctl_kernels.c)
 ; (Z walks on from -A2^2 to num)
         .equ    SO_DET_MIN, 0
@@ -106,31 +108,12 @@
 ; so_mul: r27..r24 = r19:r18 r21:r20; so_mac: r27..r24 += r19:r18 r21:r20 (int16 products,
 ; modulo 2^32, as ctl_dot_s16's terms); r2 zero, r1:r0 clobbered
 so_mul:
-        muls    r19, r21        ; aH bH at byte 2
-        movw    r26, r0
-        mul     r18, r20        ; aL bL at byte 0
-        movw    r24, r0
+        S16_OUTER r18, r19, r20, r21, r24, r26
         rjmp    so_mac_cross
 so_mac:
-        muls    r19, r21        ; aH bH at byte 2
-        add     r26, r0
-        adc     r27, r1
-        mul     r18, r20        ; aL bL at byte 0
-        add     r24, r0
-        adc     r25, r1
-        adc     r26, r2
-        adc     r27, r2
+        S16_OUTER_ADD r18, r19, r20, r21, r24, r25, r26, r27, r2
 so_mac_cross:
-        mulsu   r19, r20        ; aH bL at byte 1, signed: its sign into byte 3
-        sbc     r27, r2
-        add     r25, r0
-        adc     r26, r1
-        adc     r27, r2
-        mulsu   r21, r18        ; bH aL at byte 1
-        sbc     r27, r2
-        add     r25, r0
-        adc     r26, r1
-        adc     r27, r2
+        S16_CROSS r18, r19, r20, r21, r25, r26, r27, r2
         ret
 
 ; *Y (4 bytes, Y += 4) = *Y + *Z (Z += 4) + r22:r21:r20 sign-extended (modulo 2^32);
@@ -316,16 +299,7 @@ so_pass1:
         movw    r24, r0
         mul     r20, r18        ; the low product's carry into byte 1
         mov     r23, r1
-        mulsu   r21, r18        ; at 1, signed
-        sbc     r25, r2
-        add     r23, r0
-        adc     r24, r1
-        adc     r25, r2
-        mulsu   r19, r20
-        sbc     r25, r2
-        add     r23, r0
-        adc     r24, r1
-        adc     r25, r2
+        S16_CROSS r20, r21, r18, r19, r23, r24, r25, r2   ; at 1, signed
         asr     r25
         ror     r24
         ror     r23
