@@ -7,6 +7,7 @@
 #include "control/model_tables.h" /* the model tables' grid (numbers only) */
 #include "control/integral.h"     /* the integral's clamp (numbers only) */
 #include "control/ctl_kernels.h"  /* the pressure loop's struct offsets (numbers only) */
+#include "hal/avr/ctl_asm.h"       /* S16_MUL, S16_MAC, PUSH_REGS, POP_REGS */
 /* ctl_pressures_fx's frame and its k's trig (asserted in control/model.c); the I/O addresses
  * of the stack pointer and the status register */
 #define FX_TERMS_SIZE 54        /* sizeof(ctl_model_fx_terms_t) */
@@ -28,20 +29,7 @@
 ctl_mul_s16_s16:
         movw    r20, r24        ; a -> r21:r20 (MULSU's range)
         clr     r19             ; zero
-        muls    r21, r23        ; aH bH -> bytes 2, 3
-        movw    r26, r0
-        mul     r20, r22        ; aL bL -> bytes 0, 1
-        movw    r30, r0
-        mulsu   r21, r22        ; aH bL (signed x unsigned) at byte 1
-        sbc     r27, r19
-        add     r31, r0
-        adc     r26, r1
-        adc     r27, r19
-        mulsu   r23, r20        ; bH aL at byte 1
-        sbc     r27, r19
-        add     r31, r0
-        adc     r26, r1
-        adc     r27, r19
+        S16_MUL r20, r21, r22, r23, r30, r31, r26, r27, r19 ; a b in r27 r26 r31 r30
         clr     r1
         movw    r22, r30
         movw    r24, r26
@@ -69,24 +57,7 @@ ctl_dot_s16:
         ld      r19, X+
         ld      r20, Z+         ; bL, bH
         ld      r21, Z+
-        muls    r19, r21        ; aH bH at byte 2
-        add     r24, r0
-        adc     r25, r1
-        mul     r18, r20        ; aL bL at byte 0
-        add     r22, r0
-        adc     r23, r1
-        adc     r24, r17
-        adc     r25, r17
-        mulsu   r19, r20        ; aH bL at byte 1, signed: its sign into byte 3
-        sbc     r25, r17
-        add     r23, r0
-        adc     r24, r1
-        adc     r25, r17
-        mulsu   r21, r18        ; bH aL at byte 1
-        sbc     r25, r17
-        add     r23, r0
-        adc     r24, r1
-        adc     r25, r17
+        S16_MAC r18, r19, r20, r21, r22, r23, r24, r25, r17
         dec     r16
         brne    1b
 2:      clr     r1
@@ -517,24 +488,10 @@ lerp32_sub:
         .global ctl_link_sincos
         .type   ctl_link_sincos, @function
         .macro  LINK_SAVE
-        push    r12
-        push    r13
-        push    r14
-        push    r15
-        push    r16
-        push    r17
-        push    r28
-        push    r29
+        PUSH_REGS r12, r13, r14, r15, r16, r17, r28, r29
         .endm
         .macro  LINK_RESTORE
-        pop     r29
-        pop     r28
-        pop     r17
-        pop     r16
-        pop     r15
-        pop     r14
-        pop     r13
-        pop     r12
+        POP_REGS r12, r13, r14, r15, r16, r17, r28, r29
         .endm
 ctl_link_sincos:
         LINK_SAVE
@@ -840,12 +797,7 @@ ang_product:
         .global ctl_angles3
         .type   ctl_angles3, @function
 ctl_angles3:
-        push    r14
-        push    r15
-        push    r16
-        push    r17
-        push    r28
-        push    r29
+        PUSH_REGS r14, r15, r16, r17, r28, r29
         movw    r28, r24        ; Y = x
         movw    r14, r22        ; the angles
         ldi     r16, 1          ; all finite so far
@@ -866,12 +818,7 @@ ctl_angles3:
         dec     r17
         brne    1b
         mov     r24, r16
-        pop     r29
-        pop     r28
-        pop     r17
-        pop     r16
-        pop     r15
-        pop     r14
+        POP_REGS r14, r15, r16, r17, r28, r29
         ret
         .size   ctl_angles3, .-ctl_angles3
 
@@ -1295,32 +1242,13 @@ jr_body:
 
 ; acc = A B: the top and bottom products moved in, then jr_smac's cross terms
 jr_mul:
-        muls    r21, r19        ; AH BH at 2
-        movw    r24, r0
-        mul     r20, r18        ; AL BL at 0
-        movw    r22, r0
+        S16_OUTER r20, r21, r18, r19, r22, r24
         rjmp    jr_cross
-; acc += A B, signed: the cross terms' sign extension by SBC after MULSU
+; acc += A B, signed (ctl_asm.h)
 jr_smac:
-        muls    r21, r19        ; AH BH at 2
-        add     r24, r0
-        adc     r25, r1
-        mul     r20, r18        ; AL BL at 0
-        add     r22, r0
-        adc     r23, r1
-        adc     r24, r11
-        adc     r25, r11
+        S16_OUTER_ADD r20, r21, r18, r19, r22, r23, r24, r25, r11
 jr_cross:
-        mulsu   r21, r18        ; AH BL at 1
-        sbc     r25, r11
-        add     r23, r0
-        adc     r24, r1
-        adc     r25, r11
-        mulsu   r19, r20        ; BH AL at 1
-        sbc     r25, r11
-        add     r23, r0
-        adc     r24, r1
-        adc     r25, r11
+        S16_CROSS r20, r21, r18, r19, r23, r24, r25, r11
         ret
 
 
@@ -1366,20 +1294,7 @@ jr_q14_round_store:
 ; P (r31 r30 r27 r26) = A (r21:r20) B (r19:r18), signed 16 x 16 bits, r11 zero: the cross
 ; terms' sign extension by SBC after MULSU (inline: a call and its return cost half as much)
         .macro  MUL16
-        muls    r21, r19        ; AH BH at 2
-        movw    r30, r0
-        mul     r20, r18        ; AL BL at 0
-        movw    r26, r0
-        mulsu   r21, r18        ; AH BL at 1
-        sbc     r31, r11
-        add     r27, r0
-        adc     r30, r1
-        adc     r31, r11
-        mulsu   r19, r20        ; BH AL at 1
-        sbc     r31, r11
-        add     r27, r0
-        adc     r30, r1
-        adc     r31, r11
+        S16_MUL r20, r21, r18, r19, r26, r27, r30, r31, r11
         .endm
 
 ; P /= 2, rounding down
@@ -1458,22 +1373,7 @@ ctl_forces_pressures:
 ctl_pressures_fx:
         ldi     r30, 2          ; the entry in r30: 2 ctl_pressures_fx, 1 ctl_jr_forces_pressures, 0 the forces
 fp_save:
-        push    r2
-        push    r3
-        push    r6
-        push    r7
-        push    r8
-        push    r9
-        push    r10
-        push    r11
-        push    r12
-        push    r13
-        push    r14
-        push    r15
-        push    r16
-        push    r17
-        push    r28
-        push    r29
+        PUSH_REGS r2, r3, r6, r7, r8, r9, r10, r11, r12, r13, r14, r15, r16, r17, r28, r29
         mov     r10, r30        ; r10: 1 when fp_done frees ctl_pressures_fx's frame
         lsr     r10
         cpi     r30, 1
@@ -1636,22 +1536,7 @@ fp_main:
         out     SREG_IO, r0
         out     SP_L_IO, r28
 1:      clr     r1
-        pop     r29
-        pop     r28
-        pop     r17
-        pop     r16
-        pop     r15
-        pop     r14
-        pop     r13
-        pop     r12
-        pop     r11
-        pop     r10
-        pop     r9
-        pop     r8
-        pop     r7
-        pop     r6
-        pop     r3
-        pop     r2
+        POP_REGS r2, r3, r6, r7, r8, r9, r10, r11, r12, r13, r14, r15, r16, r17, r28, r29
         ret
 
 ; ACC = m32(x16(x[c]), r21:r20): x[c] read downwards from r7:r6 (left pointing at it), clamped
@@ -1779,12 +1664,7 @@ ctl_div_q16:
         .global ctl_integral_step
         .type   ctl_integral_step, @function
 ctl_integral_step:
-        push    r2
-        push    r3
-        push    r4
-        push    r5
-        push    r28
-        push    r29
+        PUSH_REGS r2, r3, r4, r5, r28, r29
         movw    r28, r24
         clr     r2
         clt
