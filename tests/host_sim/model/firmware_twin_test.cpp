@@ -881,4 +881,30 @@ TEST(FirmwareFixedPoint, NewtonFallbackIsTheIkOverTheWorkspace) {
   EXPECT_GT(one_step_misses, newton_steps / 10);
   EXPECT_GT(from_q_misses, 10);
   EXPECT_GT(from_now_misses, 10);
+  // the edges: |sin q2| >= 0.25 at the knot (q2 = 0.25 rad: 0.247), a second step below 3.1e-3
+  // rad (a tracking error of 0.1 rad on MCP and DIP at kv 0.4/0.5/0.6 needs more)
+  auto fallback = [](double q2, double err) {
+    const uint16_t keep[3] = {ctl_keep_q16(0.4f), ctl_keep_q16(0.5f), ctl_keep_q16(0.6f)};
+    const double kn[3] = {0.3, q2, 0.2};
+    ctl_angle_t a_now[3];
+    ctl_law_in_t in{};
+    for (int i = 0; i < 3; ++i) {
+      in.knot[i] = a_now[i] = angle_of(kn[i]);
+      in.q[i] = angle_of(kn[i] + (i == 1 ? 0.0 : err));
+    }
+    ctl_pose_fx_t y_now;
+    ctl_fk_fx(a_now, &y_now);
+    in.knot_now = a_now;
+    in.y_now = &y_now;
+    in.keep = keep;
+    ctl_law_out_t out;
+    ctl_law_exact(&in, &out);
+    return out.ik_fallback;
+  };
+  EXPECT_EQ(fallback(0.26, 0.01), 0);
+  EXPECT_EQ(fallback(0.25, 0.01), 1);
+  EXPECT_EQ(fallback(0.0, 0.01), 1);
+  EXPECT_EQ(fallback(-0.4, 0.01), 1);
+  EXPECT_EQ(fallback(1.2, 0.01), 0);
+  EXPECT_EQ(fallback(1.2, 0.1), 1);
 }
