@@ -806,6 +806,26 @@ TEST(Controller, IntegralRemovesAModelErrorWithoutOvershootAtSmallKv) {
 // floor, FK tables and J's 16-bit terms, is 5e-5 rad near |sin q2| = 0.3); one step from the
 // knot (in double precision, i.e. without any rounding) misses the tolerance in a third of the
 // cases, two steps from q or from the last knot in some.
+namespace {
+// The exact law, kv per output (keep), for a knot, the last knot (now) and q
+ctl_law_out_t exact_law(const ctl_angle_t knot[3], const ctl_angle_t now[3], const ctl_angle_t q[3],
+                        const uint16_t keep[3]) {
+  ctl_law_in_t in{};
+  for (int i = 0; i < 3; ++i) {
+    in.knot[i] = knot[i];
+    in.q[i] = q[i];
+  }
+  ctl_pose_fx_t y_now;
+  ctl_fk_fx(now, &y_now);
+  in.knot_now = now;
+  in.y_now = &y_now;
+  in.keep = keep;
+  ctl_law_out_t out;
+  ctl_law_exact(&in, &out);
+  return out;
+}
+}  // namespace
+
 TEST(FirmwareFixedPoint, NewtonFallbackIsTheIkOverTheWorkspace) {
   const ExoModel& m = twin();
   uint32_t seed = 777u;
@@ -839,23 +859,16 @@ TEST(FirmwareFixedPoint, NewtonFallbackIsTheIkOverTheWorkspace) {
     const Vector3d d(uniform(-ds, ds), uniform(-ds, ds), uniform(-ds, ds));
     const Vector3d l(uniform(-0.04, 0.04), uniform(-0.04, 0.04), uniform(-0.04, 0.04));
     uint16_t keep[3];
-    ctl_angle_t a_now[3];
-    ctl_law_in_t in{};
+    ctl_angle_t a_knot[3], a_now[3], a_q[3];
     for (int i = 0; i < 3; ++i) {
-      in.knot[i] = angle_of(knot[i]);
+      a_knot[i] = angle_of(knot[i]);
       a_now[i] = angle_of(knot[i] - l[i]);
-      in.q[i] = angle_of(knot[i] - l[i] + d[i]);
+      a_q[i] = angle_of(knot[i] - l[i] + d[i]);
       keep[i] = ctl_keep_q16(static_cast<float>(n % 2 == 0 ? 0.4 + 0.1 * i : uniform(0.0, 1.0)));
     }
-    ctl_pose_fx_t y_now;
-    ctl_fk_fx(a_now, &y_now);
-    in.knot_now = a_now;
-    in.y_now = &y_now;
-    in.keep = keep;
-    ctl_law_out_t out;
-    ctl_law_exact(&in, &out);
+    const ctl_law_out_t out = exact_law(a_knot, a_now, a_q, keep);
     const Vector3d k(keep[0] / 65536.0, keep[1] / 65536.0, keep[2] / 65536.0);
-    const Vector3d qk = q_of(in.knot), qq = q_of(in.q), qn = q_of(a_now);
+    const Vector3d qk = q_of(a_knot), qq = q_of(a_q), qn = q_of(a_now);
     const Vector3d w = fk(m, qk) + k.cwiseProduct(fk(m, qq) - fk(m, qn));
     Vector3d q_ref;
     if (!ik(m, w, q_ref)) continue;
@@ -886,20 +899,12 @@ TEST(FirmwareFixedPoint, NewtonFallbackIsTheIkOverTheWorkspace) {
   auto fallback = [](double q2, double err) {
     const uint16_t keep[3] = {ctl_keep_q16(0.4f), ctl_keep_q16(0.5f), ctl_keep_q16(0.6f)};
     const double kn[3] = {0.3, q2, 0.2};
-    ctl_angle_t a_now[3];
-    ctl_law_in_t in{};
+    ctl_angle_t a_knot[3], a_q[3];
     for (int i = 0; i < 3; ++i) {
-      in.knot[i] = a_now[i] = angle_of(kn[i]);
-      in.q[i] = angle_of(kn[i] + (i == 1 ? 0.0 : err));
+      a_knot[i] = angle_of(kn[i]);
+      a_q[i] = angle_of(kn[i] + (i == 1 ? 0.0 : err));
     }
-    ctl_pose_fx_t y_now;
-    ctl_fk_fx(a_now, &y_now);
-    in.knot_now = a_now;
-    in.y_now = &y_now;
-    in.keep = keep;
-    ctl_law_out_t out;
-    ctl_law_exact(&in, &out);
-    return out.ik_fallback;
+    return exact_law(a_knot, a_knot, a_q, keep).ik_fallback;
   };
   EXPECT_EQ(fallback(0.26, 0.01), 0);
   EXPECT_EQ(fallback(0.25, 0.01), 1);
