@@ -179,6 +179,11 @@ TEST(FirmwareModel, SeriesLimitsAtZeroAndAroundTheThreshold) {
 // The fixed-point step's building blocks (control/kinematics.h, ctl_model_fx) against the twin.
 ctl_angle_t angle_of(double q) { return ctl_angle(static_cast<float>(q)); }
 double rad_of(ctl_angle_t a) { return a / static_cast<double>(CTL_ANGLE_PER_RAD); }
+// A draw in [lo, hi) from a 32-bit LCG: the same cases on every platform
+double lcg_uniform(uint32_t& seed, double lo, double hi) {
+  seed = seed * 1664525u + 1013904223u;
+  return lo + (hi - lo) * ((seed >> 8) / 16777216.0);
+}
 
 TEST(FirmwareFixedPoint, ConversionsScaleByTheExponentAndSaturate) {
   EXPECT_EQ(ctl_fixed(1.5f, 4), 24);
@@ -235,10 +240,7 @@ TEST(FirmwareFixedPoint, KinematicsAndModelMatchTheTwin) {
 TEST(FirmwareFixedPoint, SecondOrderStartIsTheIkWithinItsBound) {
   const ExoModel& m = twin();
   uint32_t seed = 12345u;
-  auto uniform = [&seed](double lo, double hi) {
-    seed = seed * 1664525u + 1013904223u;
-    return lo + (hi - lo) * ((seed >> 8) / 16777216.0);
-  };
+  auto uniform = [&seed](double lo, double hi) { return lcg_uniform(seed, lo, hi); };
   int accepted = 0, declined = 0;
   double worst = 0.0, worst_start = 0.0;
   for (int n = 0; n < 4000; ++n) {
@@ -349,10 +351,11 @@ TEST(FirmwareFixedPoint, DeadBeatShortcutIsTheGeneralPathWithKvOne) {
 
 class LawAgreement : public ::testing::TestWithParam<int> {};
 
-// 0: paper, 1: exact with kv per output (the analytic IK), 2: exact with one kv (the second-order start)
+// 0: paper, 1: exact with kv per output (two Newton steps from the knot, the analytic IK where
+// they decline), 2: exact with one kv (the second-order start)
 TEST_P(LawAgreement, FloatLawMatchesTheDoubleTwinOverTheWorkspace) {
   const Law which = GetParam() == 0 ? Law::Paper : Law::Exact;
-  int checked = 0, second_order = 0;
+  int checked = 0, second_order = 0;  // exact: without the analytic IK
   double worst_pa = 0.0;
   for (const Vector3d& q : grid(7)) {
     if (std::fabs(std::sin(q[1])) < 0.05) continue;  // damped region compared separately
@@ -400,11 +403,10 @@ TEST_P(LawAgreement, FloatLawMatchesTheDoubleTwinOverTheWorkspace) {
     if (which == Law::Exact && !out.ik_fallback) ++second_order;
   }
   EXPECT_GT(checked, 300);
-  if (GetParam() == 2) EXPECT_GT(second_order, checked * 3 / 4);  // the rest: |sin q2| < 0.25
-  if (GetParam() == 1) EXPECT_EQ(second_order, 0);
+  if (GetParam() != 0) EXPECT_GT(second_order, checked * 3 / 4);  // the rest: |sin q2| < 0.25
   std::cout << (which == Law::Paper ? "paper" : (GetParam() == 1 ? "exact (kv per output)" : "exact (one kv)"))
             << " law: " << checked << " configurations (" << second_order
-            << " by the second-order start), largest |p_float - p_double| = " << worst_pa << " Pa\n";
+            << (GetParam() == 1 ? " by Newton steps" : " by the second-order start") << "), largest |p_float - p_double| = " << worst_pa << " Pa\n";
 }
 
 INSTANTIATE_TEST_SUITE_P(Laws, LawAgreement, ::testing::Values(0, 1, 2));
@@ -796,4 +798,118 @@ TEST(Controller, IntegralRemovesAModelErrorWithoutOvershootAtSmallKv) {
   }
   std::cout << "kv 0.1, ki 0.03, K_H x1.03: peak joint error " << peak.transpose() << " rad, overshoot "
             << overshoot.transpose() << " rad\n";
+}
+
+// The exact law with kv differing between the outputs: two Newton steps from the knot (the paper
+// law's wrist solve) in place of the analytic IK, accepted when the second step is below 1.5e-3
+// rad a joint. Every accepted target is checked against the twin's IK of w (the fixed-point
+// floor, FK tables and J's 16-bit terms, is 5e-5 rad near |sin q2| = 0.3); one step from the
+// knot (in double precision, i.e. without any rounding) misses the tolerance in a third of the
+// cases, two steps from q or from the last knot in some.
+namespace {
+// The exact law, kv per output (keep), for a knot, the last knot (now) and q
+ctl_law_out_t exact_law(const ctl_angle_t knot[3], const ctl_angle_t now[3], const ctl_angle_t q[3],
+                        const uint16_t keep[3]) {
+  ctl_law_in_t in{};
+  for (int i = 0; i < 3; ++i) {
+    in.knot[i] = knot[i];
+    in.q[i] = q[i];
+  }
+  ctl_pose_fx_t y_now;
+  ctl_fk_fx(now, &y_now);
+  in.knot_now = now;
+  in.y_now = &y_now;
+  in.keep = keep;
+  ctl_law_out_t out;
+  ctl_law_exact(&in, &out);
+  return out;
+}
+}  // namespace
+
+TEST(FirmwareFixedPoint, NewtonFallbackIsTheIkOverTheWorkspace) {
+  const ExoModel& m = twin();
+  uint32_t seed = 777u;
+  auto uniform = [&seed](double lo, double hi) { return lcg_uniform(seed, lo, hi); };
+  auto q_of = [](const ctl_angle_t* v) { return Vector3d(rad_of(v[0]), rad_of(v[1]), rad_of(v[2])); };
+  auto jacobian = [&m](const Vector3d& q) {
+    Eigen::Matrix3d j;
+    for (int c = 0; c < 3; ++c) {
+      Vector3d dq = Vector3d::Zero();
+      dq[c] = 1e-6;
+      j.col(c) = (fk(m, q + dq) - fk(m, q - dq)) / 2e-6;
+    }
+    return j;
+  };
+  auto newton = [&](const Vector3d& from, const Vector3d& w, int steps) {
+    Vector3d x = from;
+    for (int s = 0; s < steps; ++s) x += jacobian(x).lu().solve(w - fk(m, x));
+    return x;
+  };
+  auto angle_error = [](const Vector3d& a, const Vector3d& b) {
+    double e = 0.0;
+    for (int i = 0; i < 3; ++i) e = std::max(e, std::fabs(std::remainder(a[i] - b[i], 2.0 * M_PI)));
+    return e;
+  };
+  const double tol = 1e-4;
+  int newton_steps = 0, analytic = 0, one_step_misses = 0, from_q_misses = 0, from_now_misses = 0;
+  double worst = 0.0;
+  for (int n = 0; n < 3000; ++n) {
+    const Vector3d knot(uniform(-0.35, 1.55), uniform(-0.3, 2.6), uniform(-0.35, 1.55));
+    const double ds = n % 3 == 0 ? 0.004 : (n % 3 == 1 ? 0.02 : 0.06);
+    const Vector3d d(uniform(-ds, ds), uniform(-ds, ds), uniform(-ds, ds));
+    const Vector3d l(uniform(-0.04, 0.04), uniform(-0.04, 0.04), uniform(-0.04, 0.04));
+    uint16_t keep[3];
+    ctl_angle_t a_knot[3], a_now[3], a_q[3];
+    for (int i = 0; i < 3; ++i) {
+      a_knot[i] = angle_of(knot[i]);
+      a_now[i] = angle_of(knot[i] - l[i]);
+      a_q[i] = angle_of(knot[i] - l[i] + d[i]);
+      keep[i] = ctl_keep_q16(static_cast<float>(n % 2 == 0 ? 0.4 + 0.1 * i : uniform(0.0, 1.0)));
+    }
+    const ctl_law_out_t out = exact_law(a_knot, a_now, a_q, keep);
+    const Vector3d k(keep[0] / 65536.0, keep[1] / 65536.0, keep[2] / 65536.0);
+    const Vector3d qk = q_of(a_knot), qq = q_of(a_q), qn = q_of(a_now);
+    const Vector3d w = fk(m, qk) + k.cwiseProduct(fk(m, qq) - fk(m, qn));
+    Vector3d q_ref;
+    if (!ik(m, w, q_ref)) continue;
+    if (out.ik_fallback) {
+      ++analytic;
+      continue;
+    }
+    ASSERT_GE(std::fabs(std::sin(knot[1])), 0.249) << knot.transpose();
+    const double err = angle_error(q_of(out.q_target), q_ref);
+    EXPECT_LE(err, tol) << "knot " << knot.transpose() << " d " << d.transpose();
+    worst = std::max(worst, err);
+    ++newton_steps;
+    if (angle_error(newton(qk, w, 1), q_ref) > tol) ++one_step_misses;
+    if (angle_error(newton(qq, w, 2), q_ref) > tol) ++from_q_misses;
+    if (angle_error(newton(qn, w, 2), q_ref) > tol) ++from_now_misses;
+  }
+  std::cout << "Newton fallback: " << newton_steps << " by two steps, " << analytic
+            << " by the analytic IK; largest |x - IK(w)| = " << worst << " rad; of the accepted, one step misses by > "
+            << tol << " rad in " << one_step_misses << ", two from q in " << from_q_misses
+            << ", two from the last knot in " << from_now_misses << "\n";
+  EXPECT_GT(newton_steps, 1500);
+  EXPECT_GT(analytic, 300);  // q2 near 0 or below it, and the largest tracking errors
+  EXPECT_GT(one_step_misses, newton_steps / 10);
+  EXPECT_GT(from_q_misses, 10);
+  EXPECT_GT(from_now_misses, 10);
+  // the edges: |sin q2| >= 0.25 at the knot (q2 = 0.25 rad: 0.247), a second step below 3.1e-3
+  // rad (a tracking error of 0.1 rad on MCP and DIP at kv 0.4/0.5/0.6 needs more)
+  auto fallback = [](double q2, double err) {
+    const uint16_t keep[3] = {ctl_keep_q16(0.4f), ctl_keep_q16(0.5f), ctl_keep_q16(0.6f)};
+    const double kn[3] = {0.3, q2, 0.2};
+    ctl_angle_t a_knot[3], a_q[3];
+    for (int i = 0; i < 3; ++i) {
+      a_knot[i] = angle_of(kn[i]);
+      a_q[i] = angle_of(kn[i] + (i == 1 ? 0.0 : err));
+    }
+    return exact_law(a_knot, a_knot, a_q, keep).ik_fallback;
+  };
+  EXPECT_EQ(fallback(0.26, 0.01), 0);
+  EXPECT_EQ(fallback(0.25, 0.01), 1);
+  EXPECT_EQ(fallback(0.0, 0.01), 1);
+  EXPECT_EQ(fallback(-0.4, 0.01), 1);
+  EXPECT_EQ(fallback(1.2, 0.01), 0);
+  EXPECT_EQ(fallback(1.2, 0.1), 1);
 }
