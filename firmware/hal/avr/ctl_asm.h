@@ -54,6 +54,17 @@
         S16_CROSS \aL, \aH, \bL, \bH, \p1, \p2, \p3, \z
         .endm
 
+; a = -a for the 32-bit a = \a3 \a2 \a1 \a0 (modulo 2^32)
+        .macro  NEG32 a3, a2, a1, a0
+        com     \a3
+        com     \a2
+        com     \a1
+        neg     \a0
+        sbci    \a1, 0xff
+        sbci    \a2, 0xff
+        sbci    \a3, 0xff
+        .endm
+
 ; push the registers listed; POP_REGS with the same list pops them in the reverse order
         .macro  PUSH_REGS regs:vararg
         .irp    reg, \regs

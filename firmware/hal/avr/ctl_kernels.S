@@ -7,7 +7,7 @@
 #include "control/model_tables.h" /* the model tables' grid (numbers only) */
 #include "control/integral.h"     /* the integral's clamp (numbers only) */
 #include "control/ctl_kernels.h"  /* the pressure loop's struct offsets (numbers only) */
-#include "hal/avr/ctl_asm.h"       /* S16_MUL, S16_MAC, PUSH_REGS, POP_REGS */
+#include "hal/avr/ctl_asm.h"       /* S16_MUL, S16_MAC, NEG32, PUSH_REGS, POP_REGS */
 /* ctl_pressures_fx's frame and its k's trig (asserted in control/model.c); the I/O addresses
  * of the stack pointer and the status register */
 #define FX_TERMS_SIZE 54        /* sizeof(ctl_model_fx_terms_t) */
@@ -466,13 +466,7 @@ lerp32_sub:
         .macro  STORE32_X reg, bit
         sbrs    \reg, \bit
         rjmp    1f
-        com     r19
-        com     r18
-        com     r17
-        neg     r16
-        sbci    r17, 0xff
-        sbci    r18, 0xff
-        sbci    r19, 0xff
+        NEG32 r19, r18, r17, r16
 1:      st      X+, r16
         st      X+, r17
         st      X+, r18
@@ -999,13 +993,7 @@ fx_down:
         brne    5b
 fx_sign:
         brtc    6f
-        com     r25
-        com     r24
-        com     r23
-        neg     r22
-        sbci    r23, 0xff
-        sbci    r24, 0xff
-        sbci    r25, 0xff
+        NEG32 r25, r24, r23, r22
 6:      ret
 fx_zero:
         clr     r22
@@ -1943,13 +1931,7 @@ ctl_pressure_loop_q9:
 6:      MUL_S32_U16 r24, r25, r23, r22, r16, r17, r12, r18, r19, r20, r21, r13 ; d = (dp gain_m) / 2^16
         bst     r21, 7          ; T: d < 0; r21..r18 = |d|
         brtc    7f
-        com     r21
-        com     r20
-        com     r19
-        neg     r18
-        sbci    r19, 0xff
-        sbci    r20, 0xff
-        sbci    r21, 0xff
+        NEG32 r21, r20, r19, r18
 7:      sbrc    r15, 7
         rjmp    12f
         sbrs    r15, 3          ; shift down by demand_frac - 15 (0..15): a byte,

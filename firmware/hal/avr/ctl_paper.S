@@ -7,7 +7,7 @@
 ; r1 zero on return, r2-r17 and r28-r29 saved. MULS takes r16-r31, MULSU r16-r23.
 
 #include "control/kinematics.h" /* CTL_PAPER_REC_NUM, CTL_PAPER_QUARTER_PI_Q16 (numbers only) */
-#include "hal/avr/ctl_asm.h"     /* S16_MAC, PUSH_REGS, POP_REGS */
+#include "hal/avr/ctl_asm.h"     /* S16_MAC, NEG32, PUSH_REGS, POP_REGS */
 
 ; the top halves (Q16 m) of the FK terms in ctl_fk_terms_t (c1, s1, c12, s12, c123, s123 int32)
 #define T_C1    2
@@ -34,13 +34,7 @@ pp_abs:
         sbrs    r25, 7
         ret
 pp_neg:
-        com     r25
-        com     r24
-        com     r23
-        neg     r22
-        sbci    r23, 0xff
-        sbci    r24, 0xff
-        sbci    r25, 0xff
+        NEG32 r25, r24, r23, r22
         ret
 
 ; acc = 2 ctl_mul_s32_u16(A rs, K): the linearised last link, A r17:r16, rs r5:r4,
