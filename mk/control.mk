@@ -92,7 +92,7 @@ CTL_PROFILE_FLAGS_exact-defaults := -DPROFILE_LAW=LAW_EXACT
 CTL_PROFILE_FLAGS_exact-kv0.5    := -DPROFILE_LAW=LAW_EXACT -DPROFILE_KV=0.5f -DPROFILE_KI=0.0f
 CTL_PROFILE_FLAGS_paper-kv0.5    := -DPROFILE_LAW=LAW_PAPER -DPROFILE_KV=0.5f -DPROFILE_KI=0.0f
 # kv (0.5, 0.6, 0.5): not one kv for every output, so the exact law's second-order start declines
-# and the analytic IK (float) runs every step; control-bench's configurations do not hold it
+# and the two Newton steps run every step (control-bench's kv-per-output configuration)
 CTL_PROFILE_FLAGS_exact-kv-per-output := -DPROFILE_LAW=LAW_EXACT -DPROFILE_KV=0.5f -DPROFILE_KV_Y=0.6f -DPROFILE_KI=0.0f
 .PHONY: control-profile control-profile-check
 # the profiled programs stay (avr-objdump -d them to read a hot function instruction by instruction)

@@ -1,14 +1,15 @@
 /*
  * AVR cycle benchmark of one control step (law + pressure loop + input checks), run in simavr:
  *   simavr -m atmega2560 -f 16000000 control_bench.elf   (USART0 on stderr)
- * It also checks its pressures against the double twin's (bench_p_expected_pa, kv 0.5, and
- * bench_p_expected_kv1_pa, kv 1, both without the integral action).
+ * It also checks its pressures against the double twin's (bench_p_expected_pa, one table per
+ * kv of bench_kv, without the integral action).
  * Timer1 runs at clk/1; its overflows are counted by polling (avr_bench_io.h: no interrupt
  * adds to a step), so a step below 32 768 cycles is timed exactly (the empty-call overhead is
  * measured and subtracted). Configurations, for
- * each law: 0 = kv 0.5, 1 = kv 1, both integral gain 0 and checked against the twin;
- * 2 = the settings' defaults (settings_defaults(): kv 1, integral gain 0.03) with the law
- * forced, not checked (the integral shifts the target). One line per step:
+ * each law: 0 .. BENCH_CHECKED - 1 = the kv of bench_kv (0.5; 1; 0.5 with y's 0.6), integral
+ * gain 0 and checked against the twin; BENCH_CHECKED = the settings' defaults
+ * (settings_defaults(): kv 1, integral gain 0.03) with the law forced, not checked (the
+ * integral shifts the target). One line per step:
  *   "cyc <law> <config> <index> <cycles> <flags> <|p - p_twin| in mPa, or -1>", then "done";
  * cli + sleep ends the run.
  * Inputs: build/bench/control_bench_inputs.h (configurations along the paper trajectory,
@@ -24,16 +25,15 @@
 #include "avr_bench_io.h"
 #include "control_bench_inputs.h"
 
-#define CONFIGS 3
+#define CONFIGS (BENCH_CHECKED + 1)
 
 static settings_t bench_settings(uint8_t law, uint8_t config) {
   settings_t s;
   settings_defaults(&s);
   s.law = law;
   s.feedforward = 1;
-  if (config < 2) {
-    const float kv = config == 0 ? 0.5f : 1.0f;
-    s.kv[0] = s.kv[1] = s.kv[2] = kv;
+  if (config < BENCH_CHECKED) {
+    for (uint8_t j = 0; j < 3; ++j) s.kv[j] = bench_kv[config][j];
     s.integral_gain = 0.0f;
     s.pressure_gain_per_pa = 5e-5f;
     s.p_max_pa = 100000.0f;
@@ -69,8 +69,8 @@ int main(void) {
         const uint32_t cycles = cycles_now() - start - overhead;
         sink = (float)(out.p_cmd_q9[0] + out.valve_demand_q15[2]);
         long dev_mpa = -1; /* against the double twin */
-        if (config < 2) {
-          const float *expected = config == 0 ? bench_p_expected_pa[law][i] : bench_p_expected_kv1_pa[law][i];
+        if (config < BENCH_CHECKED) {
+          const float *expected = bench_p_expected_pa[config][law][i];
           float dev = 0.0f;
           for (uint8_t j = 0; j < 3; ++j) {
             const float d = fabsf(ctrl_p_cmd_pa(&out, j) - expected[j]);

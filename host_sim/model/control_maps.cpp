@@ -68,14 +68,21 @@ bool write_bench_header(const ExoModel& m, const std::string& path) {
   }
   // What the double twin says the controller must command for each bench step (both laws,
   // tau_ff 1e-4 N·m, clamped to 0..100 kPa like the pressure loop), so the AVR run checks its
-  // own results against the twin: kv 0.5 (bench_p_expected_pa) and kv 1
-  // (bench_p_expected_kv1_pa), both without the integral action.
-  std::string pe;
-  for (double kv : {0.5, 1.0}) {
-    pe += kv == 1.0 ? "};\nstatic const float bench_p_expected_kv1_pa[2][BENCH_N - 1][3] = {\n"
-                    : "static const float bench_p_expected_pa[2][BENCH_N - 1][3] = {\n";
+  // own results against the twin, for each kv of bench_kv (without the integral action): kv 0.5,
+  // kv 1 and a diagonal K_v (y's kv apart: the exact law's Newton fallback).
+  const Eigen::Vector3d kvs[] = {Eigen::Vector3d::Constant(0.5), Eigen::Vector3d::Constant(1.0),
+                                 Eigen::Vector3d(0.5, 0.6, 0.5)};
+  constexpr int kChecked = sizeof kvs / sizeof kvs[0];
+  std::string kv_rows = "#define BENCH_CHECKED " + std::to_string(kChecked) +
+                        "\nstatic const float bench_kv[BENCH_CHECKED][3] = {\n";
+  std::string pe = "static const float bench_p_expected_pa[BENCH_CHECKED][2][BENCH_N - 1][3] = {\n";
+  for (const Eigen::Vector3d& kv : kvs) {
+    char line[160];
+    std::snprintf(line, sizeof line, "  {%#.9gf, %#.9gf, %#.9gf},\n", kv[0], kv[1], kv[2]);
+    kv_rows += line;
+    pe += "  {\n";
     for (Law which : {Law::Paper, Law::Exact}) {
-      pe += "  {\n";
+      pe += "    {\n";
       for (int i = 0; i + 1 < kKnots; ++i) {
         Eigen::Vector3d qd0, qd1;
         ik(m, paper_trajectory_pose(15.0 * i / (kKnots - 1)), qd0);
@@ -85,17 +92,17 @@ bool write_bench_header(const ExoModel& m, const std::string& path) {
         in.q = in.q.cast<float>().cast<double>();
         in.y_d_now = fk(m, qd0.cast<float>().cast<double>());
         in.y_d_next = fk(m, qd1.cast<float>().cast<double>());
-        in.kv = Eigen::Vector3d::Constant(kv);
+        in.kv = kv.cast<float>().cast<double>();  // as the firmware's settings hold it
         in.tau_ff = Eigen::Vector3d::Constant(1e-4);
         const Eigen::Vector3d p = law(m, which, in).p.cwiseMax(0.0).cwiseMin(100e3);
-        char line[160];
-        std::snprintf(line, sizeof line, "    {%.3ff, %.3ff, %.3ff},\n", p[0], p[1], p[2]);
+        std::snprintf(line, sizeof line, "      {%.3ff, %.3ff, %.3ff},\n", p[0], p[1], p[2]);
         pe += line;
       }
-      pe += "  },\n";
+      pe += "    },\n";
     }
+    pe += "  },\n";
   }
-  out << qd << "};\n" << qm << "};\n" << pe << "};\n";
+  out << qd << "};\n" << qm << "};\n" << kv_rows << "};\n" << pe << "};\n";
   return static_cast<bool>(out);
 }
 

@@ -14,7 +14,10 @@ import tomllib
 from pathlib import Path
 
 LAWS = {0: "paper", 1: "exact"}
-CONFIGS = {0: "kv0.5", 1: "kv1", 2: "defaults"}  # bench/control/control_bench_avr.c
+# bench/control/control_bench_avr.c's configurations: bench_kv's (control_maps --bench-header), then the defaults
+CONFIGS = {0: "kv0.5", 1: "kv1", 2: "kv-per-output", 3: "defaults"}
+SHIPPED = "defaults"  # with the parameter file's law: what a flashed board runs
+TARGET_CYCLES, STRETCH_CYCLES = 8000, 4000  # issue 3
 
 
 def config_text(controller: dict) -> dict:
@@ -23,6 +26,8 @@ def config_text(controller: dict) -> dict:
     return {
         "kv0.5": "kv 0.5, integral gain 0, pressures checked against the double twin",
         "kv1": "kv 1, integral gain 0, pressures checked against the double twin",
+        "kv-per-output": "kv (0.5, 0.6, 0.5), a diagonal K_v, integral gain 0, pressures checked against the "
+                         "double twin (the exact law cannot take its second-order start: Newton steps instead)",
         "defaults": f"settings_defaults() (kv {kv}, integral gain {controller['integral_gain']:g}) with the "
                     "law forced; not checked against the twin (the integral shifts the target)",
     }
@@ -68,20 +73,25 @@ def report(log: Path, out: Path, elf: str | None) -> None:
         checked = [c["max_abs_p_error_vs_twin_pa"] for c in configs.values() if "max_abs_p_error_vs_twin_pa" in c]
         laws[name] = {"max": max(c["max"] for c in configs.values()),
                       "max_abs_p_error_vs_twin_pa": max(checked), "configs": configs}
-    worst_key = max(((n, c) for n in laws for c in CONFIGS.values()), key=lambda k: laws[k[0]]["configs"][k[1]]["max"])
-    n = laws[worst_key[0]]["configs"][worst_key[1]]["max"]
+    every = max(((n, c) for n in laws for c in CONFIGS.values()), key=lambda k: laws[k[0]]["configs"][k[1]]["max"])
+    every_max = laws[every[0]]["configs"][every[1]]["max"]
+    n = laws[default_law]["configs"][SHIPPED]["max"]
     data = {
         "cycles_per_step": n,
-        "cycles_per_step_at": f"{worst_key[0]} law, {worst_key[1]}",
-        "statistic": "max over the steady steps of every law and configuration along the trajectory "
-                     "(law + pressure loop + input checks); first_step (no cached knot) reported apart",
-        "kv_below_1_max": max(laws[name]["configs"]["kv0.5"]["max"] for name in laws),
+        "cycles_per_step_at": f"the shipped configuration: the {default_law} law (the parameter file's), "
+                              "settings_defaults()",
+        "statistic": "max over the steady steps along the trajectory (law + pressure loop + input checks); "
+                     "first_step (no cached knot) reported apart; every law and configuration under laws",
+        "meets_target": n <= TARGET_CYCLES,
+        "every_config_max": every_max,
+        "every_config_max_at": f"{every[0]} law, {every[1]}",
+        "every_config_meets_target": every_max <= TARGET_CYCLES,
+        "kv_below_1_max": max(laws[name]["configs"][c]["max"] for name in laws for c in ("kv0.5", "kv-per-output")),
         "default_law": default_law,
-        "default_settings_max": laws[default_law]["configs"]["defaults"]["max"],
         "f_cpu_hz": 16000000,
         "us_per_step": round(n / 16.0, 1),
-        "target_cycles": 8000,
-        "stretch_cycles": 4000,
+        "target_cycles": TARGET_CYCLES,
+        "stretch_cycles": STRETCH_CYCLES,
         "laws": laws,
         "config_meaning": config_text(params["controller"]),
         "configurations": "paper Section 5.3 trajectory, 16 knots over t = 0..15 s, q off by (0.01, -0.015, 0.02) rad",
@@ -93,20 +103,30 @@ def report(log: Path, out: Path, elf: str | None) -> None:
 
 def check(out: Path) -> None:
     data = json.loads(out.read_text())
-    n = data["cycles_per_step"]
+    n, every_max = data["cycles_per_step"], data["every_config_max"]
     if not (isinstance(n, int) and n > 0):
         raise SystemExit(f"bench_report: bad cycles_per_step {n!r}")
+    if n != data["laws"][data["default_law"]]["configs"][SHIPPED]["max"]:
+        raise SystemExit("bench_report: cycles_per_step is not the shipped configuration's max")
+    maxima = []
     for name in LAWS.values():
         law = data["laws"][name]
+        if set(law["configs"]) != set(CONFIGS.values()):
+            raise SystemExit(f"bench_report: the {name} law lacks configurations")
         for cfg, c in law["configs"].items():
-            if not (0 < c["min"] <= c["mean"] <= c["max"] <= n):
+            if not (0 < c["min"] <= c["mean"] <= c["max"]):
                 raise SystemExit(f"bench_report: inconsistent figures for {name} {cfg}")
+            maxima.append(c["max"])
             dev = c.get("max_abs_p_error_vs_twin_pa")
             if dev is not None and not dev <= MAX_DEVIATION_PA:
                 raise SystemExit(f"bench_report: the AVR {name} law ({cfg}) is {dev} Pa off the double twin "
                                  f"(limit {MAX_DEVIATION_PA} Pa)")
+    if every_max != max(maxima):
+        raise SystemExit("bench_report: every_config_max is not the largest configuration's max")
     devs = ", ".join(f"{k} {v['max_abs_p_error_vs_twin_pa']:.2f} Pa" for k, v in data["laws"].items())
-    print(f"control bench: {n} cycles per step (max, {data['cycles_per_step_at']}); AVR vs twin: {devs}; report {out}")
+    print(f"control bench: {n} cycles per step (max, {data['cycles_per_step_at']}; target {TARGET_CYCLES}); "
+          f"every law and configuration: {every_max} ({data['every_config_max_at']}); AVR vs twin: {devs}; "
+          f"report {out}")
 
 
 def main(argv: list[str]) -> int:
