@@ -48,7 +48,7 @@ void World::reset() {
       gyro_offset_(i, a) = noise_.gyro_offset_max * u(rng_);
       accel_offset_(i, a) = noise_.accel_offset_max[a] * u(rng_);
     }
-  set_sensor_inputs(0.0, plant_.state().q, plant_.state().qd);
+  set_sensor_inputs(0.0, plant_.state().q);
   bench_rig_advance(&rig_, 0);
 }
 
@@ -67,7 +67,7 @@ void World::apply(const TickMsg& tick) {
   }
 }
 
-void World::set_sensor_inputs(double dt_s, const Eigen::Vector3d& q_before, const Eigen::Vector3d& qd_before) {
+void World::set_sensor_inputs(double dt_s, const Eigen::Vector3d& q_before) {
   std::normal_distribution<double> n(0.0, 1.0);
   // white noise band-limited to the rate the inputs are refreshed at (the control tick)
   const double band = dt_s > 0.0 ? std::sqrt(0.5 / dt_s) : 0.0;
@@ -76,6 +76,10 @@ void World::set_sensor_inputs(double dt_s, const Eigen::Vector3d& q_before, cons
   // The inputs hold for the whole tick while the models sample them: the gyros get the mean
   // rate over the tick, so what they integrate is exactly how far each link turned.
   const Eigen::Vector3d rate_mean = dt_s > 0.0 ? Eigen::Vector3d((s.q - q_before) / dt_s) : s.qd;
+  // The joint rates the accelerometers take the links' velocities from: the dynamic plant's own;
+  // the quasi-static plant jumps to each new balance within one plant step, so its qd is that
+  // step's jump, and the tick's mean rate (what the gyros report) stands for it.
+  const Eigen::Vector3d accel_rates = plant_.dynamics_on() ? s.qd : rate_mean;
   for (int i = 0; i < BENCH_IMUS; ++i) {
     double phi = 0.0, rate = 0.0;
     Eigen::Vector2d a = Eigen::Vector2d::Zero();
@@ -85,8 +89,8 @@ void World::set_sensor_inputs(double dt_s, const Eigen::Vector3d& q_before, cons
       rate = rate_mean.head(i).sum();
       // The mean over the tick, as for the gyros: the plant's end-of-step acceleration rings
       // with every valve pulse, and one sample of it a tick, in step with the PWM, aliases.
-      a = dt_s > 0.0 ? Eigen::Vector2d((plant::com_velocity(plant_.body(), s.q, s.qd, link) -
-                                        plant::com_velocity(plant_.body(), q_before, qd_before, link)) /
+      a = dt_s > 0.0 ? Eigen::Vector2d((plant::com_velocity(plant_.body(), s.q, accel_rates, link) -
+                                        plant::com_velocity(plant_.body(), q_before, accel_rates_, link)) /
                                        dt_s)
                      : plant::com_acceleration(plant_.body(), s.q, s.qd, s.qdd, link);
     }
@@ -104,14 +108,15 @@ void World::set_sensor_inputs(double dt_s, const Eigen::Vector3d& q_before, cons
   }
   const Eigen::Vector3d p = plant_.gauge_pa();
   for (int i = 0; i < BENCH_PRS; ++i) rig_.prs[i].pressure_pa = p[i] + noise_.pressure_pa * n(rng_);
+  accel_rates_ = accel_rates;
 }
 
 void World::advance(double dt_s) {
-  const Eigen::Vector3d q_before = plant_.state().q, qd_before = plant_.state().qd;
+  const Eigen::Vector3d q_before = plant_.state().q;
   plant_.advance(dt_s, drive_);
   now_us_ += uint64_t(std::llround(dt_s * 1e6));
   fire_due_faults();
-  set_sensor_inputs(dt_s, q_before, qd_before);
+  set_sensor_inputs(dt_s, q_before);
   bench_rig_advance(&rig_, now_us_);
 }
 

@@ -62,7 +62,7 @@ class World {
   void fire_due_faults();
   void fire(const FaultSpec& f);
   bench_faults_t* device_faults(const std::string& name);
-  void set_sensor_inputs(double dt_s, const Eigen::Vector3d& q_before, const Eigen::Vector3d& qd_before);
+  void set_sensor_inputs(double dt_s, const Eigen::Vector3d& q_before);
 
   plant::Plant plant_;
   SensorNoise noise_;
@@ -71,6 +71,7 @@ class World {
   plant::ValveDrive drive_;
   std::vector<FaultEvent> faults_;
   Eigen::Matrix<double, 4, 3> gyro_offset_, accel_offset_;
+  Eigen::Vector3d accel_rates_ = Eigen::Vector3d::Zero();  // the joint rates the accelerometers last read
   uint64_t now_us_ = 0;
 };
 
