@@ -51,7 +51,7 @@ void accel_cal_add_fx(accel_cal_t *c, const fusion_fx_imu_t in[FUSION_LINKS], ui
     accel_cal_link_t *l = &c->link[i];
     const fusion_fx_imu_t *r = &in[i + 1];
     l->psi = fusion_turn(l->psi, r->gyro_z - c->gyro_bias[i], dt_q20); /* the rate that led up to these samples */
-    if (accel_mask & (2u << i)) add_sample(l, r->accel);
+    if ((accel_mask & (2u << i)) && !r->accel_clipped) add_sample(l, r->accel);
   }
   c->due = (uint8_t)(c->due << 1); /* the next link; after the last, link 1 (the base IMU is never due) */
   if (c->due >= 1u << FUSION_LINKS) c->due = 1u << 1;

@@ -71,13 +71,16 @@ static void enter_idle(void) {
 }
 
 /* This tick's readings in the fusion's fixed point: every gyro, the accelerometers of the links
- * in accel_mask (bit i: link i) with their offsets removed; the others are not read this tick
- * (the sensor bank skipped their bytes, and their conversions would be wasted). */
+ * in accel_mask (bit i: link i) with their offsets removed and whether they clipped; the others
+ * are not read this tick (the sensor bank skipped their bytes, and their conversions would be
+ * wasted). */
 static void fusion_from_samples(fusion_fx_imu_t in[FUSION_LINKS], uint8_t accel_mask) {
   for (uint8_t i = 0; i < FUSION_LINKS; ++i) {
     const mpu6050_sample_t *m = &app.sensors.imu_sample[i];
     in[i].gyro_z = fixed_of(m->gyro_rad_s[2], FUSION_RATE_Q);
+    in[i].accel_clipped = 0;
     if (!(accel_mask & (1u << i))) continue;
+    in[i].accel_clipped = m->accel_clipped;
     for (uint8_t k = 0; k < 2; ++k) {
       in[i].accel[k] = fixed_of(m->accel_m_s2[k] - app.settings.imu_accel_offset[i][k], FUSION_ACCEL_Q);
     }

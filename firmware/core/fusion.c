@@ -199,7 +199,7 @@ void fusion_update_fx(fusion_t *f, const fusion_fx_imu_t in[FUSION_LINKS]) {
    * pattern, below (or the links of fusion_correct_links()). */
   const uint8_t due = fusion_accel_due(f);
   for (uint8_t i = 0; i < FUSION_LINKS; ++i) {
-    if (!(due & (1u << i))) continue;
+    if (!(due & (1u << i)) || in[i].accel_clipped) continue;
     fusion_link_t *l = &f->link[i];
     const int32_t phi = l->phi;
     start_link(l, in[i].accel);
@@ -219,6 +219,7 @@ void fusion_to_fixed(const fusion_imu_t in[FUSION_LINKS], uint8_t accel_mask,
                      fusion_fx_imu_t out[FUSION_LINKS]) {
   for (uint8_t i = 0; i < FUSION_LINKS; ++i) {
     out[i].gyro_z = fixed_of(in[i].gyro_z, FUSION_RATE_Q);
+    out[i].accel_clipped = 0;
     if (!(accel_mask & (1u << i))) continue;
     out[i].accel[0] = fixed_of(in[i].accel_x, FUSION_ACCEL_Q);
     out[i].accel[1] = fixed_of(in[i].accel_y, FUSION_ACCEL_Q);

@@ -54,6 +54,9 @@ typedef struct {
 typedef struct {
   int32_t gyro_z;   /* 2^-24 rad/s */
   int32_t accel[2]; /* 2^-20 m/s^2, x and y; only for the links of the mask it was made with */
+  /* the accelerometer read the end of its range (mpu6050_sample_t): the update and the
+   * accelerometer calibration leave the reading out (the link keeps its gyro angle) */
+  uint8_t accel_clipped;
 } fusion_fx_imu_t;
 
 typedef enum { FUSION_CALIB_BUSY = 0, FUSION_CALIB_DONE, FUSION_CALIB_NOT_STILL } fusion_calib_t;
@@ -98,12 +101,13 @@ fusion_calib_t fusion_calibrate_add_fx(fusion_t *f, const fusion_fx_imu_t in[FUS
 /* The same from float readings (tests). */
 fusion_calib_t fusion_calibrate_add(fusion_t *f, const fusion_imu_t in[FUSION_LINKS]);
 /* The readings in the fusion's fixed point: every gyro, the accelerometers of the links in
- * accel_mask (bit i: link i; the others' accel is left unset). Saturated at +-128 rad/s and
- * +-2048 m/s^2; NaN and infinities read 0. */
+ * accel_mask (bit i: link i; the others' accel is left unset), none clipped. Saturated at
+ * +-128 rad/s and +-2048 m/s^2; NaN and infinities read 0. */
 void fusion_to_fixed(const fusion_imu_t in[FUSION_LINKS], uint8_t accel_mask,
                      fusion_fx_imu_t out[FUSION_LINKS]);
 /* One tick: integrates every gyro over the time since the last samples and corrects the links
- * whose accelerometer is due (fusion_accel_due(): in must hold their accel). The time: set by
+ * whose accelerometer is due (fusion_accel_due(): in must hold their accel) and not clipped
+ * (a clipped link's correction waits for its next turn). The time: set by
  * fusion_set_dt_ticks(). */
 void fusion_update_fx(fusion_t *f, const fusion_fx_imu_t in[FUSION_LINKS]);
 /* fusion_update_fx() of float readings (the tests' and the bench's entry). */

@@ -69,6 +69,12 @@ sensor_status_t mpu6050_configure(mpu6050_t *dev, const mpu6050_config_t *cfg) {
 
 static int16_t be16(const uint8_t *p) { return (int16_t)(((uint16_t)p[0] << 8) | p[1]); }
 
+/* accel x or y (the burst's first four bytes) at either end of the range */
+static bool accel_xy_clipped(const uint8_t *raw) {
+  const int16_t x = be16(raw), y = be16(raw + 2);
+  return x == INT16_MAX || x == INT16_MIN || y == INT16_MAX || y == INT16_MIN;
+}
+
 /* Compares the bytes read at offset `at` of the burst with those last seen. */
 static void note_output(mpu6050_t *dev, const uint8_t *raw, uint8_t at, uint8_t n) {
   if (memcmp(raw, dev->last + at, n) == 0) {
@@ -104,6 +110,7 @@ static sensor_status_t convert_burst(mpu6050_t *dev, const uint8_t *raw, mpu6050
     out->gyro_rad_s[i] = (float)be16(raw + 8 + 2 * i) * dev->gyro_scale;
   }
   out->temp_c = (float)be16(raw + 6) / 340.0f + 36.53f;
+  out->accel_clipped = accel_xy_clipped(raw);
   return frozen_check(dev);
 }
 
@@ -114,6 +121,7 @@ static sensor_status_t convert_planar(mpu6050_t *dev, const uint8_t *raw, mpu605
   out->accel_m_s2[0] = (float)be16(raw) * dev->accel_scale;
   out->accel_m_s2[1] = (float)be16(raw + 2) * dev->accel_scale;
   out->gyro_rad_s[2] = (float)be16(raw + 12) * dev->gyro_scale;
+  out->accel_clipped = accel_xy_clipped(raw);
   return frozen_check(dev);
 }
 

@@ -26,6 +26,9 @@ typedef struct {
   float accel_m_s2[3]; /* specific force, sensor frame */
   float gyro_rad_s[3];
   float temp_c;
+  /* accel x or y of the last burst at full scale (+-accel_range_g): that reading is the range's
+   * end, not the specific force (an impact, or a motion faster than a finger's) */
+  bool accel_clipped;
 } mpu6050_sample_t;
 
 typedef struct {

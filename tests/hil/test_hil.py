@@ -82,6 +82,17 @@ def test_still_beats_it_with_every_plant_stiffness_scaled(tmp_path, scale):
     assert_beats_experiment_1(summary(tmp_path))
 
 
+@pytest.mark.parametrize("law", ["exact", "paper"])
+def test_either_law_runs_on_the_quasi_static_plant(tmp_path, law):
+    # plant.dynamics = 0, the law's own model: no inertia, so a valve pulse jumps the joints
+    # within a tick, faster than a finger moves, and the accelerometers clip on some jumps (the
+    # fusion and the calibration sweep leave those readings out). No feed-forward: no dynamics.
+    run_hil(tmp_path, "--set", "plant.dynamics=0", "--feedforward", "off", "--law", law)
+    s = summary(tmp_path)
+    assert (s["final_state"], s["accel_cal"]) == ("RUN", "fitted")
+    assert max(s["rmse_deg"].values()) <= 2.0, s["rmse_deg"]
+
+
 SENSOR_FAULTS = ["unplug", "nack", "bus_low", "freeze", "mprls_integrity"]
 # Caught by the firmware's pneumatic watch (core/pneumatic_watch.c): FAULT 0xD0 | chamber.
 PNEUMATIC_FAULTS = ["leak", "supply_loss"]

@@ -103,6 +103,28 @@ TEST(AccelCal, DueTakesTheMovingLinksInTurn) {
   EXPECT_EQ(c.link[2].n, 2);  // link 3
 }
 
+TEST(AccelCal, AClippedReadingIsNotASample) {
+  // A reading at the end of the accelerometer's range would enter the fit as an offset of up
+  // to 1 g: the due link skips it (its angle still follows the gyro).
+  accel_cal_t c{};
+  accel_cal_begin(&c, &kNoBias);
+  fusion_imu_t in[4] = {};
+  in[1].gyro_z = 1.0f;
+  fusion_fx_imu_t fx[4];
+  fusion_to_fixed(in, 0x0F, fx);
+  fx[1].accel_clipped = 1;
+  ASSERT_EQ(accel_cal_due(&c), 1 << 1);
+  const int32_t psi = c.link[0].psi;
+  accel_cal_add_fx(&c, fx, uint16_t(kDt * 1048576.0), 0x0F);
+  EXPECT_EQ(c.link[0].n, 0);
+  EXPECT_NE(c.link[0].psi, psi);  // the gyro angle moved on
+  for (int tick = 0; tick < 2; ++tick) accel_cal_add_fx(&c, fx, uint16_t(kDt * 1048576.0), 0x0F);
+  fx[1].accel_clipped = 0;
+  ASSERT_EQ(accel_cal_due(&c), 1 << 1);
+  accel_cal_add_fx(&c, fx, uint16_t(kDt * 1048576.0), 0x0F);
+  EXPECT_EQ(c.link[0].n, 1);
+}
+
 TEST(AccelCal, SweepSampledInTurnFindsTheOffsets) {
   // The loop's sampling: one moving link a tick (each every third tick).
   Sweep sweep;

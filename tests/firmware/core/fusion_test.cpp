@@ -214,6 +214,31 @@ TEST(Fusion, OneAccelerometerCorrectionATickAtMost) {
   EXPECT_EQ(moved, 2);
 }
 
+TEST(Fusion, AClippedAccelerometerNeitherTurnsTheLinkNorMovesItsBias) {
+  // A reading at the end of the accelerometer's range (an impact, a motion faster than a
+  // finger's) is not the specific force: the due link keeps its gyro angle and its bias, and
+  // takes its correction at its next turn.
+  fusion_t f;
+  fusion_init(&f, (float)kDt, 0.5f, 20.0f, 4);
+  fusion_imu_t start[4] = {};
+  for (auto& s : start) s.accel_y = -9.80665f;
+  fusion_update(&f, start);  // starts from the accelerometer: all zero; next, link 1's turn
+  fusion_fx_imu_t in[4];
+  start[1].accel_x = -19.6133f;  // link 1 at -2 g along x: about 63 deg off
+  fusion_to_fixed(start, 0x0F, in);
+  in[1].accel_clipped = 1;
+  ASSERT_EQ(fusion_accel_due(&f), 1 << 1);
+  fusion_update_fx(&f, in);
+  EXPECT_EQ(f.link[1].phi, 0);
+  EXPECT_EQ(f.link[1].bias, 0);
+  for (int tick = 0; tick < 3; ++tick) fusion_update_fx(&f, in);  // the other links' turns
+  in[1].accel_clipped = 0;  // the same reading, unclipped: taken
+  ASSERT_EQ(fusion_accel_due(&f), 1 << 1);
+  fusion_update_fx(&f, in);
+  EXPECT_GT(f.link[1].phi, 0);
+  EXPECT_NE(f.link[1].bias, 0);
+}
+
 TEST(Fusion, AnUpdateSpansTheTicksSinceTheLastSamples) {
   // The gyro is integrated over whole control ticks (after an overrun more than one), clamped
   // to four ticks and to the 62.5 ms the 16-bit step holds; 1/dt for the tangential term too.

@@ -132,6 +132,35 @@ TEST_F(Drivers, Mpu6050QueuedBurstGivesThePlanarValues) {
   EXPECT_EQ(x.rlen, 2u);
 }
 
+// An accelerometer axis the fusion uses (x, y) at either end of its +-2 g range marks the
+// sample clipped, in both conversions; one count inside it does not.
+TEST_F(Drivers, Mpu6050AccelAtFullScaleIsClipped) {
+  mpu6050_t dev;
+  ASSERT_EQ(bring_up_moving_imu1(&dev), SENSOR_OK);
+  mpu6050_sample_t s = {};
+  ASSERT_EQ(mpu6050_read(&dev, &s), SENSOR_OK);
+  EXPECT_FALSE(s.accel_clipped);
+  uint8_t raw[MPU6050_BURST_BYTES] = {};
+  raw[1] = 1;  // the frozen-data check sees a fresh burst each time
+  auto planar = [&](int16_t x, int16_t y) {
+    raw[0] = uint8_t((uint16_t)x >> 8), raw[1] = uint8_t(x), raw[2] = uint8_t((uint16_t)y >> 8), raw[3] = uint8_t(y);
+    raw[13]++;
+    mpu6050_sample_t out = {};
+    mpu6050_read_done(&dev, true, raw, &out);
+    return out;
+  };
+  EXPECT_TRUE(planar(INT16_MAX, 100).accel_clipped);
+  EXPECT_TRUE(planar(100, INT16_MIN).accel_clipped);
+  EXPECT_FALSE(planar(INT16_MAX - 1, INT16_MIN + 1).accel_clipped);
+  const mpu6050_sample_t at_end = planar(INT16_MIN, 0);
+  EXPECT_TRUE(at_end.accel_clipped);
+  EXPECT_NEAR(at_end.accel_m_s2[0], -2.0 * 9.80665, 1e-3);  // the reading is the range's end
+  rig().imu[1].accel_m_s2[1] = -30.0;  // beyond 2 g: the model saturates the register
+  wait_us(200000);
+  ASSERT_EQ(mpu6050_read(&dev, &s), SENSOR_OK);
+  EXPECT_TRUE(s.accel_clipped);
+}
+
 TEST_F(Drivers, Mpu6050GyroZAloneReadsTwoBytes) {
   mpu6050_t dev;
   ASSERT_EQ(bring_up_imu(3, &dev), SENSOR_OK);
