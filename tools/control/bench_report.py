@@ -73,7 +73,7 @@ def report(log: Path, out: Path, elf: str | None) -> None:
         checked = [c["max_abs_p_error_vs_twin_pa"] for c in configs.values() if "max_abs_p_error_vs_twin_pa" in c]
         laws[name] = {"max": max(c["max"] for c in configs.values()),
                       "max_abs_p_error_vs_twin_pa": max(checked), "configs": configs}
-    every = max(((n, c) for n in laws for c in CONFIGS.values()), key=lambda k: laws[k[0]]["configs"][k[1]]["max"])
+    every = max(((law, c) for law in laws for c in CONFIGS.values()), key=lambda k: laws[k[0]]["configs"][k[1]]["max"])
     every_max = laws[every[0]]["configs"][every[1]]["max"]
     n = laws[default_law]["configs"][SHIPPED]["max"]
     data = {
