@@ -3,7 +3,7 @@
 #   make control-maps    build/plots/*.png: det L_G h (Fig. A1), pressure maps (Figs. 5-7, 9)
 #   make control-phases  build/bench/control_phases.txt: cycles of the law's building blocks
 #   make control-profile build/bench/profile_<config>.txt: one steady step's self cycles by function
-.PHONY: control-bench control-bench-check control-maps control-phases control-kernels-check
+.PHONY: control-bench control-bench-check control-maps control-phases control-kernels-check control-image-model-check
 
 CTL_BENCH_DIR := $(BUILD)/bench
 CTL_BENCH_ELF := $(CTL_BENCH_DIR)/control_bench.elf
@@ -72,6 +72,36 @@ control-kernels-check: $(CTL_KERNELS_ELF)
 	  END { if (!done || n < $(CTL_KERNELS_N) || bad) { print "control-kernels-check: FAILED (" n " kernels, " bad+0 " with mismatches, done " done+0 ")"; exit 1 } \
 	        print "control-kernels-check: " n " kernels bit-identical to their C twins" }' $(CTL_BENCH_DIR)/control_kernels.txt
 
+# The image's fixed-point model against the host build's, on a grid around the straight finger
+# (tests/control/model_image_vs_host.c): each compiler folds the tables itself, avr-gcc 5.4 in
+# 32-bit double; the pressures must agree within CTL_IMAGE_MODEL_PA (docs/control.md, "The
+# tables in the image").
+CTL_IMAGE_MODEL_ELF  := $(CTL_BENCH_DIR)/model_image_vs_host.elf
+CTL_IMAGE_MODEL_HOST := $(CTL_BENCH_DIR)/model_image_vs_host
+CTL_IMAGE_MODEL_PA   := 5
+$(CTL_IMAGE_MODEL_ELF): tests/control/model_image_vs_host.c $(CTL_BENCH_SOURCES) $(CTL_HEADERS) \
+                        bench/control/avr_bench_io.h $(CTL_BENCH_GEN)/exo_params.h
+	avr-gcc $(CTL_AVR_FLAGS) -Ifirmware -Ibench/control -I$(CTL_BENCH_GEN) -o $@ $< $(CTL_BENCH_SOURCES) -lm
+$(CTL_IMAGE_MODEL_HOST): tests/control/model_image_vs_host.c $(CTL_BENCH_SOURCES) $(CTL_KERNEL_TWIN) $(CTL_HEADERS) \
+                         $(CTL_BENCH_GEN)/exo_params.h
+	gcc -std=gnu11 -O2 -Wall -Wextra -Werror -Ifirmware -I$(CTL_BENCH_GEN) -o $@ $< \
+	  $(filter %.c,$(CTL_BENCH_SOURCES)) $(CTL_KERNEL_TWIN) -lm
+
+control-image-model-check: $(CTL_IMAGE_MODEL_ELF) $(CTL_IMAGE_MODEL_HOST)
+	@timeout 120 simavr -m atmega2560 -f 16000000 $(CTL_IMAGE_MODEL_ELF) 2>&1 | sed 's/\x1b\[[0-9;]*m//g; s/\.$$//' | \
+	  grep -a '^p \|^done' > $(CTL_BENCH_DIR)/model_image.txt || true
+	@$(CTL_IMAGE_MODEL_HOST) > $(CTL_BENCH_DIR)/model_host.txt
+	@awk -v pa=$(CTL_IMAGE_MODEL_PA) 'FNR == NR { if ($$1 == "p") host[$$2] = $$3 " " $$4 " " $$5; else done_h = 1; next } \
+	  $$1 == "done" { done_i = 1; next } \
+	  { n++; split(host[$$2], h, " "); if (!($$2 in host)) missing++; \
+	    for (c = 1; c <= 3; c++) { d = ($$(c + 2) - h[c]) / 512.0; if (d < 0) d = -d; if (d > m[c]) m[c] = d } } \
+	  END { if (!done_h || !done_i || n != length(host) || missing || m[1] > pa || m[2] > pa || m[3] > pa) { \
+	          print "control-image-model-check: FAILED (" n " of " length(host) " configurations, largest |image - host| " \
+	                m[1] + 0 " / " m[2] + 0 " / " m[3] + 0 " Pa, bound " pa " Pa)"; exit 1 } \
+	        print "control-image-model-check: " n " configurations near q = 0, largest |image - host| " \
+	              m[1] + 0 " / " m[2] + 0 " / " m[3] + 0 " Pa (bound " pa " Pa)" }' \
+	  $(CTL_BENCH_DIR)/model_host.txt $(CTL_BENCH_DIR)/model_image.txt
+
 # Quick check for `make test`: the JSON is produced and well formed (no speed assertion).
 control-bench-check: $(CTL_BENCH_DIR)/control_cycles.json
 	python3 tools/control/bench_report.py --check $<
@@ -127,4 +157,4 @@ control-profile-check: $(CTL_BENCH_DIR)/profile_paper-kv0.5.txt control-phases
 	  $(CTL_BENCH_DIR)/profile_paper-kv0.5.txt $(CTL_BENCH_DIR)/control_phases.txt
 
 BENCH_TARGETS += control-bench
-TEST_TARGETS  += control-bench-check control-kernels-check control-profile-check
+TEST_TARGETS  += control-bench-check control-kernels-check control-profile-check control-image-model-check

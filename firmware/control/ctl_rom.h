@@ -1,7 +1,8 @@
 /*
  * Where the control tables live. On the AVR they must be in flash (20 KB would not fit the
  * 8 KB of SRAM): the gnu11 named address space __flash does that without an AVR header.
- * Their entries are double-precision constant expressions (__builtin_sin, ...) that GCC folds;
+ * Their entries are constant expressions in double (__builtin_sin, ...) that GCC folds (in
+ * avr-gcc 5.4 double is 32-bit: the image's entries differ from the host's in the last bits);
  * a compiler that cannot (clang) fills them once at run time instead (host builds only).
  */
 #ifndef EXO_CTL_ROM_H

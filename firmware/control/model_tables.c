@@ -1,6 +1,10 @@
-/* The per-joint model tables; see model_tables.h. Every entry is a double-precision constant
- * expression folded by the compiler (__builtin_sin/cos), so the table always matches
- * params/exo_digit.toml and nothing is copied by hand. */
+/* The per-joint model tables; see model_tables.h. Every entry is a constant expression in
+ * double folded by the compiler (__builtin_sin/cos), so the table always matches
+ * params/exo_digit.toml and nothing is copied by hand. avr-gcc 5.4's double is 32-bit: the
+ * image's entries are folded in single precision and differ from the host build's in the
+ * last bits, most in the steps next to q = 0 where the 0/0 forms cancel (up to 6.8e-6 m in
+ * alpha's step a row); the pressures the image's tables give near q = 0 are within 0.2 Pa of
+ * the host build's (docs/control.md, "The tables in the image"). */
 #include "control/model_tables.h"
 
 #include <stddef.h>
@@ -32,7 +36,8 @@ _Static_assert(EXO_FINGER_JOINT_MAX_RAD_LEN == 3, "three joints");
 /* grid point k, rad (double) */
 #define QK(k) (((k) + CTL_TABLE_Q0_STEPS) * CTL_TABLE_STEP_RAD)
 
-/* the 0/0 forms with their limits at q = 0 (double precision: no cancellation at |q| >= 1/32) */
+/* the 0/0 forms with their limits at q = 0 (in 64-bit double no cancellation at |q| >= 1/32;
+ * the AVR's 32-bit folding loses digits there: above) */
 #define SIN(q) __builtin_sin(q)
 #define COS(q) __builtin_cos(q)
 #define C1M(q) ((q) == 0.0 ? 0.5 : (1.0 - COS(q)) / ((q) * (q)))
